@@ -1,0 +1,28 @@
+# gv: geometry-video codec with a hardware decoder. One build for the model, host tools, tests
+# and benchmarks (and, as they land, RTL co-simulation, HLS and firmware).
+cmake_minimum_required(VERSION 3.25)
+project(gv VERSION 0.1.0 LANGUAGES C CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(GV_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(GV_BUILD_BENCH "Build the Google Benchmark programs" ON)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+
+add_subdirectory(model)
+add_subdirectory(host)
+
+if(GV_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(GV_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,103 @@
+// gv host: the closed-loop stream encoder (docs/bitstream.md; thesis sections 5.4, 6.1).
+//
+// Every prediction is computed by the model's own Decoder::predict on the model's reconstruction
+// of the references, and every packet is decoded by the model as soon as it is written, so the
+// encoder's reconstruction is by construction the decoder's.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "host/frame.hpp"
+#include "model/decoder.hpp"
+#include "model/syntax_enc.hpp"
+
+namespace gv {
+
+// One frame's coding decision, in decode order.
+struct FramePlan {
+  FrameType type = FrameType::kI;
+  uint32_t display = 0;
+  uint32_t ref[2] = {0, 0};
+  TransformMode tmode[2] = {TransformMode::kIdentity, TransformMode::kIdentity};
+  BlendMode bmode = BlendMode::kGlobal;
+  uint64_t budget_bytes = UINT64_MAX;  // all three channel payloads; UINT64_MAX = lossless
+};
+
+// I P P ... with `bframes` B-frames between references, every `gop` frames an I-frame.
+// Returned in decode order (each B after the reference that follows it in display order).
+std::vector<FramePlan> plan_gop(int frames, int gop, int bframes, TransformMode pmode,
+                                BlendMode bmode);
+
+struct EncodedFrameInfo {
+  uint32_t display;
+  FrameType type;
+  uint64_t offset;        // packet offset in the stream
+  uint64_t bytes;         // packet bytes
+  uint64_t side_bytes;    // coefficient side information
+  uint64_t payload_bytes; // wavelet payload bytes after the cut
+};
+
+class StreamEncoder {
+ public:
+  explicit StreamEncoder(const SequenceParams& seq);
+  ~StreamEncoder();
+  // Encodes `target` (three n*n planes) as `plan` says. Transforms and blend coefficients are
+  // least-squares fits (Eigen) of the reconstructed references onto the target.
+  void add(const FramePlan& plan, const Frame& target);
+  // Appends the index and the footer and returns the whole stream.
+  std::vector<uint8_t> finish();
+  // The model's reconstruction of the last frame added.
+  const Frame& last_reconstruction() const { return last_; }
+  const std::vector<EncodedFrameInfo>& frames() const { return info_; }
+  const SequenceHeader& header() const { return header_; }
+
+ private:
+  SequenceParams seq_;
+  SequenceHeader header_{};
+  std::vector<uint8_t> seq_payload_;
+  std::vector<uint8_t> stream_;
+  std::vector<uint8_t> ws_;
+  std::unique_ptr<Decoder> dec_;
+  std::vector<WeightEntry> weights_;
+  std::vector<Frame> refs_;          // reconstructions by display index, references only
+  std::vector<uint32_t> ref_display_;
+  Frame last_;
+  std::vector<EncodedFrameInfo> info_;
+  std::vector<IndexEntry> index_;
+};
+
+// What to encode and how: the knobs of `gv synth` / `gv demo` (and later `gv encode`).
+struct EncodeConfig {
+  std::string name = "ball";  // synthetic sequence for gv synth / gv demo
+  int n = 129, frames = 40, gop = 20, bframes = 1, patches = 4, bit_depth = 16;
+  double bpv = 2.0;           // bits per vertex per frame, averaged over a GOP
+  double vertices = 0;        // vertices that bpv counts; 0: the grid's N^2
+  bool lossless = false;
+  Filter filter = Filter::kDD137;
+  TransformMode pmode = TransformMode::kLocal;
+  BlendMode bmode = BlendMode::kLocal;
+};
+
+struct EncodeResult {
+  Quantizer q;
+  std::vector<uint8_t> stream;
+  std::map<uint32_t, Frame> recon;  // the model's reconstruction, by display index
+  std::vector<EncodedFrameInfo> info;
+};
+
+// Wavelet levels for an n-sample grid: as many as leave a coarsest band of >= 3 samples.
+int default_levels(int n);
+
+// Encodes a geometry video: quantizes it, plans GOPs, gives I-frames 1 and P/B-frames 0.3 shares
+// of the bit budget (thesis Table 6.2), encodes closed loop.
+EncodeResult encode_video(const GeometryVideo& v, const EncodeConfig& c);
+
+// Least-squares affine fit (3x4, sample units) of `src` onto `dst` over samples with weight > 0.
+// `w` (n*n, may be empty for all ones) weights each sample.
+void fit_affine(const Frame& src, const Frame& dst, const std::vector<double>& w, double out[12]);
+
+}  // namespace gv

@@ -1,0 +1,372 @@
+// gv: the geometry-video command line. Verbs: demo, synth, info, decode.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "host/encoder.hpp"
+#include "host/io.hpp"
+#include "host/synth.hpp"
+#include "model/decoder.hpp"
+#include "model/idwt.hpp"
+
+namespace {
+
+using namespace gv;
+
+struct Args {
+  std::vector<std::string> pos;
+  std::map<std::string, std::string> opt;
+  bool has(const std::string& k) const { return opt.count(k) != 0; }
+  std::string str(const std::string& k, const std::string& d) const {
+    auto it = opt.find(k);
+    return it == opt.end() ? d : it->second;
+  }
+  long num(const std::string& k, long d) const {
+    auto it = opt.find(k);
+    if (it == opt.end()) return d;
+    char* end = nullptr;
+    const long v = std::strtol(it->second.c_str(), &end, 10);
+    if (!end || *end) throw std::runtime_error("--" + k + " wants an integer, got '" + it->second + "'");
+    return v;
+  }
+  double real(const std::string& k, double d) const {
+    auto it = opt.find(k);
+    if (it == opt.end()) return d;
+    char* end = nullptr;
+    const double v = std::strtod(it->second.c_str(), &end);
+    if (!end || *end) throw std::runtime_error("--" + k + " wants a number, got '" + it->second + "'");
+    return v;
+  }
+};
+
+// Parses "--key value", "--key=value", "-o value" and flags listed in `flags`.
+Args parse(int argc, char** argv, int from, const std::vector<std::string>& flags) {
+  Args a;
+  for (int i = from; i < argc; ++i) {
+    std::string s = argv[i];
+    if (s == "-o") s = "--output";
+    if (s.rfind("--", 0) == 0) {
+      std::string k = s.substr(2), v;
+      const size_t eq = k.find('=');
+      if (eq != std::string::npos) { v = k.substr(eq + 1); k = k.substr(0, eq); }
+      else if (std::find(flags.begin(), flags.end(), k) != flags.end()) v = "1";
+      else if (i + 1 < argc) v = argv[++i];
+      else throw std::runtime_error("option --" + k + " needs a value");
+      a.opt[k] = v;
+    } else {
+      a.pos.push_back(s);
+    }
+  }
+  return a;
+}
+
+const char* type_name(FrameType t) { return t == FrameType::kI ? "I" : t == FrameType::kP ? "P" : "B"; }
+const char* filter_name(Filter f) {
+  switch (f) {
+    case Filter::kLeGall53: return "legall53";
+    case Filter::kDD97: return "dd97";
+    case Filter::kDD137: return "dd137";
+  }
+  return "?";
+}
+Filter filter_by_name(const std::string& s) {
+  for (int i = 0; i < kFilterCount; ++i)
+    if (s == filter_name(static_cast<Filter>(i))) return static_cast<Filter>(i);
+  throw std::runtime_error("--filter: unknown filter '" + s + "' (legall53, dd97, dd137)");
+}
+TransformMode mode_by_name(const std::string& s) {
+  if (s == "identity") return TransformMode::kIdentity;
+  if (s == "global") return TransformMode::kGlobal;
+  if (s == "local") return TransformMode::kLocal;
+  throw std::runtime_error("--predict: unknown predictor '" + s + "' (identity, global, local)");
+}
+
+std::string frame_md5(const DecodedFrame& f) {
+  const size_t area = static_cast<size_t>(f.n) * f.n;
+  std::vector<uint8_t> bytes(area * kChannels * 2);
+  size_t k = 0;
+  for (int c = 0; c < kChannels; ++c)
+    for (size_t i = 0; i < area; ++i) {
+      const uint16_t v = static_cast<uint16_t>(f.plane[c][i]);
+      bytes[k++] = static_cast<uint8_t>(v);
+      bytes[k++] = static_cast<uint8_t>(v >> 8);
+    }
+  return md5_hex(bytes.data(), bytes.size());
+}
+
+EncodeConfig synth_config(const Args& a, EncodeConfig c) {
+  c.name = a.str("sequence", c.name);
+  c.n = static_cast<int>(a.num("size", c.n));
+  c.frames = static_cast<int>(a.num("frames", c.frames));
+  c.gop = static_cast<int>(a.num("gop", c.gop));
+  c.bframes = static_cast<int>(a.num("bframes", c.bframes));
+  c.patches = static_cast<int>(a.num("patches", c.patches));
+  c.bpv = a.real("bpv", c.bpv);
+  c.lossless = a.has("lossless");
+  if (a.has("filter")) c.filter = filter_by_name(a.str("filter", ""));
+  if (a.has("predict")) c.pmode = mode_by_name(a.str("predict", ""));
+  if (a.has("blend")) c.bmode = a.str("blend", "") == "global" ? BlendMode::kGlobal : BlendMode::kLocal;
+  if (c.n < 9 || c.n > kMaxGrid || default_levels(c.n) < 1)
+    throw std::runtime_error("--size " + std::to_string(c.n) + ": the grid must be c*2^L+1, 9..4097");
+  if (c.frames < 1 || c.frames > 100000) throw std::runtime_error("--frames must be 1..100000");
+  if (c.patches < 1 || c.patches > kMaxPatchGrid || c.patches > c.n)
+    throw std::runtime_error("--patches must be 1..16");
+  if (c.gop < 1) throw std::runtime_error("--gop must be >= 1");
+  if (c.bframes < 0 || c.bframes > 16) throw std::runtime_error("--bframes must be 0..16");
+  if (c.bpv <= 0) throw std::runtime_error("--bpv must be positive");
+  return c;
+}
+
+struct SynthResult : EncodeResult {
+  GeometryVideo video;
+};
+
+SynthResult encode_synthetic(const EncodeConfig& c) {
+  SynthResult r;
+  r.video = synth::by_name(c.name, c.n, c.frames);
+  static_cast<EncodeResult&>(r) = encode_video(r.video, c);
+  return r;
+}
+
+// Decodes a stream through the model; returns decoded frames by display index.
+struct DecodeResult {
+  std::map<uint32_t, Frame> frames;
+  std::vector<std::pair<uint32_t, std::string>> md5;  // decode order
+  StreamSummary summary;
+  std::vector<std::string> errors;
+};
+
+DecodeResult decode_all(const std::string& path, const std::vector<uint8_t>& data, int lod) {
+  SequenceHeader h;
+  const Status hs = peek_sequence_header(data.data(), data.size(), &h);
+  if (hs != Status::kOk) throw std::runtime_error(path + ": first packet: " + status_text(hs));
+  if (lod < 0 || lod > h.levels)
+    throw std::runtime_error("--lod " + std::to_string(lod) + ": the stream has " + std::to_string(h.levels) + " levels");
+  std::vector<uint8_t> ws(Decoder::workspace_bytes(h, lod));
+  DecodeResult r;
+  struct Ctx { DecodeResult* r; const std::string* path; Progress* bar; } ctx{&r, &path, nullptr};
+  Progress bar("decode", h.frame_count);
+  ctx.bar = &bar;
+  StreamSink sink;
+  sink.ctx = &ctx;
+  sink.frame = [](void* p, const DecodedFrame& f) {
+    Ctx& c = *static_cast<Ctx*>(p);
+    Frame fr;
+    fr.n = f.n;
+    const size_t area = static_cast<size_t>(f.n) * f.n;
+    for (int k = 0; k < kChannels; ++k) fr.c[k].assign(f.plane[k], f.plane[k] + area);
+    c.r->frames[f.display] = std::move(fr);
+    c.r->md5.push_back({f.display, frame_md5(f)});
+    c.bar->tick(c.r->md5.size());
+  };
+  sink.error = [](void* p, size_t off, Status s, bool skipped) {
+    Ctx& c = *static_cast<Ctx*>(p);
+    c.r->errors.push_back(*c.path + ": byte " + std::to_string(off) + ": " +
+                          (skipped ? "frame skipped until the next I-frame" : status_text(s)));
+  };
+  decode_stream(data.data(), data.size(), lod, ws.data(), ws.size(), sink, &r.summary);
+  bar.finish();
+  return r;
+}
+
+double diag_of(const FloatImage& f) {
+  double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+  for (int c = 0; c < 3; ++c)
+    for (double x : f.c[c]) { lo[c] = std::min(lo[c], x); hi[c] = std::max(hi[c], x); }
+  return std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
+                   (hi[2] - lo[2]) * (hi[2] - lo[2]));
+}
+
+int cmd_demo(const Args& a) {
+  if (a.has("help")) {
+    std::puts(
+        "usage: gv demo [-o FILE] [--sequence ball|torus|tube] [--size N] [--frames F] [--gop G]\n"
+        "               [--bframes B] [--patches P] [--bpv X] [--filter legall53|dd97|dd137]\n"
+        "Synthesizes the bundled default animation, encodes it closed-loop through the model,\n"
+        "writes the stream (default: gv-demo.gv), decodes the file back through the model's stream\n"
+        "decoder, and prints the rate, the error and whether every decoded frame matched the\n"
+        "encoder's reconstruction bit for bit. Exit status 1 if any frame differs.");
+    return 0;
+  }
+  const EncodeConfig c = synth_config(a, EncodeConfig{});
+  const std::string out = a.str("output", "gv-demo.gv");
+  std::printf("gv demo: %s, %dx%d, %d frames, GOP %d, %d B-frame(s), %dx%d patches, filter %s, %.2f bpv\n",
+              c.name.c_str(), c.n, c.n, c.frames, c.gop, c.bframes, c.patches, c.patches,
+              filter_name(c.filter), c.bpv);
+  SynthResult r = encode_synthetic(c);
+  write_file_atomic(out, r.stream);
+  const double bpvf = 8.0 * r.stream.size() / (static_cast<double>(c.n) * c.n * c.frames);
+  std::printf("encoded  %s: %zu bytes, %.3f bits per grid vertex per frame\n", out.c_str(), r.stream.size(), bpvf);
+  const std::vector<uint8_t> back = read_file(out);
+  DecodeResult d = decode_all(out, back, 0);
+  for (const std::string& e : d.errors) std::fprintf(stderr, "%s\n", e.c_str());
+  int exact = 0;
+  double sum_rel = 0, max_rel = 0;
+  const double diag = diag_of(r.video.frames[0]);
+  for (auto& [disp, f] : d.frames) {
+    const Frame& enc = r.recon.at(disp);
+    if (enc.c == f.c) ++exact;
+    double se = 0;
+    const FloatImage& src = r.video.frames[disp];
+    const size_t area = static_cast<size_t>(c.n) * c.n;
+    for (size_t i = 0; i < area; ++i)
+      for (int k = 0; k < 3; ++k) {
+        const double e = r.q.to_coord(k, f.c[k][i]) - src.c[k][i];
+        se += e * e;
+      }
+    const double rel = std::sqrt(se / area) / diag;
+    sum_rel += rel;
+    max_rel = std::max(max_rel, rel);
+  }
+  std::printf("decoded  %zu frames through the model stream decoder (%u errors)\n", d.frames.size(), d.summary.errors);
+  std::printf("match    %d/%d frames bit-exact with the encoder's reconstruction\n", exact, c.frames);
+  std::printf("error    grid-vertex RMS %.3f x 1e-4 of the bounding-box diagonal (mean), %.3f (max)\n",
+              1e4 * sum_rel / std::max<size_t>(1, d.frames.size()), 1e4 * max_rel);
+  return exact == c.frames && d.summary.errors == 0 ? 0 : 1;
+}
+
+int cmd_synth(const Args& a) {
+  if (a.has("help") || !a.has("output")) {
+    std::puts(
+        "usage: gv synth -o FILE [--sequence ball|torus|tube] [--size N] [--frames F] [--gop G]\n"
+        "                [--bframes B] [--patches P] [--predict identity|global|local]\n"
+        "                [--blend global|local] [--bpv X | --lossless] [--filter NAME]\n"
+        "Encodes a synthetic geometry video (exact geometry and stitch table) to FILE.");
+    return a.has("help") ? 0 : 2;
+  }
+  const EncodeConfig c = synth_config(a, EncodeConfig{});
+  SynthResult r = encode_synthetic(c);
+  write_file_atomic(a.str("output", ""), r.stream);
+  std::printf("%s: %zu bytes, %d frames\n", a.str("output", "").c_str(), r.stream.size(), c.frames);
+  return 0;
+}
+
+int cmd_info(const Args& a) {
+  if (a.has("help") || a.pos.size() != 1) {
+    std::puts("usage: gv info FILE [--json]\nPrints the sequence header and every packet: type, frame, references, sizes.");
+    return a.has("help") ? 0 : 2;
+  }
+  const std::string path = a.pos[0];
+  const std::vector<uint8_t> d = read_file(path);
+  const bool json = a.has("json");
+  size_t pos = 0;
+  bool first = true;
+  SequenceHeader h{};
+  std::string frames_json;
+  while (pos < d.size()) {
+    if (d.size() - pos == kFooterBytes && std::memcmp(d.data() + pos + 8, kFooterMagic, 4) == 0) break;
+    Packet p;
+    const Status st = parse_packet(d.data() + pos, d.size() - pos, &p);
+    if (st != Status::kOk) throw std::runtime_error(path + ": packet at byte " + std::to_string(pos) + ": " + status_text(st));
+    if (p.type == PacketType::kSequence) {
+      const Status hs = parse_sequence_header(p.payload, p.payload_len, &h);
+      if (hs != Status::kOk) throw std::runtime_error(path + ": sequence header: " + status_text(hs));
+      if (json) {
+        std::printf("{\"grid\":%d,\"levels\":%d,\"filter\":\"%s\",\"bit_depth\":%d,\"patch_grid\":%d,"
+                    "\"overlap\":%d,\"frame_count\":%u,\"fps\":[%d,%d],\"stitch_groups\":%d,\"stitch_runs\":%d,\"frames\":[",
+                    h.n, h.levels, filter_name(h.filter), h.bit_depth, h.patch_grid, h.overlap,
+                    h.frame_count, h.fps_num, h.fps_den, h.group_count, h.run_count);
+      } else {
+        std::printf("sequence  grid %dx%d, %d levels, filter %s, %d-bit samples, %dx%d patches, overlap %d\n",
+                    h.n, h.n, h.levels, filter_name(h.filter), h.bit_depth, h.patch_grid, h.patch_grid, h.overlap);
+        std::printf("          %u frames at %d/%d fps, stitch: %d cut-node groups, %d pair runs\n",
+                    h.frame_count, h.fps_num, h.fps_den, h.group_count, h.run_count);
+        std::printf("%8s %5s %4s %8s %8s %9s %9s %6s %6s %6s\n", "offset", "frame", "type", "refs", "bytes",
+                    "side", "payload", "x", "y", "z");
+      }
+    } else if (p.type == PacketType::kFrame) {
+      FrameHeader f;
+      const Status fs = parse_frame_header(p.payload, p.payload_len, &f);
+      if (fs != Status::kOk) throw std::runtime_error(path + ": frame packet at byte " + std::to_string(pos) + ": " + status_text(fs));
+      std::string refs = f.type == FrameType::kI ? "-" : std::to_string(f.ref[0]);
+      if (f.type == FrameType::kB) refs += "," + std::to_string(f.ref[1]);
+      if (json) {
+        char buf[256];
+        std::snprintf(buf, sizeof buf, "%s{\"offset\":%zu,\"display\":%u,\"type\":\"%s\",\"bytes\":%zu,\"side\":%u,\"payload\":[%u,%u,%u]}",
+                      first ? "" : ",", pos, f.display, type_name(f.type), p.total_len, f.side_len,
+                      f.payload_len[0], f.payload_len[1], f.payload_len[2]);
+        frames_json += buf;
+        first = false;
+      } else {
+        std::printf("%8zu %5u %4s %8s %8zu %9u %9u %6u %6u %6u\n", pos, f.display, type_name(f.type), refs.c_str(),
+                    p.total_len, f.side_len, f.payload_len[0] + f.payload_len[1] + f.payload_len[2],
+                    f.payload_len[0], f.payload_len[1], f.payload_len[2]);
+      }
+    } else if (!json) {
+      std::printf("%8zu index, %u bytes\n", pos, p.payload_len);
+    }
+    pos += p.total_len;
+  }
+  if (json) std::printf("%s],\"bytes\":%zu}\n", frames_json.c_str(), d.size());
+  return 0;
+}
+
+int cmd_decode(const Args& a) {
+  if (a.has("help") || a.pos.size() != 1) {
+    std::puts(
+        "usage: gv decode FILE [--lod K] [--md5] [-o FRAMES.raw]\n"
+        "Decodes FILE through the reference model. --md5 prints one line per decoded frame\n"
+        "(decode order): display index and the MD5 of its samples (x, y, z planes, int16\n"
+        "little-endian, row-major). -o writes the frames in display order in that layout.\n"
+        "--lod K decodes at reduced level of detail ((N-1)/2^K + 1 samples a side).\n"
+        "Exit status 1 if any packet was corrupt or any frame could not be decoded.");
+    return a.has("help") ? 0 : 2;
+  }
+  const std::string path = a.pos[0];
+  const std::vector<uint8_t> data = read_file(path);
+  DecodeResult d = decode_all(path, data, static_cast<int>(a.num("lod", 0)));
+  for (const std::string& e : d.errors) std::fprintf(stderr, "%s\n", e.c_str());
+  if (a.has("md5"))
+    for (auto& [disp, m] : d.md5) std::printf("%u %s\n", disp, m.c_str());
+  if (a.has("output")) {
+    std::vector<uint8_t> raw;
+    for (auto& [disp, f] : d.frames)
+      for (int c = 0; c < kChannels; ++c)
+        for (Sample s : f.c[c]) {
+          raw.push_back(static_cast<uint8_t>(static_cast<uint16_t>(s)));
+          raw.push_back(static_cast<uint8_t>(static_cast<uint16_t>(s) >> 8));
+        }
+    write_file_atomic(a.str("output", ""), raw);
+  }
+  std::fprintf(stderr, "%s: %u frames decoded, %u errors, %u frames skipped\n", path.c_str(),
+               d.summary.frames, d.summary.errors, d.summary.skipped);
+  return d.summary.errors || d.summary.skipped ? 1 : 0;
+}
+
+void usage() {
+  std::puts(
+      "usage: gv <verb> [options]   (gv <verb> --help for each)\n"
+      "  demo     encode, decode and verify the bundled synthetic animation\n"
+      "  synth    encode a synthetic geometry video (ball, torus, tube)\n"
+      "  info     print a stream's header and packets\n"
+      "  decode   decode a stream through the reference model");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h")) {
+    usage();
+    return argc < 2 ? 2 : 0;
+  }
+  const std::string verb = argv[1];
+  try {
+    const std::vector<std::string> flags = {"help", "json", "md5", "lossless"};
+    const Args a = parse(argc, argv, 2, flags);
+    if (verb == "demo") return cmd_demo(a);
+    if (verb == "synth") return cmd_synth(a);
+    if (verb == "info") return cmd_info(a);
+    if (verb == "decode") return cmd_decode(a);
+    std::fprintf(stderr, "gv: unknown verb '%s'\n", verb.c_str());
+    usage();
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "gv %s: %s\n", verb.c_str(), e.what());
+    return 1;
+  }
+}

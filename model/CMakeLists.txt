@@ -1,0 +1,9 @@
+# The reference model. gv_model is the decoder: freestanding-safe, so it is compiled without
+# exceptions or RTTI (a use of either is a build error). gv_model_enc is the encoder half.
+add_library(gv_model STATIC
+  bits.cpp entropy.cpp idwt.cpp syntax.cpp weights.cpp affine.cpp blend.cpp stitch.cpp decoder.cpp)
+target_include_directories(gv_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_compile_options(gv_model PRIVATE -fno-exceptions -fno-rtti)
+
+add_library(gv_model_enc STATIC entropy_enc.cpp syntax_enc.cpp)
+target_link_libraries(gv_model_enc PUBLIC gv_model)

@@ -1,0 +1,24 @@
+// gv reference model, kernel `blend`: the B-frame predictor alpha*P0 + beta*P1 + gamma per
+// channel, global or per patch with the weights of weights.hpp (thesis eq. 6.3-6.5;
+// docs/bitstream.md §11). P0 and P1 are the `affine` outputs of the two references.
+#pragma once
+
+#include "common.hpp"
+#include "weights.hpp"
+
+namespace gv {
+
+struct BlendParams {
+  const int32_t* coefs;  // count x 9: alpha_x beta_x gamma_x alpha_y ... gamma_z
+  int count;             // 1: global; P*P: local
+  int frac;              // Fb: alpha = coef * 2^-Fb
+  int gfrac;             // Fg: gamma = coef * 2^-Fg samples
+};
+
+// y_c = clamp((alpha_c*P0_c + beta_c*P1_c + (gamma_c << (Fb - Fg)) + 2^(Fb-1)) >> Fb);
+// out_c = (sum_k W_k * y_c[patch_k] + 128) >> 8.
+void blend(const Sample* const p0[kChannels], const Sample* const p1[kChannels],
+           Sample* const out[kChannels], int n, int bit_depth, const BlendParams& b,
+           const WeightEntry* weights);
+
+}  // namespace gv

@@ -1,0 +1,283 @@
+// gv reference model: frame and stream decoding (docs/bitstream.md §12-§13).
+#include "decoder.hpp"
+
+#include "affine.hpp"
+#include "blend.hpp"
+#include "idwt.hpp"
+
+namespace gv {
+
+namespace {
+
+constexpr size_t kAlign = 64;
+inline size_t align_up(size_t v) { return (v + kAlign - 1) & ~(kAlign - 1); }
+
+// Carves consecutive aligned regions out of one buffer; with base == nullptr it only measures.
+struct Carver {
+  uint8_t* base;
+  size_t used = 0;
+  template <typename T>
+  T* take(size_t count) {
+    const size_t at = align_up(used);
+    used = at + count * sizeof(T);
+    return base ? reinterpret_cast<T*>(base + at) : nullptr;
+  }
+};
+
+struct Layout {
+  Coef* coef;
+  Coef* line;
+  uint8_t* ework;
+  size_t ework_len;
+  Sample* frames;     // 5 frames x 3 channels x m*m: stores 0..2, pred, p1
+  WeightEntry* weights;
+  uint8_t* wscratch;
+  size_t wscratch_len;
+  uint32_t* plan0_start;
+  uint32_t* plan0_member;
+  uint32_t* plan_start;
+  uint32_t* plan_member;
+  int32_t* affine0;
+  int32_t* affine1;
+  int32_t* blend;
+  size_t total;
+};
+
+Layout carve(const SequenceHeader& h, int lod, uint8_t* base) {
+  Carver c{base};
+  Layout l{};
+  const int n = h.n, m = lod_size(n, lod);
+  const size_t area = static_cast<size_t>(n) * n, marea = static_cast<size_t>(m) * m;
+  const size_t patches = static_cast<size_t>(kMaxPatchGrid) * kMaxPatchGrid;
+  l.coef = c.take<Coef>(area);
+  l.line = c.take<Coef>(static_cast<size_t>(n));
+  l.ework_len = entropy_workspace_bytes(n, h.levels);
+  l.ework = c.take<uint8_t>(l.ework_len);
+  l.frames = c.take<Sample>(5 * kChannels * marea);
+  l.weights = c.take<WeightEntry>(weight_entries(n));
+  l.wscratch_len = weights_scratch_bytes(n);
+  l.wscratch = c.take<uint8_t>(l.wscratch_len);
+  l.plan0_start = c.take<uint32_t>(stitch_plan_words(n));
+  l.plan0_member = c.take<uint32_t>(stitch_plan_words(n));
+  l.plan_start = c.take<uint32_t>(stitch_plan_words(n));
+  l.plan_member = c.take<uint32_t>(stitch_plan_words(n));
+  l.affine0 = c.take<int32_t>(patches * kAffineCoefs);
+  l.affine1 = c.take<int32_t>(patches * kAffineCoefs);
+  l.blend = c.take<int32_t>(patches * kBlendCoefs);
+  l.total = c.used + kAlign;  // room to align the caller's base pointer
+  return l;
+}
+
+}  // namespace
+
+size_t Decoder::workspace_bytes(const SequenceHeader& h, int lod) {
+  return carve(h, lod, nullptr).total;
+}
+
+Status Decoder::start(const SequenceHeader& h, int lod, uint8_t* ws, size_t ws_len) {
+  started_ = false;
+  if (lod < 0 || lod > h.levels) return Status::kBadGrid;
+  const size_t need = workspace_bytes(h, lod);
+  if (ws_len < need) return Status::kWorkspaceTooSmall;
+  uint8_t* base = reinterpret_cast<uint8_t*>(align_up(reinterpret_cast<uintptr_t>(ws)));
+  const Layout l = carve(h, lod, base);
+  h_ = h;
+  lod_ = lod;
+  m_ = lod_size(h.n, lod);
+  coef_ = l.coef;
+  line_ = l.line;
+  ework_ = l.ework;
+  ework_len_ = l.ework_len;
+  const size_t marea = static_cast<size_t>(m_) * m_;
+  Sample* f = l.frames;
+  for (int s = 0; s < 3; ++s)
+    for (int c = 0; c < kChannels; ++c) store_[s][c] = f + (s * kChannels + c) * marea;
+  for (int c = 0; c < kChannels; ++c) {
+    pred_[c] = f + (3 * kChannels + c) * marea;
+    p1_[c] = f + (4 * kChannels + c) * marea;
+  }
+  weights_ = l.weights;
+  affine_[0] = l.affine0;
+  affine_[1] = l.affine1;
+  blend_ = l.blend;
+  const StitchPlan plan0 = build_stitch_plan(h, 0, l.plan0_start, l.plan0_member);
+  plan_ = build_stitch_plan(h, lod, l.plan_start, l.plan_member);
+  const Status st = derive_weights(h, plan0, weights_, l.wscratch, l.wscratch_len);
+  if (st != Status::kOk) return st;
+  weights_lod(weights_, h.n, lod);
+  h_.stitch_groups = h_.stitch_runs = nullptr;  // the view is not kept
+  reset_references();
+  started_ = true;
+  return Status::kOk;
+}
+
+int Decoder::find_ref(uint32_t display) const {
+  for (int s = 1; s >= 0; --s)
+    if (slot_[s] >= 0 && slot_display_[s] == display) return slot_[s];
+  return -1;
+}
+
+Status Decoder::predict(const FrameHeader& fh, const Sample* const** pred) {
+  if (!started_) return Status::kNoSequenceHeader;
+  int ref[2] = {-1, -1};
+  const int nrefs = fh.type == FrameType::kB ? 2 : (fh.type == FrameType::kP ? 1 : 0);
+  for (int r = 0; r < nrefs; ++r) {
+    ref[r] = find_ref(fh.ref[r]);
+    if (ref[r] < 0) return Status::kBadReference;
+  }
+  const Status st = parse_side(h_, fh, affine_[0], affine_[1], blend_);
+  if (st != Status::kOk) return st;
+  const int bd = h_.bit_depth;
+  *pred = nullptr;  // I-frame: the prediction is 0 (§12.2)
+  for (int r = 0; r < nrefs; ++r) {
+    const Sample* const* src = store_[ref[r]];
+    if (fh.tmode[r] == TransformMode::kIdentity) {
+      for (int c = 0; c < kChannels; ++c) predp_[r][c] = src[c];
+      continue;
+    }
+    Sample* const* dst = r == 0 ? pred_ : p1_;
+    const AffineParams ap{affine_[r], transform_count(h_, fh.tmode[r]), fh.affine_frac,
+                          fh.translation_frac};
+    affine(src, dst, m_, bd, ap, weights_);
+    for (int c = 0; c < kChannels; ++c) predp_[r][c] = dst[c];
+  }
+  if (nrefs == 1) *pred = predp_[0];
+  if (nrefs == 2) {
+    const BlendParams bp{blend_, blend_count(h_, fh.bmode), fh.blend_frac, fh.gamma_frac};
+    // The output may alias P0 (pred_): blend reads sample i of each input before writing it.
+    blend(predp_[0], predp_[1], pred_, m_, bd, bp, weights_);
+    for (int c = 0; c < kChannels; ++c) predp_[0][c] = pred_[c];
+    *pred = predp_[0];
+  }
+  return Status::kOk;
+}
+
+Status Decoder::decode_frame(const uint8_t* payload, size_t len, DecodedFrame* out) {
+  if (!started_) return Status::kNoSequenceHeader;
+  FrameHeader fh;
+  Status st = parse_frame_header(payload, len, &fh);
+  if (st != Status::kOk) return st;
+  const Sample* const* pred = nullptr;
+  st = predict(fh, &pred);
+  if (st != Status::kOk) return st;
+
+  const int bd = h_.bit_depth;
+  int dst = 0;
+  while (dst == slot_[0] || dst == slot_[1]) ++dst;
+  Sample* const* rec = store_[dst];
+  const size_t marea = static_cast<size_t>(m_) * m_;
+  const int32_t lo = sample_min(bd), hi = sample_max(bd);
+  for (int c = 0; c < kChannels; ++c) {
+    const ChannelParams cp{h_.n, h_.levels, bd, h_.shifts, fh.top_plane[c]};
+    st = decode_channel(fh.payload[c], fh.payload_len[c], cp, coef_, ework_, ework_len_,
+                        &out->stats[c]);
+    if (st != Status::kOk) return st;
+    lod_select(coef_, h_.n, lod_);
+    idwt(coef_, m_, h_.levels - lod_, h_.filter, bd, line_);
+    Sample* o = rec[c];
+    if (pred) {
+      const Sample* p = pred[c];
+      for (size_t i = 0; i < marea; ++i) o[i] = static_cast<Sample>(clamp32(p[i] + coef_[i], lo, hi));
+    } else {
+      for (size_t i = 0; i < marea; ++i) o[i] = static_cast<Sample>(clamp32(coef_[i], lo, hi));
+    }
+  }
+  stitch(rec, plan_);
+
+  if (fh.type != FrameType::kB) {
+    slot_[0] = slot_[1];
+    slot_display_[0] = slot_display_[1];
+    slot_[1] = dst;
+    slot_display_[1] = fh.display;
+  }
+  out->display = fh.display;
+  out->type = fh.type;
+  out->n = m_;
+  for (int c = 0; c < kChannels; ++c) out->plane[c] = rec[c];
+  return Status::kOk;
+}
+
+Status peek_sequence_header(const uint8_t* data, size_t len, SequenceHeader* h) {
+  Packet p;
+  const Status st = parse_packet(data, len, &p);
+  if (st != Status::kOk) return st;
+  if (p.type != PacketType::kSequence) return Status::kNoSequenceHeader;
+  return parse_sequence_header(p.payload, p.payload_len, h);
+}
+
+namespace {
+
+bool is_footer(const uint8_t* p, size_t left) {
+  if (left != kFooterBytes) return false;
+  for (int i = 0; i < 4; ++i)
+    if (p[8 + i] != kFooterMagic[i]) return false;
+  return true;
+}
+
+size_t next_sync(const uint8_t* data, size_t len, size_t from) {
+  for (size_t i = from; i + 4 <= len; ++i)
+    if (data[i] == kSync[0] && data[i + 1] == kSync[1] && data[i + 2] == kSync[2] &&
+        data[i + 3] == kSync[3])
+      return i;
+  return len;
+}
+
+}  // namespace
+
+Status decode_stream(const uint8_t* data, size_t len, int lod, uint8_t* ws, size_t ws_len,
+                     const StreamSink& sink, StreamSummary* summary) {
+  Decoder dec;
+  StreamSummary sum{};
+  bool need_i = true;
+  size_t pos = 0;
+  auto fail = [&](size_t at, Status s, bool skipped) {
+    if (skipped) ++sum.skipped; else ++sum.errors;
+    if (sink.error) sink.error(sink.ctx, at, s, skipped);
+  };
+  while (pos < len) {
+    if (is_footer(data + pos, len - pos)) { sum.footer = true; break; }
+    Packet pk;
+    const Status st = parse_packet(data + pos, len - pos, &pk);
+    if (st != Status::kOk) {
+      fail(pos, st, false);
+      need_i = true;
+      dec.reset_references();
+      pos = next_sync(data, len, pos + 1);
+      continue;
+    }
+    if (pk.type == PacketType::kSequence) {
+      SequenceHeader h;
+      Status hs = parse_sequence_header(pk.payload, pk.payload_len, &h);
+      if (hs == Status::kOk) hs = dec.start(h, lod, ws, ws_len);
+      if (hs != Status::kOk) fail(pos, hs, false);
+      need_i = true;
+    } else if (pk.type == PacketType::kFrame) {
+      if (!dec.started()) {
+        fail(pos, Status::kNoSequenceHeader, false);
+      } else if (need_i && (pk.payload_len < 1 || pk.payload[0] != 0)) {
+        fail(pos, Status::kBadReference, true);
+      } else {
+        DecodedFrame f;
+        const Status fs = dec.decode_frame(pk.payload, pk.payload_len, &f);
+        if (fs != Status::kOk) {
+          fail(pos, fs, false);
+          need_i = true;
+          dec.reset_references();
+        } else {
+          need_i = false;
+          ++sum.frames;
+          if (sink.frame) sink.frame(sink.ctx, f);
+        }
+      }
+    } else {
+      uint32_t count;
+      const Status is = parse_index_count(pk.payload, pk.payload_len, &count);
+      if (is != Status::kOk) fail(pos, is, false);
+    }
+    pos += pk.total_len;
+  }
+  if (summary) *summary = sum;
+  return dec.started() || sum.frames ? Status::kOk : Status::kNoSequenceHeader;
+}
+
+}  // namespace gv
