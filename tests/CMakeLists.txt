@@ -1,1 +1,38 @@
+# GoogleTest suites under CTest. Labels: model, host, robustness, vectors, cli.
+find_package(GTest REQUIRED)
+include(GoogleTest)
 
+function(gv_test name label)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE gv_host GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE GV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+gv_test(model_entropy_test model model_entropy_test.cpp)
+gv_test(model_idwt_test model model_idwt_test.cpp)
+gv_test(model_kernels_test model model_kernels_test.cpp)
+gv_test(model_syntax_test model model_syntax_test.cpp)
+gv_test(decoder_test model decoder_test.cpp)
+gv_test(vectors_test vectors vectors_test.cpp)
+
+# The robustness suite links its own copy of the model built with AddressSanitizer and
+# UndefinedBehaviorSanitizer, so an out-of-bounds read or an overflow fails the test.
+get_target_property(GV_MODEL_SOURCES gv_model SOURCES)
+list(TRANSFORM GV_MODEL_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/model/)
+add_executable(robustness_test robustness_test.cpp ${GV_MODEL_SOURCES}
+  ${PROJECT_SOURCE_DIR}/model/entropy_enc.cpp ${PROJECT_SOURCE_DIR}/model/syntax_enc.cpp)
+target_include_directories(robustness_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_options(robustness_test PRIVATE -fsanitize=address,undefined -fno-sanitize-recover=all -O1 -g)
+target_link_options(robustness_test PRIVATE -fsanitize=address,undefined)
+target_link_libraries(robustness_test PRIVATE GTest::gtest_main)
+gtest_discover_tests(robustness_test PROPERTIES LABELS robustness DISCOVERY_TIMEOUT 60)
+
+# The conformance-vector generator (tests/vectors/README.md).
+add_executable(make_vectors vectors/make_vectors.cpp)
+target_link_libraries(make_vectors PRIVATE gv_host)
+
+# Command-line behaviour: help, bad input, exit codes, no partial files.
+add_test(NAME cli_test COMMAND ${CMAKE_COMMAND} -DGV=$<TARGET_FILE:gv> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.cmake)
+set_tests_properties(cli_test PROPERTIES LABELS cli)
