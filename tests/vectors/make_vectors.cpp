@@ -1,1 +1,118 @@
-int main() { return 0; }
+// Generates the conformance vectors in tests/vectors (see README.md there):
+//   make_vectors <dir>   writes <name>.gv and <name>.md5 for every vector below.
+// Each stream is checked before it is written: the model's stream decoder must reproduce the
+// encoder's reconstruction of every frame, and lossless vectors must reproduce the source.
+#include <cstdio>
+#include <map>
+#include <stdexcept>
+#include <string>
+
+#include "host/encoder.hpp"
+#include "host/io.hpp"
+#include "host/synth.hpp"
+#include "model/decoder.hpp"
+
+namespace {
+
+using namespace gv;
+
+struct Vector {
+  const char* name;
+  const char* sequence;
+  int n, frames, gop, bframes, patches;
+  Filter filter;
+  TransformMode pmode;
+  BlendMode bmode;
+  double bpv;  // 0: lossless
+  int lods;    // also write <name>.lodK.md5 for K = 1..lods
+};
+
+constexpr Vector kVectors[] = {
+    {"i_ball33_lossless_legall53", "ball", 33, 3, 1, 0, 1, Filter::kLeGall53, TransformMode::kIdentity, BlendMode::kGlobal, 0, 0},
+    {"p_torus33_local_dd137", "torus", 33, 8, 8, 0, 2, Filter::kDD137, TransformMode::kLocal, BlendMode::kGlobal, 2.0, 0},
+    {"b_tube33_localblend_dd97", "tube", 33, 9, 9, 2, 2, Filter::kDD97, TransformMode::kLocal, BlendMode::kLocal, 2.0, 0},
+    {"gop_ball65_global_dd137", "ball", 65, 12, 6, 1, 4, Filter::kDD137, TransformMode::kGlobal, BlendMode::kGlobal, 1.0, 2},
+    {"lowrate_torus17_identity_legall53", "torus", 17, 6, 3, 1, 1, Filter::kLeGall53, TransformMode::kIdentity, BlendMode::kGlobal, 0.3, 0},
+};
+
+std::string md5_lines(const std::vector<uint8_t>& s, int lod, std::map<uint32_t, Frame>* frames) {
+  SequenceHeader h;
+  if (peek_sequence_header(s.data(), s.size(), &h) != Status::kOk) throw std::runtime_error("bad header");
+  std::vector<uint8_t> ws(Decoder::workspace_bytes(h, lod));
+  struct Ctx { std::string out; std::map<uint32_t, Frame>* frames; } ctx{"", frames};
+  StreamSink sink;
+  sink.ctx = &ctx;
+  sink.frame = [](void* p, const DecodedFrame& f) {
+    Ctx& c = *static_cast<Ctx*>(p);
+    const size_t area = static_cast<size_t>(f.n) * f.n;
+    std::vector<uint8_t> b;
+    Frame fr;
+    fr.n = f.n;
+    for (int ch = 0; ch < 3; ++ch) {
+      fr.c[ch].assign(f.plane[ch], f.plane[ch] + area);
+      for (size_t i = 0; i < area; ++i) {
+        b.push_back(static_cast<uint8_t>(static_cast<uint16_t>(f.plane[ch][i])));
+        b.push_back(static_cast<uint8_t>(static_cast<uint16_t>(f.plane[ch][i]) >> 8));
+      }
+    }
+    if (c.frames) (*c.frames)[f.display] = fr;
+    c.out += std::to_string(f.display) + " " + md5_hex(b.data(), b.size()) + "\n";
+  };
+  sink.error = [](void*, size_t off, Status st, bool) {
+    throw std::runtime_error("decode error at byte " + std::to_string(off) + ": " + status_text(st));
+  };
+  StreamSummary sum;
+  decode_stream(s.data(), s.size(), lod, ws.data(), ws.size(), sink, &sum);
+  return ctx.out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 2 || std::string(argv[1]) == "--help") {
+    std::puts("usage: make_vectors DIR\nWrites the conformance vectors (<name>.gv, <name>.md5) into DIR.");
+    return argc == 2 ? 0 : 2;
+  }
+  const std::string dir = argv[1];
+  try {
+    for (const Vector& v : kVectors) {
+      const GeometryVideo video = synth::by_name(v.sequence, v.n, v.frames);
+      EncodeConfig c;
+      c.n = v.n;
+      c.frames = v.frames;
+      c.gop = v.gop;
+      c.bframes = v.bframes;
+      c.patches = v.patches;
+      c.filter = v.filter;
+      c.pmode = v.pmode;
+      c.bmode = v.bmode;
+      c.lossless = v.bpv == 0;
+      c.bpv = v.bpv == 0 ? 1 : v.bpv;
+      const EncodeResult r = encode_video(video, c);
+      std::map<uint32_t, Frame> frames;
+      const std::string md5 = md5_lines(r.stream, 0, &frames);
+      if (frames.size() != static_cast<size_t>(v.frames)) throw std::runtime_error(std::string(v.name) + ": frames lost");
+      for (auto& [t, f] : frames) {
+        if (f.c != r.recon.at(t).c) throw std::runtime_error(std::string(v.name) + ": decoder differs from encoder at frame " + std::to_string(t));
+        if (v.bpv == 0) {
+          const Frame src = quantize(video.frames[t], r.q);
+          for (int ch = 0; ch < 3; ++ch)
+            for (size_t i = 0; i < src.c[ch].size(); ++i)
+              if (std::abs(src.c[ch][i] - f.c[ch][i]) > 1)
+                throw std::runtime_error(std::string(v.name) + ": lossless vector differs from its source");
+        }
+      }
+      write_file_atomic(dir + "/" + v.name + ".gv", r.stream);
+      write_file_atomic(dir + "/" + v.name + ".md5", std::vector<uint8_t>(md5.begin(), md5.end()));
+      for (int lod = 1; lod <= v.lods; ++lod) {
+        const std::string m = md5_lines(r.stream, lod, nullptr);
+        write_file_atomic(dir + "/" + v.name + ".lod" + std::to_string(lod) + ".md5", std::vector<uint8_t>(m.begin(), m.end()));
+      }
+      std::printf("%-36s %7zu bytes, %d frames\n", v.name, r.stream.size(), v.frames);
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "make_vectors: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
