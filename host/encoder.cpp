@@ -247,7 +247,7 @@ void StreamEncoder::add(const FramePlan& plan, const Frame& target) {
 
   // Residual, forward wavelet, embedded coding.
   const size_t area = static_cast<size_t>(n) * n;
-  std::vector<Coef> res(area), line(static_cast<size_t>(n));
+  std::vector<Coef> res(area), line(area);
   for (int c = 0; c < kChannels; ++c) {
     for (size_t i = 0; i < area; ++i) res[i] = target.c[c][i] - (pred ? pred[c][i] : 0);
     if (fdwt(res.data(), n, header_.levels, header_.filter, header_.bit_depth, line.data()) != Status::kOk)

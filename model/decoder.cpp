@@ -50,7 +50,7 @@ Layout carve(const SequenceHeader& h, int lod, uint8_t* base) {
   const size_t area = static_cast<size_t>(n) * n, marea = static_cast<size_t>(m) * m;
   const size_t patches = static_cast<size_t>(kMaxPatchGrid) * kMaxPatchGrid;
   l.coef = c.take<Coef>(area);
-  l.line = c.take<Coef>(static_cast<size_t>(n));
+  l.line = c.take<Coef>(area);  // idwt scratch: the transposed level grid
   l.ework_len = entropy_workspace_bytes(n, h.levels);
   l.ework = c.take<uint8_t>(l.ework_len);
   l.frames = c.take<Sample>(5 * kChannels * marea);

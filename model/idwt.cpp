@@ -6,7 +6,9 @@ namespace gv {
 
 namespace {
 
-// One lifting step: target[i] +/-= (sum_k coef[k] * source[i + off[k]] + round) >> shift.
+// Lifting steps as compile-time taps: target[i] +/-= (sum_k coef[k] * src[i + off[k]] + round) >> shift.
+// LeGall 5/3 (JPEG 2000 reversible); Deslauriers-Dubuc 9/7 and 13/7 as in Dirac (BBC Dirac
+// specification 2.2, section 15.4.4). All have unit DC gain and integer taps (x9 = (x << 3) + x).
 struct Step {
   int taps;
   int off[4];
@@ -15,12 +17,9 @@ struct Step {
   int shift;
 };
 struct FilterDef {
-  Step predict;  // on s, updates d (subtracted in analysis)
-  Step update;   // on d, updates s (added in analysis)
+  Step predict;  // reads s, updates d (subtracted in analysis)
+  Step update;   // reads d, updates s (added in analysis)
 };
-
-// Filter taps. LeGall 5/3 (JPEG 2000 reversible); Deslauriers-Dubuc 9/7 and 13/7 as in Dirac
-// (BBC Dirac specification 2.2, section 15.4.4). All have unit DC gain and integer taps.
 constexpr FilterDef kFilters[kFilterCount] = {
     // 5/3: d -= (s[i] + s[i+1]) >> 1;  s += (d[i-1] + d[i] + 2) >> 2
     {{2, {0, 1, 0, 0}, {1, 1, 0, 0}, 0, 1}, {2, {-1, 0, 0, 0}, {1, 1, 0, 0}, 2, 2}},
@@ -45,91 +44,144 @@ inline int mirror_d(int i, int m) {
   return i >= m ? p - 1 - i : i;
 }
 
+// Datapath limits. Synthesis clamps; analysis records whether it would have had to.
 struct Range {
   int32_t lo, hi;
   bool overflow = false;
-  int32_t fit(int32_t v) {
-    if (v < lo) { overflow = true; return lo; }
-    if (v > hi) { overflow = true; return hi; }
-    return v;
-  }
 };
 
-// Lifting on a deinterleaved line: s = line[0..m], d = line[m+1..2m].
-// dir = +1 analysis, -1 synthesis.
-void lift_line(Coef* line, int m, const FilterDef& f, int dir, Range& r) {
-  Coef* s = line;
-  Coef* d = line + m + 1;
-  auto predict = [&](int i) {
-    int32_t acc = f.predict.round;
-    for (int k = 0; k < f.predict.taps; ++k)
-      acc += f.predict.coef[k] * s[mirror_s(i + f.predict.off[k], m)];
-    return acc >> f.predict.shift;
-  };
-  auto update = [&](int i) {
-    int32_t acc = f.update.round;
-    for (int k = 0; k < f.update.taps; ++k)
-      acc += f.update.coef[k] * d[mirror_d(i + f.update.off[k], m)];
-    return acc >> f.update.shift;
-  };
-  if (dir > 0) {
-    for (int i = 0; i < m; ++i) d[i] = r.fit(d[i] - predict(i));
-    for (int i = 0; i <= m; ++i) s[i] = r.fit(s[i] + update(i));
+template <bool kAnalysis>
+inline int32_t fit(int32_t v, Range& r, int32_t& ov) {
+  if constexpr (kAnalysis) {
+    ov |= (v < r.lo) | (v > r.hi);
+    return v;
   } else {
-    for (int i = 0; i <= m; ++i) s[i] = r.fit(s[i] - update(i));
-    for (int i = 0; i < m; ++i) d[i] = r.fit(d[i] + predict(i));
+    return v < r.lo ? r.lo : (v > r.hi ? r.hi : v);
   }
 }
 
-// Horizontal pass over every row of the level grid (row stride st*n, column stride st).
-void rows_pass(Coef* data, int n, int st, int g, const FilterDef& f, int dir, Range& r, Coef* tmp) {
+template <int F>
+inline int32_t taps(const Step& s, const Coef* const* a, size_t j) {
+  int32_t acc = s.round;
+  for (int k = 0; k < s.taps; ++k) acc += s.coef[k] * a[k][j];
+  return acc >> s.shift;
+}
+
+// One lifting step over a line held as two arrays: tgt[i] +/-= taps(src around i).
+// src has ns entries, mirrored by `ms` (whole-sample for s, half-sample for d).
+// Analysis subtracts the prediction and adds the update; synthesis undoes both.
+template <bool kAnalysis, bool kPredict>
+inline int32_t apply(int32_t t, int32_t v) {
+  if constexpr (kAnalysis == kPredict) return t - v;
+  else return t + v;
+}
+
+// Vertical pass: the same lifting applied to whole grid rows (column x at x*st).
+template <int F, bool kAnalysis, bool kPredict>
+void cols_step(Coef* data, int n, int st, int g, Range& r, int32_t& ov) {
+  constexpr Step sp = kPredict ? kFilters[F].predict : kFilters[F].update;
   const int m = (g - 1) / 2;
-  for (int y = 0; y < g; ++y) {
-    Coef* row = data + static_cast<size_t>(y) * st * n;
-    for (int i = 0; i <= m; ++i) tmp[i] = row[2 * i * st];
-    for (int i = 0; i < m; ++i) tmp[m + 1 + i] = row[(2 * i + 1) * st];
-    lift_line(tmp, m, f, dir, r);
-    for (int i = 0; i <= m; ++i) row[2 * i * st] = tmp[i];
-    for (int i = 0; i < m; ++i) row[(2 * i + 1) * st] = tmp[m + 1 + i];
+  const size_t rs = static_cast<size_t>(st) * n;
+  const int count = kPredict ? m : m + 1;
+  for (int i = 0; i < count; ++i) {
+    Coef* t = data + (kPredict ? static_cast<size_t>(2 * i + 1) : static_cast<size_t>(2 * i)) * rs;
+    const Coef* a[4] = {};
+    for (int k = 0; k < sp.taps; ++k) {
+      const int src_row = kPredict ? 2 * mirror_s(i + sp.off[k], m) : 2 * mirror_d(i + sp.off[k], m) + 1;
+      a[k] = data + static_cast<size_t>(src_row) * rs;
+    }
+    int32_t lov = 0;
+    if (st == 1) {
+      // Distinct grid rows: the target never aliases a tap row.
+      Coef* __restrict tr = t;
+      const Coef* __restrict a0 = a[0];
+      const Coef* __restrict a1 = a[1];
+      const Coef* __restrict a2 = sp.taps > 2 ? a[2] : a[0];
+      const Coef* __restrict a3 = sp.taps > 3 ? a[3] : a[0];
+      const int32_t lo = r.lo, hi = r.hi;
+      for (int x = 0; x < g; ++x) {
+        int32_t acc = sp.round + sp.coef[0] * a0[x] + sp.coef[1] * a1[x];
+        if constexpr (sp.taps > 2) acc += sp.coef[2] * a2[x] + sp.coef[3] * a3[x];
+        const int32_t v = apply<kAnalysis, kPredict>(tr[x], acc >> sp.shift);
+        if constexpr (kAnalysis) {
+          lov |= (v < lo) | (v > hi);
+          tr[x] = v;
+        } else {
+          tr[x] = v < lo ? lo : (v > hi ? hi : v);
+        }
+      }
+    } else {
+      for (int x = 0; x < g; ++x) {
+        const size_t j = static_cast<size_t>(x) * st;
+        t[j] = fit<kAnalysis>(apply<kAnalysis, kPredict>(t[j], taps<F>(sp, a, j)), r, lov);
+      }
+    }
+    ov |= lov;
   }
 }
 
-// Vertical pass: the same lifting, applied to whole grid rows at once (column j at j*st).
-void cols_pass(Coef* data, int n, int st, int g, const FilterDef& f, int dir, Range& r) {
-  const int m = (g - 1) / 2;
-  const size_t rs = static_cast<size_t>(st) * n;  // one grid row
-  auto srow = [&](int i) { return data + static_cast<size_t>(2 * mirror_s(i, m)) * rs; };
-  auto drow = [&](int i) { return data + static_cast<size_t>(2 * mirror_d(i, m) + 1) * rs; };
-  auto do_predict = [&](int sign) {
-    const Step& p = f.predict;
-    for (int i = 0; i < m; ++i) {
-      Coef* t = drow(i);
-      const Coef* a[4];
-      for (int k = 0; k < p.taps; ++k) a[k] = srow(i + p.off[k]);
-      for (int x = 0; x < g; ++x) {
-        const size_t j = static_cast<size_t>(x) * st;
-        int32_t acc = p.round;
-        for (int k = 0; k < p.taps; ++k) acc += p.coef[k] * a[k][j];
-        t[j] = r.fit(t[j] + sign * (acc >> p.shift));
+// Copies the g x g level grid (stride st) of `data` into `t` transposed, or back.
+void transpose_in(const Coef* data, int n, int st, int g, Coef* __restrict t) {
+  constexpr int kTile = 16;
+  for (int y0 = 0; y0 < g; y0 += kTile)
+    for (int x0 = 0; x0 < g; x0 += kTile) {
+      const int y1 = y0 + kTile < g ? y0 + kTile : g, x1 = x0 + kTile < g ? x0 + kTile : g;
+      for (int y = y0; y < y1; ++y) {
+        const Coef* row = data + static_cast<size_t>(y) * st * n;
+        for (int x = x0; x < x1; ++x) t[static_cast<size_t>(x) * g + y] = row[static_cast<size_t>(x) * st];
       }
     }
-  };
-  auto do_update = [&](int sign) {
-    const Step& u = f.update;
-    for (int i = 0; i <= m; ++i) {
-      Coef* t = srow(i);
-      const Coef* a[4];
-      for (int k = 0; k < u.taps; ++k) a[k] = drow(i + u.off[k]);
-      for (int x = 0; x < g; ++x) {
-        const size_t j = static_cast<size_t>(x) * st;
-        int32_t acc = u.round;
-        for (int k = 0; k < u.taps; ++k) acc += u.coef[k] * a[k][j];
-        t[j] = r.fit(t[j] + sign * (acc >> u.shift));
+}
+void transpose_out(Coef* data, int n, int st, int g, const Coef* __restrict t) {
+  constexpr int kTile = 16;
+  for (int y0 = 0; y0 < g; y0 += kTile)
+    for (int x0 = 0; x0 < g; x0 += kTile) {
+      const int y1 = y0 + kTile < g ? y0 + kTile : g, x1 = x0 + kTile < g ? x0 + kTile : g;
+      for (int y = y0; y < y1; ++y) {
+        Coef* row = data + static_cast<size_t>(y) * st * n;
+        for (int x = x0; x < x1; ++x) row[static_cast<size_t>(x) * st] = t[static_cast<size_t>(x) * g + y];
       }
     }
-  };
-  if (dir > 0) { do_predict(-1); do_update(+1); }
-  else { do_update(-1); do_predict(+1); }
+}
+
+// Horizontal pass over every row of the level grid: the vertical lifting on the transposed grid
+// (an implementation choice; the arithmetic is the one of §5.3 either way).
+template <int F, bool kAnalysis>
+void rows_pass(Coef* data, int n, int st, int g, Range& r, Coef* tmp, int32_t& ov) {
+  transpose_in(data, n, st, g, tmp);
+  if constexpr (kAnalysis) {
+    cols_step<F, true, true>(tmp, g, 1, g, r, ov);
+    cols_step<F, true, false>(tmp, g, 1, g, r, ov);
+  } else {
+    cols_step<F, false, false>(tmp, g, 1, g, r, ov);
+    cols_step<F, false, true>(tmp, g, 1, g, r, ov);
+  }
+  transpose_out(data, n, st, g, tmp);
+}
+
+template <int F>
+void idwt_t(Coef* data, int n, int levels, Range& r, Coef* tmp) {
+  int32_t ov = 0;
+  for (int l = levels; l >= 1; --l) {
+    const int st = 1 << (l - 1);
+    const int g = ((n - 1) >> (l - 1)) + 1;
+    cols_step<F, false, false>(data, n, st, g, r, ov);
+    cols_step<F, false, true>(data, n, st, g, r, ov);
+    rows_pass<F, false>(data, n, st, g, r, tmp, ov);
+  }
+}
+
+template <int F>
+bool fdwt_t(Coef* data, int n, int levels, Range& r, Coef* tmp) {
+  int32_t ov = 0;
+  for (int l = 1; l <= levels; ++l) {
+    const int st = 1 << (l - 1);
+    const int g = ((n - 1) >> (l - 1)) + 1;
+    rows_pass<F, true>(data, n, st, g, r, tmp, ov);
+    cols_step<F, true, true>(data, n, st, g, r, ov);
+    cols_step<F, true, false>(data, n, st, g, r, ov);
+  }
+  return ov != 0;
 }
 
 Range datapath(int bit_depth) {
@@ -146,26 +198,23 @@ bool grid_ok(int n, int levels) {
 }
 
 void idwt(Coef* data, int n, int levels, Filter f, int bit_depth, Coef* tmp) {
-  const FilterDef& fd = kFilters[static_cast<int>(f)];
   Range r = datapath(bit_depth);
-  for (int l = levels; l >= 1; --l) {
-    const int st = 1 << (l - 1);
-    const int g = ((n - 1) >> (l - 1)) + 1;
-    cols_pass(data, n, st, g, fd, -1, r);
-    rows_pass(data, n, st, g, fd, -1, r, tmp);
+  switch (f) {
+    case Filter::kLeGall53: idwt_t<0>(data, n, levels, r, tmp); break;
+    case Filter::kDD97: idwt_t<1>(data, n, levels, r, tmp); break;
+    case Filter::kDD137: idwt_t<2>(data, n, levels, r, tmp); break;
   }
 }
 
 Status fdwt(Coef* data, int n, int levels, Filter f, int bit_depth, Coef* tmp) {
-  const FilterDef& fd = kFilters[static_cast<int>(f)];
   Range r = datapath(bit_depth);
-  for (int l = 1; l <= levels; ++l) {
-    const int st = 1 << (l - 1);
-    const int g = ((n - 1) >> (l - 1)) + 1;
-    rows_pass(data, n, st, g, fd, +1, r, tmp);
-    cols_pass(data, n, st, g, fd, +1, r);
+  bool ov = false;
+  switch (f) {
+    case Filter::kLeGall53: ov = fdwt_t<0>(data, n, levels, r, tmp); break;
+    case Filter::kDD97: ov = fdwt_t<1>(data, n, levels, r, tmp); break;
+    case Filter::kDD137: ov = fdwt_t<2>(data, n, levels, r, tmp); break;
   }
-  return r.overflow ? Status::kRangeOverflow : Status::kOk;
+  return ov ? Status::kRangeOverflow : Status::kOk;
 }
 
 void lod_select(Coef* data, int n, int lod) {

@@ -13,7 +13,7 @@ namespace gv {
 // True if an n x n grid supports `levels` levels: (n-1) divisible by 2^levels, (n-1)>>levels >= 1.
 bool grid_ok(int n, int levels);
 
-// Inverse transform, all `levels` levels, in place over data[n*n]. `tmp` holds n words.
+// Inverse transform, all `levels` levels, in place over data[n*n]. `tmp` holds n*n words.
 // Every lifting result is clamped to [-2^(B+7), 2^(B+7)-1], so any input is safe.
 void idwt(Coef* data, int n, int levels, Filter f, int bit_depth, Coef* tmp);
 

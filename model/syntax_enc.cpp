@@ -15,7 +15,7 @@ std::vector<uint8_t> default_shifts(Filter f, int levels) {
   // the last per-level gain. shift = round(log2(norm / norm(HH_1))), clamped to 0..6.
   const int lv = std::min(levels, 8);
   const int n = (1 << lv) + 1;
-  std::vector<Coef> data(static_cast<size_t>(n) * n), tmp(static_cast<size_t>(n));
+  std::vector<Coef> data(static_cast<size_t>(n) * n), tmp(static_cast<size_t>(n) * n);
   auto norm_at = [&](int row, int col) {
     std::fill(data.begin(), data.end(), 0);
     constexpr int kImpulse = 1 << 12;

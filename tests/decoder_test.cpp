@@ -145,7 +145,7 @@ TEST(Decoder, AffineMotionCostsAlmostNothingAfterTheIFrame) {
       }
     const double rms = std::sqrt(se / (3.0 * src.c[0].size()));
     EXPECT_LT(rms, t == 0 ? 0.5 : 1.5 * t) << "frame " << t << " (in 16-bit sample units)";
-    if (t > 0) EXPECT_LE(enc.frames().back().payload_bytes, 0u);
+    if (t > 0) { EXPECT_EQ(enc.frames().back().payload_bytes, 0u); }
   }
 }
 

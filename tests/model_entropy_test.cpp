@@ -128,8 +128,8 @@ TEST(BitPlane, EveryCutDecodesWithinThePlaneBound) {
       ASSERT_LT(d, bound) << "cut " << cut << " coefficient " << i;
       err += d * d;
     }
-    if (cut == e.bytes.size()) EXPECT_EQ(err, 0);
-    if (st.planes_complete == e.top_plane) EXPECT_EQ(err, 0);
+    if (cut == e.bytes.size()) { EXPECT_EQ(err, 0); }
+    if (st.planes_complete == e.top_plane) { EXPECT_EQ(err, 0); }
     (void)prev_err;
     prev_err = err;
   }
@@ -138,7 +138,7 @@ TEST(BitPlane, EveryCutDecodesWithinThePlaneBound) {
 TEST(BitPlane, DistortionFallsWithRateOnAWaveletImage) {
   // A smooth image's wavelet coefficients: distortion must drop as the cut grows.
   const int n = 65, levels = 6;
-  std::vector<Coef> img(static_cast<size_t>(n) * n), tmp(n);
+  std::vector<Coef> img(static_cast<size_t>(n) * n), tmp(static_cast<size_t>(n) * n);
   for (int r = 0; r < n; ++r)
     for (int c = 0; c < n; ++c)
       img[static_cast<size_t>(r) * n + c] = static_cast<Coef>(20000 * std::sin(r * 0.07) * std::cos(c * 0.05));

@@ -22,7 +22,7 @@ TEST(Idwt, ForwardThenInverseIsExactOnEverySupportedSize) {
         const int n = (c << levels) + 1;
         if (n > 300 || n < kMinGrid) continue;
         ASSERT_TRUE(grid_ok(n, levels));
-        std::vector<Coef> img(static_cast<size_t>(n) * n), tmp(n);
+        std::vector<Coef> img(static_cast<size_t>(n) * n), tmp(static_cast<size_t>(n) * n);
         for (Coef& v : img) v = static_cast<Coef>(rng() % 65536) - 32768;
         const std::vector<Coef> src = img;
         ASSERT_EQ(fdwt(img.data(), n, levels, f, 16, tmp.data()), Status::kOk) << n;
@@ -108,7 +108,7 @@ TEST(Idwt, MatchesDoublePrecisionFilterBankWithinTheSpecBound) {
     for (int n : {9, 17, 33, 65, 129, 257}) {
       int levels = 0;
       while (grid_ok(n, levels + 1) && ((n - 1) >> (levels + 1)) >= 1) ++levels;
-      std::vector<Coef> c(static_cast<size_t>(n) * n), tmp(n);
+      std::vector<Coef> c(static_cast<size_t>(n) * n), tmp(static_cast<size_t>(n) * n);
       std::normal_distribution<double> nd(0, 3000);
       for (Coef& v : c) v = static_cast<Coef>(std::lround(nd(rng)));
       std::vector<double> r(c.begin(), c.end());
@@ -123,7 +123,7 @@ TEST(Idwt, MatchesDoublePrecisionFilterBankWithinTheSpecBound) {
 
 TEST(Idwt, DatapathClampMakesHostileInputSafe) {
   const int n = 33, levels = 5;
-  std::vector<Coef> c(static_cast<size_t>(n) * n), tmp(n);
+  std::vector<Coef> c(static_cast<size_t>(n) * n), tmp(static_cast<size_t>(n) * n);
   const Coef lim = 1 << (16 + kDatapathHeadroom);
   for (size_t i = 0; i < c.size(); ++i) c[i] = (i % 2) ? lim - 1 : -lim;
   idwt(c.data(), n, levels, Filter::kDD137, 16, tmp.data());  // UBSan would flag an overflow
@@ -135,7 +135,7 @@ TEST(Idwt, DatapathClampMakesHostileInputSafe) {
 
 TEST(Idwt, ForwardReportsDatapathOverflow) {
   const int n = 9;
-  std::vector<Coef> c(static_cast<size_t>(n) * n, 0), tmp(n);
+  std::vector<Coef> c(static_cast<size_t>(n) * n, 0), tmp(static_cast<size_t>(n) * n);
   for (size_t i = 0; i < c.size(); ++i) c[i] = (i % 2) ? 120 : -120;
   EXPECT_EQ(fdwt(c.data(), n, 3, Filter::kDD137, 8, tmp.data()), Status::kOk);
   for (size_t i = 0; i < c.size(); ++i) c[i] = (i % 2) ? (1 << 15) - 1 : -(1 << 15);
@@ -149,7 +149,7 @@ TEST(Idwt, ReducedLevelOfDetailGivesTheLowBand) {
   std::mt19937 rng(12);
   for (Filter f : kAll) {
     const int n = 65, levels = 6;
-    std::vector<Coef> img(static_cast<size_t>(n) * n), tmp(n);
+    std::vector<Coef> img(static_cast<size_t>(n) * n), tmp(static_cast<size_t>(n) * n);
     for (Coef& v : img) v = static_cast<Coef>(rng() % 20000) - 10000;
     for (int lod = 1; lod <= 3; ++lod) {
       std::vector<Coef> band = img;

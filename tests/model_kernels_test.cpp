@@ -115,7 +115,7 @@ TEST(Weights, MatchBruteForceDistanceSelectionAndNormalisation) {
     ASSERT_EQ(total, 256) << "sample " << i;
     for (size_t k = 0; k < cand.size(); ++k) {
       ASSERT_EQ(W.w[i * 4 + k].patch, cand[k].second) << "sample " << i << " entry " << k;
-      if (k > 0) ASSERT_EQ(W.w[i * 4 + k].weight, cand[k].first * 256 / sum) << "sample " << i;
+      if (k > 0) { ASSERT_EQ(W.w[i * 4 + k].weight, cand[k].first * 256 / sum) << "sample " << i; }
     }
   }
 }

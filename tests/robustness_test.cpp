@@ -52,7 +52,7 @@ std::vector<uint8_t> make_stream(int n, int levels) {
     const int bc = b == BlendMode::kLocal ? 4 : 1;
     f.blend.assign(static_cast<size_t>(bc) * 9, 1 << 13);
     for (int c = 0; c < 3; ++c) {
-      std::vector<Coef> img(static_cast<size_t>(n) * n), tmp(n);
+      std::vector<Coef> img(static_cast<size_t>(n) * n), tmp(static_cast<size_t>(n) * n);
       for (int y = 0; y < n; ++y)
         for (int x = 0; x < n; ++x)
           img[static_cast<size_t>(y) * n + x] = static_cast<Coef>(8000 * std::sin(0.2 * x + c) * std::cos(0.15 * y)) +
@@ -174,7 +174,7 @@ TEST(Robustness, EntropyDecoderOnRandomPayloads) {
     ASSERT_EQ(decode_channel(pay.data(), pay.size(), p, out.data(), work.data(), work.size(), &st), Status::kOk);
     const int32_t lim = 1 << (16 + kDatapathHeadroom);
     for (Coef c : out) ASSERT_TRUE(c >= -lim && c < lim);
-    std::vector<Coef> tmp(n);
+    std::vector<Coef> tmp(static_cast<size_t>(n) * n);
     idwt(out.data(), n, levels, Filter::kDD137, 16, tmp.data());
   }
 }

@@ -1,0 +1,244 @@
+// Reference-model throughput, single thread: each kernel, a P-frame without entropy decoding
+// (idwt x3 + affine with 16 patches + reconstruction + stitch), entropy decoding at 4 bits per
+// vertex of a 3000-vertex mesh, and a whole decode_frame, at 65^2, 129^2 and 257^2.
+// Rates: items_per_second = samples/s (3 channels x N^2 per frame), frames/s.
+#include <benchmark/benchmark.h>
+
+#include <cstring>
+#include <map>
+#include <memory>
+
+#include "host/encoder.hpp"
+#include "host/synth.hpp"
+#include "model/affine.hpp"
+#include "model/blend.hpp"
+#include "model/decoder.hpp"
+#include "model/entropy_enc.hpp"
+#include "model/idwt.hpp"
+#include "model/stitch.hpp"
+
+namespace {
+
+using namespace gv;
+
+// Per grid size: a torus P-frame (4x4 patches, overlap (N-1)/4 as in Table 6.2 at 257), its
+// reference, the model's coefficients and weights, and the encoded stream.
+struct Fixture {
+  int n = 0, levels = 0;
+  SequenceHeader h{};
+  std::vector<uint8_t> seq;
+  Frame ref, cur;
+  std::vector<Coef> coefs[3];
+  std::vector<WeightEntry> weights;
+  std::vector<uint32_t> start, member;
+  StitchPlan plan;
+  std::vector<int32_t> affine16, blend16;
+  std::vector<uint8_t> stream;        // I + P at 4 bpv of a 3000-vertex mesh
+  std::vector<uint8_t> p_payload;     // the P-frame packet payload of `stream`
+  EncodedChannel channel[3];          // I-frame channels, lossless
+};
+
+Fixture& fixture(int n) {
+  static std::map<int, std::unique_ptr<Fixture>> cache;
+  auto& slot = cache[n];
+  if (slot) return *slot;
+  slot = std::make_unique<Fixture>();
+  Fixture& f = *slot;
+  f.n = n;
+  f.levels = default_levels(n);
+  const GeometryVideo v = synth::torus(n, 2);
+  const Quantizer q = Quantizer::fit(v, 16);
+  f.ref = quantize(v.frames[0], q);
+  f.cur = quantize(v.frames[1], q);
+  SequenceParams sp;
+  sp.n = n;
+  sp.levels = f.levels;
+  sp.patch_grid = 4;
+  sp.overlap = (n - 1) / 4;
+  sp.stitch = v.stitch;
+  f.seq = write_sequence_payload(sp);
+  parse_sequence_header(f.seq.data(), f.seq.size(), &f.h);
+  f.start.resize(stitch_plan_words(n));
+  f.member.resize(stitch_plan_words(n));
+  f.plan = build_stitch_plan(f.h, 0, f.start.data(), f.member.data());
+  f.weights.resize(weight_entries(n));
+  std::vector<uint8_t> scratch(weights_scratch_bytes(n));
+  derive_weights(f.h, f.plan, f.weights.data(), scratch.data(), scratch.size());
+  std::vector<Coef> tmp(static_cast<size_t>(n) * n);
+  for (int c = 0; c < 3; ++c) {
+    f.coefs[c].assign(f.cur.c[c].begin(), f.cur.c[c].end());
+    fdwt(f.coefs[c].data(), n, f.levels, f.h.filter, 16, tmp.data());
+    const ChannelParams cp{n, f.levels, 16, f.h.shifts, 0};
+    encode_channel(f.coefs[c].data(), cp, &f.channel[c]);
+  }
+  f.affine16.assign(16 * 12, 0);
+  f.blend16.assign(16 * 9, 0);
+  for (int p = 0; p < 16; ++p) {
+    for (int k = 0; k < 12; ++k) f.affine16[p * 12 + k] = (k / 4 == k % 4) ? (1 << 20) - p : (k % 4 == 3 ? 40 * p : p);
+    for (int k = 0; k < 9; ++k) f.blend16[p * 9 + k] = k % 3 == 2 ? p : (1 << 13);
+  }
+  // The stream: an I-frame and a local P-frame, each cut to 4 bits/vertex x 3000 vertices.
+  StreamEncoder enc(sp);
+  FramePlan i;
+  i.budget_bytes = 3000 * 4 / 8;
+  enc.add(i, f.ref);
+  FramePlan p;
+  p.type = FrameType::kP;
+  p.display = 1;
+  p.ref[0] = 0;
+  p.tmode[0] = TransformMode::kLocal;
+  p.budget_bytes = 3000 * 4 / 8;
+  enc.add(p, f.cur);
+  f.stream = enc.finish();
+  const EncodedFrameInfo& pi = enc.frames()[1];
+  f.p_payload.assign(f.stream.begin() + pi.offset + kPacketHeaderBytes,
+                     f.stream.begin() + pi.offset + pi.bytes - 4);
+  return f;
+}
+
+void rates(benchmark::State& st, int n) {
+  st.SetItemsProcessed(static_cast<int64_t>(st.iterations()) * 3 * n * n);
+  st.counters["frames/s"] = benchmark::Counter(static_cast<double>(st.iterations()), benchmark::Counter::kIsRate);
+}
+
+struct Planes {
+  std::vector<Sample> c[3];
+  Sample* p[3];
+  explicit Planes(int n) {
+    for (int k = 0; k < 3; ++k) { c[k].assign(static_cast<size_t>(n) * n, 0); p[k] = c[k].data(); }
+  }
+};
+
+void BM_idwt(benchmark::State& st) {
+  Fixture& f = fixture(static_cast<int>(st.range(0)));
+  std::vector<Coef> work(f.coefs[0].size()), tmp(static_cast<size_t>(f.n) * f.n);
+  for (auto _ : st)
+    for (int c = 0; c < 3; ++c) {
+      std::memcpy(work.data(), f.coefs[c].data(), work.size() * sizeof(Coef));  // fresh input
+      idwt(work.data(), f.n, f.levels, f.h.filter, 16, tmp.data());
+      benchmark::DoNotOptimize(work.data());
+    }
+  rates(st, f.n);
+}
+
+void BM_affine(benchmark::State& st) {
+  Fixture& f = fixture(static_cast<int>(st.range(0)));
+  const int count = static_cast<int>(st.range(1));
+  Planes out(f.n);
+  const Sample* ref[3] = {f.ref.plane(0), f.ref.plane(1), f.ref.plane(2)};
+  const AffineParams ap{f.affine16.data(), count, 20, 8};
+  for (auto _ : st) {
+    affine(ref, out.p, f.n, 16, ap, f.weights.data());
+    benchmark::DoNotOptimize(out.p[0]);
+  }
+  rates(st, f.n);
+}
+
+void BM_blend(benchmark::State& st) {
+  Fixture& f = fixture(static_cast<int>(st.range(0)));
+  const int count = static_cast<int>(st.range(1));
+  Planes out(f.n);
+  const Sample* a[3] = {f.ref.plane(0), f.ref.plane(1), f.ref.plane(2)};
+  const Sample* b[3] = {f.cur.plane(0), f.cur.plane(1), f.cur.plane(2)};
+  const BlendParams bp{f.blend16.data(), count, 14, 8};
+  for (auto _ : st) {
+    blend(a, b, out.p, f.n, 16, bp, f.weights.data());
+    benchmark::DoNotOptimize(out.p[0]);
+  }
+  rates(st, f.n);
+}
+
+void BM_stitch(benchmark::State& st) {
+  Fixture& f = fixture(static_cast<int>(st.range(0)));
+  Planes fr(f.n);
+  for (int c = 0; c < 3; ++c) fr.c[c] = f.cur.c[c];
+  for (auto _ : st) {
+    stitch(fr.p, f.plan);
+    benchmark::DoNotOptimize(fr.p[0]);
+  }
+  rates(st, f.n);
+}
+
+// The target frame: idwt of three residual channels, local affine prediction from the
+// reference (16 patches), reconstruction with saturation, stitch. No entropy decoding.
+void BM_frame_P_no_entropy(benchmark::State& st) {
+  Fixture& f = fixture(static_cast<int>(st.range(0)));
+  std::vector<Coef> work(f.coefs[0].size()), tmp(static_cast<size_t>(f.n) * f.n);
+  Planes pred(f.n), rec(f.n);
+  const Sample* ref[3] = {f.ref.plane(0), f.ref.plane(1), f.ref.plane(2)};
+  const AffineParams ap{f.affine16.data(), 16, 20, 8};
+  const size_t area = static_cast<size_t>(f.n) * f.n;
+  for (auto _ : st) {
+    affine(ref, pred.p, f.n, 16, ap, f.weights.data());
+    for (int c = 0; c < 3; ++c) {
+      std::memcpy(work.data(), f.coefs[c].data(), area * sizeof(Coef));
+      idwt(work.data(), f.n, f.levels, f.h.filter, 16, tmp.data());
+      for (size_t i = 0; i < area; ++i)
+        rec.c[c][i] = static_cast<Sample>(clamp32(pred.c[c][i] + work[i], -32768, 32767));
+    }
+    stitch(rec.p, f.plan);
+    benchmark::DoNotOptimize(rec.p[0]);
+  }
+  rates(st, f.n);
+}
+
+// Entropy decoding of an I-frame cut to 4 bits/vertex x 3000 vertices (1500 bytes, 500 a channel).
+void BM_entropy_decode_4bpv_3000v(benchmark::State& st) {
+  Fixture& f = fixture(static_cast<int>(st.range(0)));
+  std::vector<Coef> out(f.coefs[0].size());
+  std::vector<uint8_t> work(entropy_workspace_bytes(f.n, f.levels));
+  uint64_t bins = 0;
+  for (auto _ : st)
+    for (int c = 0; c < 3; ++c) {
+      const ChannelParams cp{f.n, f.levels, 16, f.h.shifts, f.channel[c].top_plane};
+      ChannelStats s;
+      decode_channel(f.channel[c].bytes.data(), std::min<size_t>(500, f.channel[c].bytes.size()), cp,
+                     out.data(), work.data(), work.size(), &s);
+      bins += s.bins;
+      benchmark::DoNotOptimize(out.data());
+    }
+  rates(st, f.n);
+  st.counters["bins/frame"] = static_cast<double>(bins) / static_cast<double>(st.iterations());
+}
+
+// A whole P-frame through Decoder::decode_frame: parse, entropy decode, idwt, affine, stitch.
+void BM_decode_frame_P_4bpv_3000v(benchmark::State& st) {
+  Fixture& f = fixture(static_cast<int>(st.range(0)));
+  std::vector<uint8_t> ws(Decoder::workspace_bytes(f.h, 0));
+  Decoder dec;
+  dec.start(f.h, 0, ws.data(), ws.size());
+  Packet ip;
+  parse_packet(f.stream.data() + kPacketOverhead + f.seq.size(), f.stream.size(), &ip);
+  DecodedFrame out;
+  dec.decode_frame(ip.payload, ip.payload_len, &out);  // the reference
+  for (auto _ : st) {
+    // Re-decoding the P-frame replaces the newest reference; re-seat the I-frame as needed.
+    dec.reset_references();
+    dec.decode_frame(ip.payload, ip.payload_len, &out);
+    st.PauseTiming();
+    st.ResumeTiming();
+    if (dec.decode_frame(f.p_payload.data(), f.p_payload.size(), &out) != Status::kOk) st.SkipWithError("decode");
+  }
+  rates(st, f.n);
+  st.SetLabel("includes re-decoding the I-frame reference");
+}
+
+void sizes(benchmark::internal::Benchmark* b) {
+  for (int n : {65, 129, 257}) b->Arg(n);
+}
+void sizes_patches(benchmark::internal::Benchmark* b) {
+  for (int n : {65, 129, 257})
+    for (int p : {1, 16}) b->Args({n, p});
+}
+
+BENCHMARK(BM_idwt)->Apply(sizes)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_affine)->Apply(sizes_patches)->ArgNames({"n", "patches"})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_blend)->Apply(sizes_patches)->ArgNames({"n", "patches"})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_stitch)->Apply(sizes)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_frame_P_no_entropy)->Apply(sizes)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_entropy_decode_4bpv_3000v)->Apply(sizes)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_decode_frame_P_4bpv_3000v)->Apply(sizes)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
