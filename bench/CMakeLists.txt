@@ -6,3 +6,8 @@ target_link_libraries(bench_model PRIVATE gv_host benchmark::benchmark)
 
 add_executable(filter_study filter_study.cpp)
 target_link_libraries(filter_study PRIVATE gv_host)
+
+# Keeps the benchmark programs working: one very short run of each (not a timing test).
+add_test(NAME bench_smoke COMMAND bench_model --benchmark_min_time=0.001 --benchmark_filter=/65)
+add_test(NAME filter_study_smoke COMMAND filter_study --size 33)
+set_tests_properties(bench_smoke filter_study_smoke PROPERTIES LABELS bench)

@@ -46,7 +46,9 @@ int main(int argc, char** argv) {
   }
   const Filter filters[] = {Filter::kLeGall53, Filter::kDD97, Filter::kDD137};
   const char* names[] = {"LeGall 5/3", "DD 9/7", "DD 13/7"};
-  const double rates[] = {0.25, 0.5, 1.0, 2.0, 4.0};
+  // Per grid sample: at 257^2, cowheavy (2904 vertices) at 1..8 bits per original vertex is
+  // 0.044..0.35 bits per grid sample, so the low rates matter most.
+  const double rates[] = {0.05, 0.1, 0.25, 0.5, 1.0};
   std::printf("| content | filter |");
   for (double r : rates) std::printf(" %.2f bpv |", r);
   std::printf("\n|---|---|");

@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# gv setup for a fresh Debian 12 machine: installs the build dependencies (idempotent), builds
+# everything (Release), and runs the main job on the bundled default input (`gv demo`).
+#   scripts/setup.sh              install, build, run the demo
+#   scripts/setup.sh --deps-only  install only
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+PACKAGES=(
+  cmake ninja-build g++ pkg-config xxd
+  libgtest-dev libbenchmark-dev   # GoogleTest, Google Benchmark
+  libeigen3-dev libssl-dev        # encoder linear algebra; MD5 for frame digests
+  verilator libsystemc-dev        # RTL and HLS co-simulation
+  libusb-1.0-0-dev                # device transport
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  echo "setup: installing ${missing[*]}"
+  SUDO=""
+  if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+else
+  echo "setup: all build dependencies present"
+fi
+[ "${1:-}" = "--deps-only" ] && exit 0
+
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
+cmake --build build
+echo
+build/host/gv demo -o build/gv-demo.gv
