@@ -212,15 +212,14 @@ void BM_decode_frame_P_4bpv_3000v(benchmark::State& st) {
   DecodedFrame out;
   dec.decode_frame(ip.payload, ip.payload_len, &out);  // the reference
   for (auto _ : st) {
-    // Re-decoding the P-frame replaces the newest reference; re-seat the I-frame as needed.
+    // Decoding the P-frame makes it a reference; re-seat the I-frame, untimed.
+    st.PauseTiming();
     dec.reset_references();
     dec.decode_frame(ip.payload, ip.payload_len, &out);
-    st.PauseTiming();
     st.ResumeTiming();
     if (dec.decode_frame(f.p_payload.data(), f.p_payload.size(), &out) != Status::kOk) st.SkipWithError("decode");
   }
   rates(st, f.n);
-  st.SetLabel("includes re-decoding the I-frame reference");
 }
 
 void sizes(benchmark::internal::Benchmark* b) {
