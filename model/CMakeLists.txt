@@ -7,3 +7,12 @@ target_compile_options(gv_model PRIVATE -fno-exceptions -fno-rtti)
 
 add_library(gv_model_enc STATIC entropy_enc.cpp syntax_enc.cpp)
 target_link_libraries(gv_model_enc PUBLIC gv_model)
+
+# The firmware compiles the decoder freestanding. This object library builds the same sources
+# with -ffreestanding; tests/freestanding_check.cmake verifies that they reference no symbol
+# beyond memcpy/memset/memmove (no allocation, no exceptions, no C++ runtime).
+add_library(gv_model_freestanding OBJECT
+  bits.cpp entropy.cpp idwt.cpp syntax.cpp weights.cpp affine.cpp blend.cpp stitch.cpp decoder.cpp)
+target_include_directories(gv_model_freestanding PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_compile_options(gv_model_freestanding PRIVATE -ffreestanding -fno-exceptions -fno-rtti
+  -fno-threadsafe-statics -fno-asynchronous-unwind-tables -Os)

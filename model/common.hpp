@@ -41,6 +41,7 @@ enum class Status : uint8_t {
   kBadFilter,
   kBadBitDepth,
   kBadShift,
+  kBadDequant,       // dequantization exponent out of range
   kBadPatchGrid,
   kBadOverlap,
   kBadWeightTable,

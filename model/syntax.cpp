@@ -18,6 +18,7 @@ const char* status_text(Status s) {
     case Status::kBadFilter: return "unknown filter";
     case Status::kBadBitDepth: return "bit_depth out of range 8..16";
     case Status::kBadShift: return "subband shift out of range 0..6";
+    case Status::kBadDequant: return "dequantization exponent out of range 0..62";
     case Status::kBadPatchGrid: return "patch_grid out of range 1..min(16,N)";
     case Status::kBadOverlap: return "overlap out of range 0..256";
     case Status::kBadWeightTable: return "weight_table entry not in 1..256 or increasing";
@@ -108,7 +109,7 @@ Status parse_sequence_header(const uint8_t* payload, size_t len, SequenceHeader*
   h->frame_count = r.u32();
   h->overlap = r.u16();
   if (!r.ok()) return Status::kTruncated;
-  if (h->exponent > 62) return Status::kBadVersion;
+  if (h->exponent > 62) return Status::kBadDequant;
   if (h->overlap > kMaxOverlap) return Status::kBadOverlap;
   for (int d = 0; d < h->overlap; ++d) {
     h->weight_table[d] = r.u16();

@@ -36,3 +36,8 @@ target_link_libraries(make_vectors PRIVATE gv_host)
 add_test(NAME cli_test COMMAND ${CMAKE_COMMAND} -DGV=$<TARGET_FILE:gv> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli
          -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.cmake)
 set_tests_properties(cli_test PROPERTIES LABELS cli)
+
+# The decoder compiles freestanding (firmware): no allocation, exceptions or C++ runtime.
+add_test(NAME freestanding_check COMMAND ${CMAKE_COMMAND} "-DOBJECTS=$<JOIN:$<TARGET_OBJECTS:gv_model_freestanding>, >"
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/freestanding_check.cmake)
+set_tests_properties(freestanding_check PROPERTIES LABELS model)

@@ -90,6 +90,9 @@ TEST(SequenceHeader, RejectsEachBadField) {
   p.shifts = {0, 0, 0, 0, 0, 9};
   EXPECT_EQ(parse_with(p), Status::kBadShift);
   p = params();
+  p.exponent = 63;
+  EXPECT_EQ(parse_with(p), Status::kBadDequant);
+  p = params();
   p.patch_grid = 0;
   EXPECT_EQ(parse_with(p), Status::kBadPatchGrid);
   p = params();
