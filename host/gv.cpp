@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <chrono>
 #include <cstring>
 #include <map>
 #include <stdexcept>
@@ -9,7 +10,10 @@
 #include <vector>
 
 #include "host/encoder.hpp"
+#include "host/gim.hpp"
 #include "host/io.hpp"
+#include "host/metric.hpp"
+#include "host/prepare.hpp"
 #include "host/synth.hpp"
 #include "model/decoder.hpp"
 #include "model/idwt.hpp"
@@ -338,13 +342,174 @@ int cmd_decode(const Args& a) {
   return d.summary.errors || d.summary.skipped ? 1 : 0;
 }
 
+// A sequence of triangle meshes: a mesh animation, or a prepared folder's geometry images.
+struct Surfaces {
+  std::vector<TriMesh> frames;
+  bool shared_connectivity = false;  // every frame has the same faces (vertex RMS applies)
+};
+
+Surfaces load_surfaces(const std::string& path) {
+  Surfaces s;
+  if (is_prepared_dir(path)) {
+    const GeometryVideo v = read_prepared(path);
+    const std::vector<Tri> tris = grid_triangles(v.n);
+    for (const FloatImage& f : v.frames) {
+      TriMesh m;
+      m.f = tris;
+      m.v.resize(static_cast<size_t>(v.n) * v.n);
+      for (size_t i = 0; i < m.v.size(); ++i) m.v[i] = {f.c[0][i], f.c[1][i], f.c[2][i]};
+      s.frames.push_back(std::move(m));
+    }
+  } else {
+    const MeshAnimation a = load_animation(path);
+    for (const auto& p : a.positions) s.frames.push_back(TriMesh{p, a.faces});
+  }
+  s.shared_connectivity = true;
+  return s;
+}
+
+int cmd_prepare(const Args& a) {
+  if (a.has("help") || a.pos.size() != 1 || !a.has("output")) {
+    std::puts(
+        "usage: gv prepare INPUT -o DIR [--size N] [--lod K] [--cut-frames F] [--stretch-all-frames]\n"
+        "INPUT: a folder of per-frame .obj/.ply files (natural numeric order), one file, or a\n"
+        "comma-separated list. Validates the animation, computes one global cut over all frames,\n"
+        "maps it to the square (cut-nodes on multiples of 2^K, default K = 2: N, (N-1)/2+1 and\n"
+        "(N-1)/4+1 decimate without cracks), minimizes the L2 stretch, resamples every frame on the\n"
+        "N x N grid (default 257) and writes DIR: prepare.json, stitch.txt, cut.txt, param.obj,\n"
+        "frames/NNNN.gim (docs/formats.md) and preview.png.");
+    return a.has("help") ? 0 : 2;
+  }
+  PrepareOptions opt;
+  opt.gim.n = static_cast<int>(a.num("size", 257));
+  opt.gim.lod = static_cast<int>(a.num("lod", 2));
+  opt.cut.frames = static_cast<int>(a.num("cut-frames", 0));
+  opt.gim.stretch.all_frames = a.has("stretch-all-frames");
+  if (opt.gim.n < 9 || opt.gim.n > kMaxGrid || default_levels(opt.gim.n) < opt.gim.lod || opt.gim.lod < 0)
+    throw std::runtime_error("--size " + std::to_string(opt.gim.n) + " with --lod " + std::to_string(opt.gim.lod) +
+                             ": the grid must be c*2^L+1 (L >= lod), 9..4097");
+  const auto t0 = std::chrono::steady_clock::now();
+  auto since = [](std::chrono::steady_clock::time_point t) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+  };
+  std::fprintf(stderr, "prepare: loading %s\n", a.pos[0].c_str());
+  MeshAnimation m = load_animation(a.pos[0]);
+  const double t_load = since(t0);
+  for (const std::string& note : m.notes) std::fprintf(stderr, "note: %s\n", note.c_str());
+  const auto t1 = std::chrono::steady_clock::now();
+  validate(m);
+  const double t_val = since(t1);
+  std::fprintf(stderr, "prepare: %zu frames, %zu vertices, %zu faces\n", m.frame_count(), m.vertex_count(), m.faces.size());
+  Prepared p = prepare(m, opt, [](const std::string& st) { std::fprintf(stderr, "prepare: %s\n", st.c_str()); });
+  p.times.load = t_load;
+  p.times.validate = t_val;
+  write_prepared(a.str("output", ""), m, p);
+  std::printf("%s: %zu frames at %dx%d; genus %d, %d boundary loops; cut %zu edges (%d paths added);\n"
+              "  L2 stretch %.4f (mean-value start %.4f); %d corner and %d edge splits; stitch %zu groups, %zu runs\n"
+              "  seconds: load %.2f, validate %.2f, cut %.2f, parametrize %.2f, rasterize %.2f\n",
+              a.str("output", "").c_str(), p.video.frames.size(), p.param.n, p.param.n, p.topo.genus,
+              p.topo.boundary_loops, p.param.cut.size(), p.cut_report.iterations, p.param.stretch.final,
+              p.param.stretch.floater, p.param.corner_splits, p.param.edge_splits, p.param.stitch.groups.size(),
+              p.param.stitch.runs.size(), p.times.load, p.times.validate, p.times.cut, p.times.parametrize, p.times.rasterize);
+  return 0;
+}
+
+int cmd_compare(const Args& a) {
+  if (a.has("help") || a.pos.size() != 2) {
+    std::puts(
+        "usage: gv compare A B [--samples K] [--csv | --json]\n"
+        "A, B: mesh animations (folder, file or list of .obj/.ply) or folders written by gv prepare.\n"
+        "Prints per frame the thesis' L2 shape distance (section 7.1: symmetric RMS point-to-surface\n"
+        "distance over K area-uniform samples per direction, default 40000) and the Hausdorff\n"
+        "distance, both x 1e-4 of the bounding-box diagonal of A's first frame; and, where A and B\n"
+        "share connectivity, vertex RMS (x 1e-4) and the KG error (percent).");
+    return a.has("help") ? 0 : 2;
+  }
+  const Surfaces A = load_surfaces(a.pos[0]), B = load_surfaces(a.pos[1]);
+  if (A.frames.size() != B.frames.size())
+    throw std::runtime_error(a.pos[1] + ": " + std::to_string(B.frames.size()) + " frames, " + a.pos[0] + " has " +
+                             std::to_string(A.frames.size()));
+  const int samples = static_cast<int>(a.num("samples", 40000));
+  const double diag = bbox_diagonal(A.frames[0].v);
+  const bool same = A.frames[0].f == B.frames[0].f && A.frames[0].v.size() == B.frames[0].v.size();
+  const bool csv = a.has("csv"), json = a.has("json");
+  if (csv) std::printf("frame,l2_e4,hausdorff_e4%s\n", same ? ",vertex_rms_e4,kg_percent" : "");
+  else if (!json) std::printf("%6s %10s %12s%s\n", "frame", "L2 e-4", "Hausdorff e-4", same ? "  vertexRMS e-4     KG %" : "");
+  double sl2 = 0, sh = 0, sv = 0;
+  double kg_num = 0, kg_den = 0;
+  std::string js = "{\"frames\":[";
+  Progress bar("compare", A.frames.size());
+  for (size_t f = 0; f < A.frames.size(); ++f) {
+    const SurfaceDistance d = surface_distance(A.frames[f], B.frames[f], samples);
+    const double l2 = 1e4 * d.rms() / diag, h = 1e4 * d.hausdorff() / diag;
+    sl2 += l2;
+    sh += h;
+    double vr = 0, kg = 0;
+    if (same) {
+      double se = 0, sc = 0;
+      Vec3 c{0, 0, 0};
+      for (const Vec3& p : A.frames[f].v)
+        for (int k = 0; k < 3; ++k) c[k] += p[k] / A.frames[f].v.size();
+      for (size_t i = 0; i < A.frames[f].v.size(); ++i)
+        for (int k = 0; k < 3; ++k) {
+          const double e = A.frames[f].v[i][k] - B.frames[f].v[i][k], g = A.frames[f].v[i][k] - c[k];
+          se += e * e;
+          sc += g * g;
+        }
+      vr = 1e4 * std::sqrt(se / A.frames[f].v.size()) / diag;
+      kg = sc > 0 ? 100 * std::sqrt(se / sc) : 0;
+      sv += vr;
+      kg_num += se;
+      kg_den += sc;
+    }
+    bar.tick(f + 1);
+    if (csv) {
+      std::printf("%zu,%.4f,%.4f", f + 1, l2, h);
+      if (same) std::printf(",%.4f,%.5f", vr, kg);
+      std::printf("\n");
+    } else if (json) {
+      char buf[200];
+      std::snprintf(buf, sizeof buf, "%s{\"frame\":%zu,\"l2_e4\":%.4f,\"hausdorff_e4\":%.4f", f ? "," : "", f + 1, l2, h);
+      js += buf;
+      if (same) { std::snprintf(buf, sizeof buf, ",\"vertex_rms_e4\":%.4f,\"kg_percent\":%.5f", vr, kg); js += buf; }
+      js += "}";
+    } else {
+      std::printf("%6zu %10.4f %12.4f", f + 1, l2, h);
+      if (same) std::printf("  %13.4f %10.5f", vr, kg);
+      std::printf("\n");
+    }
+  }
+  bar.finish();
+  const double n = static_cast<double>(A.frames.size());
+  const double kg_all = kg_den > 0 ? 100 * std::sqrt(kg_num / kg_den) : 0;
+  if (csv) {
+    std::printf("mean,%.4f,%.4f", sl2 / n, sh / n);
+    if (same) std::printf(",%.4f,%.5f", sv / n, kg_all);
+    std::printf("\n");
+  } else if (json) {
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "],\"mean\":{\"l2_e4\":%.4f,\"hausdorff_e4\":%.4f", sl2 / n, sh / n);
+    js += buf;
+    if (same) { std::snprintf(buf, sizeof buf, ",\"vertex_rms_e4\":%.4f,\"kg_percent\":%.5f", sv / n, kg_all); js += buf; }
+    js += "}}";
+    std::puts(js.c_str());
+  } else {
+    std::printf("%6s %10.4f %12.4f", "mean", sl2 / n, sh / n);
+    if (same) std::printf("  %13.4f %10.5f", sv / n, kg_all);
+    std::printf("\n");
+  }
+  return 0;
+}
+
 void usage() {
   std::puts(
       "usage: gv <verb> [options]   (gv <verb> --help for each)\n"
       "  demo     encode, decode and verify the bundled synthetic animation\n"
       "  synth    encode a synthetic geometry video (ball, torus, tube)\n"
       "  info     print a stream's header and packets\n"
-      "  decode   decode a stream through the reference model");
+      "  decode   decode a stream through the reference model\n"
+      "  prepare  mesh animation -> cut, parametrization, stitch table, geometry images\n"
+      "  compare  surface distance (L2, Hausdorff) between two sequences, per frame");
 }
 
 }  // namespace
@@ -356,12 +521,14 @@ int main(int argc, char** argv) {
   }
   const std::string verb = argv[1];
   try {
-    const std::vector<std::string> flags = {"help", "json", "md5", "lossless"};
+    const std::vector<std::string> flags = {"help", "json", "csv", "md5", "lossless", "stretch-all-frames"};
     const Args a = parse(argc, argv, 2, flags);
     if (verb == "demo") return cmd_demo(a);
     if (verb == "synth") return cmd_synth(a);
     if (verb == "info") return cmd_info(a);
     if (verb == "decode") return cmd_decode(a);
+    if (verb == "prepare") return cmd_prepare(a);
+    if (verb == "compare") return cmd_compare(a);
     std::fprintf(stderr, "gv: unknown verb '%s'\n", verb.c_str());
     usage();
     return 2;

@@ -23,7 +23,9 @@ std::vector<uint8_t> read_file(const std::string& path) {
 
 void write_file_atomic(const std::string& path, const std::vector<uint8_t>& data) {
   const std::filesystem::path p(path);
-  const std::filesystem::path tmp = p.parent_path() / ("." + p.filename().string() + ".part");
+  std::string tmp_name = ".";
+  tmp_name.append(p.filename().string()).append(".part");  // (GCC 12 -Wrestrict misfires on a + chain)
+  const std::filesystem::path tmp = p.parent_path() / tmp_name;
   {
     std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
     if (!f) throw std::runtime_error(path + ": cannot create: " + std::strerror(errno));

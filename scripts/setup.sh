@@ -10,6 +10,7 @@ PACKAGES=(
   cmake ninja-build g++ pkg-config xxd
   libgtest-dev libbenchmark-dev   # GoogleTest, Google Benchmark
   libeigen3-dev libssl-dev        # encoder linear algebra; MD5 for frame digests
+  libpng-dev                      # geometry-image previews
   verilator libsystemc-dev        # RTL and HLS co-simulation
   libusb-1.0-0-dev                # device transport
 )

@@ -1,0 +1,402 @@
+// gv host: mesh input and validation.
+#include "host/mesh.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+namespace gv {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+[[noreturn]] void fail(const std::string& where, const std::string& what) {
+  throw std::runtime_error(where + ": " + what);
+}
+
+}  // namespace
+
+bool natural_less(const std::string& a, const std::string& b) {
+  size_t i = 0, j = 0;
+  while (i < a.size() && j < b.size()) {
+    if (std::isdigit(static_cast<unsigned char>(a[i])) && std::isdigit(static_cast<unsigned char>(b[j]))) {
+      size_t i2 = i, j2 = j;
+      while (i2 < a.size() && std::isdigit(static_cast<unsigned char>(a[i2]))) ++i2;
+      while (j2 < b.size() && std::isdigit(static_cast<unsigned char>(b[j2]))) ++j2;
+      std::string x = a.substr(i, i2 - i), y = b.substr(j, j2 - j);
+      x.erase(0, std::min(x.find_first_not_of('0'), x.size() - 1));
+      y.erase(0, std::min(y.find_first_not_of('0'), y.size() - 1));
+      if (x.size() != y.size()) return x.size() < y.size();
+      if (x != y) return x < y;
+      i = i2;
+      j = j2;
+    } else {
+      if (a[i] != b[j]) return a[i] < b[j];
+      ++i;
+      ++j;
+    }
+  }
+  return a.size() - i < b.size() - j;
+}
+
+MeshFrame read_obj(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) fail(path, std::string("cannot open: ") + std::strerror(errno));
+  MeshFrame m;
+  std::string line;
+  size_t lineno = 0;
+  while (std::getline(f, line)) {
+    ++lineno;
+    const std::string where = path + ":" + std::to_string(lineno);
+    if (line.size() < 2) continue;
+    if (line[0] == 'v' && (line[1] == ' ' || line[1] == '\t')) {
+      std::istringstream ss(line.substr(2));
+      Vec3 v;
+      std::string tok[3];
+      if (!(ss >> tok[0] >> tok[1] >> tok[2])) fail(where, "vertex needs three coordinates");
+      for (int k = 0; k < 3; ++k) {
+        char* end = nullptr;
+        v[k] = std::strtod(tok[k].c_str(), &end);
+        if (!end || *end) fail(where, "vertex coordinate '" + tok[k] + "' is not a number");
+      }
+      m.vertices.push_back(v);
+    } else if (line[0] == 'f' && (line[1] == ' ' || line[1] == '\t')) {
+      std::istringstream ss(line.substr(2));
+      std::vector<int> poly;
+      std::string tok;
+      while (ss >> tok) {
+        const std::string idx = tok.substr(0, tok.find('/'));
+        char* end = nullptr;
+        const long v = std::strtol(idx.c_str(), &end, 10);
+        if (idx.empty() || !end || *end || v == 0) fail(where, "face index '" + tok + "' is not a vertex number");
+        const long n = static_cast<long>(m.vertices.size());
+        const long z = v > 0 ? v - 1 : n + v;  // negative: relative to the end
+        if (z < 0 || z >= n) fail(where, "face index " + std::to_string(v) + " refers to no vertex (" + std::to_string(n) + " so far)");
+        poly.push_back(static_cast<int>(z));
+      }
+      if (poly.size() < 3) fail(where, "face has fewer than three corners");
+      if (poly.size() > 3) ++m.polygons_split;
+      for (size_t k = 1; k + 1 < poly.size(); ++k) m.faces.push_back({poly[0], poly[k], poly[k + 1]});
+    }
+  }
+  if (m.vertices.empty()) fail(path, "no vertices");
+  if (m.faces.empty()) fail(path, "no faces");
+  return m;
+}
+
+namespace {
+
+struct PlyProperty {
+  std::string name, type, count_type;  // count_type set for lists
+  bool list = false;
+};
+struct PlyElement {
+  std::string name;
+  size_t count = 0;
+  std::vector<PlyProperty> props;
+};
+
+size_t ply_size(const std::string& t) {
+  if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
+  if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
+  if (t == "int" || t == "uint" || t == "float" || t == "int32" || t == "uint32" || t == "float32") return 4;
+  if (t == "double" || t == "float64") return 8;
+  return 0;
+}
+
+double ply_binary(const unsigned char* p, const std::string& t) {
+  auto get = [&](auto v) { std::memcpy(&v, p, sizeof v); return static_cast<double>(v); };
+  if (t == "char" || t == "int8") return get(int8_t{});
+  if (t == "uchar" || t == "uint8") return get(uint8_t{});
+  if (t == "short" || t == "int16") return get(int16_t{});
+  if (t == "ushort" || t == "uint16") return get(uint16_t{});
+  if (t == "int" || t == "int32") return get(int32_t{});
+  if (t == "uint" || t == "uint32") return get(uint32_t{});
+  if (t == "float" || t == "float32") return get(float{});
+  return get(double{});
+}
+
+}  // namespace
+
+MeshFrame read_ply(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) fail(path, std::string("cannot open: ") + std::strerror(errno));
+  std::string line;
+  std::getline(f, line);
+  if (line.rfind("ply", 0) != 0) fail(path, "not a PLY file (no 'ply' magic)");
+  std::string format;
+  std::vector<PlyElement> elems;
+  while (std::getline(f, line)) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::istringstream ss(line);
+    std::string kw;
+    ss >> kw;
+    if (kw == "format") ss >> format;
+    else if (kw == "element") {
+      PlyElement e;
+      ss >> e.name >> e.count;
+      elems.push_back(e);
+    } else if (kw == "property") {
+      if (elems.empty()) fail(path, "property before any element");
+      PlyProperty p;
+      std::string t;
+      ss >> t;
+      if (t == "list") {
+        p.list = true;
+        ss >> p.count_type >> p.type >> p.name;
+      } else {
+        p.type = t;
+        ss >> p.name;
+      }
+      if (!ply_size(p.type) || (p.list && !ply_size(p.count_type))) fail(path, "unknown PLY type in '" + line + "'");
+      elems.back().props.push_back(p);
+    } else if (kw == "end_header") {
+      break;
+    }
+  }
+  if (format != "ascii" && format != "binary_little_endian")
+    fail(path, "PLY format '" + format + "' not supported (ascii, binary_little_endian)");
+  MeshFrame m;
+  const bool ascii = format == "ascii";
+  std::vector<unsigned char> buf;
+  for (const PlyElement& e : elems) {
+    int ix = -1, iy = -1, iz = -1, iface = -1;
+    for (size_t k = 0; k < e.props.size(); ++k) {
+      if (e.props[k].name == "x") ix = static_cast<int>(k);
+      if (e.props[k].name == "y") iy = static_cast<int>(k);
+      if (e.props[k].name == "z") iz = static_cast<int>(k);
+      if (e.props[k].list && (e.props[k].name == "vertex_indices" || e.props[k].name == "vertex_index")) iface = static_cast<int>(k);
+    }
+    if (e.name == "vertex" && (ix < 0 || iy < 0 || iz < 0)) fail(path, "vertex element lacks x, y or z");
+    for (size_t r = 0; r < e.count; ++r) {
+      Vec3 v{};
+      std::vector<int> poly;
+      for (size_t k = 0; k < e.props.size(); ++k) {
+        const PlyProperty& p = e.props[k];
+        auto scalar = [&](const std::string& t) {
+          double x;
+          if (ascii) {
+            if (!(f >> x)) fail(path, e.name + " " + std::to_string(r) + ": truncated");
+          } else {
+            buf.resize(ply_size(t));
+            if (!f.read(reinterpret_cast<char*>(buf.data()), static_cast<std::streamsize>(buf.size())))
+              fail(path, e.name + " " + std::to_string(r) + ": truncated");
+            x = ply_binary(buf.data(), t);
+          }
+          return x;
+        };
+        if (p.list) {
+          const double cnt = scalar(p.count_type);
+          if (cnt < 0 || cnt > 1000) fail(path, e.name + " " + std::to_string(r) + ": bad list length");
+          for (int q = 0; q < static_cast<int>(cnt); ++q) {
+            const double idx = scalar(p.type);
+            if (static_cast<int>(k) == iface) poly.push_back(static_cast<int>(idx));
+          }
+        } else {
+          const double x = scalar(p.type);
+          if (static_cast<int>(k) == ix) v[0] = x;
+          if (static_cast<int>(k) == iy) v[1] = x;
+          if (static_cast<int>(k) == iz) v[2] = x;
+        }
+      }
+      if (e.name == "vertex") m.vertices.push_back(v);
+      if (e.name == "face") {
+        if (poly.size() < 3) fail(path, "face " + std::to_string(r) + " has fewer than three corners");
+        for (int idx : poly)
+          if (idx < 0 || static_cast<size_t>(idx) >= m.vertices.size())
+            fail(path, "face " + std::to_string(r) + " refers to vertex " + std::to_string(idx) + ", which does not exist");
+        if (poly.size() > 3) ++m.polygons_split;
+        for (size_t k = 1; k + 1 < poly.size(); ++k) m.faces.push_back({poly[0], poly[k], poly[k + 1]});
+      }
+    }
+  }
+  if (m.vertices.empty()) fail(path, "no vertices");
+  if (m.faces.empty()) fail(path, "no faces");
+  return m;
+}
+
+MeshFrame read_mesh(const std::string& path) {
+  std::string ext = fs::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  if (ext == ".obj") return read_obj(path);
+  if (ext == ".ply") return read_ply(path);
+  fail(path, "unknown mesh format '" + ext + "' (.obj, .ply; glTF via .gltf/.glb)");
+}
+
+std::vector<std::string> frame_files(const std::string& input) {
+  std::vector<std::string> out;
+  if (input.find(',') != std::string::npos) {
+    std::stringstream ss(input);
+    std::string part;
+    while (std::getline(ss, part, ','))
+      if (!part.empty()) out.push_back(part);
+    return out;
+  }
+  std::error_code ec;
+  if (fs::is_directory(input, ec)) {
+    for (const auto& e : fs::directory_iterator(input)) {
+      std::string ext = e.path().extension().string();
+      std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+      if (e.is_regular_file() && (ext == ".obj" || ext == ".ply")) out.push_back(e.path().string());
+    }
+    std::sort(out.begin(), out.end(), [](const std::string& a, const std::string& b) {
+      return natural_less(fs::path(a).filename().string(), fs::path(b).filename().string());
+    });
+    if (out.empty()) fail(input, "folder holds no .obj or .ply frames");
+    return out;
+  }
+  if (!fs::exists(input, ec)) fail(input, "no such file or folder");
+  out.push_back(input);
+  return out;
+}
+
+MeshAnimation load_frames(const std::vector<std::string>& files, const std::string& name) {
+  MeshAnimation a;
+  a.name = name;
+  std::vector<Tri> faces0;
+  for (size_t k = 0; k < files.size(); ++k) {
+    MeshFrame f = read_mesh(files[k]);
+    if (k == 0) {
+      faces0 = f.faces;
+      if (f.polygons_split)
+        a.notes.push_back(files[k] + ": " + std::to_string(f.polygons_split) + " polygons triangulated");
+    } else {
+      if (f.vertices.size() != a.positions[0].size())
+        fail(files[k], "has " + std::to_string(f.vertices.size()) + " vertices, frame 1 (" + files[0] + ") has " +
+                           std::to_string(a.positions[0].size()) + ": connectivity differs");
+      if (f.faces.size() != faces0.size())
+        fail(files[k], "has " + std::to_string(f.faces.size()) + " faces, frame 1 has " + std::to_string(faces0.size()) +
+                           ": connectivity differs");
+      for (size_t i = 0; i < faces0.size(); ++i)
+        if (f.faces[i] != faces0[i])
+          fail(files[k], "face " + std::to_string(i + 1) + " differs from frame 1: connectivity differs");
+    }
+    for (size_t v = 0; v < f.vertices.size(); ++v)
+      for (int c = 0; c < 3; ++c)
+        if (!std::isfinite(f.vertices[v][c]))
+          fail(files[k], "vertex " + std::to_string(v + 1) + " has a non-finite coordinate");
+    a.positions.push_back(std::move(f.vertices));
+    a.frame_files.push_back(files[k]);
+  }
+  // Drop unused vertices.
+  const size_t nv = a.positions[0].size();
+  std::vector<int> remap(nv, -1);
+  for (const Tri& t : faces0)
+    for (int v : t) remap[v] = 0;
+  int next = 0;
+  for (size_t v = 0; v < nv; ++v)
+    if (remap[v] == 0) remap[v] = next++;
+  if (static_cast<size_t>(next) != nv) {
+    a.notes.push_back(std::to_string(nv - next) + " unused vertices dropped");
+    for (auto& frame : a.positions) {
+      std::vector<Vec3> kept(next);
+      for (size_t v = 0; v < nv; ++v)
+        if (remap[v] >= 0) kept[remap[v]] = frame[v];
+      frame.swap(kept);
+    }
+  }
+  for (Tri& t : faces0)
+    for (int& v : t) v = remap[v];
+  a.faces = std::move(faces0);
+  return a;
+}
+
+MeshAnimation load_animation(const std::string& input) {
+  const std::vector<std::string> files = frame_files(input);
+  return load_frames(files, fs::path(input).filename().string());
+}
+
+void validate(const MeshAnimation& m) {
+  const std::string& first = m.frame_files.empty() ? m.name : m.frame_files[0];
+  const size_t nv = m.vertex_count();
+  // Degenerate faces: repeated corners, or zero area in every frame.
+  for (size_t i = 0; i < m.faces.size(); ++i) {
+    const Tri& t = m.faces[i];
+    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2])
+      fail(first, "face " + std::to_string(i + 1) + " is degenerate (repeats a vertex)");
+    bool any_area = false;
+    for (const auto& p : m.positions) {
+      const Vec3 &a = p[t[0]], &b = p[t[1]], &c = p[t[2]];
+      const Vec3 u{b[0] - a[0], b[1] - a[1], b[2] - a[2]}, w{c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+      const Vec3 x{u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]};
+      if (x[0] * x[0] + x[1] * x[1] + x[2] * x[2] > 0) { any_area = true; break; }
+    }
+    if (!any_area) fail(first, "face " + std::to_string(i + 1) + " is degenerate (zero area in every frame)");
+  }
+  // Edges: each used by one or two faces, with opposite orientations when two.
+  std::map<std::pair<int, int>, std::vector<int>> edges;
+  for (size_t i = 0; i < m.faces.size(); ++i)
+    for (int k = 0; k < 3; ++k) {
+      const int a = m.faces[i][k], b = m.faces[i][(k + 1) % 3];
+      edges[{std::min(a, b), std::max(a, b)}].push_back(static_cast<int>(i));
+    }
+  for (const auto& [e, fs_] : edges) {
+    if (fs_.size() > 2)
+      fail(first, "edge " + std::to_string(e.first + 1) + "-" + std::to_string(e.second + 1) + " is non-manifold (" +
+                      std::to_string(fs_.size()) + " faces)");
+    if (fs_.size() == 2) {
+      auto dir = [&](int f) {
+        for (int k = 0; k < 3; ++k)
+          if (m.faces[f][k] == e.first && m.faces[f][(k + 1) % 3] == e.second) return 1;
+        return -1;
+      };
+      if (dir(fs_[0]) == dir(fs_[1]))
+        fail(first, "faces " + std::to_string(fs_[0] + 1) + " and " + std::to_string(fs_[1] + 1) +
+                        " have inconsistent orientation across edge " + std::to_string(e.first + 1) + "-" +
+                        std::to_string(e.second + 1));
+    }
+  }
+  // Vertices: the faces around each must form one fan (one edge-connected wedge).
+  std::vector<std::vector<int>> vf(nv);
+  for (size_t i = 0; i < m.faces.size(); ++i)
+    for (int v : m.faces[i]) vf[v].push_back(static_cast<int>(i));
+  for (size_t v = 0; v < nv; ++v) {
+    const auto& fl = vf[v];
+    if (fl.empty()) continue;
+    std::vector<int> comp(fl.size(), -1);
+    comp[0] = 0;
+    bool grew = true;
+    while (grew) {
+      grew = false;
+      for (size_t a = 0; a < fl.size(); ++a) {
+        if (comp[a] < 0) continue;
+        for (size_t b = 0; b < fl.size(); ++b) {
+          if (comp[b] >= 0) continue;
+          int shared = 0;
+          for (int x : m.faces[fl[a]])
+            for (int y : m.faces[fl[b]])
+              if (x == y && x != static_cast<int>(v)) ++shared;
+          if (shared) { comp[b] = 0; grew = true; }
+        }
+      }
+    }
+    for (int c : comp)
+      if (c < 0) fail(first, "vertex " + std::to_string(v + 1) + " is non-manifold (its faces form several fans)");
+  }
+  // Connected components.
+  std::vector<int> parent(nv);
+  for (size_t v = 0; v < nv; ++v) parent[v] = static_cast<int>(v);
+  auto find = [&](int x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  for (const Tri& t : m.faces) {
+    parent[find(t[1])] = find(t[0]);
+    parent[find(t[2])] = find(t[0]);
+  }
+  size_t comps = 0;
+  for (size_t v = 0; v < nv; ++v)
+    if (find(static_cast<int>(v)) == static_cast<int>(v)) ++comps;
+  if (comps > 1)
+    fail(first, "the mesh has " + std::to_string(comps) +
+                    " connected components; gv maps one component to one geometry image (split the input per component)");
+}
+
+}  // namespace gv

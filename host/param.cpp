@@ -1,0 +1,228 @@
+// gv host: mean-value parametrization and stretch minimization (see param.hpp).
+#include "host/param.hpp"
+
+#include <Eigen/Sparse>
+#include <Eigen/SparseLU>
+#include <cmath>
+#include <stdexcept>
+
+namespace gv {
+
+namespace {
+
+inline Vec3 sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+inline double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+inline double norm(const Vec3& a) { return std::sqrt(dot(a, a)); }
+inline Vec3 cross(const Vec3& a, const Vec3& b) {
+  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+}
+
+// tan(angle/2) at the corner between vectors a and b: |a x b| / (|a||b| + a.b).
+inline double tan_half(const Vec3& a, const Vec3& b) {
+  const double la = norm(a), lb = norm(b);
+  const double den = la * lb + dot(a, b);
+  const double s = norm(cross(a, b));
+  if (den <= 1e-300) return 1e3;
+  return s / den;
+}
+
+}  // namespace
+
+void mean_value_map(const std::vector<Tri>& faces, const std::vector<Vec3>& pos, const std::vector<char>& fixed,
+                    const std::vector<double>& scale, std::vector<Vec2>& uv) {
+  const size_t nv = pos.size();
+  std::vector<int> index(nv, -1);
+  int nfree = 0;
+  for (size_t v = 0; v < nv; ++v)
+    if (!fixed[v]) index[v] = nfree++;
+  if (nfree == 0) return;
+  std::vector<Eigen::Triplet<double>> trip;
+  trip.reserve(static_cast<size_t>(nfree) * 8);
+  Eigen::VectorXd bu = Eigen::VectorXd::Zero(nfree), bv = Eigen::VectorXd::Zero(nfree);
+  std::vector<double> diag(nfree, 0.0);
+  // For each corner i of each face, the edges (i, j) and (i, k) each get tan(alpha/2)/|e|, alpha the
+  // angle at i in this face: summing over faces gives Floater's mean-value weight.
+  for (const Tri& t : faces)
+    for (int c = 0; c < 3; ++c) {
+      const int i = t[c], j = t[(c + 1) % 3], k = t[(c + 2) % 3];
+      if (fixed[i]) continue;
+      const Vec3 eij = sub(pos[j], pos[i]), eik = sub(pos[k], pos[i]);
+      const double th = tan_half(eij, eik);
+      for (const auto& [o, e] : {std::pair<int, Vec3>{j, eij}, std::pair<int, Vec3>{k, eik}}) {
+        const double len = std::max(norm(e), 1e-300);
+        double w = th / len;
+        if (!scale.empty()) w /= scale[o];
+        const int r = index[i];
+        diag[r] += w;
+        if (fixed[o]) {
+          bu[r] += w * uv[o][0];
+          bv[r] += w * uv[o][1];
+        } else {
+          trip.emplace_back(r, index[o], -w);
+        }
+      }
+    }
+  for (int r = 0; r < nfree; ++r) trip.emplace_back(r, r, diag[r]);
+  Eigen::SparseMatrix<double> A(nfree, nfree);
+  A.setFromTriplets(trip.begin(), trip.end());
+  Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
+  lu.analyzePattern(A);
+  lu.factorize(A);
+  if (lu.info() != Eigen::Success) throw std::runtime_error("mean-value parametrization: singular system (a vertex without fixed path to the boundary?)");
+  const Eigen::VectorXd xu = lu.solve(bu), xv = lu.solve(bv);
+  for (size_t v = 0; v < nv; ++v)
+    if (!fixed[v]) uv[v] = {xu[index[v]], xv[index[v]]};
+}
+
+double l2_stretch(const std::vector<Tri>& faces, const std::vector<Vec3>& pos, const std::vector<Vec2>& uv,
+                  std::vector<double>* face_stretch) {
+  double num = 0, a3 = 0, a2 = 0;
+  if (face_stretch) face_stretch->assign(faces.size(), 0.0);
+  for (size_t f = 0; f < faces.size(); ++f) {
+    const Tri& t = faces[f];
+    const Vec3 &p1 = pos[t[0]], &p2 = pos[t[1]], &p3 = pos[t[2]];
+    const double s1 = uv[t[0]][0], s2 = uv[t[1]][0], s3 = uv[t[2]][0];
+    const double t1 = uv[t[0]][1], t2 = uv[t[1]][1], t3 = uv[t[2]][1];
+    const double A = ((s2 - s1) * (t3 - t1) - (s3 - s1) * (t2 - t1)) / 2;
+    const double area3 = norm(cross(sub(p2, p1), sub(p3, p1))) / 2;
+    double l2sq;
+    if (A <= 1e-300) {
+      l2sq = 1e12;
+    } else {
+      Vec3 Ss, St;
+      for (int k = 0; k < 3; ++k) {
+        Ss[k] = (p1[k] * (t2 - t3) + p2[k] * (t3 - t1) + p3[k] * (t1 - t2)) / (2 * A);
+        St[k] = (p1[k] * (s3 - s2) + p2[k] * (s1 - s3) + p3[k] * (s2 - s1)) / (2 * A);
+      }
+      l2sq = (dot(Ss, Ss) + dot(St, St)) / 2;
+    }
+    num += l2sq * area3;
+    a3 += area3;
+    a2 += std::max(A, 0.0);
+    if (face_stretch) (*face_stretch)[f] = std::sqrt(l2sq);
+  }
+  if (a3 <= 0) return 0;
+  return std::sqrt(num / a3) * std::sqrt(a2 / a3);
+}
+
+void minimize_stretch(const std::vector<Tri>& faces, const std::vector<std::vector<Vec3>>& frames,
+                      const std::vector<char>& fixed, std::vector<Vec2>& uv, const StretchOptions& opt,
+                      StretchReport* report) {
+  const size_t nv = frames[0].size();
+  const size_t nf = opt.all_frames ? frames.size() : 1;
+  auto stretch = [&](const std::vector<Vec2>& q, std::vector<double>* vertex) {
+    double total = 0;
+    std::vector<double> vnum(nv, 0.0), vden(nv, 0.0), fs;
+    for (size_t k = 0; k < nf; ++k) {
+      total += l2_stretch(faces, frames[k], q, vertex ? &fs : nullptr);
+      if (!vertex) continue;
+      for (size_t f = 0; f < faces.size(); ++f) {
+        const Tri& t = faces[f];
+        const double area3 = norm(cross(sub(frames[k][t[1]], frames[k][t[0]]), sub(frames[k][t[2]], frames[k][t[0]]))) / 2;
+        for (int v : t) {
+          vnum[v] += area3 * fs[f] * fs[f];
+          vden[v] += area3;
+        }
+      }
+    }
+    if (vertex) {
+      vertex->assign(nv, 1.0);
+      for (size_t v = 0; v < nv; ++v)
+        if (vden[v] > 0) (*vertex)[v] = std::sqrt(vnum[v] / vden[v]);
+    }
+    return total / nf;
+  };
+  std::vector<double> scale;
+  mean_value_map(faces, frames[0], fixed, scale, uv);
+  std::vector<double> vs;
+  double best = stretch(uv, &vs);
+  StretchReport rep;
+  rep.floater = best;
+  std::vector<Vec2> best_uv = uv;
+  scale.assign(nv, 1.0);
+  for (int it = 0; it < opt.iterations; ++it) {
+    for (size_t v = 0; v < nv; ++v) scale[v] *= std::max(vs[v], 1e-6);
+    std::vector<Vec2> q = uv;
+    mean_value_map(faces, frames[0], fixed, scale, q);
+    const double s = stretch(q, &vs);
+    if (!(s < best * (1 - 1e-4))) break;
+    best = s;
+    best_uv = q;
+    uv = q;
+    rep.iterations = it + 1;
+  }
+  uv = best_uv;
+  // Then Sander et al.'s local optimization: move one free vertex at a time along random lines,
+  // keeping the 1-ring unflipped, to lower the L2 stretch of its faces. It removes what the
+  // global reweighting leaves, such as slivers squeezed against the fixed boundary.
+  std::vector<std::vector<int>> vfaces(nv);
+  for (size_t f = 0; f < faces.size(); ++f)
+    for (int v : faces[f]) vfaces[v].push_back(static_cast<int>(f));
+  std::vector<std::vector<double>> area3(nf, std::vector<double>(faces.size()));
+  for (size_t k = 0; k < nf; ++k)
+    for (size_t f = 0; f < faces.size(); ++f) {
+      const Tri& t = faces[f];
+      area3[k][f] = norm(cross(sub(frames[k][t[1]], frames[k][t[0]]), sub(frames[k][t[2]], frames[k][t[0]]))) / 2;
+    }
+  auto face_energy = [&](size_t f, const Vec2& q, int moved) {
+    const Tri& t = faces[f];
+    const Vec2 a = t[0] == moved ? q : uv[t[0]], b = t[1] == moved ? q : uv[t[1]], c = t[2] == moved ? q : uv[t[2]];
+    const double A = ((b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1])) / 2;
+    if (A <= 1e-14) return 1e300;
+    double e = 0;
+    for (size_t k = 0; k < nf; ++k) {
+      const Vec3 &p1 = frames[k][t[0]], &p2 = frames[k][t[1]], &p3 = frames[k][t[2]];
+      double ss = 0, tt = 0;
+      for (int d = 0; d < 3; ++d) {
+        const double Ss = (p1[d] * (b[1] - c[1]) + p2[d] * (c[1] - a[1]) + p3[d] * (a[1] - b[1])) / (2 * A);
+        const double St = (p1[d] * (c[0] - b[0]) + p2[d] * (a[0] - c[0]) + p3[d] * (b[0] - a[0])) / (2 * A);
+        ss += Ss * Ss;
+        tt += St * St;
+      }
+      e += area3[k][f] * (ss + tt) / 2;
+    }
+    return e;
+  };
+  auto ring_energy = [&](int v, const Vec2& q) {
+    double e = 0;
+    for (int f : vfaces[v]) e += face_energy(static_cast<size_t>(f), q, v);
+    return e;
+  };
+  uint64_t rng = 0x9E3779B97F4A7C15ull;
+  auto rnd = [&]() {
+    rng ^= rng << 13; rng ^= rng >> 7; rng ^= rng << 17;
+    return static_cast<double>(rng >> 11) / 9007199254740992.0;
+  };
+  for (int pass = 0; pass < opt.local_passes; ++pass) {
+    for (size_t v = 0; v < nv; ++v) {
+      if (fixed[v] || vfaces[v].empty()) continue;
+      // Step scale: the mean length of the 1-ring's edges in the plane.
+      double r = 0;
+      int cnt = 0;
+      for (int f : vfaces[v])
+        for (int w : faces[f])
+          if (w != static_cast<int>(v)) {
+            r += std::hypot(uv[w][0] - uv[v][0], uv[w][1] - uv[v][1]);
+            ++cnt;
+          }
+      r /= std::max(cnt, 1);
+      double best_e = ring_energy(static_cast<int>(v), uv[v]);
+      for (int tries = 0; tries < 2; ++tries) {
+        const double th = 2 * 3.14159265358979323846 * rnd();
+        const double dx = std::cos(th), dy = std::sin(th);
+        for (double step = 0.5 * r; step > 0.01 * r; step *= 0.5)
+          for (double sgn : {1.0, -1.0}) {
+            const Vec2 q{uv[v][0] + sgn * step * dx, uv[v][1] + sgn * step * dy};
+            const double e = ring_energy(static_cast<int>(v), q);
+            if (e < best_e) { best_e = e; uv[v] = q; }
+          }
+      }
+    }
+  }
+  double s = 0;
+  for (size_t k = 0; k < nf; ++k) s += l2_stretch(faces, frames[k], uv);
+  rep.final = s / nf;
+  if (report) *report = rep;
+}
+
+}  // namespace gv

@@ -1,0 +1,259 @@
+// gv host: the pre-process and its files (see prepare.hpp).
+#include "host/prepare.hpp"
+
+#include <png.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "host/io.hpp"
+
+namespace gv {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+void put_u32(std::vector<uint8_t>& b, uint32_t v) {
+  for (int i = 0; i < 4; ++i) b.push_back(static_cast<uint8_t>(v >> (8 * i)));
+}
+
+}  // namespace
+
+Prepared prepare(const MeshAnimation& m, const PrepareOptions& opt,
+                 const std::function<void(const std::string&)>& stage) {
+  Prepared p;
+  auto t0 = std::chrono::steady_clock::now();
+  p.topo = topology(m.faces, m.vertex_count());
+  if (stage) stage("global cut");
+  p.cut = global_cut(m, opt.cut, &p.cut_report, [&](int it) {
+    if (stage) stage("global cut: path " + std::to_string(it + 1));
+  });
+  p.times.cut = seconds_since(t0);
+  t0 = std::chrono::steady_clock::now();
+  if (stage) stage("parametrize");
+  p.param = parametrize(m, p.cut, opt.gim);
+  p.times.parametrize = seconds_since(t0);
+  t0 = std::chrono::steady_clock::now();
+  if (stage) stage("rasterize");
+  const Raster r = rasterize(p.param);
+  p.outside = r.outside;
+  p.video = resample(m, p.param, r);
+  p.times.rasterize = seconds_since(t0);
+  return p;
+}
+
+void write_gim(const std::string& path, const FloatImage& img) {
+  std::vector<uint8_t> b;
+  for (char ch : {'G', 'V', 'G', 'I'}) b.push_back(static_cast<uint8_t>(ch));
+  put_u32(b, 1);
+  put_u32(b, static_cast<uint32_t>(img.n));
+  put_u32(b, 3);
+  for (int c = 0; c < 3; ++c)
+    for (double x : img.c[c]) {
+      const float f = static_cast<float>(x);
+      uint32_t u;
+      std::memcpy(&u, &f, 4);
+      put_u32(b, u);
+    }
+  write_file_atomic(path, b);
+}
+
+FloatImage read_gim(const std::string& path) {
+  const std::vector<uint8_t> b = read_file(path);
+  auto u32 = [&](size_t at) {
+    return static_cast<uint32_t>(b[at]) | (static_cast<uint32_t>(b[at + 1]) << 8) |
+           (static_cast<uint32_t>(b[at + 2]) << 16) | (static_cast<uint32_t>(b[at + 3]) << 24);
+  };
+  if (b.size() < 16 || std::memcmp(b.data(), "GVGI", 4) != 0) throw std::runtime_error(path + ": not a geometry image (magic GVGI)");
+  if (u32(4) != 1) throw std::runtime_error(path + ": geometry image version " + std::to_string(u32(4)) + " unsupported");
+  const uint32_t n = u32(8), ch = u32(12);
+  if (n < 3 || n > 4097 || ch != 3) throw std::runtime_error(path + ": bad size or channel count");
+  if (b.size() != 16 + 12ull * n * n) throw std::runtime_error(path + ": length does not match " + std::to_string(n) + "x" + std::to_string(n));
+  FloatImage img;
+  img.n = static_cast<int>(n);
+  size_t at = 16;
+  for (int c = 0; c < 3; ++c) {
+    img.c[c].resize(static_cast<size_t>(n) * n);
+    for (double& x : img.c[c]) {
+      const uint32_t u = u32(at);
+      at += 4;
+      float f;
+      std::memcpy(&f, &u, 4);
+      if (!std::isfinite(f)) throw std::runtime_error(path + ": non-finite sample");
+      x = f;
+    }
+  }
+  return img;
+}
+
+void write_png16(const std::string& path, const FloatImage& img) {
+  const std::string tmp = path + ".part";
+  FILE* f = std::fopen(tmp.c_str(), "wb");
+  if (!f) throw std::runtime_error(path + ": cannot create");
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  png_infop info = png ? png_create_info_struct(png) : nullptr;
+  if (!png || !info || setjmp(png_jmpbuf(png))) {
+    png_destroy_write_struct(&png, &info);
+    std::fclose(f);
+    std::remove(tmp.c_str());
+    throw std::runtime_error(path + ": PNG write failed");
+  }
+  png_init_io(png, f);
+  png_set_IHDR(png, info, img.n, img.n, 16, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
+               PNG_FILTER_TYPE_DEFAULT);
+  png_write_info(png, info);
+  double lo[3], hi[3];
+  for (int c = 0; c < 3; ++c) {
+    lo[c] = *std::min_element(img.c[c].begin(), img.c[c].end());
+    hi[c] = *std::max_element(img.c[c].begin(), img.c[c].end());
+  }
+  std::vector<uint8_t> row(static_cast<size_t>(img.n) * 6);
+  for (int r = 0; r < img.n; ++r) {
+    for (int x = 0; x < img.n; ++x)
+      for (int c = 0; c < 3; ++c) {
+        const double v = img.c[c][static_cast<size_t>(r) * img.n + x];
+        const double t = hi[c] > lo[c] ? (v - lo[c]) / (hi[c] - lo[c]) : 0.5;
+        const unsigned s = static_cast<unsigned>(std::lround(t * 65535));
+        row[(x * 3 + c) * 2] = static_cast<uint8_t>(s >> 8);  // PNG is big-endian
+        row[(x * 3 + c) * 2 + 1] = static_cast<uint8_t>(s);
+      }
+    png_write_row(png, row.data());
+  }
+  png_write_end(png, nullptr);
+  png_destroy_write_struct(&png, &info);
+  if (std::fclose(f) != 0) throw std::runtime_error(path + ": write error");
+  fs::rename(tmp, path);
+}
+
+void write_prepared(const std::string& dir, const MeshAnimation& m, const Prepared& p) {
+  const fs::path final_dir(dir);
+  std::string tmp_name = ".";
+  tmp_name.append(final_dir.filename().string()).append(".part");
+  const fs::path tmp = final_dir.parent_path() / tmp_name;
+  std::error_code ec;
+  fs::remove_all(tmp, ec);
+  if (!fs::create_directories(tmp / "frames", ec) && ec)
+    throw std::runtime_error(dir + ": cannot create: " + ec.message());
+  try {
+    // Stitch table.
+    {
+      std::ostringstream s;
+      s << "# gv stitch table: perimeter positions, clockwise from (0,0); N = " << p.param.n << "\n";
+      for (const auto& g : p.param.stitch.groups) {
+        s << "group";
+        for (uint16_t q : g) s << ' ' << q;
+        s << '\n';
+      }
+      for (const StitchRun& r : p.param.stitch.runs)
+        s << "run " << r.a << ' ' << r.b << ' ' << r.length << ' ' << int(r.dir) << '\n';
+      const std::string t = s.str();
+      write_file_atomic((tmp / "stitch.txt").string(), std::vector<uint8_t>(t.begin(), t.end()));
+    }
+    // Cut edges, 1-based original vertex indices (split vertices continue the numbering).
+    {
+      std::ostringstream s;
+      s << "# gv cut: edges of the (split) mesh, 1-based vertex indices\n";
+      for (const Edge& e : p.param.cut) s << e.first + 1 << ' ' << e.second + 1 << '\n';
+      const std::string t = s.str();
+      write_file_atomic((tmp / "cut.txt").string(), std::vector<uint8_t>(t.begin(), t.end()));
+    }
+    // The parametrization as a flat mesh.
+    {
+      std::ostringstream s;
+      s.precision(9);
+      s << "# gv parametrization: cut mesh in the plane, x = column, y = row of the " << p.param.n << "^2 grid\n";
+      for (const Vec2& q : p.param.uv) s << "v " << q[0] << ' ' << q[1] << " 0\n";
+      for (const Tri& t : p.param.cm.faces) s << "f " << t[0] + 1 << ' ' << t[1] + 1 << ' ' << t[2] + 1 << '\n';
+      const std::string t = s.str();
+      write_file_atomic((tmp / "param.obj").string(), std::vector<uint8_t>(t.begin(), t.end()));
+    }
+    for (size_t f = 0; f < p.video.frames.size(); ++f) {
+      char name[32];
+      std::snprintf(name, sizeof name, "%04zu.gim", f + 1);
+      write_gim((tmp / "frames" / name).string(), p.video.frames[f]);
+    }
+    write_png16((tmp / "preview.png").string(), p.video.frames[0]);
+    {
+      std::ostringstream s;
+      s.precision(6);
+      s << "{\n  \"format\": \"gv-prepare\",\n  \"version\": 1,\n  \"source\": \"" << m.name << "\",\n"
+        << "  \"grid\": " << p.param.n << ",\n  \"frames\": " << p.video.frames.size() << ",\n"
+        << "  \"vertices\": " << m.vertex_count() << ",\n  \"faces\": " << m.faces.size() << ",\n"
+        << "  \"genus\": " << p.topo.genus << ",\n  \"boundary_loops\": " << p.topo.boundary_loops << ",\n"
+        << "  \"cut_edges\": " << p.param.cut.size() << ",\n  \"cut_paths_added\": " << p.cut_report.iterations << ",\n"
+        << "  \"stretch_floater\": " << p.param.stretch.floater << ",\n  \"stretch_final\": " << p.param.stretch.final << ",\n"
+        << "  \"corner_splits\": " << p.param.corner_splits << ",\n  \"edge_splits\": " << p.param.edge_splits << ",\n"
+        << "  \"stitch_groups\": " << p.param.stitch.groups.size() << ",\n  \"stitch_runs\": " << p.param.stitch.runs.size() << ",\n"
+        << "  \"seconds\": {\"load\": " << p.times.load << ", \"validate\": " << p.times.validate << ", \"cut\": " << p.times.cut
+        << ", \"parametrize\": " << p.times.parametrize << ", \"rasterize\": " << p.times.rasterize << "}\n}\n";
+      const std::string t = s.str();
+      write_file_atomic((tmp / "prepare.json").string(), std::vector<uint8_t>(t.begin(), t.end()));
+    }
+  } catch (...) {
+    fs::remove_all(tmp, ec);
+    throw;
+  }
+  fs::remove_all(final_dir, ec);
+  fs::rename(tmp, final_dir, ec);
+  if (ec) {
+    fs::remove_all(tmp, ec);
+    throw std::runtime_error(dir + ": cannot move the prepared folder into place");
+  }
+}
+
+bool is_prepared_dir(const std::string& path) {
+  std::error_code ec;
+  return fs::is_directory(path, ec) && fs::exists(fs::path(path) / "prepare.json", ec);
+}
+
+GeometryVideo read_prepared(const std::string& dir) {
+  GeometryVideo v;
+  v.name = fs::path(dir).filename().string();
+  std::vector<std::string> files;
+  for (const auto& e : fs::directory_iterator(fs::path(dir) / "frames"))
+    if (e.path().extension() == ".gim") files.push_back(e.path().string());
+  std::sort(files.begin(), files.end());
+  if (files.empty()) throw std::runtime_error(dir + ": no frames/*.gim");
+  for (const std::string& f : files) {
+    v.frames.push_back(read_gim(f));
+    if (v.frames.back().n != v.frames[0].n) throw std::runtime_error(f + ": grid size differs from the first frame");
+  }
+  v.n = v.frames[0].n;
+  std::ifstream st(fs::path(dir) / "stitch.txt");
+  if (!st) throw std::runtime_error(dir + "/stitch.txt: cannot open");
+  std::string line;
+  int lineno = 0;
+  while (std::getline(st, line)) {
+    ++lineno;
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream ss(line);
+    std::string kw;
+    ss >> kw;
+    if (kw == "group") {
+      std::vector<uint16_t> g;
+      long q;
+      while (ss >> q) g.push_back(static_cast<uint16_t>(q));
+      v.stitch.groups.push_back(g);
+    } else if (kw == "run") {
+      long a, b, len, dir_;
+      if (!(ss >> a >> b >> len >> dir_)) throw std::runtime_error(dir + "/stitch.txt:" + std::to_string(lineno) + ": run needs a b length dir");
+      v.stitch.runs.push_back({static_cast<uint16_t>(a), static_cast<uint16_t>(b), static_cast<uint16_t>(len), static_cast<uint8_t>(dir_)});
+    } else {
+      throw std::runtime_error(dir + "/stitch.txt:" + std::to_string(lineno) + ": unknown line '" + kw + "'");
+    }
+  }
+  return v;
+}
+
+}  // namespace gv

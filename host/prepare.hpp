@@ -1,0 +1,54 @@
+// gv host: the encoder's pre-process as one step (`gv prepare`): mesh animation -> validated,
+// globally cut, parametrized and resampled geometry video, with its files (docs/formats.md).
+#pragma once
+
+#include <functional>
+#include <string>
+
+#include "host/cut.hpp"
+#include "host/frame.hpp"
+#include "host/gim.hpp"
+#include "host/mesh.hpp"
+
+namespace gv {
+
+struct PrepareOptions {
+  GimOptions gim;
+  CutOptions cut;
+};
+
+struct PrepareTimes {
+  double load = 0, validate = 0, cut = 0, parametrize = 0, rasterize = 0;
+};
+
+struct Prepared {
+  GeometryVideo video;
+  Parametrization param;
+  std::set<Edge> cut;
+  CutReport cut_report;
+  Topology topo;
+  PrepareTimes times;
+  size_t outside = 0;
+};
+
+// Cuts, parametrizes and resamples a validated animation. `stage` reports progress.
+Prepared prepare(const MeshAnimation& m, const PrepareOptions& opt,
+                 const std::function<void(const std::string&)>& stage = {});
+
+// Files of a prepared sequence: prepare.json, stitch.txt, cut.txt, param.obj, frames/NNNN.gim and
+// preview.png. Written to a temporary folder and renamed into place.
+void write_prepared(const std::string& dir, const MeshAnimation& m, const Prepared& p);
+
+// Reads a folder written by write_prepared back as a geometry video.
+GeometryVideo read_prepared(const std::string& dir);
+bool is_prepared_dir(const std::string& path);
+
+// Raw geometry image (docs/formats.md): "GVGI", u32 version 1, u32 N, u32 3, then float32 x, y, z
+// planes, little-endian, row-major.
+void write_gim(const std::string& path, const FloatImage& img);
+FloatImage read_gim(const std::string& path);
+
+// A 16-bit RGB PNG of an image, each channel scaled to its own range.
+void write_png16(const std::string& path, const FloatImage& img);
+
+}  // namespace gv
