@@ -40,6 +40,7 @@ struct SurfaceDistance {
 
 // `samples` points per direction, spread over the surface in proportion to area (stratified:
 // each triangle gets its share, placed by a fixed-seed generator, so results are repeatable).
+// The Hausdorff figure is the largest sampled distance: a lower bound that converges with samples.
 SurfaceDistance surface_distance(const TriMesh& a, const TriMesh& b, int samples = 40000, uint64_t seed = 1);
 
 double bbox_diagonal(const std::vector<Vec3>& v);

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "host/frame.hpp"
+#include "host/mesh.hpp"
 
 namespace gv::synth {
 
@@ -19,5 +20,13 @@ GeometryVideo torus(int n, int frames);
 GeometryVideo tube(int n, int frames);
 
 GeometryVideo by_name(const std::string& name, int n, int frames);
+
+// Mesh animations (shared connectivity) for the pre-process: the same three shapes and motions as
+// triangle meshes, plus two disjoint balls (an input gv refuses with a clear message).
+MeshAnimation ball_mesh(int subdivisions, int frames);   // icosphere, closed, genus 0
+MeshAnimation torus_mesh(int nu, int nv, int frames);    // genus 1, twisting
+MeshAnimation tube_mesh(int nu, int nv, int frames);     // open cylinder (two boundary loops), bending
+MeshAnimation two_balls_mesh(int frames);
+MeshAnimation mesh_by_name(const std::string& name, int frames);
 
 }  // namespace gv::synth
