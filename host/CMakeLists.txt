@@ -3,9 +3,10 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenSSL REQUIRED)
 find_package(PNG REQUIRED)
 find_package(Threads REQUIRED)
+find_package(TinyGLTF REQUIRED)
 
-add_library(gv_host STATIC frame.cpp synth.cpp encoder.cpp io.cpp mesh.cpp cut.cpp param.cpp gim.cpp metric.cpp prepare.cpp)
-target_link_libraries(gv_host PUBLIC gv_model_enc Eigen3::Eigen OpenSSL::Crypto PNG::PNG Threads::Threads)
+add_library(gv_host STATIC frame.cpp synth.cpp encoder.cpp io.cpp mesh.cpp cut.cpp param.cpp gim.cpp metric.cpp prepare.cpp gltf.cpp)
+target_link_libraries(gv_host PUBLIC gv_model_enc Eigen3::Eigen OpenSSL::Crypto PNG::PNG Threads::Threads TinyGLTF::TinyGLTF)
 
 add_executable(gv gv.cpp)
 target_link_libraries(gv PRIVATE gv_host)

@@ -1,6 +1,8 @@
 // gv host: mesh input and validation.
 #include "host/mesh.hpp"
 
+#include "host/gltf.hpp"
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -309,6 +311,13 @@ MeshAnimation load_frames(const std::vector<std::string>& files, const std::stri
 }
 
 MeshAnimation load_animation(const std::string& input) {
+  std::string ext = fs::path(input).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  if (input.find(',') == std::string::npos && (ext == ".gltf" || ext == ".glb")) {
+    std::error_code ec;
+    if (!fs::exists(input, ec)) fail(input, "no such file");
+    return load_gltf(input);
+  }
   const std::vector<std::string> files = frame_files(input);
   return load_frames(files, fs::path(input).filename().string());
 }

@@ -11,6 +11,7 @@ PACKAGES=(
   libgtest-dev libbenchmark-dev   # GoogleTest, Google Benchmark
   libeigen3-dev libssl-dev        # encoder linear algebra; MD5 for frame digests
   libpng-dev                      # geometry-image previews
+  libtinygltf-dev                 # glTF 2.0 input
   verilator libsystemc-dev        # RTL and HLS co-simulation
   libusb-1.0-0-dev                # device transport
 )

@@ -1,0 +1,301 @@
+// gv host: glTF 2.0 animation input (see gltf.hpp).
+#include "host/gltf.hpp"
+
+#include <tiny_gltf.h>
+
+#include <Eigen/Dense>
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <stdexcept>
+
+namespace gv {
+
+namespace {
+
+[[noreturn]] void fail(const std::string& path, const std::string& what) { throw std::runtime_error(path + ": " + what); }
+
+// Reads accessor `index` as rows of `comps` doubles (normalized integers mapped to [0,1]/[-1,1]).
+std::vector<std::vector<double>> read_accessor(const tinygltf::Model& m, int index, const std::string& path,
+                                               const std::string& what) {
+  if (index < 0 || index >= static_cast<int>(m.accessors.size())) fail(path, what + ": accessor " + std::to_string(index) + " does not exist");
+  const tinygltf::Accessor& a = m.accessors[index];
+  if (a.sparse.isSparse) fail(path, what + ": sparse accessors are not supported");
+  if (a.bufferView < 0 || a.bufferView >= static_cast<int>(m.bufferViews.size())) fail(path, what + ": accessor without a buffer view");
+  const tinygltf::BufferView& v = m.bufferViews[a.bufferView];
+  if (v.buffer < 0 || v.buffer >= static_cast<int>(m.buffers.size())) fail(path, what + ": buffer view without a buffer");
+  const std::vector<unsigned char>& buf = m.buffers[v.buffer].data;
+  const int comps = tinygltf::GetNumComponentsInType(static_cast<uint32_t>(a.type));
+  const int csize = tinygltf::GetComponentSizeInBytes(static_cast<uint32_t>(a.componentType));
+  if (comps <= 0 || csize <= 0) fail(path, what + ": unknown accessor type");
+  const size_t stride = v.byteStride ? v.byteStride : static_cast<size_t>(comps * csize);
+  const size_t base = v.byteOffset + a.byteOffset;
+  if (a.count > 0 && (base + stride * (a.count - 1) + comps * csize > buf.size() || base + stride * (a.count - 1) + comps * csize > v.byteOffset + v.byteLength))
+    fail(path, what + ": accessor runs past its buffer");
+  std::vector<std::vector<double>> out(a.count, std::vector<double>(comps));
+  for (size_t i = 0; i < a.count; ++i)
+    for (int c = 0; c < comps; ++c) {
+      const unsigned char* p = buf.data() + base + i * stride + static_cast<size_t>(c) * csize;
+      double x = 0;
+      switch (a.componentType) {
+        case TINYGLTF_COMPONENT_TYPE_FLOAT: { float f; std::memcpy(&f, p, 4); x = f; break; }
+        case TINYGLTF_COMPONENT_TYPE_DOUBLE: { double d; std::memcpy(&d, p, 8); x = d; break; }
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: x = *p; if (a.normalized) x /= 255.0; break;
+        case TINYGLTF_COMPONENT_TYPE_BYTE: x = static_cast<int8_t>(*p); if (a.normalized) x = std::max(x / 127.0, -1.0); break;
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: { uint16_t s; std::memcpy(&s, p, 2); x = s; if (a.normalized) x /= 65535.0; break; }
+        case TINYGLTF_COMPONENT_TYPE_SHORT: { int16_t s; std::memcpy(&s, p, 2); x = s; if (a.normalized) x = std::max(x / 32767.0, -1.0); break; }
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: { uint32_t u; std::memcpy(&u, p, 4); x = u; break; }
+        case TINYGLTF_COMPONENT_TYPE_INT: { int32_t u; std::memcpy(&u, p, 4); x = u; break; }
+        default: fail(path, what + ": unsupported component type");
+      }
+      out[i][c] = x;
+    }
+  return out;
+}
+
+struct Trs {
+  Eigen::Vector3d t{0, 0, 0}, s{1, 1, 1};
+  Eigen::Quaterniond r{1, 0, 0, 0};
+  bool has_matrix = false;
+  Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+  Eigen::Matrix4d local() const {
+    if (has_matrix) return m;
+    Eigen::Matrix4d x = Eigen::Matrix4d::Identity();
+    x.block<3, 3>(0, 0) = r.normalized().toRotationMatrix() * s.asDiagonal();
+    x.block<3, 1>(0, 3) = t;
+    return x;
+  }
+};
+
+// Samples a channel's output at time t (LINEAR, STEP; CUBICSPLINE uses the value of each keyframe).
+std::vector<double> sample_channel(const std::vector<std::vector<double>>& in, const std::vector<std::vector<double>>& out,
+                                   const std::string& interp, double t, size_t width, bool quat) {
+  const bool cubic = interp == "CUBICSPLINE";
+  auto value = [&](size_t k) {
+    std::vector<double> v(width);
+    for (size_t c = 0; c < width; ++c) {
+      // Outputs are flattened per keyframe; rows hold the accessor's components.
+      const size_t flat = (cubic ? (3 * k + 1) * width : k * width) + c;
+      const size_t comps = out[0].size();
+      v[c] = out[flat / comps][flat % comps];
+    }
+    return v;
+  };
+  const size_t n = in.size();
+  if (t <= in[0][0]) return value(0);
+  if (t >= in[n - 1][0]) return value(n - 1);
+  size_t k = 0;
+  while (k + 1 < n && in[k + 1][0] <= t) ++k;
+  if (interp == "STEP") return value(k);
+  const double u = (t - in[k][0]) / (in[k + 1][0] - in[k][0]);
+  std::vector<double> a = value(k), b = value(k + 1), r(width);
+  if (quat) {
+    Eigen::Quaterniond qa(a[3], a[0], a[1], a[2]), qb(b[3], b[0], b[1], b[2]);
+    const Eigen::Quaterniond q = qa.slerp(u, qb);
+    return {q.x(), q.y(), q.z(), q.w()};
+  }
+  for (size_t c = 0; c < width; ++c) r[c] = a[c] + u * (b[c] - a[c]);
+  return r;
+}
+
+}  // namespace
+
+MeshAnimation load_gltf(const std::string& path, const GltfOptions& opt) {
+  tinygltf::Model model;
+  tinygltf::TinyGLTF loader;
+  std::string err, warn;
+  std::string ext = path.size() >= 4 ? path.substr(path.size() - 4) : "";
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  const bool ok = ext == ".glb" ? loader.LoadBinaryFromFile(&model, &err, &warn, path)
+                                : loader.LoadASCIIFromFile(&model, &err, &warn, path);
+  if (!ok) fail(path, "glTF: " + (err.empty() ? std::string("cannot load") : err));
+  // The first node that holds a mesh.
+  int mesh_node = -1;
+  for (size_t i = 0; i < model.nodes.size(); ++i)
+    if (model.nodes[i].mesh >= 0) { mesh_node = static_cast<int>(i); break; }
+  if (mesh_node < 0) fail(path, "glTF: no node holds a mesh");
+  const tinygltf::Node& node = model.nodes[mesh_node];
+  if (node.mesh >= static_cast<int>(model.meshes.size())) fail(path, "glTF: node refers to a missing mesh");
+  const tinygltf::Mesh& mesh = model.meshes[node.mesh];
+
+  // Geometry of all triangle primitives, with their morph targets and skin attributes.
+  std::vector<Eigen::Vector3d> base;
+  std::vector<std::vector<Eigen::Vector3d>> targets;  // [target][vertex]
+  std::vector<Eigen::Vector4i> joints;
+  std::vector<Eigen::Vector4d> weights;
+  std::vector<Tri> faces;
+  size_t ntargets = 0;
+  for (size_t pi = 0; pi < mesh.primitives.size(); ++pi) {
+    const tinygltf::Primitive& p = mesh.primitives[pi];
+    if (p.mode != -1 && p.mode != TINYGLTF_MODE_TRIANGLES) continue;
+    const std::string what = "mesh " + std::to_string(node.mesh) + " primitive " + std::to_string(pi);
+    auto pos_it = p.attributes.find("POSITION");
+    if (pos_it == p.attributes.end()) fail(path, what + ": no POSITION");
+    const auto pos = read_accessor(model, pos_it->second, path, what + " POSITION");
+    const size_t off = base.size();
+    for (const auto& r : pos) base.push_back({r[0], r[1], r[2]});
+    if (pi == 0) { ntargets = p.targets.size(); targets.assign(ntargets, {}); }
+    if (p.targets.size() != ntargets) fail(path, what + ": primitives have different numbers of morph targets");
+    for (size_t t = 0; t < ntargets; ++t) {
+      auto it = p.targets[t].find("POSITION");
+      std::vector<std::vector<double>> d;
+      if (it != p.targets[t].end()) d = read_accessor(model, it->second, path, what + " target " + std::to_string(t));
+      if (!d.empty() && d.size() != pos.size()) fail(path, what + " target " + std::to_string(t) + ": wrong vertex count");
+      for (size_t v = 0; v < pos.size(); ++v) targets[t].push_back(d.empty() ? Eigen::Vector3d::Zero() : Eigen::Vector3d(d[v][0], d[v][1], d[v][2]));
+    }
+    auto ji = p.attributes.find("JOINTS_0"), wi = p.attributes.find("WEIGHTS_0");
+    if (node.skin >= 0 && ji != p.attributes.end() && wi != p.attributes.end()) {
+      const auto J = read_accessor(model, ji->second, path, what + " JOINTS_0");
+      const auto W = read_accessor(model, wi->second, path, what + " WEIGHTS_0");
+      if (J.size() != pos.size() || W.size() != pos.size()) fail(path, what + ": skin attributes of the wrong length");
+      for (size_t v = 0; v < pos.size(); ++v) {
+        joints.push_back({static_cast<int>(J[v][0]), static_cast<int>(J[v][1]), static_cast<int>(J[v][2]), static_cast<int>(J[v][3])});
+        weights.push_back({W[v][0], W[v][1], W[v][2], W[v][3]});
+      }
+    }
+    if (p.indices >= 0) {
+      const auto idx = read_accessor(model, p.indices, path, what + " indices");
+      if (idx.size() % 3) fail(path, what + ": index count is not a multiple of three");
+      for (size_t k = 0; k < idx.size(); k += 3) {
+        Tri t{static_cast<int>(idx[k][0] + off), static_cast<int>(idx[k + 1][0] + off), static_cast<int>(idx[k + 2][0] + off)};
+        for (int v : t)
+          if (v < 0 || static_cast<size_t>(v) >= base.size()) fail(path, what + ": index " + std::to_string(v - off) + " beyond its vertices");
+        faces.push_back(t);
+      }
+    } else {
+      for (size_t k = 0; k + 2 < pos.size(); k += 3)
+        faces.push_back({static_cast<int>(off + k), static_cast<int>(off + k + 1), static_cast<int>(off + k + 2)});
+    }
+  }
+  if (faces.empty()) fail(path, "glTF: the mesh has no triangles");
+  const bool skinned = node.skin >= 0 && joints.size() == base.size();
+
+  // Node hierarchy and animation.
+  std::vector<int> parent(model.nodes.size(), -1);
+  for (size_t i = 0; i < model.nodes.size(); ++i)
+    for (int c : model.nodes[i].children)
+      if (c >= 0 && c < static_cast<int>(parent.size())) parent[c] = static_cast<int>(i);
+  std::vector<Trs> rest(model.nodes.size());
+  for (size_t i = 0; i < model.nodes.size(); ++i) {
+    const tinygltf::Node& n = model.nodes[i];
+    if (n.matrix.size() == 16) {
+      rest[i].has_matrix = true;
+      for (int k = 0; k < 16; ++k) rest[i].m(k % 4, k / 4) = n.matrix[k];  // column-major
+    }
+    if (n.translation.size() == 3) rest[i].t = {n.translation[0], n.translation[1], n.translation[2]};
+    if (n.scale.size() == 3) rest[i].s = {n.scale[0], n.scale[1], n.scale[2]};
+    if (n.rotation.size() == 4) rest[i].r = Eigen::Quaterniond(n.rotation[3], n.rotation[0], n.rotation[1], n.rotation[2]);
+  }
+  std::vector<double> rest_weights(ntargets, 0.0);
+  for (size_t t = 0; t < ntargets && t < mesh.weights.size(); ++t) rest_weights[t] = mesh.weights[t];
+  for (size_t t = 0; t < ntargets && t < node.weights.size(); ++t) rest_weights[t] = node.weights[t];
+
+  const tinygltf::Animation* anim = nullptr;
+  double t0 = 0, t1 = 0;
+  struct Chan { int node; std::string path, interp; std::vector<std::vector<double>> in, out; };
+  std::vector<Chan> chans;
+  if (!model.animations.empty()) {
+    if (opt.animation < 0 || opt.animation >= static_cast<int>(model.animations.size()))
+      fail(path, "glTF: animation " + std::to_string(opt.animation) + " does not exist");
+    anim = &model.animations[opt.animation];
+    bool first = true;
+    for (const auto& c : anim->channels) {
+      if (c.sampler < 0 || c.sampler >= static_cast<int>(anim->samplers.size())) fail(path, "glTF: channel without sampler");
+      const auto& s = anim->samplers[c.sampler];
+      Chan ch{c.target_node, c.target_path, s.interpolation, read_accessor(model, s.input, path, "animation input"),
+              read_accessor(model, s.output, path, "animation output")};
+      if (ch.in.empty() || ch.out.empty()) continue;
+      if (first) { t0 = ch.in.front()[0]; t1 = ch.in.back()[0]; first = false; }
+      t0 = std::min(t0, ch.in.front()[0]);
+      t1 = std::max(t1, ch.in.back()[0]);
+      chans.push_back(std::move(ch));
+    }
+  }
+  const int frames = anim ? std::max(1, static_cast<int>(std::floor((t1 - t0) * opt.fps + 1e-9)) + 1) : 1;
+
+  MeshAnimation out;
+  out.name = path;
+  for (int f = 0; f < frames; ++f) {
+    const double t = t0 + f / opt.fps;
+    std::vector<Trs> trs = rest;
+    std::vector<double> w = rest_weights;
+    for (const Chan& c : chans) {
+      if (c.node < 0 || c.node >= static_cast<int>(trs.size())) continue;
+      if (c.path == "translation") { auto v = sample_channel(c.in, c.out, c.interp, t, 3, false); trs[c.node].t = {v[0], v[1], v[2]}; trs[c.node].has_matrix = false; }
+      else if (c.path == "scale") { auto v = sample_channel(c.in, c.out, c.interp, t, 3, false); trs[c.node].s = {v[0], v[1], v[2]}; trs[c.node].has_matrix = false; }
+      else if (c.path == "rotation") { auto v = sample_channel(c.in, c.out, c.interp, t, 4, true); trs[c.node].r = Eigen::Quaterniond(v[3], v[0], v[1], v[2]); trs[c.node].has_matrix = false; }
+      else if (c.path == "weights" && c.node == mesh_node && ntargets) w = sample_channel(c.in, c.out, c.interp, t, ntargets, false);
+    }
+    std::vector<Eigen::Matrix4d> global(trs.size());
+    std::vector<char> done(trs.size(), 0);
+    std::function<const Eigen::Matrix4d&(int)> world = [&](int i) -> const Eigen::Matrix4d& {
+      if (!done[i]) {
+        global[i] = parent[i] >= 0 ? Eigen::Matrix4d(world(parent[i]) * trs[i].local()) : trs[i].local();
+        done[i] = 1;
+      }
+      return global[i];
+    };
+    std::vector<Eigen::Matrix4d> jm;
+    if (skinned) {
+      const tinygltf::Skin& sk = model.skins[node.skin];
+      std::vector<std::vector<double>> ibm;
+      if (sk.inverseBindMatrices >= 0) ibm = read_accessor(model, sk.inverseBindMatrices, path, "inverseBindMatrices");
+      for (size_t j = 0; j < sk.joints.size(); ++j) {
+        Eigen::Matrix4d inv = Eigen::Matrix4d::Identity();
+        if (j < ibm.size())
+          for (int k = 0; k < 16; ++k) inv(k % 4, k / 4) = ibm[j][k];
+        jm.push_back(world(sk.joints[j]) * inv);
+      }
+    }
+    const Eigen::Matrix4d nodeworld = world(mesh_node);
+    std::vector<Vec3> pos(base.size());
+    for (size_t v = 0; v < base.size(); ++v) {
+      Eigen::Vector3d p = base[v];
+      for (size_t k = 0; k < ntargets; ++k) p += w[k] * targets[k][v];
+      Eigen::Vector4d h(p[0], p[1], p[2], 1);
+      if (skinned) {
+        Eigen::Matrix4d s = Eigen::Matrix4d::Zero();
+        for (int k = 0; k < 4; ++k) {
+          const int j = joints[v][k];
+          if (weights[v][k] == 0) continue;
+          if (j < 0 || j >= static_cast<int>(jm.size())) fail(path, "glTF: vertex " + std::to_string(v) + " names joint " + std::to_string(j) + ", which the skin lacks");
+          s += weights[v][k] * jm[j];
+        }
+        h = s * h;
+      } else {
+        h = nodeworld * h;
+      }
+      pos[v] = {h[0], h[1], h[2]};
+    }
+    out.positions.push_back(std::move(pos));
+    out.frame_files.push_back(path + " frame " + std::to_string(f + 1));
+  }
+  // Weld vertices that coincide in the rest pose and move together (glTF splits vertices at
+  // attribute seams), so the surface is one connected manifold.
+  std::map<std::vector<double>, int> key_to;
+  std::vector<int> remap(base.size());
+  std::vector<int> kept;
+  for (size_t v = 0; v < base.size(); ++v) {
+    std::vector<double> key;
+    for (const auto& fr : out.positions) key.insert(key.end(), fr[v].begin(), fr[v].end());
+    auto [it, fresh] = key_to.emplace(key, static_cast<int>(kept.size()));
+    if (fresh) kept.push_back(static_cast<int>(v));
+    remap[v] = it->second;
+  }
+  if (kept.size() != base.size())
+    out.notes.push_back(std::to_string(base.size() - kept.size()) + " coincident glTF vertices welded");
+  for (auto& fr : out.positions) {
+    std::vector<Vec3> k(kept.size());
+    for (size_t i = 0; i < kept.size(); ++i) k[i] = fr[kept[i]];
+    fr.swap(k);
+  }
+  for (Tri& t : faces)
+    for (int& v : t) v = remap[v];
+  out.faces = std::move(faces);
+  if (!warn.empty()) out.notes.push_back("glTF: " + warn);
+  return out;
+}
+
+}  // namespace gv

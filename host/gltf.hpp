@@ -1,0 +1,19 @@
+// gv host: glTF 2.0 input (.gltf, .glb) through Debian's TinyGLTF: the first mesh's triangles,
+// welded, evaluated per frame from its animation: morph-target weights, node transforms and
+// skinning (glTF 2.0 specification, sections 3.7-3.11).
+#pragma once
+
+#include <string>
+
+#include "host/mesh.hpp"
+
+namespace gv {
+
+struct GltfOptions {
+  double fps = 30;       // frames sampled per second of the animation
+  int animation = 0;     // which animation
+};
+
+MeshAnimation load_gltf(const std::string& path, const GltfOptions& opt = {});
+
+}  // namespace gv
