@@ -126,7 +126,9 @@ void BM_affine(benchmark::State& st) {
   const int count = static_cast<int>(st.range(1));
   Planes out(f.n);
   const Sample* ref[3] = {f.ref.plane(0), f.ref.plane(1), f.ref.plane(2)};
-  const AffineParams ap{f.affine16.data(), count, 20, 8};
+  std::vector<int32_t> ctr(static_cast<size_t>(count) * 3);
+  affine_centers(ref, f.n, 0, 4, count, ctr.data());
+  const AffineParams ap{f.affine16.data(), ctr.data(), count, 20, 8};
   for (auto _ : st) {
     affine(ref, out.p, f.n, 16, ap, f.weights.data());
     benchmark::DoNotOptimize(out.p[0]);
@@ -166,7 +168,9 @@ void BM_frame_P_no_entropy(benchmark::State& st) {
   std::vector<Coef> work(f.coefs[0].size()), tmp(static_cast<size_t>(f.n) * f.n);
   Planes pred(f.n), rec(f.n);
   const Sample* ref[3] = {f.ref.plane(0), f.ref.plane(1), f.ref.plane(2)};
-  const AffineParams ap{f.affine16.data(), 16, 20, 8};
+  std::vector<int32_t> ctr(16 * 3);
+  affine_centers(ref, f.n, 0, 4, 16, ctr.data());
+  const AffineParams ap{f.affine16.data(), ctr.data(), 16, 20, 8};
   const size_t area = static_cast<size_t>(f.n) * f.n;
   for (auto _ : st) {
     affine(ref, pred.p, f.n, 16, ap, f.weights.data());

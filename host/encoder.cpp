@@ -4,10 +4,12 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <stdexcept>
 #include <string>
 
 #include "host/io.hpp"
+#include "model/affine.hpp"
 #include "model/idwt.hpp"
 
 namespace gv {
@@ -50,10 +52,12 @@ std::vector<FramePlan> plan_gop(int frames, int gop, int bframes, TransformMode 
   return out;
 }
 
-void fit_affine(const Frame& src, const Frame& dst, const std::vector<double>& w, double out[12]) {
+void fit_affine(const Frame& src, const Frame& dst, const std::vector<double>& w, double out[12],
+                const double* prior, double ridge) {
   Eigen::Matrix4d ata = Eigen::Matrix4d::Zero();
   Eigen::Matrix<double, 4, 3> atb = Eigen::Matrix<double, 4, 3>::Zero();
   const size_t area = static_cast<size_t>(src.n) * src.n;
+  double wsum = 0;
   for (size_t i = 0; i < area; ++i) {
     const double wi = w.empty() ? 1.0 : w[i];
     if (wi <= 0) continue;
@@ -61,14 +65,28 @@ void fit_affine(const Frame& src, const Frame& dst, const std::vector<double>& w
     const Eigen::Vector3d y(dst.c[0][i], dst.c[1][i], dst.c[2][i]);
     ata += wi * x * x.transpose();
     atb += wi * x * y.transpose();
+    wsum += wi;
   }
-  // A small ridge towards the identity keeps degenerate (flat) patches well posed.
-  const double ridge = 1e-6 * (ata.trace() + 1.0);
-  Eigen::Matrix<double, 4, 3> prior = Eigen::Matrix<double, 4, 3>::Zero();
-  prior(0, 0) = prior(1, 1) = prior(2, 2) = 1.0;
+  // Ridge towards the prior (the identity, or for a local patch the global transform): keeps
+  // ill-posed fits (flat patches, where the normal direction is free) near it, which makes the
+  // coefficients cheap to code and the patches agree. Scaled to the data so `ridge` is relative.
+  Eigen::Matrix<double, 4, 3> pr = Eigen::Matrix<double, 4, 3>::Zero();
+  if (prior) {
+    for (int c = 0; c < 3; ++c)
+      for (int j = 0; j < 4; ++j) pr(j, c) = prior[4 * c + j];
+  } else {
+    pr(0, 0) = pr(1, 1) = pr(2, 2) = 1.0;
+  }
+  const double scale = ata.block<3, 3>(0, 0).trace() / 3 + 1.0;
   Eigen::Matrix4d reg = ata;
-  for (int k = 0; k < 3; ++k) reg(k, k) += ridge;
-  const Eigen::Matrix<double, 4, 3> sol = reg.ldlt().solve(atb + ridge * prior);
+  Eigen::Matrix<double, 4, 3> rhs = atb;
+  for (int k = 0; k < 3; ++k) {
+    reg(k, k) += ridge * scale;
+    rhs.row(k) += ridge * scale * pr.row(k);
+  }
+  reg(3, 3) += ridge * (wsum + 1.0);
+  rhs.row(3) += ridge * (wsum + 1.0) * pr.row(3);
+  const Eigen::Matrix<double, 4, 3> sol = reg.ldlt().solve(rhs);
   for (int c = 0; c < 3; ++c)
     for (int j = 0; j < 4; ++j) out[4 * c + j] = sol(j, c);
 }
@@ -126,15 +144,77 @@ EncodeResult encode_video(const GeometryVideo& v, const EncodeConfig& c) {
   const std::vector<FramePlan> plan = plan_gop(frames, c.gop, c.bframes, c.pmode, c.bmode);
   const double verts = c.vertices > 0 ? c.vertices : static_cast<double>(v.n) * v.n;
   const int gop = std::min(c.gop, frames);
+  // Shares per GOP: one I-frame, and P- and B-frames at p_share, b_share of it.
+  int np = 0, nb = 0;
+  for (const FramePlan& p : plan) {
+    if (p.display >= static_cast<uint32_t>(gop)) continue;
+    if (p.type == FrameType::kP) ++np;
+    if (p.type == FrameType::kB) ++nb;
+  }
+  const double shares = 1.0 + c.p_share * np + c.b_share * nb;
+  const double i_bytes = c.bpv * verts * gop / shares / 8.0;
+  const double area = static_cast<double>(v.n) * v.n;
+  const double cut_sse = c.quality > 0 ? c.quality * c.quality * 3 * area : 0;
   Progress bar("encode " + v.name, plan.size());
   size_t done = 0;
   for (FramePlan p : plan) {
-    if (!c.lossless) {
-      const double share = p.type == FrameType::kI ? 1.0 : 0.3;
-      const double shares = 1.0 + 0.3 * (gop - 1);
-      p.budget_bytes = static_cast<uint64_t>(c.bpv * verts * gop * share / shares / 8.0);
+    const Frame target = quantize(v.frames[p.display], r.q);
+    auto budget_of = [&](FrameType t) -> uint64_t {
+      if (c.lossless || cut_sse > 0) return UINT64_MAX;
+      return static_cast<uint64_t>(i_bytes * (t == FrameType::kI ? 1.0 : (t == FrameType::kP ? c.p_share : c.b_share)));
+    };
+    p.budget_bytes = budget_of(p.type);
+    // Transform precision: the transforms act about each patch's centre, so local patches (short
+    // lever arms) need fewer fraction bits than the global transform (measured on cowheavy: Q10
+    // local and Q14 global predict as well as Q16 at a third of the side information).
+    auto precision = [&](FramePlan& q) {
+      const bool local = q.tmode[0] == TransformMode::kLocal || q.tmode[1] == TransformMode::kLocal;
+      q.affine_frac = c.lossless ? 20 : (local ? 10 : 14);
+      q.translation_frac = c.lossless ? 4 : 0;
+    };
+    precision(p);
+    std::vector<FramePlan> cands{p};
+    if (c.choose && p.type == FrameType::kP) {
+      cands.clear();
+      for (TransformMode m : {TransformMode::kIdentity, TransformMode::kGlobal, TransformMode::kLocal}) {
+        FramePlan q = p;
+        q.tmode[0] = m;
+        precision(q);
+        cands.push_back(q);
+      }
+    } else if (c.choose && p.type == FrameType::kB) {
+      cands.clear();
+      for (auto [m, b] : {std::pair{TransformMode::kGlobal, BlendMode::kGlobal}, std::pair{TransformMode::kLocal, BlendMode::kGlobal},
+                          std::pair{TransformMode::kLocal, BlendMode::kLocal}}) {
+        FramePlan q = p;
+        q.tmode[0] = q.tmode[1] = m;
+        q.bmode = b;
+        precision(q);
+        cands.push_back(q);
+      }
     }
-    enc.add(p, quantize(v.frames[p.display], r.q));
+    // Least error at the budget, or (constant quality) fewest bytes.
+    auto score = [&](const Trial& t) { return cut_sse > 0 ? static_cast<double>(t.payload.size()) : t.sse; };
+    Trial best = enc.trial(cands[0], target, cut_sse);
+    for (size_t k = 1; k < cands.size(); ++k) {
+      Trial t = enc.trial(cands[k], target, cut_sse);
+      if (score(t) < score(best)) best = std::move(t);
+    }
+    if (c.choose && p.type == FrameType::kP) {
+      // Scene change: prediction that does worse than intra coding at the same budget.
+      FramePlan i = p;
+      i.type = FrameType::kI;
+      i.tmode[0] = TransformMode::kIdentity;
+      Trial t = enc.trial(i, target, cut_sse);
+      if (score(t) < score(best)) {
+        if (cut_sse == 0) {
+          i.budget_bytes = budget_of(FrameType::kI);
+          t = enc.trial(i, target, 0);
+        }
+        best = std::move(t);
+      }
+    }
+    enc.commit(best);
     r.recon[p.display] = enc.last_reconstruction();
     bar.tick(++done);
   }
@@ -157,7 +237,7 @@ StreamEncoder::StreamEncoder(const SequenceParams& seq) : seq_(seq), dec_(new De
 
 StreamEncoder::~StreamEncoder() = default;
 
-void StreamEncoder::add(const FramePlan& plan, const Frame& target) {
+Trial StreamEncoder::trial(const FramePlan& plan, const Frame& target, double cut_for_sse) {
   const int n = header_.n;
   if (target.n != n) throw std::runtime_error("frame size differs from the sequence grid");
   FrameParams fp;
@@ -170,6 +250,10 @@ void StreamEncoder::add(const FramePlan& plan, const Frame& target) {
   fp.bmode = plan.bmode;
   const int nrefs = plan.type == FrameType::kB ? 2 : (plan.type == FrameType::kP ? 1 : 0);
   const int P = header_.patch_grid;
+  fp.affine_frac = plan.affine_frac;
+  fp.translation_frac = plan.translation_frac;
+  fp.blend_frac = 12;
+  fp.gamma_frac = 0;
 
   auto ref_frame = [&](uint32_t display) -> const Frame& {
     for (size_t i = 0; i < ref_display_.size(); ++i)
@@ -183,11 +267,26 @@ void StreamEncoder::add(const FramePlan& plan, const Frame& target) {
     const Frame& src = ref_frame(plan.ref[r]);
     const int count = transform_count(header_, plan.tmode[r]);
     fp.affine[r].assign(static_cast<size_t>(count) * kAffineCoefs, 0);
+    double global[12];
+    fit_affine(src, target, {}, global, nullptr, 1e-9);
+    const double ridge = 10;  // measured on cowheavy at 4 bpv: 1e-3 -> 11.4, 10 -> 9.7, 100 -> 9.5 (x 1e-4 L2)
     for (int p = 0; p < count; ++p) {
       double a[12];
-      const std::vector<double> mask =
-          count == 1 ? std::vector<double>{} : patch_mask(n, P, p, header_.overlap);
-      fit_affine(src, target, mask, a);
+      if (count == 1) {
+        std::copy(global, global + 12, a);
+      } else {
+        fit_affine(src, target, patch_mask(n, P, p, header_.overlap), a, global, ridge);
+      }
+      // The stream carries the transform about the patch's centre sample k (§10):
+      // y = A (x - k) + k + d, so d = A k + t - k, the displacement of the centre.
+      int32_t ctr[kMaxPatchGrid * kMaxPatchGrid * kChannels];
+      const Sample* planes[3] = {src.plane(0), src.plane(1), src.plane(2)};
+      affine_centers(planes, n, 0, P, count, ctr);
+      for (int ch = 0; ch < 3; ++ch) {
+        double d = a[4 * ch + 3] - ctr[p * 3 + ch];
+        for (int j = 0; j < 3; ++j) d += a[4 * ch + j] * ctr[p * 3 + j];
+        a[4 * ch + 3] = d;
+      }
       for (int k = 0; k < kAffineCoefs; ++k) {
         const bool tr = (k % 4) == 3;
         fp.affine[r][p * kAffineCoefs + k] = static_cast<int32_t>(
@@ -257,39 +356,85 @@ void StreamEncoder::add(const FramePlan& plan, const Frame& target) {
     if (st != Status::kOk)
       throw std::runtime_error("frame " + std::to_string(plan.display) + ": " + status_text(st));
   }
-  // Rate: cut the embedded payloads to the budget, in proportion to their lossless sizes.
+  // Rate: cut the embedded payloads, in proportion to their lossless sizes, to the budget, or (constant
+  // quality) to the fewest bytes that reach the target error.
   uint64_t total = 0;
   for (int c = 0; c < kChannels; ++c) total += fp.channel[c].bytes.size();
   const std::vector<uint8_t> side = write_side(fp);
-  if (plan.budget_bytes != UINT64_MAX && total > 0) {
-    const uint64_t avail = plan.budget_bytes > side.size() ? plan.budget_bytes - side.size() : 0;
+  auto set_cut = [&](uint64_t budget) {
     for (int c = 0; c < kChannels; ++c)
-      fp.cut[c] = static_cast<uint32_t>(std::min<uint64_t>(
-          fp.channel[c].bytes.size(), avail * fp.channel[c].bytes.size() / total));
+      fp.cut[c] = budget == UINT64_MAX || total == 0
+                      ? UINT32_MAX
+                      : static_cast<uint32_t>(std::min<uint64_t>(fp.channel[c].bytes.size(), budget * fp.channel[c].bytes.size() / total));
+  };
+  Trial t;
+  t.plan = plan;
+  auto run = [&]() {
+    t.payload = write_frame_payload(fp);
+    const Decoder::RefState saved = dec_->refs();
+    DecodedFrame df;
+    const Status st = dec_->decode_frame(t.payload.data(), t.payload.size(), &df);
+    dec_->set_refs(saved);
+    if (st != Status::kOk)
+      throw std::runtime_error("frame " + std::to_string(plan.display) + ": model rejected it: " + status_text(st));
+    t.recon = frame_of(df.plane, n);
+    t.sse = 0;
+    for (int c = 0; c < kChannels; ++c)
+      for (size_t i = 0; i < area; ++i) {
+        const double e = static_cast<double>(t.recon.c[c][i]) - target.c[c][i];
+        t.sse += e * e;
+      }
+  };
+  if (cut_for_sse > 0) {
+    uint64_t lo = 0, hi = total;  // find the least total that reaches the target
+    set_cut(hi);
+    run();
+    if (t.sse <= cut_for_sse) {
+      while (hi - lo > std::max<uint64_t>(8, total / 256)) {
+        const uint64_t mid = (lo + hi) / 2;
+        set_cut(mid);
+        run();
+        if (t.sse <= cut_for_sse) hi = mid;
+        else lo = mid;
+      }
+      set_cut(hi);
+      run();
+    }
+  } else {
+    // The budget covers the whole packet: framing, the fixed frame header, side information.
+    const uint64_t fixed = kPacketOverhead + 39 + side.size();
+    const uint64_t budget = plan.budget_bytes == UINT64_MAX ? UINT64_MAX
+                            : (plan.budget_bytes > fixed ? plan.budget_bytes - fixed : 0);
+    set_cut(budget);
+    run();
   }
-  const std::vector<uint8_t> payload = write_frame_payload(fp);
+  t.side_bytes = side.size();
+  t.payload_bytes = 0;
+  for (int c = 0; c < kChannels; ++c) t.payload_bytes += std::min<uint64_t>(fp.channel[c].bytes.size(), fp.cut[c]);
+  return t;
+}
 
-  // Closed loop: the model decodes what was written; that is the reconstruction.
+void StreamEncoder::commit(const Trial& t) {
   const uint64_t offset = stream_.size();
-  append_packet(stream_, PacketType::kFrame, payload);
+  append_packet(stream_, PacketType::kFrame, t.payload);
   DecodedFrame df;
-  const Status st = dec_->decode_frame(payload.data(), payload.size(), &df);
+  const Status st = dec_->decode_frame(t.payload.data(), t.payload.size(), &df);
   if (st != Status::kOk)
-    throw std::runtime_error("frame " + std::to_string(plan.display) + ": model rejected it: " + status_text(st));
-  last_ = frame_of(df.plane, n);
-  if (plan.type != FrameType::kB) {
+    throw std::runtime_error("frame " + std::to_string(t.plan.display) + ": model rejected it: " + status_text(st));
+  last_ = frame_of(df.plane, header_.n);
+  if (last_.c != t.recon.c)
+    throw std::runtime_error("internal: the model decoded frame " + std::to_string(t.plan.display) + " differently twice");
+  if (t.plan.type != FrameType::kB) {
     // Mirror the model's two-slot reference buffer.
     if (refs_.size() == 2) {
       refs_.erase(refs_.begin());
       ref_display_.erase(ref_display_.begin());
     }
     refs_.push_back(last_);
-    ref_display_.push_back(plan.display);
+    ref_display_.push_back(t.plan.display);
   }
-  uint64_t pay = 0;
-  for (int c = 0; c < kChannels; ++c) pay += std::min<uint64_t>(fp.channel[c].bytes.size(), fp.cut[c]);
-  info_.push_back({plan.display, plan.type, offset, stream_.size() - offset, side.size(), pay});
-  index_.push_back({plan.display, plan.type, offset});
+  info_.push_back({t.plan.display, t.plan.type, offset, stream_.size() - offset, t.side_bytes, t.payload_bytes});
+  index_.push_back({t.plan.display, t.plan.type, offset});
 }
 
 std::vector<uint8_t> StreamEncoder::finish() {

@@ -24,7 +24,8 @@ struct FramePlan {
   uint32_t ref[2] = {0, 0};
   TransformMode tmode[2] = {TransformMode::kIdentity, TransformMode::kIdentity};
   BlendMode bmode = BlendMode::kGlobal;
-  uint64_t budget_bytes = UINT64_MAX;  // all three channel payloads; UINT64_MAX = lossless
+  uint64_t budget_bytes = UINT64_MAX;  // the whole frame packet; UINT64_MAX = lossless
+  int affine_frac = 16, translation_frac = 2;  // precision of the transforms (bitstream.md §6.2)
 };
 
 // I P P ... with `bframes` B-frames between references, every `gop` frames an I-frame.
@@ -41,13 +42,27 @@ struct EncodedFrameInfo {
   uint64_t payload_bytes; // wavelet payload bytes after the cut
 };
 
+// One way of coding one frame, evaluated through the model without changing the encoder's state.
+struct Trial {
+  FramePlan plan;
+  std::vector<uint8_t> payload;  // the frame packet's payload
+  Frame recon;                   // the model's decode of it
+  double sse = 0;                // sum of squared sample errors against the target
+  uint64_t side_bytes = 0, payload_bytes = 0;
+};
+
 class StreamEncoder {
  public:
   explicit StreamEncoder(const SequenceParams& seq);
   ~StreamEncoder();
-  // Encodes `target` (three n*n planes) as `plan` says. Transforms and blend coefficients are
-  // least-squares fits (Eigen) of the reconstructed references onto the target.
-  void add(const FramePlan& plan, const Frame& target);
+  // Codes `target` (three n*n planes) as `plan` says, without committing. Transforms and blend
+  // coefficients are least-squares fits (Eigen) of the reconstructed references onto the target.
+  // With `cut_for_sse` > 0 the payload is cut to the fewest bytes whose decode reaches that SSE
+  // (constant quality) instead of to plan.budget_bytes.
+  Trial trial(const FramePlan& plan, const Frame& target, double cut_for_sse = 0);
+  // Appends the trial's packet and decodes it into the reference buffer.
+  void commit(const Trial& t);
+  void add(const FramePlan& plan, const Frame& target) { commit(trial(plan, target)); }
   // Appends the index and the footer and returns the whole stream.
   std::vector<uint8_t> finish();
   // The model's reconstruction of the last frame added.
@@ -80,6 +95,14 @@ struct EncodeConfig {
   Filter filter = Filter::kDD137;
   TransformMode pmode = TransformMode::kLocal;
   BlendMode bmode = BlendMode::kLocal;
+  // Per frame, try every predictor (identity, global, local; for B also both blends) at the
+  // frame's budget and keep the one with the least error; code a P-frame as an I-frame when that
+  // is better (a "scene change", thesis section 6.3).
+  bool choose = false;
+  // Constant quality: cut each frame to the fewest bytes reaching this RMS sample error (in
+  // quantization steps); 0 = constant rate (bpv).
+  double quality = 0;
+  double p_share = 0.3, b_share = 0.3;  // Table 6.2: P and B frames get 0.3 of an I-frame's bits
 };
 
 struct EncodeResult {
@@ -96,8 +119,10 @@ int default_levels(int n);
 // of the bit budget (thesis Table 6.2), encodes closed loop.
 EncodeResult encode_video(const GeometryVideo& v, const EncodeConfig& c);
 
-// Least-squares affine fit (3x4, sample units) of `src` onto `dst` over samples with weight > 0.
-// `w` (n*n, may be empty for all ones) weights each sample.
-void fit_affine(const Frame& src, const Frame& dst, const std::vector<double>& w, double out[12]);
+// Least-squares affine fit (3x4, sample units) of `src` onto `dst` over samples with weight > 0;
+// `w` (n*n, may be empty for all ones) weights each sample. A ridge of relative strength `ridge`
+// pulls the solution towards `prior` (12 coefficients; nullptr: the identity).
+void fit_affine(const Frame& src, const Frame& dst, const std::vector<double>& w, double out[12],
+                const double* prior = nullptr, double ridge = 1e-6);
 
 }  // namespace gv

@@ -4,12 +4,14 @@
 #include <cstdio>
 #include <chrono>
 #include <cstring>
+#include <filesystem>
 #include <map>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "host/encoder.hpp"
+#include "host/export.hpp"
 #include "host/gim.hpp"
 #include "host/io.hpp"
 #include "host/metric.hpp"
@@ -313,10 +315,13 @@ int cmd_info(const Args& a) {
 int cmd_decode(const Args& a) {
   if (a.has("help") || a.pos.size() != 1) {
     std::puts(
-        "usage: gv decode FILE [--lod K] [--md5] [-o FRAMES.raw]\n"
+        "usage: gv decode FILE [--lod K] [--md5] [-o OUT]\n"
         "Decodes FILE through the reference model. --md5 prints one line per decoded frame\n"
         "(decode order): display index and the MD5 of its samples (x, y, z planes, int16\n"
-        "little-endian, row-major). -o writes the frames in display order in that layout.\n"
+        "little-endian, row-major). -o writes the frames in display order: OUT.raw as those\n"
+        "samples; frame_%04d.obj or .ply one mesh per frame (texture coordinates = grid position);\n"
+        "OUT.gltf or .glb one glTF file with a morph target per frame (--gltf-meshes: one mesh\n"
+        "per frame).\n"
         "--lod K decodes at reduced level of detail ((N-1)/2^K + 1 samples a side).\n"
         "Exit status 1 if any packet was corrupt or any frame could not be decoded.");
     return a.has("help") ? 0 : 2;
@@ -327,7 +332,22 @@ int cmd_decode(const Args& a) {
   for (const std::string& e : d.errors) std::fprintf(stderr, "%s\n", e.c_str());
   if (a.has("md5"))
     for (auto& [disp, m] : d.md5) std::printf("%u %s\n", disp, m.c_str());
-  if (a.has("output")) {
+  const std::string out = a.str("output", "");
+  const std::string ext = std::filesystem::path(out).extension().string();
+  if (!out.empty() && ext != ".raw") {
+    SequenceHeader h;
+    peek_sequence_header(data.data(), data.size(), &h);
+    DecodedVideo v;
+    v.n = lod_size(h.n, static_cast<int>(a.num("lod", 0)));
+    v.fps = h.fps_den ? static_cast<double>(h.fps_num) / h.fps_den : 30;
+    for (auto& [disp, f] : d.frames) {
+      v.display.push_back(disp);
+      v.frames.push_back(dequantize(f, h));
+    }
+    if (v.frames.empty()) throw std::runtime_error(path + ": no frame decoded");
+    if (ext == ".gltf" || ext == ".glb") write_gltf(v, out, !a.has("gltf-meshes"));
+    else write_mesh_frames(v, out);
+  } else if (a.has("output")) {
     std::vector<uint8_t> raw;
     for (auto& [disp, f] : d.frames)
       for (int c = 0; c < kChannels; ++c)
@@ -366,6 +386,169 @@ Surfaces load_surfaces(const std::string& path) {
   }
   s.shared_connectivity = true;
   return s;
+}
+
+// Decodes a stream file through the model: display-ordered frames in coordinates.
+DecodedVideo decode_video(const std::string& path, const std::vector<uint8_t>& data, int lod, SequenceHeader* hdr,
+                          StreamSummary* sum) {
+  DecodeResult d = decode_all(path, data, lod);
+  for (const std::string& e : d.errors) std::fprintf(stderr, "%s\n", e.c_str());
+  SequenceHeader h;
+  peek_sequence_header(data.data(), data.size(), &h);
+  DecodedVideo v;
+  v.n = lod_size(h.n, lod);
+  v.fps = h.fps_den ? static_cast<double>(h.fps_num) / h.fps_den : 30;
+  for (auto& [disp, f] : d.frames) {
+    v.display.push_back(disp);
+    v.frames.push_back(dequantize(f, h));
+  }
+  if (hdr) *hdr = h;
+  if (sum) *sum = d.summary;
+  return v;
+}
+
+// Vertex count of the original animation, for bits per vertex: from a prepared folder's
+// prepare.json, else by loading the meshes.
+size_t original_vertices(const std::string& input) {
+  if (is_prepared_dir(input)) {
+    const std::vector<uint8_t> j = read_file(input + "/prepare.json");
+    const std::string s(j.begin(), j.end());
+    const size_t at = s.find("\"vertices\":");
+    if (at == std::string::npos) throw std::runtime_error(input + "/prepare.json: no vertices field");
+    return static_cast<size_t>(std::strtoull(s.c_str() + at + 11, nullptr, 10));
+  }
+  return load_animation(input).vertex_count();
+}
+
+int cmd_encode(const Args& a) {
+  if (a.has("help") || a.pos.size() != 1 || !a.has("output")) {
+    std::puts(
+        "usage: gv encode INPUT -o FILE.gv [--bpv X | --quality Q | --lossless] [--size N] [--gop G]\n"
+        "                 [--bframes B] [--patches P] [--predict auto|identity|global|local]\n"
+        "                 [--blend global|local] [--pbits R] [--bbits R] [--filter legall53|dd97|dd137]\n"
+        "INPUT: a mesh animation (as for gv prepare; it is prepared first) or a folder written by\n"
+        "gv prepare. --bpv: bits per original vertex per frame, averaged over a GOP (default 4).\n"
+        "I-frames get 1 share and P/B-frames --pbits/--bbits shares (default 0.3, thesis Table 6.2).\n"
+        "--predict auto (default) tries every predictor per frame and codes a P-frame as an\n"
+        "I-frame when that is better. --quality Q: constant quality, each frame cut to the fewest\n"
+        "bytes with an RMS sample error of Q quantization steps. Defaults: GOP 20, 0 B-frames,\n"
+        "4x4 patches, DD 13/7, size 257.");
+    return a.has("help") ? 0 : 2;
+  }
+  EncodeConfig c;
+  c.gop = static_cast<int>(a.num("gop", 20));
+  c.bframes = static_cast<int>(a.num("bframes", 0));
+  c.patches = static_cast<int>(a.num("patches", 4));
+  c.bpv = a.real("bpv", 4.0);
+  c.quality = a.real("quality", 0.0);
+  c.lossless = a.has("lossless");
+  c.p_share = a.real("pbits", 0.3);
+  c.b_share = a.real("bbits", 0.3);
+  if (a.has("filter")) c.filter = filter_by_name(a.str("filter", ""));
+  const std::string pred = a.str("predict", "auto");
+  c.choose = pred == "auto";
+  if (!c.choose) c.pmode = mode_by_name(pred);
+  if (a.has("blend")) c.bmode = a.str("blend", "") == "global" ? BlendMode::kGlobal : BlendMode::kLocal;
+  if (c.gop < 1 || c.bframes < 0 || c.bframes > 16 || c.patches < 1 || c.patches > kMaxPatchGrid || c.bpv <= 0 ||
+      c.quality < 0 || c.p_share <= 0 || c.b_share <= 0)
+    throw std::runtime_error("option out of range (--gop >= 1, --bframes 0..16, --patches 1..16, --bpv > 0, --quality >= 0, --pbits/--bbits > 0)");
+  const std::string input = a.pos[0];
+  GeometryVideo video;
+  size_t verts = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  if (is_prepared_dir(input)) {
+    video = read_prepared(input);
+    verts = original_vertices(input);
+  } else {
+    MeshAnimation m = load_animation(input);
+    for (const std::string& note : m.notes) std::fprintf(stderr, "note: %s\n", note.c_str());
+    validate(m);
+    PrepareOptions opt;
+    opt.gim.n = static_cast<int>(a.num("size", 257));
+    if (default_levels(opt.gim.n) < opt.gim.lod) throw std::runtime_error("--size " + std::to_string(opt.gim.n) + ": the grid must be c*2^L+1 with L >= 2");
+    Prepared p = prepare(m, opt, [](const std::string& st) { std::fprintf(stderr, "prepare: %s\n", st.c_str()); });
+    video = std::move(p.video);
+    verts = m.vertex_count();
+  }
+  const double t_prep = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  c.n = video.n;
+  c.frames = static_cast<int>(video.frames.size());
+  c.vertices = static_cast<double>(verts);
+  c.patches = std::min(c.patches, video.n);
+  const auto t1 = std::chrono::steady_clock::now();
+  const EncodeResult r = encode_video(video, c);
+  const double t_enc = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+  write_file_atomic(a.str("output", ""), r.stream);
+  int ni = 0, np = 0, nb = 0;
+  for (const auto& i : r.info) (i.type == FrameType::kI ? ni : i.type == FrameType::kP ? np : nb)++;
+  std::printf("%s: %zu bytes, %d frames (%d I, %d P, %d B), %.3f bits per vertex per frame (%zu vertices)\n"
+              "  prepare %.1f s, encode %.1f s (%.1f frames/s)\n",
+              a.str("output", "").c_str(), r.stream.size(), c.frames, ni, np, nb,
+              8.0 * r.stream.size() / (static_cast<double>(verts) * c.frames), verts, t_prep, t_enc, c.frames / t_enc);
+  return 0;
+}
+
+int cmd_eval(const Args& a) {
+  if (a.has("help") || a.pos.size() != 2) {
+    std::puts(
+        "usage: gv eval ORIGINAL FILE.gv [--csv | --json] [--samples K] [--lod K]\n"
+        "Decodes FILE.gv through the model and measures it against ORIGINAL (a mesh animation or a\n"
+        "prepared folder): per frame the L2 shape distance and Hausdorff distance (x 1e-4 of the\n"
+        "first frame's bounding-box diagonal, as gv compare), the mean, and the rate in bits per\n"
+        "original vertex per frame (bpvf, every byte of the file counted) and decode frames/s.");
+    return a.has("help") ? 0 : 2;
+  }
+  const Surfaces orig = load_surfaces(a.pos[0]);
+  const size_t verts = original_vertices(a.pos[0]);
+  const std::vector<uint8_t> data = read_file(a.pos[1]);
+  SequenceHeader h;
+  StreamSummary sum;
+  const auto t0 = std::chrono::steady_clock::now();
+  const DecodedVideo v = decode_video(a.pos[1], data, static_cast<int>(a.num("lod", 0)), &h, &sum);
+  const double t_dec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (v.frames.size() != orig.frames.size())
+    throw std::runtime_error(a.pos[1] + ": decoded " + std::to_string(v.frames.size()) + " frames, " + a.pos[0] + " has " +
+                             std::to_string(orig.frames.size()));
+  const std::vector<Tri> tris = grid_triangles(v.n);
+  const double diag = bbox_diagonal(orig.frames[0].v);
+  const int samples = static_cast<int>(a.num("samples", 40000));
+  const bool csv = a.has("csv"), json = a.has("json");
+  const double bpvf = 8.0 * data.size() / (static_cast<double>(verts) * v.frames.size());
+  if (csv) std::printf("frame,l2_e4,hausdorff_e4\n");
+  std::string js = "{\"frames\":[";
+  double sl2 = 0, sh = 0;
+  Progress bar("eval", v.frames.size());
+  for (size_t f = 0; f < v.frames.size(); ++f) {
+    TriMesh g;
+    g.f = tris;
+    g.v.resize(static_cast<size_t>(v.n) * v.n);
+    for (size_t i = 0; i < g.v.size(); ++i) g.v[i] = {v.frames[f].c[0][i], v.frames[f].c[1][i], v.frames[f].c[2][i]};
+    const SurfaceDistance d = surface_distance(orig.frames[f], g, samples);
+    const double l2 = 1e4 * d.rms() / diag, hd = 1e4 * d.hausdorff() / diag;
+    sl2 += l2;
+    sh += hd;
+    bar.tick(f + 1);
+    if (csv) std::printf("%zu,%.4f,%.4f\n", f + 1, l2, hd);
+    else if (json) {
+      char buf[128];
+      std::snprintf(buf, sizeof buf, "%s{\"frame\":%zu,\"l2_e4\":%.4f,\"hausdorff_e4\":%.4f}", f ? "," : "", f + 1, l2, hd);
+      js += buf;
+    }
+  }
+  bar.finish();
+  const double n = static_cast<double>(v.frames.size());
+  if (csv) std::printf("mean,%.4f,%.4f\nbpvf,%.4f\n", sl2 / n, sh / n, bpvf);
+  else if (json) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "],\"mean_l2_e4\":%.4f,\"mean_hausdorff_e4\":%.4f,\"bpvf\":%.4f,\"bytes\":%zu,\"decode_fps\":%.1f}",
+                  sl2 / n, sh / n, bpvf, data.size(), n / t_dec);
+    js += buf;
+    std::puts(js.c_str());
+  } else {
+    std::printf("%s: L2 %.4f x 1e-4 (mean over %zu frames), Hausdorff %.4f x 1e-4, %.3f bpvf, %zu bytes, decode %.1f frames/s\n",
+                a.pos[1].c_str(), sl2 / n, v.frames.size(), sh / n, bpvf, data.size(), n / t_dec);
+  }
+  return sum.errors ? 1 : 0;
 }
 
 int cmd_prepare(const Args& a) {
@@ -508,6 +691,8 @@ void usage() {
       "  synth    encode a synthetic geometry video (ball, torus, tube)\n"
       "  info     print a stream's header and packets\n"
       "  decode   decode a stream through the reference model\n"
+      "  encode   mesh animation or prepared folder -> .gv stream\n"
+      "  eval     L2 shape distance and bits per vertex of a stream against its original\n"
       "  prepare  mesh animation -> cut, parametrization, stitch table, geometry images\n"
       "  compare  surface distance (L2, Hausdorff) between two sequences, per frame");
 }
@@ -521,13 +706,15 @@ int main(int argc, char** argv) {
   }
   const std::string verb = argv[1];
   try {
-    const std::vector<std::string> flags = {"help", "json", "csv", "md5", "lossless", "stretch-all-frames"};
+    const std::vector<std::string> flags = {"help", "json", "csv", "md5", "lossless", "stretch-all-frames", "gltf-meshes"};
     const Args a = parse(argc, argv, 2, flags);
     if (verb == "demo") return cmd_demo(a);
     if (verb == "synth") return cmd_synth(a);
     if (verb == "info") return cmd_info(a);
     if (verb == "decode") return cmd_decode(a);
     if (verb == "prepare") return cmd_prepare(a);
+    if (verb == "encode") return cmd_encode(a);
+    if (verb == "eval") return cmd_eval(a);
     if (verb == "compare") return cmd_compare(a);
     std::fprintf(stderr, "gv: unknown verb '%s'\n", verb.c_str());
     usage();

@@ -8,14 +8,20 @@ void affine(const Sample* const ref[kChannels], Sample* const out[kChannels], in
   const size_t area = static_cast<size_t>(n) * n;
   const int64_t lo = sample_min(bit_depth), hi = sample_max(bit_depth);
   const int F = t.frac;
-  // Per patch and channel: a_c0, a_c1, a_c2 and (t_c << (F - Ft)) + 2^(F-1), as 64-bit words.
+  // Per patch and channel: a_c0, a_c1, a_c2 and the constant term folded once:
+  //   b = -sum_j a_cj k_j + (k_c << F) + (d_c << (F - Ft)) + 2^(F-1),
+  // so y_c = clamp((a_c0 x_0 + a_c1 x_1 + a_c2 x_2 + b) >> F), exactly the formula of §10.
   struct Row { int64_t a0, a1, a2, b; };
   Row rows[kMaxPatchGrid * kMaxPatchGrid][kChannels];
   for (int p = 0; p < t.count; ++p)
     for (int c = 0; c < kChannels; ++c) {
       const int32_t* a = t.coefs + p * kAffineCoefs + 4 * c;
-      rows[p][c] = Row{a[0], a[1], a[2],
-                       static_cast<int64_t>(a[3]) * (int64_t{1} << (F - t.tfrac)) + (int64_t{1} << (F - 1))};
+      const int32_t* k = t.centers + p * kChannels;
+      const int64_t b = -(static_cast<int64_t>(a[0]) * k[0] + static_cast<int64_t>(a[1]) * k[1] +
+                          static_cast<int64_t>(a[2]) * k[2]) +
+                        static_cast<int64_t>(k[c]) * (int64_t{1} << F) +
+                        static_cast<int64_t>(a[3]) * (int64_t{1} << (F - t.tfrac)) + (int64_t{1} << (F - 1));
+      rows[p][c] = Row{a[0], a[1], a[2], b};
     }
   auto eval = [&](const Row& r, int64_t x0, int64_t x1, int64_t x2) {
     const int64_t v = (r.a0 * x0 + r.a1 * x1 + r.a2 * x2 + r.b) >> F;
@@ -38,6 +44,23 @@ void affine(const Sample* const ref[kChannels], Sample* const out[kChannels], in
         acc += w[k].weight * eval(rows[w[k].patch][c], x0, x1, x2);
       out[c][i] = static_cast<Sample>(acc >> kWeightShift);
     }
+  }
+}
+
+void affine_centers(const Sample* const ref[kChannels], int n_full, int lod, int patch_grid, int count,
+                    int32_t* out) {
+  const int m = lod_size(n_full, lod);
+  for (int p = 0; p < count; ++p) {
+    int r, c;
+    if (count == 1) {
+      r = c = (n_full - 1) / 2;
+    } else {
+      const int pr = p / patch_grid, pc = p % patch_grid;
+      r = (block_begin(n_full, patch_grid, pr) + block_begin(n_full, patch_grid, pr + 1) - 1) / 2;
+      c = (block_begin(n_full, patch_grid, pc) + block_begin(n_full, patch_grid, pc + 1) - 1) / 2;
+    }
+    const size_t i = static_cast<size_t>(r >> lod) * m + static_cast<size_t>(c >> lod);
+    for (int ch = 0; ch < kChannels; ++ch) out[p * kChannels + ch] = ref[ch][i];
   }
 }
 

@@ -9,16 +9,22 @@
 namespace gv {
 
 struct AffineParams {
-  const int32_t* coefs;  // count x 12: a00 a01 a02 t0 a10 a11 a12 t1 a20 a21 a22 t2
-  int count;             // 1: global (weights unused); P*P: local
-  int frac;              // F: a = coef * 2^-F
-  int tfrac;             // Ft: t = coef * 2^-Ft samples
+  const int32_t* coefs;    // count x 12: a00 a01 a02 d0 a10 a11 a12 d1 a20 a21 a22 d2
+  const int32_t* centers;  // count x 3: each patch's centre sample of the reference (§10.1)
+  int count;               // 1: global (weights unused); P*P: local
+  int frac;                // F: a = coef * 2^-F
+  int tfrac;               // Ft: d = coef * 2^-Ft samples
 };
 
-// For patch p and channel c:
-//   y_c = clamp((sum_j a_cj * x_j + (t_c << (F - Ft)) + 2^(F-1)) >> F)
+// For patch p (centre k) and channel c, the transform acts about the centre:
+//   y_c = clamp((sum_j a_cj * (x_j - k_j) + (k_c << F) + (d_c << (F - Ft)) + 2^(F-1)) >> F)
 // and out_c = (sum_k W_k * y_c[patch_k] + 128) >> 8 over the sample's K weight entries.
 void affine(const Sample* const ref[kChannels], Sample* const out[kChannels], int n, int bit_depth,
             const AffineParams& t, const WeightEntry* weights);
+
+// The centre sample of each patch (§10.1): reference sample at the block's middle grid position
+// (for the global transform, the grid's middle), at level of detail `lod`. out: count x 3.
+void affine_centers(const Sample* const ref[kChannels], int n_full, int lod, int patch_grid, int count,
+                    int32_t* out);
 
 }  // namespace gv

@@ -136,8 +136,9 @@ Status Decoder::predict(const FrameHeader& fh, const Sample* const** pred) {
       continue;
     }
     Sample* const* dst = r == 0 ? pred_ : p1_;
-    const AffineParams ap{affine_[r], transform_count(h_, fh.tmode[r]), fh.affine_frac,
-                          fh.translation_frac};
+    const int count = transform_count(h_, fh.tmode[r]);
+    affine_centers(src, h_.n, lod_, h_.patch_grid, count, centers_[r]);
+    const AffineParams ap{affine_[r], centers_[r], count, fh.affine_frac, fh.translation_frac};
     affine(src, dst, m_, bd, ap, weights_);
     for (int c = 0; c < kChannels; ++c) predp_[r][c] = dst[c];
   }

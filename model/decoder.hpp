@@ -32,6 +32,19 @@ class Decoder {
   // Valid until the next predict/decode_frame call.
   Status predict(const FrameHeader& fh, const Sample* const** pred);
   void reset_references() { slot_[0] = slot_[1] = -1; }
+  // The reference buffer's state, to undo a trial decode (encoder rate-distortion search): a
+  // decode writes only into the store that is not a reference, so restoring this is exact.
+  struct RefState {
+    int slot[2];
+    uint32_t display[2];
+  };
+  RefState refs() const { return {{slot_[0], slot_[1]}, {slot_display_[0], slot_display_[1]}}; }
+  void set_refs(const RefState& s) {
+    slot_[0] = s.slot[0];
+    slot_[1] = s.slot[1];
+    slot_display_[0] = s.display[0];
+    slot_display_[1] = s.display[1];
+  }
   const SequenceHeader& header() const { return h_; }
   int lod() const { return lod_; }
   bool started() const { return started_; }
@@ -53,6 +66,7 @@ class Decoder {
   StitchPlan plan_{};
   int32_t* affine_[2] = {};
   int32_t* blend_ = nullptr;
+  int32_t centers_[2][kMaxPatchGrid * kMaxPatchGrid * kChannels] = {};
   int slot_[2] = {-1, -1};          // store index of the older and the newer reference
   uint32_t slot_display_[2] = {};
 };

@@ -230,7 +230,8 @@ Status parse_side(const SequenceHeader& h, const FrameHeader& f, int32_t* affine
       for (int k = 0; k < kAffineCoefs; ++k) {
         const bool translation = (k % 4) == 3;
         int64_t pred;
-        if (p > 0) pred = dst[r][(p - 1) * kAffineCoefs + k];
+        const int q = neighbour_patch(p, count == 1 ? 1 : h.patch_grid);
+        if (q >= 0) pred = dst[r][q * kAffineCoefs + k];
         else pred = (!translation && k / 4 == k % 4) ? (int64_t{1} << f.affine_frac) : 0;
         const int lim = translation ? h.bit_depth + 1 + f.translation_frac : f.affine_frac + 4;
         if (!read_coef(br, pred, lim, &dst[r][p * kAffineCoefs + k]))
@@ -244,7 +245,8 @@ Status parse_side(const SequenceHeader& h, const FrameHeader& f, int32_t* affine
       for (int k = 0; k < kBlendCoefs; ++k) {
         const bool gamma = (k % 3) == 2;
         int64_t pred;
-        if (p > 0) pred = blend[(p - 1) * kBlendCoefs + k];
+        const int q = neighbour_patch(p, count == 1 ? 1 : h.patch_grid);
+        if (q >= 0) pred = blend[q * kBlendCoefs + k];
         else pred = gamma ? 0 : (int64_t{1} << (f.blend_frac - 1));
         const int lim = gamma ? h.bit_depth + 1 + f.gamma_frac : f.blend_frac + 2;
         if (!read_coef(br, pred, lim, &blend[p * kBlendCoefs + k]))

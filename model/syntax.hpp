@@ -93,6 +93,14 @@ inline int blend_count(const SequenceHeader& h, BlendMode m) {
 inline constexpr int kAffineCoefs = 12;  // row-major 3x4: a00 a01 a02 t0 a10 ... t2
 inline constexpr int kBlendCoefs = 9;    // per channel c: alpha_c beta_c gamma_c
 
+// The patch whose coefficients predict patch p's (§6.3): the left neighbour, else the upper one,
+// else none (-1) for the first patch.
+inline int neighbour_patch(int p, int grid) {
+  if (p % grid > 0) return p - 1;
+  if (p >= grid) return p - grid;
+  return -1;
+}
+
 // Decodes the side information: transforms for each used reference into affine[r]
 // (transform_count x 12) and, for B frames, blend (blend_count x 9). Checks every range (§6.3).
 Status parse_side(const SequenceHeader& h, const FrameHeader& f, int32_t* affine0,

@@ -98,6 +98,15 @@ std::vector<uint8_t> write_sequence_payload(const SequenceParams& p) {
   return std::move(w.data());
 }
 
+namespace {
+// Side of the patch grid from a transform count (P*P patches).
+int grid_of(size_t count) {
+  int g = 1;
+  while (static_cast<size_t>(g) * g < count) ++g;
+  return g;
+}
+}  // namespace
+
 std::vector<uint8_t> write_side(const FrameParams& f) {
   BitWriter bw;
   const int refs = f.type == FrameType::kB ? 2 : (f.type == FrameType::kP ? 1 : 0);
@@ -107,7 +116,8 @@ std::vector<uint8_t> write_side(const FrameParams& f) {
     for (size_t p = 0; p < count; ++p)
       for (int k = 0; k < kAffineCoefs; ++k) {
         int64_t pred;
-        if (p > 0) pred = a[(p - 1) * kAffineCoefs + k];
+        const int q = neighbour_patch(static_cast<int>(p), grid_of(count));
+        if (q >= 0) pred = a[q * kAffineCoefs + k];
         else pred = ((k % 4) != 3 && k / 4 == k % 4) ? (int64_t{1} << f.affine_frac) : 0;
         bw.se(static_cast<int32_t>(a[p * kAffineCoefs + k] - pred));
       }
@@ -117,7 +127,8 @@ std::vector<uint8_t> write_side(const FrameParams& f) {
     for (size_t p = 0; p < count; ++p)
       for (int k = 0; k < kBlendCoefs; ++k) {
         int64_t pred;
-        if (p > 0) pred = f.blend[(p - 1) * kBlendCoefs + k];
+        const int q = neighbour_patch(static_cast<int>(p), grid_of(count));
+        if (q >= 0) pred = f.blend[q * kBlendCoefs + k];
         else pred = (k % 3) == 2 ? 0 : (int64_t{1} << (f.blend_frac - 1));
         bw.se(static_cast<int32_t>(f.blend[p * kBlendCoefs + k] - pred));
       }

@@ -45,7 +45,8 @@ struct FrameParams {
   uint32_t ref[2] = {0, 0};
   TransformMode tmode[2] = {TransformMode::kIdentity, TransformMode::kIdentity};
   BlendMode bmode = BlendMode::kGlobal;
-  int affine_frac = 20, translation_frac = 8, blend_frac = 14, gamma_frac = 8;
+  // Q16 linear part (2^-16 of 32768 samples is half a step), quarter-sample translations.
+  int affine_frac = 16, translation_frac = 2, blend_frac = 12, gamma_frac = 2;
   std::vector<int32_t> affine[2];  // transform_count x 12 each
   std::vector<int32_t> blend;      // blend_count x 9
   EncodedChannel channel[kChannels];

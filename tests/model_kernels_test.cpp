@@ -158,15 +158,31 @@ TEST(Affine, MatchesDoublePrecisionWithinOneSample) {
         coef[p * 12 + k] = static_cast<int32_t>(std::lround(std::ldexp(v, tr ? Ft : F)));
       }
     for (int count : {1, np}) {
-      const AffineParams ap{coef.data(), count, F, Ft};
       const Sample* src[3] = {ref.c[0].data(), ref.c[1].data(), ref.c[2].data()};
+      // Centres: independently, the reference at each block's middle (the grid middle if global).
+      std::vector<int32_t> ctr(count * 3);
+      for (int p = 0; p < count; ++p) {
+        int r = 16, cc = 16;  // (33 - 1) / 2
+        if (count > 1) {
+          const int pr = p / 4, pc = p % 4;
+          auto first = [&](int b) { int x = 0; while (x * 4 / n < b) ++x; return x; };  // first row of block b
+          r = (first(pr) + first(pr + 1) - 1) / 2;
+          cc = (first(pc) + first(pc + 1) - 1) / 2;
+        }
+        for (int ch = 0; ch < 3; ++ch) ctr[p * 3 + ch] = ref.c[ch][r * n + cc];
+      }
+      std::vector<int32_t> model_ctr(count * 3);
+      affine_centers(src, n, 0, 4, count, model_ctr.data());
+      ASSERT_EQ(model_ctr, ctr);
+      const AffineParams ap{coef.data(), ctr.data(), count, F, Ft};
       affine(src, out.ptr(), n, B, ap, W.w.data());
       for (int i = 0; i < n * n; ++i)
         for (int c = 0; c < 3; ++c) {
           auto patch_value = [&](int p) {
             const int32_t* a = &coef[p * 12 + 4 * c];
-            double y = std::ldexp(a[0], -F) * ref.c[0][i] + std::ldexp(a[1], -F) * ref.c[1][i] +
-                       std::ldexp(a[2], -F) * ref.c[2][i] + std::ldexp(a[3], -Ft);
+            const int32_t* k = &ctr[p * 3];
+            double y = std::ldexp(a[0], -F) * (ref.c[0][i] - k[0]) + std::ldexp(a[1], -F) * (ref.c[1][i] - k[1]) +
+                       std::ldexp(a[2], -F) * (ref.c[2][i] - k[2]) + k[c] + std::ldexp(a[3], -Ft);
             return std::clamp(y, -32768.0, 32767.0);
           };
           double expect = 0;

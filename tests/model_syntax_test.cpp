@@ -144,6 +144,7 @@ FrameParams pframe() {
   f.display = 3;
   f.ref[0] = 2;
   f.tmode[0] = TransformMode::kGlobal;
+  f.affine_frac = 20;
   f.affine[0] = {1 << 20, 5, -3, 700, 2, (1 << 20) - 9, 0, -12, 1, 1, 1 << 20, 44};
   return f;
 }

@@ -35,6 +35,8 @@ std::vector<uint8_t> make_stream(int n, int levels) {
   std::vector<IndexEntry> index;
   auto frame = [&](FrameType t, uint32_t disp, uint32_t r0, uint32_t r1, TransformMode m, BlendMode b) {
     FrameParams f;
+    f.affine_frac = 20;
+    f.translation_frac = 8;
     f.type = t;
     f.display = disp;
     f.ref[0] = r0;
