@@ -42,6 +42,10 @@ void write_mesh_frames(const DecodedVideo& v, const std::string& pattern) {
   const std::string ext = std::filesystem::path(pattern).extension().string();
   if (ext != ".obj" && ext != ".ply") throw std::runtime_error(pattern + ": unknown mesh format (use .obj, .ply, .gltf or .glb)");
   const size_t area = static_cast<size_t>(v.n) * v.n;
+  frame_path(pattern, 0);  // checks the frame field before anything is created
+  const std::filesystem::path parent = std::filesystem::path(pattern).parent_path();
+  std::error_code ec;
+  if (!parent.empty()) std::filesystem::create_directories(parent, ec);
   for (size_t k = 0; k < v.frames.size(); ++k) {
     const FloatImage& f = v.frames[k];
     std::vector<uint8_t> out;

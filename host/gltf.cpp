@@ -83,11 +83,14 @@ std::vector<double> sample_channel(const std::vector<std::vector<double>>& in, c
     }
     return v;
   };
+  // Keyframe times are float32 in practice: a frame time within 1e-6 s of a keyframe is on it.
+  constexpr double kEps = 1e-6;
   const size_t n = in.size();
-  if (t <= in[0][0]) return value(0);
-  if (t >= in[n - 1][0]) return value(n - 1);
+  if (t <= in[0][0] + kEps) return value(0);
+  if (t >= in[n - 1][0] - kEps) return value(n - 1);
   size_t k = 0;
-  while (k + 1 < n && in[k + 1][0] <= t) ++k;
+  while (k + 1 < n && in[k + 1][0] <= t + kEps) ++k;
+  if (in[k + 1][0] - t < kEps) return value(k + 1);
   if (interp == "STEP") return value(k);
   const double u = (t - in[k][0]) / (in[k + 1][0] - in[k][0]);
   std::vector<double> a = value(k), b = value(k + 1), r(width);

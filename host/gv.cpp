@@ -180,60 +180,80 @@ DecodeResult decode_all(const std::string& path, const std::vector<uint8_t>& dat
   return r;
 }
 
-double diag_of(const FloatImage& f) {
-  double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
-  for (int c = 0; c < 3; ++c)
-    for (double x : f.c[c]) { lo[c] = std::min(lo[c], x); hi[c] = std::max(hi[c], x); }
-  return std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
-                   (hi[2] - lo[2]) * (hi[2] - lo[2]));
-}
 
 int cmd_demo(const Args& a) {
   if (a.has("help")) {
     std::puts(
-        "usage: gv demo [-o FILE] [--sequence ball|torus|tube] [--size N] [--frames F] [--gop G]\n"
-        "               [--bframes B] [--patches P] [--bpv X] [--filter legall53|dd97|dd137]\n"
-        "Synthesizes the bundled default animation, encodes it closed-loop through the model,\n"
-        "writes the stream (default: gv-demo.gv), decodes the file back through the model's stream\n"
-        "decoder, and prints the rate, the error and whether every decoded frame matched the\n"
-        "encoder's reconstruction bit for bit. Exit status 1 if any frame differs.");
+        "usage: gv demo [-o FILE] [--sequence ball|torus|tube] [--frames F] [--size N] [--bpv X]\n"
+        "The main job on the bundled default input: synthesizes a mesh animation (default: the\n"
+        "thesis' squash-and-stretch Ball, an icosphere of 642 vertices, 48 frames), prepares it\n"
+        "(global cut, stretch-minimizing parametrization, 65x65 geometry images), encodes it\n"
+        "closed-loop through the model (I, P, B frames, predictors chosen per frame, 4 bits per\n"
+        "vertex), writes FILE (default build/gv-demo.gv or gv-demo.gv), decodes the file back\n"
+        "through the model's stream decoder, and prints the rate, the L2 shape distance to the\n"
+        "original meshes and whether every decoded frame matched the encoder's reconstruction bit\n"
+        "for bit. Exit status 1 if any frame differs.");
     return 0;
   }
-  const EncodeConfig c = synth_config(a, EncodeConfig{});
-  const std::string out = a.str("output", "gv-demo.gv");
-  std::printf("gv demo: %s, %dx%d, %d frames, GOP %d, %d B-frame(s), %dx%d patches, filter %s, %.2f bpv\n",
-              c.name.c_str(), c.n, c.n, c.frames, c.gop, c.bframes, c.patches, c.patches,
-              filter_name(c.filter), c.bpv);
-  SynthResult r = encode_synthetic(c);
+  const std::string seq = a.str("sequence", "ball");
+  const int frames = static_cast<int>(a.num("frames", 48));
+  const int n = static_cast<int>(a.num("size", 65));
+  if (frames < 2 || frames > 1000) throw std::runtime_error("--frames must be 2..1000");
+  const std::string out = a.str("output", std::filesystem::is_directory("build") ? "build/gv-demo.gv" : "gv-demo.gv");
+  const MeshAnimation m = synth::mesh_by_name(seq, frames);
+  validate(m);
+  std::printf("gv demo: %s, %zu vertices, %d frames -> %dx%d geometry images\n", m.name.c_str(), m.vertex_count(), frames, n, n);
+  PrepareOptions po;
+  po.gim.n = n;
+  if (default_levels(n) < po.gim.lod) throw std::runtime_error("--size " + std::to_string(n) + ": the grid must be c*2^L+1 with L >= 2");
+  const auto t0 = std::chrono::steady_clock::now();
+  const Prepared p = prepare(m, po);
+  const double t_prep = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("prepare  genus %d, cut %zu edges, L2 stretch %.3f, stitch %zu groups + %zu runs (%.2f s)\n", p.topo.genus,
+              p.param.cut.size(), p.param.stretch.final, p.param.stitch.groups.size(), p.param.stitch.runs.size(), t_prep);
+  EncodeConfig c;
+  c.n = n;
+  c.frames = frames;
+  c.gop = 24;
+  c.bframes = 1;
+  c.patches = 2;
+  c.bpv = a.real("bpv", 4.0);
+  c.vertices = static_cast<double>(m.vertex_count());
+  c.choose = true;
+  const auto t1 = std::chrono::steady_clock::now();
+  const EncodeResult r = encode_video(p.video, c);
+  const double t_enc = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
   write_file_atomic(out, r.stream);
-  const double bpvf = 8.0 * r.stream.size() / (static_cast<double>(c.n) * c.n * c.frames);
-  std::printf("encoded  %s: %zu bytes, %.3f bits per grid vertex per frame\n", out.c_str(), r.stream.size(), bpvf);
+  const double bpvf = 8.0 * r.stream.size() / (static_cast<double>(m.vertex_count()) * frames);
+  int ni = 0, np = 0, nb = 0;
+  for (const auto& i : r.info) (i.type == FrameType::kI ? ni : i.type == FrameType::kP ? np : nb)++;
+  std::printf("encoded  %s: %zu bytes, %d I + %d P + %d B frames, %.3f bits per vertex per frame (%.1f frames/s)\n",
+              out.c_str(), r.stream.size(), ni, np, nb, bpvf, frames / t_enc);
   const std::vector<uint8_t> back = read_file(out);
+  const auto t2 = std::chrono::steady_clock::now();
   DecodeResult d = decode_all(out, back, 0);
+  const double t_dec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t2).count();
   for (const std::string& e : d.errors) std::fprintf(stderr, "%s\n", e.c_str());
   int exact = 0;
-  double sum_rel = 0, max_rel = 0;
-  const double diag = diag_of(r.video.frames[0]);
+  for (auto& [disp, f] : d.frames) exact += r.recon.at(disp).c == f.c;
+  SequenceHeader h;
+  peek_sequence_header(back.data(), back.size(), &h);
+  const std::vector<Tri> tris = grid_triangles(n);
+  const double diag = bbox_diagonal(m.positions[0]);
+  double sum = 0;
   for (auto& [disp, f] : d.frames) {
-    const Frame& enc = r.recon.at(disp);
-    if (enc.c == f.c) ++exact;
-    double se = 0;
-    const FloatImage& src = r.video.frames[disp];
-    const size_t area = static_cast<size_t>(c.n) * c.n;
-    for (size_t i = 0; i < area; ++i)
-      for (int k = 0; k < 3; ++k) {
-        const double e = r.q.to_coord(k, f.c[k][i]) - src.c[k][i];
-        se += e * e;
-      }
-    const double rel = std::sqrt(se / area) / diag;
-    sum_rel += rel;
-    max_rel = std::max(max_rel, rel);
+    const FloatImage img = dequantize(f, h);
+    TriMesh g;
+    g.f = tris;
+    for (size_t i = 0; i < static_cast<size_t>(n) * n; ++i) g.v.push_back({img.c[0][i], img.c[1][i], img.c[2][i]});
+    sum += surface_distance(TriMesh{m.positions[disp], m.faces}, g, 10000).rms() / diag;
   }
-  std::printf("decoded  %zu frames through the model stream decoder (%u errors)\n", d.frames.size(), d.summary.errors);
-  std::printf("match    %d/%d frames bit-exact with the encoder's reconstruction\n", exact, c.frames);
-  std::printf("error    grid-vertex RMS %.3f x 1e-4 of the bounding-box diagonal (mean), %.3f (max)\n",
-              1e4 * sum_rel / std::max<size_t>(1, d.frames.size()), 1e4 * max_rel);
-  return exact == c.frames && d.summary.errors == 0 ? 0 : 1;
+  std::printf("decoded  %zu frames through the model's stream decoder, %u errors (%.0f frames/s)\n", d.frames.size(),
+              d.summary.errors, d.frames.size() / t_dec);
+  std::printf("match    %d/%d frames bit-exact with the encoder's reconstruction\n", exact, frames);
+  std::printf("error    L2 shape distance %.2f x 1e-4 of the bounding-box diagonal (mean over frames)\n",
+              1e4 * sum / std::max<size_t>(1, d.frames.size()));
+  return exact == frames && d.summary.errors == 0 ? 0 : 1;
 }
 
 int cmd_synth(const Args& a) {
@@ -380,11 +400,23 @@ Surfaces load_surfaces(const std::string& path) {
       for (size_t i = 0; i < m.v.size(); ++i) m.v[i] = {f.c[0][i], f.c[1][i], f.c[2][i]};
       s.frames.push_back(std::move(m));
     }
-  } else {
+    s.shared_connectivity = true;
+    return s;
+  }
+  std::string ext = std::filesystem::path(path).extension().string();
+  if (ext == ".gltf" || ext == ".glb") {
     const MeshAnimation a = load_animation(path);
     for (const auto& p : a.positions) s.frames.push_back(TriMesh{p, a.faces});
+    s.shared_connectivity = true;
+    return s;
+  }
+  // Frames are read one by one: a per-frame codec (Draco) may reorder each frame differently.
+  for (const std::string& f : frame_files(path)) {
+    MeshFrame m = read_mesh(f);
+    s.frames.push_back(TriMesh{std::move(m.vertices), std::move(m.faces)});
   }
   s.shared_connectivity = true;
+  for (const TriMesh& m : s.frames) s.shared_connectivity &= m.f == s.frames[0].f;
   return s;
 }
 
@@ -614,7 +646,8 @@ int cmd_compare(const Args& a) {
                              std::to_string(A.frames.size()));
   const int samples = static_cast<int>(a.num("samples", 40000));
   const double diag = bbox_diagonal(A.frames[0].v);
-  const bool same = A.frames[0].f == B.frames[0].f && A.frames[0].v.size() == B.frames[0].v.size();
+  bool same = A.shared_connectivity && B.shared_connectivity;
+  for (size_t f = 0; f < A.frames.size() && same; ++f) same = A.frames[f].f == B.frames[f].f && A.frames[f].v.size() == B.frames[f].v.size();
   const bool csv = a.has("csv"), json = a.has("json");
   if (csv) std::printf("frame,l2_e4,hausdorff_e4%s\n", same ? ",vertex_rms_e4,kg_percent" : "");
   else if (!json) std::printf("%6s %10s %12s%s\n", "frame", "L2 e-4", "Hausdorff e-4", same ? "  vertexRMS e-4     KG %" : "");

@@ -12,6 +12,7 @@ PACKAGES=(
   libeigen3-dev libssl-dev        # encoder linear algebra; MD5 for frame digests
   libpng-dev                      # geometry-image previews
   libtinygltf-dev                 # glTF 2.0 input
+  draco                           # the per-frame baseline of scripts/results.sh
   verilator libsystemc-dev        # RTL and HLS co-simulation
   libusb-1.0-0-dev                # device transport
 )

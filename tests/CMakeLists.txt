@@ -17,6 +17,7 @@ gv_test(decoder_test model decoder_test.cpp)
 gv_test(vectors_test vectors vectors_test.cpp)
 gv_test(geometry_test host geometry_test.cpp)
 gv_test(gltf_test host gltf_test.cpp)
+gv_test(encoder_test host encoder_test.cpp)
 
 # The robustness suite links its own copy of the model built with AddressSanitizer and
 # UndefinedBehaviorSanitizer, so an out-of-bounds read or an overflow fails the test.

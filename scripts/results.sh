@@ -1,0 +1,95 @@
+#!/usr/bin/env bash
+# Regenerates docs/results.md: gv against Draco on the shared sequences, all measured by the same
+# `gv eval` / `gv compare` (the thesis' L2 shape distance, x 1e-4 of the bounding-box diagonal).
+#   scripts/results.sh [DATA_DIR]      (default ../shared/data; needs a build and Debian's draco)
+# Takes about 15 minutes on 2 cores. Work files go to build/results/.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+DATA=${1:-../shared/data}
+GV=build/host/gv
+W=build/results
+SAMPLES=20000
+command -v draco_encoder >/dev/null || { echo "results: draco_encoder missing (apt-get install draco)"; exit 1; }
+[ -x "$GV" ] || { echo "results: build first (scripts/test.sh or scripts/setup.sh)"; exit 1; }
+[ -d "$DATA/cowheavy" ] || { echo "results: $DATA/cowheavy not found"; exit 1; }
+mkdir -p "$W"
+OUT=$W/results.md.part
+{
+echo "# Results"
+echo
+echo "Regenerate with \`scripts/results.sh\` ($(date -u +%Y-%m-%d), $(nproc) cores). Error: the thesis' L2 shape"
+echo "distance (section 7.1), symmetric RMS point-to-surface distance over $SAMPLES area-uniform samples per"
+echo "direction, x 1e-4 of the first frame's bounding-box diagonal, averaged over frames (\`gv eval\`,"
+echo "\`gv compare\`). Rate: bits per original vertex per frame, every byte of the file counted."
+echo "Geometry images at 257x257, 4x4 patches, DD 13/7, GOP 20; P and B frames get 0.3 of an I-frame's"
+echo "bits (thesis Table 6.2). B-local: one B-frame between references, local transforms and blend."
+echo
+} > "$OUT"
+
+for seq in cowheavy horse-gallop; do
+  V=$(head -c 100000 "$DATA/$seq/$(ls "$DATA/$seq" | sort -V | head -1)" | grep -c '^v ' || true)
+  V=$(grep -c '^v ' "$DATA/$seq/$(ls "$DATA/$seq" | sort -V | head -1)")
+  P=$W/$seq-257
+  echo "results: $seq: prepare" >&2
+  $GV prepare "$DATA/$seq" -o "$P" --size 257 > "$W/$seq-prepare.txt"
+  resample=$($GV compare "$DATA/$seq" "$P" --samples $SAMPLES --csv | awk -F, '$1=="mean"{print $2}')
+  {
+    echo "## $seq ($V vertices, $(ls "$P/frames" | wc -l) frames)"
+    echo
+    echo "Resampling error of the uncompressed 257x257 geometry images: $resample."
+    echo
+    echo "| coder | 1 bpvf | 2 bpvf | 4 bpvf | 8 bpvf | encode frames/s | decode frames/s |"
+    echo "|---|---|---|---|---|---|---|"
+  } >> "$OUT"
+  for mode in I-only P-global P-local B-local auto; do
+    case $mode in
+      I-only)   args="--gop 1 --predict identity" ;;
+      P-global) args="--predict global" ;;
+      P-local)  args="--predict local" ;;
+      B-local)  args="--predict local --bframes 1 --blend local" ;;
+      auto)     args="--predict auto --bframes 1" ;;
+    esac
+    row="| gv $mode |"
+    efps=""; dfps=""
+    for bpv in 1 2 4 8; do
+      echo "results: $seq $mode $bpv bpv" >&2
+      f=$W/$seq-$mode-$bpv.gv
+      enc=$($GV encode "$P" -o "$f" --bpv $bpv $args)
+      e=$(echo "$enc" | sed -n 's/.*(\([0-9.]*\) frames\/s).*/\1/p')
+      ev=$($GV eval "$P" "$f" --samples 1 --json >/dev/null; $GV eval "$DATA/$seq" "$f" --samples $SAMPLES --json)
+      l2=$(echo "$ev" | sed -n 's/.*"mean_l2_e4":\([0-9.]*\).*/\1/p')
+      rate=$(echo "$ev" | sed -n 's/.*"bpvf":\([0-9.]*\).*/\1/p')
+      d=$(echo "$ev" | sed -n 's/.*"decode_fps":\([0-9.]*\).*/\1/p')
+      row="$row $l2 (${rate}) |"
+      efps="$efps $e"; dfps="$dfps $d"
+    done
+    em=$(echo $efps | awk '{s=0; for(i=1;i<=NF;i++) s+=$i; printf "%.1f", s/NF}')
+    dm=$(echo $dfps | awk '{s=0; for(i=1;i<=NF;i++) s+=$i; printf "%.1f", s/NF}')
+    echo "$row $em | $dm |" >> "$OUT"
+  done
+  {
+    echo
+    echo "Cells: L2 (actual bpvf). Draco per frame (Debian's draco, default compression level), decoded and"
+    echo "measured by \`gv compare\`:"
+    echo
+    echo "| Draco | L2 | bpvf |"
+    echo "|---|---|---|"
+  } >> "$OUT"
+  for qp in 8 11 14; do
+    echo "results: $seq draco qp $qp" >&2
+    D=$W/$seq-draco-$qp
+    rm -rf "$D"; mkdir -p "$D"
+    bytes=0; n=0
+    for obj in $(ls "$DATA/$seq" | sort -V); do
+      draco_encoder -i "$DATA/$seq/$obj" -o "$D/${obj%.obj}.drc" -qp $qp >/dev/null
+      draco_decoder -i "$D/${obj%.obj}.drc" -o "$D/${obj}" >/dev/null
+      bytes=$((bytes + $(stat -c %s "$D/${obj%.obj}.drc"))); n=$((n + 1))
+    done
+    l2=$($GV compare "$DATA/$seq" "$D" --samples $SAMPLES --csv | awk -F, '$1=="mean"{print $2}')
+    rate=$(awk -v b=$bytes -v v=$V -v n=$n 'BEGIN{printf "%.3f", 8*b/(v*n)}')
+    echo "| -qp $qp | $l2 | $rate |" >> "$OUT"
+  done
+  echo >> "$OUT"
+done
+mv "$OUT" docs/results.md
+echo "results: wrote docs/results.md" >&2

@@ -1,0 +1,192 @@
+// The encoder: closed loop, predictor choice, scene changes, constant quality, B-frames, and the
+// exporters read back (issue: the geometry video encoder).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "host/encoder.hpp"
+#include "host/export.hpp"
+#include "host/gltf.hpp"
+#include "host/mesh.hpp"
+#include "host/synth.hpp"
+#include "model/decoder.hpp"
+
+namespace gv {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::map<uint32_t, Frame> decode(const std::vector<uint8_t>& s, SequenceHeader* hdr = nullptr) {
+  SequenceHeader h;
+  EXPECT_EQ(peek_sequence_header(s.data(), s.size(), &h), Status::kOk);
+  if (hdr) *hdr = h;
+  std::vector<uint8_t> ws(Decoder::workspace_bytes(h, 0));
+  std::map<uint32_t, Frame> out;
+  StreamSink sink;
+  sink.ctx = &out;
+  sink.frame = [](void* p, const DecodedFrame& f) {
+    Frame fr;
+    fr.n = f.n;
+    for (int c = 0; c < 3; ++c) fr.c[c].assign(f.plane[c], f.plane[c] + static_cast<size_t>(f.n) * f.n);
+    (*static_cast<std::map<uint32_t, Frame>*>(p))[f.display] = fr;
+  };
+  StreamSummary sum;
+  decode_stream(s.data(), s.size(), 0, ws.data(), ws.size(), sink, &sum);
+  EXPECT_EQ(sum.errors, 0u);
+  return out;
+}
+
+double rms(const Frame& a, const Frame& b) {
+  double se = 0;
+  for (int c = 0; c < 3; ++c)
+    for (size_t i = 0; i < a.c[c].size(); ++i) se += std::pow(a.c[c][i] - b.c[c][i], 2);
+  return std::sqrt(se / (3.0 * a.c[0].size()));
+}
+
+TEST(Encoder, EveryModeDecodesToTheEncodersReconstruction) {
+  const GeometryVideo v = synth::tube(33, 12);
+  for (bool choose : {false, true})
+    for (int bframes : {0, 2}) {
+      EncodeConfig c;
+      c.gop = 6;
+      c.bframes = bframes;
+      c.patches = 2;
+      c.bpv = 1.0;
+      c.choose = choose;
+      const EncodeResult r = encode_video(v, c);
+      const auto d = decode(r.stream);
+      ASSERT_EQ(d.size(), 12u);
+      for (auto& [t, f] : d) EXPECT_EQ(f.c, r.recon.at(t).c) << "frame " << t;
+    }
+}
+
+TEST(Encoder, AutoChoosesIdentityForAStillAndIntraAtASceneChange) {
+  // Six still frames of the torus, then six of the ball: identity prediction for the stills, and
+  // an I-frame where the content changes (the ball is not predictable from the torus).
+  GeometryVideo torus = synth::torus(33, 6), ball = synth::ball(33, 6);
+  GeometryVideo v = torus;
+  for (int t = 1; t < 6; ++t) v.frames[t] = torus.frames[0];
+  for (int t = 0; t < 6; ++t) v.frames.push_back(ball.frames[t]);
+  EncodeConfig c;
+  c.gop = 12;
+  c.bframes = 0;
+  c.patches = 2;
+  c.bpv = 2.0;
+  c.choose = true;
+  const EncodeResult r = encode_video(v, c);
+  int intra_after_change = 0;
+  for (const EncodedFrameInfo& i : r.info) {
+    if (i.display >= 1 && i.display < 6) EXPECT_EQ(i.type, FrameType::kP) << i.display;
+    if (i.display == 6) intra_after_change = i.type == FrameType::kI;
+  }
+  EXPECT_EQ(intra_after_change, 1) << "the scene change is coded as an I-frame";
+  SequenceHeader h;
+  decode(r.stream, &h);
+  // A still frame is predicted by the identity, or by a global transform that is the identity
+  // to within a few coefficient steps (the choice is by measured error): a few bytes at most.
+  for (const EncodedFrameInfo& i : r.info)
+    if (i.display >= 2 && i.display < 6) EXPECT_LE(i.side_bytes, 4u) << i.display;
+}
+
+TEST(Encoder, ConstantQualityMeetsItsTarget) {
+  const GeometryVideo v = synth::torus(33, 8);
+  EncodeConfig c;
+  c.gop = 8;
+  c.bframes = 0;
+  c.patches = 2;
+  c.quality = 20;  // RMS sample error, in quantization steps
+  const EncodeResult r = encode_video(v, c);
+  const Quantizer q = Quantizer::fit(v, 16);
+  for (auto& [t, f] : r.recon) EXPECT_LE(rms(f, quantize(v.frames[t], q)), 20.0 + 1e-9) << "frame " << t;
+}
+
+TEST(Encoder, BFramesBlendTheirReferences) {
+  // On the ball (affine motion), a B-frame between two references predicts almost exactly.
+  const GeometryVideo v = synth::ball(65, 3);
+  const Quantizer q = Quantizer::fit(v, 16);
+  SequenceParams sp;
+  sp.n = 65;
+  sp.levels = default_levels(65);
+  sp.patch_grid = 2;
+  sp.overlap = 32;
+  sp.stitch = v.stitch;
+  StreamEncoder enc(sp);
+  FramePlan i;
+  enc.add(i, quantize(v.frames[0], q));
+  FramePlan p;
+  p.type = FrameType::kP;
+  p.display = 2;
+  p.tmode[0] = TransformMode::kGlobal;
+  enc.add(p, quantize(v.frames[2], q));
+  FramePlan b;
+  b.type = FrameType::kB;
+  b.display = 1;
+  b.ref[0] = 0;
+  b.ref[1] = 2;
+  b.tmode[0] = b.tmode[1] = TransformMode::kLocal;
+  b.bmode = BlendMode::kLocal;
+  b.budget_bytes = 0;  // prediction only
+  const Trial t = enc.trial(b, quantize(v.frames[1], q));
+  EXPECT_LT(std::sqrt(t.sse / (3.0 * 65 * 65)), 3.0);
+}
+
+TEST(Export, ObjPlyAndGltfReadBack) {
+  const GeometryVideo v = synth::torus(17, 3);
+  EncodeConfig c;
+  c.gop = 3;
+  c.patches = 1;
+  c.bpv = 4;
+  const EncodeResult r = encode_video(v, c);
+  SequenceHeader h;
+  const auto frames = decode(r.stream, &h);
+  DecodedVideo dv;
+  dv.n = 17;
+  for (auto& [t, f] : frames) {
+    dv.display.push_back(t);
+    dv.frames.push_back(dequantize(f, h));
+  }
+  const fs::path d = fs::temp_directory_path() / "gv_export_test";
+  fs::remove_all(d);
+  fs::create_directories(d);
+  write_mesh_frames(dv, (d / "f_%02d.obj").string());
+  write_mesh_frames(dv, (d / "f_%02d.ply").string());
+  write_gltf(dv, (d / "anim.glb").string(), true);
+  write_gltf(dv, (d / "anim.gltf").string(), true);
+  for (int k = 0; k < 3; ++k) {
+    char name[16];
+    std::snprintf(name, sizeof name, "f_%02d", k + 1);
+    const MeshFrame obj = read_obj((d / (std::string(name) + ".obj")).string());
+    const MeshFrame ply = read_ply((d / (std::string(name) + ".ply")).string());
+    ASSERT_EQ(obj.vertices.size(), 17u * 17u);
+    EXPECT_EQ(obj.faces, ply.faces);
+    for (size_t i = 0; i < obj.vertices.size(); ++i)
+      for (int ch = 0; ch < 3; ++ch) {
+        EXPECT_NEAR(obj.vertices[i][ch], dv.frames[k].c[ch][i], 1e-8);
+        EXPECT_NEAR(ply.vertices[i][ch], dv.frames[k].c[ch][i], 1e-5);
+      }
+  }
+  for (const char* g : {"anim.glb", "anim.gltf"}) {
+    GltfOptions o;
+    o.fps = 30;
+    const MeshAnimation a = load_gltf((d / g).string(), o);
+    ASSERT_EQ(a.frame_count(), 3u) << g;
+    // Seam samples coincide after stitching and are welded, so compare through positions.
+    for (size_t k = 0; k < 3; ++k) {
+      double worst = 0;
+      for (const Vec3& p : a.positions[k]) {
+        double best = 1e300;
+        for (size_t i = 0; i < dv.frames[k].c[0].size(); ++i) {
+          double e = 0;
+          for (int ch = 0; ch < 3; ++ch) e += std::pow(p[ch] - dv.frames[k].c[ch][i], 2);
+          best = std::min(best, e);
+        }
+        worst = std::max(worst, best);
+      }
+      EXPECT_LT(std::sqrt(worst), 1e-5) << g << " frame " << k;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace gv
