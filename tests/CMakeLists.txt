@@ -44,3 +44,18 @@ set_tests_properties(cli_test PROPERTIES LABELS cli)
 add_test(NAME freestanding_check COMMAND ${CMAKE_COMMAND} "-DOBJECTS=$<JOIN:$<TARGET_OBJECTS:gv_model_freestanding>, >"
          -P ${CMAKE_CURRENT_SOURCE_DIR}/freestanding_check.cmake)
 set_tests_properties(freestanding_check PROPERTIES LABELS model)
+
+# RTL co-simulation under Verilator (rtl/*.sv against model/), and lint with -Wall.
+find_package(verilator REQUIRED HINTS $ENV{VERILATOR_ROOT})
+function(gv_cosim kernel)
+  add_executable(${kernel}_cosim_test cosim/${kernel}_cosim_test.cpp)
+  verilate(${kernel}_cosim_test SOURCES ${PROJECT_SOURCE_DIR}/rtl/${kernel}.sv TOP_MODULE ${kernel}
+           PREFIX V${kernel} VERILATOR_ARGS -Wall --assert -x-assign unique -x-initial unique)
+  target_link_libraries(${kernel}_cosim_test PRIVATE gv_model GTest::gtest_main)
+  target_compile_options(${kernel}_cosim_test PRIVATE -Wno-unused-parameter)  # verilated_types.h
+  target_include_directories(${kernel}_cosim_test PRIVATE ${PROJECT_SOURCE_DIR})
+  gtest_discover_tests(${kernel}_cosim_test PROPERTIES LABELS cosim DISCOVERY_TIMEOUT 60)
+  add_test(NAME ${kernel}_lint COMMAND verilator --lint-only -Wall ${PROJECT_SOURCE_DIR}/rtl/${kernel}.sv)
+  set_tests_properties(${kernel}_lint PROPERTIES LABELS lint)
+endfunction()
+gv_cosim(blend)

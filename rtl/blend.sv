@@ -1,0 +1,137 @@
+// Kernel `blend`: the B-frame predictor, one channel-sample per clock (docs/bitstream.md §11).
+//   y_k   = sat((alpha * p0 + beta * p1 + (gamma << gshift) + 2^(frac-1)) >>> frac)  per entry k
+//   out   = global ? y_0 : (sum_k w_k * y_k + 128) >>> 8
+// Mirrors gv::blend in model/blend.cpp: same formula, same widths, same saturation.
+//
+// Stream: in_* carries one channel-sample with its four (patch, weight) entries; out_* one
+// result. The whole pipe stalls while out_valid_o is held without out_ready_i.
+module blend #(
+  parameter int unsigned SampleWidth = 16,  // B
+  parameter int unsigned PatchBits = 8,     // up to 2^PatchBits patches
+  parameter int unsigned WeightBits = 9     // Q0.8 weights, 0..256
+) (
+  input  logic                          clk_i,
+  input  logic                          rst_ni,
+  // Configuration, stable while samples stream.
+  input  logic [4:0]                    frac_i,     // Fb, 6..16
+  input  logic [4:0]                    gshift_i,   // Fb - Fg, 0..16
+  input  logic                          global_i,   // one blend for the whole frame
+  // Coefficient write port: coefficient sel (0 alpha, 1 beta, 2 gamma) of channel chan, patch.
+  input  logic                          coef_we_i,
+  input  logic [PatchBits-1:0]          coef_patch_i,
+  input  logic [1:0]                    coef_chan_i,
+  input  logic [1:0]                    coef_sel_i,
+  input  logic signed [31:0]            coef_data_i,
+  // Input stream.
+  input  logic                          in_valid_i,
+  output logic                          in_ready_o,
+  input  logic [1:0]                    in_chan_i,
+  input  logic signed [SampleWidth-1:0] in_p0_i,
+  input  logic signed [SampleWidth-1:0] in_p1_i,
+  input  logic [4*PatchBits-1:0]        in_patch_i,
+  input  logic [4*WeightBits-1:0]       in_weight_i,
+  // Output stream.
+  output logic                          out_valid_o,
+  input  logic                          out_ready_i,
+  output logic signed [SampleWidth-1:0] out_data_o
+);
+
+  localparam int unsigned NumPatches = 1 << PatchBits;
+  localparam int unsigned ProdWidth = SampleWidth + 20;  // |alpha|, |beta| < 2^18: 19 bits + sign
+  localparam int unsigned AccWidth = SampleWidth + 24;   // the sum of two products, gamma, rounding
+  localparam int unsigned WeightedWidth = SampleWidth + WeightBits + 1;
+  localparam logic signed [AccWidth-1:0] SAMPLE_MAX = (AccWidth'(1) <<< (SampleWidth - 1)) - 1;
+  localparam logic signed [AccWidth-1:0] SAMPLE_MIN = -(AccWidth'(1) <<< (SampleWidth - 1));
+
+  // Coefficients: alpha, beta, gamma per channel and patch.
+  logic signed [31:0] alpha_q [NumPatches][3];
+  logic signed [31:0] beta_q  [NumPatches][3];
+  logic signed [31:0] gamma_q [NumPatches][3];
+
+  always_ff @(posedge clk_i) begin
+    if (coef_we_i && coef_chan_i != 2'd3) begin
+      unique case (coef_sel_i)
+        2'd0:    alpha_q[coef_patch_i][coef_chan_i] <= coef_data_i;
+        2'd1:    beta_q[coef_patch_i][coef_chan_i]  <= coef_data_i;
+        2'd2:    gamma_q[coef_patch_i][coef_chan_i] <= coef_data_i;
+        default: ;
+      endcase
+    end
+  end
+
+  // One global stall: every stage advances when the output register can take a result.
+  logic advance;
+  assign advance    = !out_valid_o || out_ready_i;
+  assign in_ready_o = advance;
+
+  // Stage 1: products alpha * p0 and beta * p1 for the four entries.
+  logic                          s1_valid_q;
+  logic signed [ProdWidth-1:0]   s1_a_q [4];
+  logic signed [ProdWidth-1:0]   s1_b_q [4];
+  logic signed [AccWidth-1:0]    s1_g_q [4];
+  logic [WeightBits-1:0]         s1_w_q [4];
+
+  always_ff @(posedge clk_i or negedge rst_ni) begin
+    if (!rst_ni) begin
+      s1_valid_q <= 1'b0;
+    end else if (advance) begin
+      s1_valid_q <= in_valid_i;
+    end
+  end
+
+  always_ff @(posedge clk_i) begin
+    if (advance && in_valid_i) begin
+      for (int k = 0; k < 4; k++) begin
+        logic [PatchBits-1:0] p;
+        p = global_i ? '0 : in_patch_i[k*PatchBits +: PatchBits];
+        s1_a_q[k] <= ProdWidth'(alpha_q[p][in_chan_i]) * ProdWidth'(in_p0_i);
+        s1_b_q[k] <= ProdWidth'(beta_q[p][in_chan_i]) * ProdWidth'(in_p1_i);
+        s1_g_q[k] <= AccWidth'(gamma_q[p][in_chan_i]) <<< gshift_i;
+        s1_w_q[k] <= global_i ? ((k == 0) ? WeightBits'(256) : '0) : in_weight_i[k*WeightBits +: WeightBits];
+      end
+    end
+  end
+
+  // Stage 2: per entry, round, shift, saturate; then weight.
+  logic                          s2_valid_q;
+  logic signed [WeightedWidth-1:0] s2_wy_q [4];
+
+  always_ff @(posedge clk_i or negedge rst_ni) begin
+    if (!rst_ni) begin
+      s2_valid_q <= 1'b0;
+    end else if (advance) begin
+      s2_valid_q <= s1_valid_q;
+    end
+  end
+
+  always_ff @(posedge clk_i) begin
+    if (advance && s1_valid_q) begin
+      for (int k = 0; k < 4; k++) begin
+        logic signed [AccWidth-1:0] acc, y;
+        acc = AccWidth'(s1_a_q[k]) + AccWidth'(s1_b_q[k]) + s1_g_q[k] + (AccWidth'(1) <<< (frac_i - 5'd1));
+        y = acc >>> frac_i;
+        if (y > SAMPLE_MAX) y = SAMPLE_MAX;
+        if (y < SAMPLE_MIN) y = SAMPLE_MIN;
+        s2_wy_q[k] <= WeightedWidth'($signed(y[SampleWidth-1:0])) * $signed({1'b0, s1_w_q[k]});
+      end
+    end
+  end
+
+  // Stage 3: sum of the weighted entries, rounded, to Q0.
+  logic signed [WeightedWidth+1:0] sum;
+  always_comb begin
+    sum = (WeightedWidth+2)'(128);
+    for (int k = 0; k < 4; k++) sum = sum + (WeightedWidth+2)'(s2_wy_q[k]);
+  end
+
+  always_ff @(posedge clk_i or negedge rst_ni) begin
+    if (!rst_ni) begin
+      out_valid_o <= 1'b0;
+      out_data_o  <= '0;
+    end else if (advance) begin
+      out_valid_o <= s2_valid_q;
+      if (s2_valid_q) out_data_o <= SampleWidth'(sum >>> 8);
+    end
+  end
+
+endmodule

@@ -1,0 +1,169 @@
+// Co-simulation of rtl/blend.sv under Verilator against gv::blend (model/blend.cpp): random and
+// saturating inputs, global and local blends, random back-pressure; word-for-word comparison and
+// throughput in samples per clock.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <deque>
+#include <memory>
+#include <random>
+#include <vector>
+
+#include "Vblend.h"
+#include "model/blend.hpp"
+#include "model/weights.hpp"
+#include "verilated.h"
+
+namespace gv {
+namespace {
+
+struct Harness {
+  std::unique_ptr<VerilatedContext> ctx;
+  std::unique_ptr<Vblend> dut;
+  uint64_t cycles = 0;
+  Harness() : ctx(new VerilatedContext) {
+    ctx->randReset(2);  // random initial state flushes out reset bugs
+    dut.reset(new Vblend(ctx.get()));
+    // Inputs start idle: randReset would otherwise leave in_valid_i random during setup.
+    dut->in_valid_i = 0;
+    dut->out_ready_i = 1;
+    dut->coef_we_i = 0;
+    dut->clk_i = 0;
+    dut->rst_ni = 0;
+    dut->eval();
+    for (int i = 0; i < 4; ++i) tick();
+    dut->rst_ni = 1;
+    tick();
+  }
+  ~Harness() { dut->final(); }
+  void tick() {
+    dut->clk_i = 1;
+    dut->eval();
+    dut->clk_i = 0;
+    dut->eval();
+    ++cycles;
+  }
+};
+
+struct Case {
+  int n;
+  int patches;
+  int frac, gfrac;
+  bool saturate;
+  double ready_prob;
+};
+
+void run_case(const Case& c, uint32_t seed) {
+  std::mt19937 rng(seed);
+  const int n = c.n, count = c.patches, area = n * n;
+  std::vector<Sample> p0[3], p1[3], out[3];
+  for (int ch = 0; ch < 3; ++ch) {
+    p0[ch].resize(area);
+    p1[ch].resize(area);
+    out[ch].resize(area);
+    for (int i = 0; i < area; ++i) {
+      p0[ch][i] = static_cast<Sample>(static_cast<int>(rng() % 65536) - 32768);
+      p1[ch][i] = static_cast<Sample>(static_cast<int>(rng() % 65536) - 32768);
+    }
+  }
+  // Coefficients within the ranges of bitstream.md §6.2; "saturate" pushes alpha + beta far past 1.
+  std::vector<int32_t> coef(static_cast<size_t>(count) * 9);
+  for (int p = 0; p < count; ++p)
+    for (int k = 0; k < 9; ++k) {
+      const int lim_ab = (1 << (c.frac + 2)) - 1;
+      if (k % 3 == 2) coef[p * 9 + k] = static_cast<int32_t>(rng() % (1u << (16 + c.gfrac))) - (1 << (15 + c.gfrac));
+      else if (c.saturate) coef[p * 9 + k] = static_cast<int32_t>(rng() % (2u * lim_ab + 1)) - lim_ab;
+      else coef[p * 9 + k] = (1 << (c.frac - 1)) + static_cast<int32_t>(rng() % (1u << (c.frac - 2))) - (1 << (c.frac - 3));
+    }
+  // Weight entries: four patches, weights a random partition of 256.
+  std::vector<WeightEntry> w(static_cast<size_t>(area) * 4);
+  for (int i = 0; i < area; ++i) {
+    int left = 256;
+    for (int k = 0; k < 4; ++k) {
+      const int wk = k == 3 ? left : static_cast<int>(rng() % (left + 1));
+      left -= wk;
+      w[i * 4 + k] = WeightEntry{static_cast<uint16_t>(wk), static_cast<uint8_t>(rng() % count), 0};
+    }
+  }
+  const Sample* a[3] = {p0[0].data(), p0[1].data(), p0[2].data()};
+  const Sample* b[3] = {p1[0].data(), p1[1].data(), p1[2].data()};
+  Sample* o[3] = {out[0].data(), out[1].data(), out[2].data()};
+  const BlendParams bp{coef.data(), count, c.frac, c.gfrac};
+  blend(a, b, o, n, 16, bp, w.data());
+
+  Harness h;
+  Vblend& d = *h.dut;
+  d.frac_i = static_cast<uint8_t>(c.frac);
+  d.gshift_i = static_cast<uint8_t>(c.frac - c.gfrac);
+  d.global_i = count == 1;
+  for (int p = 0; p < count; ++p)
+    for (int k = 0; k < 9; ++k) {
+      d.coef_we_i = 1;
+      d.coef_patch_i = static_cast<uint8_t>(p);
+      d.coef_chan_i = static_cast<uint8_t>(k / 3);
+      d.coef_sel_i = static_cast<uint8_t>(k % 3);
+      d.coef_data_i = coef[p * 9 + k];
+      h.tick();
+    }
+  d.coef_we_i = 0;
+  // Stream channel-major, as the model computes, with random output back-pressure.
+  size_t sent = 0, got = 0;
+  const size_t total = static_cast<size_t>(area) * 3;
+  const uint64_t start = h.cycles;
+  std::bernoulli_distribution ready(c.ready_prob);
+  while (got < total) {
+    if (h.cycles - start > 20 * total + 1000) FAIL() << "blend: stalled at " << got << " of " << total;
+    d.in_valid_i = sent < total;
+    if (sent < total) {
+      const int ch = static_cast<int>(sent / area), i = static_cast<int>(sent % area);
+      d.in_chan_i = static_cast<uint8_t>(ch);
+      d.in_p0_i = p0[ch][i];
+      d.in_p1_i = p1[ch][i];
+      uint64_t patch = 0;
+      uint64_t weight = 0;
+      for (int k = 0; k < 4; ++k) {
+        patch |= static_cast<uint64_t>(w[i * 4 + k].patch) << (8 * k);
+        weight |= static_cast<uint64_t>(w[i * 4 + k].weight) << (9 * k);
+      }
+      d.in_patch_i = static_cast<uint32_t>(patch);
+      d.in_weight_i = weight;
+    }
+    d.out_ready_i = ready(rng);
+    d.eval();
+    const bool take = d.out_valid_o && d.out_ready_i;
+    const bool give = d.in_valid_i && d.in_ready_o;
+    const Sample y = static_cast<Sample>(d.out_data_o);
+    h.tick();
+    if (give) ++sent;
+    if (take) {
+      const int ch = static_cast<int>(got / area), i = static_cast<int>(got % area);
+      ASSERT_EQ(y, out[ch][i]) << "kernel blend, channel " << ch << ", sample " << i << " (row " << i / n << ", col "
+                               << i % n << "): expected " << out[ch][i] << ", RTL " << y;
+      ++got;
+    }
+  }
+  const double spc = static_cast<double>(total) / static_cast<double>(h.cycles - start);
+  std::printf("blend %s n=%d patches=%d ready=%.2f: %zu samples in %llu cycles, %.3f samples/clock\n",
+              c.saturate ? "saturating" : "typical", n, count, c.ready_prob, total,
+              static_cast<unsigned long long>(h.cycles - start), spc);
+  if (c.ready_prob == 1.0) EXPECT_GE(spc, 0.9) << "blend must sustain 0.9 samples per clock";
+}
+
+TEST(BlendCosim, GlobalAndLocalMatchTheModel) {
+  run_case({33, 1, 12, 2, false, 1.0}, 1);
+  run_case({33, 16, 12, 2, false, 1.0}, 2);
+  run_case({65, 16, 14, 6, false, 1.0}, 3);
+}
+
+TEST(BlendCosim, SaturationAndExtremes) {
+  run_case({33, 16, 16, 0, true, 1.0}, 4);
+  run_case({33, 4, 6, 6, true, 1.0}, 5);
+}
+
+TEST(BlendCosim, RandomBackPressure) {
+  run_case({33, 16, 12, 2, false, 0.5}, 6);
+  run_case({17, 1, 10, 3, true, 0.2}, 7);
+}
+
+}  // namespace
+}  // namespace gv
