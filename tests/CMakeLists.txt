@@ -52,7 +52,8 @@ function(gv_cosim kernel)
   verilate(${kernel}_cosim_test SOURCES ${PROJECT_SOURCE_DIR}/rtl/${kernel}.sv TOP_MODULE ${kernel}
            PREFIX V${kernel} VERILATOR_ARGS -Wall --assert -x-assign unique -x-initial unique)
   target_link_libraries(${kernel}_cosim_test PRIVATE gv_model GTest::gtest_main)
-  target_compile_options(${kernel}_cosim_test PRIVATE -Wno-unused-parameter)  # verilated_types.h
+  # Verilator's own runtime sources compile into the target: spare them our pedantic warnings.
+  target_compile_options(${kernel}_cosim_test PRIVATE -Wno-unused-parameter -Wno-format -Wno-pedantic)
   target_include_directories(${kernel}_cosim_test PRIVATE ${PROJECT_SOURCE_DIR})
   gtest_discover_tests(${kernel}_cosim_test PROPERTIES LABELS cosim DISCOVERY_TIMEOUT 60)
   add_test(NAME ${kernel}_lint COMMAND verilator --lint-only -Wall ${PROJECT_SOURCE_DIR}/rtl/${kernel}.sv)

@@ -146,7 +146,7 @@ void run_case(const Case& c, uint32_t seed) {
   std::printf("blend %s n=%d patches=%d ready=%.2f: %zu samples in %llu cycles, %.3f samples/clock\n",
               c.saturate ? "saturating" : "typical", n, count, c.ready_prob, total,
               static_cast<unsigned long long>(h.cycles - start), spc);
-  if (c.ready_prob == 1.0) EXPECT_GE(spc, 0.9) << "blend must sustain 0.9 samples per clock";
+  if (c.ready_prob == 1.0) { EXPECT_GE(spc, 0.9) << "blend must sustain 0.9 samples per clock"; }
 }
 
 TEST(BlendCosim, GlobalAndLocalMatchTheModel) {
