@@ -3,6 +3,15 @@
 
 namespace gv {
 
+int64_t affine_bias(const AffineParams& t, int patch, int channel) {
+  const int32_t* a = t.coefs + patch * kAffineCoefs + 4 * channel;
+  const int32_t* k = t.centers + patch * kChannels;
+  const int F = t.frac;
+  return -(static_cast<int64_t>(a[0]) * k[0] + static_cast<int64_t>(a[1]) * k[1] + static_cast<int64_t>(a[2]) * k[2]) +
+         static_cast<int64_t>(k[channel]) * (int64_t{1} << F) +
+         static_cast<int64_t>(a[3]) * (int64_t{1} << (F - t.tfrac)) + (int64_t{1} << (F - 1));
+}
+
 void affine(const Sample* const ref[kChannels], Sample* const out[kChannels], int n, int bit_depth,
             const AffineParams& t, const WeightEntry* weights) {
   const size_t area = static_cast<size_t>(n) * n;
@@ -16,12 +25,7 @@ void affine(const Sample* const ref[kChannels], Sample* const out[kChannels], in
   for (int p = 0; p < t.count; ++p)
     for (int c = 0; c < kChannels; ++c) {
       const int32_t* a = t.coefs + p * kAffineCoefs + 4 * c;
-      const int32_t* k = t.centers + p * kChannels;
-      const int64_t b = -(static_cast<int64_t>(a[0]) * k[0] + static_cast<int64_t>(a[1]) * k[1] +
-                          static_cast<int64_t>(a[2]) * k[2]) +
-                        static_cast<int64_t>(k[c]) * (int64_t{1} << F) +
-                        static_cast<int64_t>(a[3]) * (int64_t{1} << (F - t.tfrac)) + (int64_t{1} << (F - 1));
-      rows[p][c] = Row{a[0], a[1], a[2], b};
+      rows[p][c] = Row{a[0], a[1], a[2], affine_bias(t, p, c)};
     }
   auto eval = [&](const Row& r, int64_t x0, int64_t x1, int64_t x2) {
     const int64_t v = (r.a0 * x0 + r.a1 * x1 + r.a2 * x2 + r.b) >> F;

@@ -22,6 +22,10 @@ struct AffineParams {
 void affine(const Sample* const ref[kChannels], Sample* const out[kChannels], int n, int bit_depth,
             const AffineParams& t, const WeightEntry* weights);
 
+// The per-patch constant of §10.2, folded once per frame: what the RTL kernel takes as b_c.
+//   -sum_j a_cj k_j + (k_c << F) + (d_c << (F - Ft)) + 2^(F-1)
+int64_t affine_bias(const AffineParams& t, int patch, int channel);
+
 // The centre sample of each patch (§10.1): reference sample at the block's middle grid position
 // (for the global transform, the grid's middle), at level of detail `lod`. out: count x 3.
 void affine_centers(const Sample* const ref[kChannels], int n_full, int lod, int patch_grid, int count,

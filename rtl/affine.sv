@@ -1,0 +1,129 @@
+// Kernel `affine`: the P-frame predictor, one channel-sample per clock (docs/bitstream.md §10).
+//   y_k = sat((a_c0 * x0 + a_c1 * x1 + a_c2 * x2 + b_c) >>> frac)   per entry k (its patch's row)
+//   out = global ? y_0 : (sum_k w_k * y_k + 128) >>> 8
+// b_c is the per-patch constant of §10.2, -sum_j a_cj k_j + (k_c << F) + (d_c << (F - Ft)) + 2^(F-1),
+// which the firmware folds once per frame from the decoded transform and centre (the same integer
+// expression as gv::affine in model/affine.cpp).
+//
+// Stream: in_* carries one sample's three channels, the channel to produce and its four
+// (patch, weight) entries; out_* one result. The pipe stalls while out_valid_o is held.
+module affine #(
+  parameter int unsigned SampleWidth = 16,  // B
+  parameter int unsigned PatchBits = 8,
+  parameter int unsigned WeightBits = 9
+) (
+  input  logic                          clk_i,
+  input  logic                          rst_ni,
+  input  logic [4:0]                    frac_i,     // F, 8..24
+  input  logic                          global_i,
+  // Coefficient write port: sel 0..2 = a_c0..a_c2 (32-bit), sel 3 = b_c (64-bit).
+  input  logic                          coef_we_i,
+  input  logic [PatchBits-1:0]          coef_patch_i,
+  input  logic [1:0]                    coef_chan_i,
+  input  logic [1:0]                    coef_sel_i,
+  input  logic signed [63:0]            coef_data_i,
+  input  logic                          in_valid_i,
+  output logic                          in_ready_o,
+  input  logic [1:0]                    in_chan_i,
+  input  logic signed [SampleWidth-1:0] in_x0_i,
+  input  logic signed [SampleWidth-1:0] in_x1_i,
+  input  logic signed [SampleWidth-1:0] in_x2_i,
+  input  logic [4*PatchBits-1:0]        in_patch_i,
+  input  logic [4*WeightBits-1:0]       in_weight_i,
+  output logic                          out_valid_o,
+  input  logic                          out_ready_i,
+  output logic signed [SampleWidth-1:0] out_data_o
+);
+
+  localparam int unsigned NumPatches = 1 << PatchBits;
+  localparam int unsigned ProdWidth = SampleWidth + 30;  // |a| < 2^28
+  localparam int unsigned AccWidth = 64;
+  localparam int unsigned WeightedWidth = SampleWidth + WeightBits + 1;
+  localparam logic signed [AccWidth-1:0] SAMPLE_MAX = (AccWidth'(1) <<< (SampleWidth - 1)) - 1;
+  localparam logic signed [AccWidth-1:0] SAMPLE_MIN = -(AccWidth'(1) <<< (SampleWidth - 1));
+
+  logic signed [31:0] a_q [NumPatches][3][3];  // [patch][output channel][input channel]
+  logic signed [63:0] b_q [NumPatches][3];
+
+  always_ff @(posedge clk_i) begin
+    if (coef_we_i && coef_chan_i != 2'd3) begin
+      if (coef_sel_i == 2'd3) b_q[coef_patch_i][coef_chan_i] <= coef_data_i;
+      else a_q[coef_patch_i][coef_chan_i][coef_sel_i] <= coef_data_i[31:0];
+    end
+  end
+
+  logic advance;
+  assign advance    = !out_valid_o || out_ready_i;
+  assign in_ready_o = advance;
+
+  // Stage 1: the three products of each entry.
+  logic                        s1_valid_q;
+  logic signed [ProdWidth-1:0] s1_p_q [4][3];
+  logic signed [AccWidth-1:0]  s1_b_q [4];
+  logic [WeightBits-1:0]       s1_w_q [4];
+
+  always_ff @(posedge clk_i or negedge rst_ni) begin
+    if (!rst_ni) begin
+      s1_valid_q <= 1'b0;
+    end else if (advance) begin
+      s1_valid_q <= in_valid_i;
+    end
+  end
+
+  always_ff @(posedge clk_i) begin
+    if (advance && in_valid_i) begin
+      for (int k = 0; k < 4; k++) begin
+        logic [PatchBits-1:0] p;
+        p = global_i ? '0 : in_patch_i[k*PatchBits +: PatchBits];
+        s1_p_q[k][0] <= ProdWidth'(a_q[p][in_chan_i][0]) * ProdWidth'(in_x0_i);
+        s1_p_q[k][1] <= ProdWidth'(a_q[p][in_chan_i][1]) * ProdWidth'(in_x1_i);
+        s1_p_q[k][2] <= ProdWidth'(a_q[p][in_chan_i][2]) * ProdWidth'(in_x2_i);
+        s1_b_q[k] <= b_q[p][in_chan_i];
+        s1_w_q[k] <= global_i ? ((k == 0) ? WeightBits'(256) : '0) : in_weight_i[k*WeightBits +: WeightBits];
+      end
+    end
+  end
+
+  // Stage 2: sum, shift, saturate, weight.
+  logic                            s2_valid_q;
+  logic signed [WeightedWidth-1:0] s2_wy_q [4];
+
+  always_ff @(posedge clk_i or negedge rst_ni) begin
+    if (!rst_ni) begin
+      s2_valid_q <= 1'b0;
+    end else if (advance) begin
+      s2_valid_q <= s1_valid_q;
+    end
+  end
+
+  always_ff @(posedge clk_i) begin
+    if (advance && s1_valid_q) begin
+      for (int k = 0; k < 4; k++) begin
+        logic signed [AccWidth-1:0] acc, y;
+        acc = AccWidth'(s1_p_q[k][0]) + AccWidth'(s1_p_q[k][1]) + AccWidth'(s1_p_q[k][2]) + s1_b_q[k];
+        y = acc >>> frac_i;
+        if (y > SAMPLE_MAX) y = SAMPLE_MAX;
+        if (y < SAMPLE_MIN) y = SAMPLE_MIN;
+        s2_wy_q[k] <= WeightedWidth'($signed(y[SampleWidth-1:0])) * $signed({1'b0, s1_w_q[k]});
+      end
+    end
+  end
+
+  // Stage 3: weighted sum, rounded.
+  logic signed [WeightedWidth+1:0] sum;
+  always_comb begin
+    sum = (WeightedWidth+2)'(128);
+    for (int k = 0; k < 4; k++) sum = sum + (WeightedWidth+2)'(s2_wy_q[k]);
+  end
+
+  always_ff @(posedge clk_i or negedge rst_ni) begin
+    if (!rst_ni) begin
+      out_valid_o <= 1'b0;
+      out_data_o  <= '0;
+    end else if (advance) begin
+      out_valid_o <= s2_valid_q;
+      if (s2_valid_q) out_data_o <= SampleWidth'(sum >>> 8);
+    end
+  end
+
+endmodule

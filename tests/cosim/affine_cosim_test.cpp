@@ -1,0 +1,163 @@
+// Co-simulation of rtl/affine.sv under Verilator against gv::affine (model/affine.cpp): random and
+// saturating transforms, global and local, random back-pressure; word-for-word comparison and
+// throughput in samples per clock.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <random>
+#include <vector>
+
+#include "Vaffine.h"
+#include "model/affine.hpp"
+#include "model/weights.hpp"
+#include "verilated.h"
+
+namespace gv {
+namespace {
+
+struct Harness {
+  std::unique_ptr<VerilatedContext> ctx;
+  std::unique_ptr<Vaffine> dut;
+  uint64_t cycles = 0;
+  Harness() : ctx(new VerilatedContext) {
+    ctx->randReset(2);
+    dut.reset(new Vaffine(ctx.get()));
+    dut->in_valid_i = 0;
+    dut->out_ready_i = 1;
+    dut->coef_we_i = 0;
+    dut->clk_i = 0;
+    dut->rst_ni = 0;
+    dut->eval();
+    for (int i = 0; i < 4; ++i) tick();
+    dut->rst_ni = 1;
+    tick();
+  }
+  ~Harness() { dut->final(); }
+  void tick() {
+    dut->clk_i = 1;
+    dut->eval();
+    dut->clk_i = 0;
+    dut->eval();
+    ++cycles;
+  }
+};
+
+struct Case {
+  int n, patches, frac, tfrac;
+  double spread;  // deviation of the linear part from the identity
+  double ready_prob;
+};
+
+void run_case(const Case& c, uint32_t seed) {
+  std::mt19937 rng(seed);
+  const int n = c.n, count = c.patches, area = n * n;
+  std::vector<Sample> x[3], out[3];
+  for (int ch = 0; ch < 3; ++ch) {
+    x[ch].resize(area);
+    out[ch].resize(area);
+    for (int i = 0; i < area; ++i) x[ch][i] = static_cast<Sample>(static_cast<int>(rng() % 65536) - 32768);
+  }
+  std::normal_distribution<double> nd(0, c.spread);
+  std::vector<int32_t> coef(static_cast<size_t>(count) * 12);
+  for (int p = 0; p < count; ++p)
+    for (int k = 0; k < 12; ++k) {
+      const bool tr = k % 4 == 3;
+      const double lim = std::ldexp(1.0, tr ? 16 + 1 + c.tfrac : c.frac + 4) - 1;
+      const double v = tr ? nd(rng) * 20000 * std::ldexp(1.0, c.tfrac)
+                          : std::ldexp((k / 4 == k % 4 ? 1.0 : 0.0) + nd(rng), c.frac);
+      coef[p * 12 + k] = static_cast<int32_t>(std::clamp(std::round(v), -lim, lim));
+    }
+  std::vector<WeightEntry> w(static_cast<size_t>(area) * 4);
+  for (int i = 0; i < area; ++i) {
+    int left = 256;
+    for (int k = 0; k < 4; ++k) {
+      const int wk = k == 3 ? left : static_cast<int>(rng() % (left + 1));
+      left -= wk;
+      w[i * 4 + k] = WeightEntry{static_cast<uint16_t>(wk), static_cast<uint8_t>(rng() % count), 0};
+    }
+  }
+  const Sample* ref[3] = {x[0].data(), x[1].data(), x[2].data()};
+  Sample* o[3] = {out[0].data(), out[1].data(), out[2].data()};
+  std::vector<int32_t> centers(static_cast<size_t>(count) * 3);
+  affine_centers(ref, n, 0, count == 16 ? 4 : (count == 4 ? 2 : 1), count, centers.data());
+  const AffineParams ap{coef.data(), centers.data(), count, c.frac, c.tfrac};
+  affine(ref, o, n, 16, ap, w.data());
+
+  Harness h;
+  Vaffine& d = *h.dut;
+  d.frac_i = static_cast<uint8_t>(c.frac);
+  d.global_i = count == 1;
+  for (int p = 0; p < count; ++p)
+    for (int ch = 0; ch < 3; ++ch)
+      for (int sel = 0; sel < 4; ++sel) {
+        d.coef_we_i = 1;
+        d.coef_patch_i = static_cast<uint8_t>(p);
+        d.coef_chan_i = static_cast<uint8_t>(ch);
+        d.coef_sel_i = static_cast<uint8_t>(sel);
+        d.coef_data_i = sel == 3 ? static_cast<uint64_t>(affine_bias(ap, p, ch))
+                                 : static_cast<uint64_t>(static_cast<int64_t>(coef[p * 12 + 4 * ch + sel]));
+        h.tick();
+      }
+  d.coef_we_i = 0;
+  size_t sent = 0, got = 0;
+  const size_t total = static_cast<size_t>(area) * 3;
+  const uint64_t start = h.cycles;
+  std::bernoulli_distribution ready(c.ready_prob);
+  while (got < total) {
+    if (h.cycles - start > 20 * total + 1000) FAIL() << "affine: stalled at " << got << " of " << total;
+    d.in_valid_i = sent < total;
+    if (sent < total) {
+      const int ch = static_cast<int>(sent / area), i = static_cast<int>(sent % area);
+      d.in_chan_i = static_cast<uint8_t>(ch);
+      d.in_x0_i = x[0][i];
+      d.in_x1_i = x[1][i];
+      d.in_x2_i = x[2][i];
+      uint64_t patch = 0, weight = 0;
+      for (int k = 0; k < 4; ++k) {
+        patch |= static_cast<uint64_t>(w[i * 4 + k].patch) << (8 * k);
+        weight |= static_cast<uint64_t>(w[i * 4 + k].weight) << (9 * k);
+      }
+      d.in_patch_i = static_cast<uint32_t>(patch);
+      d.in_weight_i = weight;
+    }
+    d.out_ready_i = ready(rng);
+    d.eval();
+    const bool take = d.out_valid_o && d.out_ready_i;
+    const bool give = d.in_valid_i && d.in_ready_o;
+    const Sample y = static_cast<Sample>(d.out_data_o);
+    h.tick();
+    if (give) ++sent;
+    if (take) {
+      const int ch = static_cast<int>(got / area), i = static_cast<int>(got % area);
+      ASSERT_EQ(y, out[ch][i]) << "kernel affine, channel " << ch << ", sample " << i << " (row " << i / n << ", col "
+                               << i % n << "): expected " << out[ch][i] << ", RTL " << y;
+      ++got;
+    }
+  }
+  const double spc = static_cast<double>(total) / static_cast<double>(h.cycles - start);
+  std::printf("affine n=%d patches=%d F=%d spread=%.2f ready=%.2f: %zu samples in %llu cycles, %.3f samples/clock\n", n,
+              count, c.frac, c.spread, c.ready_prob, total, static_cast<unsigned long long>(h.cycles - start), spc);
+  if (c.ready_prob == 1.0) { EXPECT_GE(spc, 0.9) << "affine must sustain 0.9 samples per clock"; }
+}
+
+TEST(AffineCosim, GlobalAndLocalMatchTheModel) {
+  run_case({33, 1, 14, 0, 0.05, 1.0}, 1);
+  run_case({33, 16, 10, 0, 0.05, 1.0}, 2);
+  run_case({65, 16, 20, 4, 0.02, 1.0}, 3);
+}
+
+TEST(AffineCosim, SaturationAndExtremeCoefficients) {
+  run_case({33, 16, 24, 8, 4.0, 1.0}, 4);
+  run_case({33, 4, 8, 0, 3.0, 1.0}, 5);
+}
+
+TEST(AffineCosim, RandomBackPressure) {
+  run_case({33, 16, 16, 2, 0.1, 0.5}, 6);
+  run_case({17, 1, 12, 1, 1.0, 0.3}, 7);
+}
+
+}  // namespace
+}  // namespace gv
