@@ -1,0 +1,107 @@
+// Co-simulation of rtl/stitch.sv under Verilator against gv::stitch (model/stitch.cpp): pairs and
+// cut-node groups of every size 2..16, extreme sample values, random back-pressure.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <memory>
+#include <numeric>
+#include <random>
+#include <vector>
+
+#include "Vstitch.h"
+#include "model/stitch.hpp"
+#include "verilated.h"
+
+namespace gv {
+namespace {
+
+void run_case(int groups, bool extremes, double ready_prob, uint32_t seed) {
+  std::mt19937 rng(seed);
+  // Groups over distinct samples of a plane, sizes 2..16 (pairs most often, as in real tables).
+  const int n = 129, area = n * n;
+  std::vector<uint32_t> perm(area);
+  std::iota(perm.begin(), perm.end(), 0u);
+  std::shuffle(perm.begin(), perm.end(), rng);
+  std::vector<uint32_t> start{0}, member;
+  size_t used = 0;
+  for (int g = 0; g < groups; ++g) {
+    const int size = (rng() % 3 == 0) ? 2 + static_cast<int>(rng() % 15) : 2;
+    for (int k = 0; k < size; ++k) member.push_back(perm[used++]);
+    start.push_back(static_cast<uint32_t>(member.size()));
+  }
+  const StitchPlan plan{static_cast<uint32_t>(groups), start.data(), member.data()};
+  std::vector<Sample> plane[3];
+  for (auto& p : plane) {
+    p.resize(area);
+    for (Sample& v : p) {
+      const int r = static_cast<int>(rng() % 65536) - 32768;
+      v = static_cast<Sample>(extremes ? (rng() % 2 ? 32767 : -32768) : r);
+    }
+  }
+  std::vector<Sample> before[3] = {plane[0], plane[1], plane[2]};
+  Sample* planes[3] = {plane[0].data(), plane[1].data(), plane[2].data()};
+  stitch(planes, plan);
+
+  auto ctx = std::make_unique<VerilatedContext>();
+  ctx->randReset(2);
+  auto d = std::make_unique<Vstitch>(ctx.get());
+  uint64_t cycles = 0;
+  auto tick = [&] { d->clk_i = 1; d->eval(); d->clk_i = 0; d->eval(); ++cycles; };
+  d->in_valid_i = 0;
+  d->out_ready_i = 1;
+  d->clk_i = 0;
+  d->rst_ni = 0;
+  d->eval();
+  for (int i = 0; i < 4; ++i) tick();
+  d->rst_ni = 1;
+  tick();
+  // Beats: every member of every group, channel by channel.
+  struct Beat { Sample v; bool last; int count; int ch; uint32_t g; };
+  std::vector<Beat> beats;
+  for (int ch = 0; ch < 3; ++ch)
+    for (uint32_t g = 0; g < plan.groups; ++g)
+      for (uint32_t k = plan.start[g]; k < plan.start[g + 1]; ++k)
+        beats.push_back({before[ch][plan.member[k]], k + 1 == plan.start[g + 1], static_cast<int>(plan.start[g + 1] - plan.start[g]), ch, g});
+  std::vector<std::pair<int, uint32_t>> expect;  // (channel, group) per output, in order
+  for (const Beat& b : beats)
+    if (b.last) expect.push_back({b.ch, b.g});
+  size_t sent = 0, got = 0;
+  const uint64_t t0 = cycles;
+  std::bernoulli_distribution ready(ready_prob);
+  while (got < expect.size()) {
+    if (cycles - t0 > 20 * beats.size() + 1000) FAIL() << "stitch: stalled";
+    d->in_valid_i = sent < beats.size();
+    if (sent < beats.size()) {
+      d->in_data_i = static_cast<uint16_t>(beats[sent].v);
+      d->in_last_i = beats[sent].last;
+      d->in_count_i = static_cast<uint8_t>(beats[sent].count);
+    }
+    d->out_ready_i = ready(rng);
+    d->eval();
+    const bool take = d->out_valid_o && d->out_ready_i, give = d->in_valid_i && d->in_ready_o;
+    const Sample y = static_cast<Sample>(d->out_data_o);
+    const int cnt = d->out_count_o;
+    tick();
+    if (give) ++sent;
+    if (take) {
+      const auto [ch, g] = expect[got];
+      const Sample want = plane[ch][plan.member[plan.start[g]]];
+      ASSERT_EQ(y, want) << "kernel stitch, channel " << ch << ", group " << g << " of " << plan.start[g + 1] - plan.start[g]
+                         << ": expected " << want << ", RTL " << y;
+      ASSERT_EQ(cnt, static_cast<int>(plan.start[g + 1] - plan.start[g]));
+      ++got;
+    }
+  }
+  const double mpc = static_cast<double>(beats.size()) / static_cast<double>(cycles - t0);
+  std::printf("stitch %d groups, %zu members, ready %.2f: %.3f members/clock\n", groups, beats.size(), ready_prob, mpc);
+  if (ready_prob == 1.0) { EXPECT_GE(mpc, 0.9); }
+  d->final();
+}
+
+TEST(StitchCosim, PairsAndCutNodeGroupsMatchTheModel) { run_case(2000, false, 1.0, 1); }
+TEST(StitchCosim, ExtremeValues) { run_case(500, true, 1.0, 2); }
+TEST(StitchCosim, RandomBackPressure) { run_case(500, false, 0.4, 3); }
+
+}  // namespace
+}  // namespace gv
