@@ -2,7 +2,7 @@
 # Regenerates docs/results.md: gv against Draco on the shared sequences, all measured by the same
 # `gv eval` / `gv compare` (the thesis' L2 shape distance, x 1e-4 of the bounding-box diagonal).
 #   scripts/results.sh [DATA_DIR]      (default ../shared/data; needs a build and Debian's draco)
-# Takes about 15 minutes on 2 cores. Work files go to build/results/.
+# Takes about 20 minutes on 2 cores. Work files go to build/results/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 DATA=${1:-../shared/data}
@@ -27,7 +27,6 @@ echo
 } > "$OUT"
 
 for seq in cowheavy horse-gallop; do
-  V=$(head -c 100000 "$DATA/$seq/$(ls "$DATA/$seq" | sort -V | head -1)" | grep -c '^v ' || true)
   V=$(grep -c '^v ' "$DATA/$seq/$(ls "$DATA/$seq" | sort -V | head -1)")
   P=$W/$seq-257
   echo "results: $seq: prepare" >&2
@@ -56,7 +55,7 @@ for seq in cowheavy horse-gallop; do
       f=$W/$seq-$mode-$bpv.gv
       enc=$($GV encode "$P" -o "$f" --bpv $bpv $args)
       e=$(echo "$enc" | sed -n 's/.*(\([0-9.]*\) frames\/s).*/\1/p')
-      ev=$($GV eval "$P" "$f" --samples 1 --json >/dev/null; $GV eval "$DATA/$seq" "$f" --samples $SAMPLES --json)
+      ev=$($GV eval "$DATA/$seq" "$f" --samples $SAMPLES --json)
       l2=$(echo "$ev" | sed -n 's/.*"mean_l2_e4":\([0-9.]*\).*/\1/p')
       rate=$(echo "$ev" | sed -n 's/.*"bpvf":\([0-9.]*\).*/\1/p')
       d=$(echo "$ev" | sed -n 's/.*"decode_fps":\([0-9.]*\).*/\1/p')
