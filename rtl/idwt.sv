@@ -1,23 +1,23 @@
 // Kernel `idwt`: the line engine of the inverse wavelet transform (docs/bitstream.md §5). It
-// synthesises one odd-length line x[0..g-1] (g = 2m + 1) by integer lifting:
+// synthesises odd-length lines x[0..g-1] (g = 2m + 1) by integer lifting:
 //   s[i] -= U(d, i) for i = 0..m, then d[i] += P(s, i) for i = 0..m-1,
 // with the whole-sample symmetric extension of §5.2 and the datapath clamp of §5.3. A 2-D level
 // is every column of the level grid through this engine, then every row (§5.4); the decoder core
 // (or, today, the co-simulation harness) gathers the lines. Mirrors model/idwt.cpp.
 //
-// The line is buffered: load g samples, two lifting sweeps of about g/2 cycles each, emit g
-// samples, so a line costs about 3g cycles (about 0.33 samples per clock). Overlapping the phases
-// of consecutive lines is the next step towards one sample per clock.
+// Three line slots rotate through load, lift and emit, so consecutive lines overlap and the
+// engine streams one sample per clock once it is full. Each slot keeps its own line length, so
+// lines of different levels may be in flight together.
 module idwt #(
   parameter int unsigned DataWidth = 24,  // B + 8: the datapath of §5.3
-  parameter int unsigned MaxHalf = 128,   // m <= MaxHalf, so lines up to 2 * MaxHalf + 1 samples
+  parameter int unsigned MaxHalf = 128,   // m <= MaxHalf: lines up to 2 * MaxHalf + 1 samples
   parameter int unsigned LenBits = 13
 ) (
   input  logic                        clk_i,
   input  logic                        rst_ni,
   input  logic [1:0]                  filter_i,     // 0 LeGall 5/3, 1 DD 9/7, 2 DD 13/7
   input  logic [4:0]                  bit_depth_i,  // B: the clamp is [-2^(B+7), 2^(B+7) - 1]
-  input  logic [LenBits-1:0]          len_i,        // g, odd, 3 <= g <= 2 * MaxHalf + 1
+  input  logic [LenBits-1:0]          len_i,        // g of the line being loaded, odd, >= 3
   input  logic                        in_valid_i,
   output logic                        in_ready_o,
   input  logic signed [DataWidth-1:0] in_data_i,
@@ -28,16 +28,23 @@ module idwt #(
 
   localparam int unsigned SIdx = $clog2(MaxHalf + 1);  // index bits of s[0..MaxHalf]
   localparam int unsigned DIdx = $clog2(MaxHalf);      // index bits of d[0..MaxHalf-1]
+  localparam int unsigned AccWidth = DataWidth + 6;
 
-  typedef enum logic [1:0] {LOAD, UPDATE, PREDICT, EMIT} state_e;
-  state_e state_q;
+  typedef enum logic [1:0] {FREE, LOADED, LIFTED} slot_e;
 
-  logic signed [DataWidth-1:0] s_q [MaxHalf + 1];
-  logic signed [DataWidth-1:0] d_q [MaxHalf];
-  logic [LenBits-1:0] pos_q;   // sample position within the line (LOAD, EMIT)
-  logic [LenBits-1:0] i_q;     // lifting index (UPDATE, PREDICT)
-  logic [LenBits-1:0] m;
-  assign m = (len_i - 1'b1) >> 1;
+  logic signed [DataWidth-1:0] s_q [3][MaxHalf + 1];
+  logic signed [DataWidth-1:0] d_q [3][MaxHalf];
+  logic [LenBits-1:0]          len_q [3];
+  slot_e                       slot_q [3];
+
+  // Phase pointers (slot indices) and positions.
+  logic [1:0]         lp_q, cp_q, ep_q;
+  logic [LenBits-1:0] lpos_q, epos_q, i_q;
+  logic               lifting_predict_q;  // lift phase: 0 update sweep, 1 predict sweep
+
+  function automatic logic [1:0] next(input logic [1:0] p);
+    return p == 2'd2 ? 2'd0 : p + 2'd1;
+  endfunction
 
   // Whole-sample mirror into s[0..m] and half-sample mirror into d[0..m-1] (§5.2), for the
   // offsets the filters use (-2..+3); two reflections cover every m >= 1.
@@ -64,7 +71,6 @@ module idwt #(
     return LenBits'(j);
   endfunction
 
-  localparam int unsigned AccWidth = DataWidth + 6;
   logic signed [AccWidth-1:0] lim_hi, lim_lo;
   assign lim_hi = (AccWidth'(1) <<< (bit_depth_i + 5'd7)) - 1;
   assign lim_lo = -(AccWidth'(1) <<< (bit_depth_i + 5'd7));
@@ -77,20 +83,22 @@ module idwt #(
     return DataWidth'(v);
   endfunction
 
-  // The current lifting step's taps and result.
+  // Lift phase: the taps of step i of the slot being lifted.
+  logic [LenBits-1:0] cm;
+  assign cm = (len_q[cp_q] - 1'b1) >> 1;
   logic signed [LenBits+1:0] ii;
   assign ii = (LenBits+2)'(i_q);
   logic signed [AccWidth-1:0] upd, prd;
   always_comb begin
     logic signed [AccWidth-1:0] dm2, dm1, d0, dp1, sm1, s0, sp1, sp2;
-    dm2 = AccWidth'(d_q[DIdx'(mirror_d(ii - 2, m))]);
-    dm1 = AccWidth'(d_q[DIdx'(mirror_d(ii - 1, m))]);
-    d0  = AccWidth'(d_q[DIdx'(mirror_d(ii, m))]);
-    dp1 = AccWidth'(d_q[DIdx'(mirror_d(ii + 1, m))]);
-    sm1 = AccWidth'(s_q[SIdx'(mirror_s(ii - 1, m))]);
-    s0  = AccWidth'(s_q[SIdx'(mirror_s(ii, m))]);
-    sp1 = AccWidth'(s_q[SIdx'(mirror_s(ii + 1, m))]);
-    sp2 = AccWidth'(s_q[SIdx'(mirror_s(ii + 2, m))]);
+    dm2 = AccWidth'(d_q[cp_q][DIdx'(mirror_d(ii - 2, cm))]);
+    dm1 = AccWidth'(d_q[cp_q][DIdx'(mirror_d(ii - 1, cm))]);
+    d0  = AccWidth'(d_q[cp_q][DIdx'(mirror_d(ii, cm))]);
+    dp1 = AccWidth'(d_q[cp_q][DIdx'(mirror_d(ii + 1, cm))]);
+    sm1 = AccWidth'(s_q[cp_q][SIdx'(mirror_s(ii - 1, cm))]);
+    s0  = AccWidth'(s_q[cp_q][SIdx'(mirror_s(ii, cm))]);
+    sp1 = AccWidth'(s_q[cp_q][SIdx'(mirror_s(ii + 1, cm))]);
+    sp2 = AccWidth'(s_q[cp_q][SIdx'(mirror_s(ii + 2, cm))]);
     unique case (filter_i)
       2'd2:    upd = (-dm2 + 9 * dm1 + 9 * d0 - dp1 + 16) >>> 5;
       default: upd = (dm1 + d0 + 2) >>> 2;
@@ -101,62 +109,82 @@ module idwt #(
     endcase
   end
 
-  assign in_ready_o  = state_q == LOAD;
-  assign out_valid_o = state_q == EMIT;
-  assign out_data_o  = pos_q[0] ? d_q[DIdx'(pos_q >> 1)] : s_q[SIdx'(pos_q >> 1)];
+  logic load_go, lift_go, emit_go;
+  assign in_ready_o  = slot_q[lp_q] == FREE;
+  assign load_go     = in_valid_i && in_ready_o;
+  assign lift_go     = slot_q[cp_q] == LOADED;
+  assign out_valid_o = slot_q[ep_q] == LIFTED;
+  assign emit_go     = out_valid_o && out_ready_i;
+  assign out_data_o  = epos_q[0] ? d_q[ep_q][DIdx'(epos_q >> 1)] : s_q[ep_q][SIdx'(epos_q >> 1)];
+
+  logic load_done, lift_done, emit_done;
+  assign load_done = load_go && lpos_q == len_i - 1'b1;
+  assign lift_done = lift_go && lifting_predict_q && i_q == cm - 1'b1;
+  assign emit_done = emit_go && epos_q == len_q[ep_q] - 1'b1;
 
   always_ff @(posedge clk_i or negedge rst_ni) begin
     if (!rst_ni) begin
-      state_q <= LOAD;
-      pos_q   <= '0;
-      i_q     <= '0;
+      for (int k = 0; k < 3; k++) slot_q[k] <= FREE;
+      lp_q <= '0;
+      cp_q <= '0;
+      ep_q <= '0;
+      lpos_q <= '0;
+      epos_q <= '0;
+      i_q <= '0;
+      lifting_predict_q <= 1'b0;
     end else begin
-      unique case (state_q)
-        LOAD: if (in_valid_i) begin
-          if (pos_q == len_i - 1'b1) begin
-            pos_q   <= '0;
-            i_q     <= '0;
-            state_q <= UPDATE;
-          end else begin
-            pos_q <= pos_q + 1'b1;
-          end
+      // Load.
+      if (load_go) begin
+        if (lpos_q == '0) len_q[lp_q] <= len_i;
+        if (load_done) begin
+          slot_q[lp_q] <= LOADED;
+          lp_q <= next(lp_q);
+          lpos_q <= '0;
+        end else begin
+          lpos_q <= lpos_q + 1'b1;
         end
-        UPDATE: begin
-          if (i_q == m) begin
-            i_q     <= '0;
-            state_q <= PREDICT;
+      end
+      // Lift: the update sweep i = 0..m, then the predict sweep i = 0..m-1.
+      if (lift_go) begin
+        if (!lifting_predict_q) begin
+          if (i_q == cm) begin
+            i_q <= '0;
+            lifting_predict_q <= 1'b1;
           end else begin
             i_q <= i_q + 1'b1;
           end
+        end else if (lift_done) begin
+          slot_q[cp_q] <= LIFTED;
+          cp_q <= next(cp_q);
+          i_q <= '0;
+          lifting_predict_q <= 1'b0;
+        end else begin
+          i_q <= i_q + 1'b1;
         end
-        PREDICT: begin
-          if (i_q == m - 1'b1) state_q <= EMIT;
-          else i_q <= i_q + 1'b1;
+      end
+      // Emit.
+      if (emit_go) begin
+        if (emit_done) begin
+          slot_q[ep_q] <= FREE;
+          ep_q <= next(ep_q);
+          epos_q <= '0;
+        end else begin
+          epos_q <= epos_q + 1'b1;
         end
-        EMIT: if (out_ready_i) begin
-          if (pos_q == len_i - 1'b1) begin
-            pos_q   <= '0;
-            state_q <= LOAD;
-          end else begin
-            pos_q <= pos_q + 1'b1;
-          end
-        end
-        default: state_q <= LOAD;
-      endcase
+      end
     end
   end
 
-  // Line buffers: written on load and by the lifting sweeps.
+  // Line buffers: the loading slot takes samples, the lifting slot its sweep results.
   always_ff @(posedge clk_i) begin
-    unique case (state_q)
-      LOAD: if (in_valid_i) begin
-        if (pos_q[0]) d_q[DIdx'(pos_q >> 1)] <= in_data_i;
-        else s_q[SIdx'(pos_q >> 1)] <= in_data_i;
-      end
-      UPDATE:  s_q[SIdx'(i_q)] <= fit(AccWidth'(s_q[SIdx'(i_q)]) - upd, lim_lo, lim_hi);
-      PREDICT: d_q[DIdx'(i_q)] <= fit(AccWidth'(d_q[DIdx'(i_q)]) + prd, lim_lo, lim_hi);
-      default: ;
-    endcase
+    if (load_go) begin
+      if (lpos_q[0]) d_q[lp_q][DIdx'(lpos_q >> 1)] <= in_data_i;
+      else s_q[lp_q][SIdx'(lpos_q >> 1)] <= in_data_i;
+    end
+    if (lift_go) begin
+      if (!lifting_predict_q) s_q[cp_q][SIdx'(i_q)] <= fit(AccWidth'(s_q[cp_q][SIdx'(i_q)]) - upd, lim_lo, lim_hi);
+      else d_q[cp_q][DIdx'(i_q)] <= fit(AccWidth'(d_q[cp_q][DIdx'(i_q)]) + prd, lim_lo, lim_hi);
+    end
   end
 
 endmodule

@@ -1,6 +1,7 @@
 // Co-simulation of rtl/idwt.sv (the line engine) under Verilator against gv::idwt: the harness
-// drives every column and row of every level through the RTL as the decoder core will, and the
-// whole 2-D result must equal the model's, word for word. Random coefficients (with the
+// streams every column, then every row, of every level through the RTL as the decoder core
+// will, and the whole 2-D result must equal the model's, word for word; cycles per sample are
+// reported against the ideal of one per clock. Random coefficients (with the
 // datapath clamp exercised), every filter, several grid sizes, and real cowheavy frames.
 #include <gtest/gtest.h>
 
@@ -45,25 +46,34 @@ struct Rtl {
     d->eval();
     ++cycles;
   }
-  // Synthesises one line through the engine; random output back-pressure with `ready`.
-  void line(std::vector<Coef>& x, std::mt19937& rng, double ready) {
-    d->len_i = static_cast<uint16_t>(x.size());
-    size_t sent = 0, got = 0;
+  // Streams a batch of lines back to back through the engine (they overlap inside it), with
+  // random output back-pressure with probability 1 - ready; results replace the inputs in order.
+  void lines(std::vector<std::vector<Coef>>& batch, std::mt19937& rng, double ready) {
+    size_t line_in = 0, pos_in = 0, line_out = 0, pos_out = 0, total = 0;
+    for (const auto& l : batch) total += l.size();
+    std::vector<std::vector<Coef>> out(batch.size());
     std::bernoulli_distribution rdy(ready);
-    const uint64_t limit = cycles + 10 * x.size() + 100;
-    while (got < x.size()) {
-      ASSERT_LT(cycles, limit) << "idwt: line stalled";
-      d->in_valid_i = sent < x.size();
-      if (sent < x.size()) d->in_data_i = static_cast<uint32_t>(x[sent]) & 0xFFFFFFu;
+    const uint64_t limit = cycles + 10 * total + 1000;
+    while (line_out < batch.size()) {
+      ASSERT_LT(cycles, limit) << "idwt: stalled";
+      d->in_valid_i = line_in < batch.size();
+      if (line_in < batch.size()) {
+        d->len_i = static_cast<uint16_t>(batch[line_in].size());
+        d->in_data_i = static_cast<uint32_t>(batch[line_in][pos_in]) & 0xFFFFFFu;
+      }
       d->out_ready_i = rdy(rng);
       d->eval();
       const bool give = d->in_valid_i && d->in_ready_o, take = d->out_valid_o && d->out_ready_i;
       const int32_t y = static_cast<int32_t>(d->out_data_o << 8) >> 8;  // sign-extend 24 bits
       tick();
-      if (give) ++sent;
-      if (take) x[got++] = y;
+      if (give && ++pos_in == batch[line_in].size()) { ++line_in; pos_in = 0; }
+      if (take) {
+        out[line_out].push_back(y);
+        if (++pos_out == batch[line_out].size()) { ++line_out; pos_out = 0; }
+      }
     }
     d->in_valid_i = 0;
+    batch.swap(out);
   }
 };
 
@@ -71,17 +81,18 @@ struct Rtl {
 void rtl_idwt(Rtl& r, std::vector<Coef>& data, int n, int levels, std::mt19937& rng, double ready) {
   for (int l = levels; l >= 1; --l) {
     const int st = 1 << (l - 1), g = ((n - 1) >> (l - 1)) + 1;
-    std::vector<Coef> line(g);
-    for (int x = 0; x < g; ++x) {  // columns
-      for (int y = 0; y < g; ++y) line[y] = data[static_cast<size_t>(y * st) * n + x * st];
-      r.line(line, rng, ready);
-      for (int y = 0; y < g; ++y) data[static_cast<size_t>(y * st) * n + x * st] = line[y];
-    }
-    for (int y = 0; y < g; ++y) {  // rows
-      for (int x = 0; x < g; ++x) line[x] = data[static_cast<size_t>(y * st) * n + x * st];
-      r.line(line, rng, ready);
-      for (int x = 0; x < g; ++x) data[static_cast<size_t>(y * st) * n + x * st] = line[x];
-    }
+    auto at = [&](int y, int x) -> Coef& { return data[static_cast<size_t>(y * st) * n + x * st]; };
+    std::vector<std::vector<Coef>> batch(g, std::vector<Coef>(g));
+    for (int x = 0; x < g; ++x)  // every column of the level grid, then every row
+      for (int y = 0; y < g; ++y) batch[x][y] = at(y, x);
+    r.lines(batch, rng, ready);
+    for (int x = 0; x < g; ++x)
+      for (int y = 0; y < g; ++y) at(y, x) = batch[x][y];
+    for (int y = 0; y < g; ++y)
+      for (int x = 0; x < g; ++x) batch[y][x] = at(y, x);
+    r.lines(batch, rng, ready);
+    for (int y = 0; y < g; ++y)
+      for (int x = 0; x < g; ++x) at(y, x) = batch[y][x];
   }
 }
 
@@ -107,9 +118,11 @@ void compare(const std::vector<Coef>& coefs, int n, int levels, Filter f, int bi
     samples += 2 * g * g;
   }
   const uint64_t cyc = r.cycles - c0;
-  std::printf("idwt %s filter %d n=%d L=%d ready=%.1f: %llu cycles, %.3f samples/clock, %.2f M cycles/s simulated\n", what,
-              int(f), n, levels, ready, static_cast<unsigned long long>(cyc), static_cast<double>(samples) / cyc,
+  const double spc = static_cast<double>(samples) / cyc;
+  std::printf("idwt %s filter %d n=%d L=%d ready=%.1f: %llu cycles for %llu line samples, %.3f samples/clock, %.2f M cycles/s simulated\n",
+              what, int(f), n, levels, ready, static_cast<unsigned long long>(cyc), static_cast<unsigned long long>(samples), spc,
               cyc / secs / 1e6);
+  if (ready == 1.0 && n >= 65) { EXPECT_GE(spc, 0.9) << "idwt must sustain 0.9 samples per clock"; }
 }
 
 TEST(IdwtCosim, RandomCoefficientsEveryFilterAndSize) {
@@ -121,6 +134,16 @@ TEST(IdwtCosim, RandomCoefficientsEveryFilterAndSize) {
       for (Coef& v : c) v = static_cast<Coef>(std::lround(nd(rng)));
       compare(c, n, levels, f, 16, 1.0, 2, "random");
     }
+}
+
+TEST(IdwtCosim, FullSizeGrids) {
+  std::mt19937 rng(9);
+  for (auto [n, levels] : {std::pair{129, 7}, std::pair{257, 8}}) {
+    std::vector<Coef> c(static_cast<size_t>(n) * n);
+    std::normal_distribution<double> nd(0, 2000);
+    for (Coef& v : c) v = static_cast<Coef>(std::lround(nd(rng)));
+    compare(c, n, levels, Filter::kDD137, 16, 1.0, 10, "random");
+  }
 }
 
 TEST(IdwtCosim, DatapathClampAndBackPressure) {
