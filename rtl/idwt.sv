@@ -43,7 +43,7 @@ module idwt #(
   logic               lifting_predict_q;  // lift phase: 0 update sweep, 1 predict sweep
 
   function automatic logic [1:0] next(input logic [1:0] p);
-    return p == 2'd2 ? 2'd0 : p + 2'd1;
+    next = p == 2'd2 ? 2'd0 : p + 2'd1;
   endfunction
 
   // Whole-sample mirror into s[0..m] and half-sample mirror into d[0..m-1] (§5.2), for the
@@ -57,7 +57,7 @@ module idwt #(
       if (j < 0) j = -j;
       if (j > top) j = 2 * top - j;
     end
-    return LenBits'(j);
+    mirror_s = LenBits'(j);
   endfunction
   function automatic logic [LenBits-1:0] mirror_d(input logic signed [LenBits+1:0] j0,
                                                   input logic [LenBits-1:0] mm);
@@ -68,7 +68,7 @@ module idwt #(
       if (j < 0) j = -1 - j;
       if (j >= top) j = 2 * top - 1 - j;
     end
-    return LenBits'(j);
+    mirror_d = LenBits'(j);
   endfunction
 
   logic signed [AccWidth-1:0] lim_hi, lim_lo;
@@ -78,9 +78,9 @@ module idwt #(
   function automatic logic signed [DataWidth-1:0] fit(input logic signed [AccWidth-1:0] v,
                                                       input logic signed [AccWidth-1:0] lo,
                                                       input logic signed [AccWidth-1:0] hi);
-    if (v < lo) return DataWidth'(lo);
-    if (v > hi) return DataWidth'(hi);
-    return DataWidth'(v);
+    if (v < lo) fit = DataWidth'(lo);
+    else if (v > hi) fit = DataWidth'(hi);
+    else fit = DataWidth'(v);
   endfunction
 
   // Lift phase: the taps of step i of the slot being lifted.

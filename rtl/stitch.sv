@@ -65,27 +65,26 @@ module stitch #(
   end
 
   // Reciprocals ceil(2^RecipShift / n), n = 2..16: constants folded at elaboration, no divider.
-  typedef logic [RecipShift:0] recip_t;
   localparam logic [63:0] ONE = 64'(1) << RecipShift;
-  recip_t recip;
+  logic [RecipShift:0] recip;
   always_comb begin
     unique case (s1_n_q)
-      5'd2: recip = recip_t'((ONE + 64'd1) / 64'd2);
-      5'd3: recip = recip_t'((ONE + 64'd2) / 64'd3);
-      5'd4: recip = recip_t'((ONE + 64'd3) / 64'd4);
-      5'd5: recip = recip_t'((ONE + 64'd4) / 64'd5);
-      5'd6: recip = recip_t'((ONE + 64'd5) / 64'd6);
-      5'd7: recip = recip_t'((ONE + 64'd6) / 64'd7);
-      5'd8: recip = recip_t'((ONE + 64'd7) / 64'd8);
-      5'd9: recip = recip_t'((ONE + 64'd8) / 64'd9);
-      5'd10: recip = recip_t'((ONE + 64'd9) / 64'd10);
-      5'd11: recip = recip_t'((ONE + 64'd10) / 64'd11);
-      5'd12: recip = recip_t'((ONE + 64'd11) / 64'd12);
-      5'd13: recip = recip_t'((ONE + 64'd12) / 64'd13);
-      5'd14: recip = recip_t'((ONE + 64'd13) / 64'd14);
-      5'd15: recip = recip_t'((ONE + 64'd14) / 64'd15);
-      5'd16: recip = recip_t'((ONE + 64'd15) / 64'd16);
-      default: recip = recip_t'((ONE + 64'd1) / 64'd2);
+      5'd2: recip = (RecipShift+1)'((ONE + 64'd1) / 64'd2);
+      5'd3: recip = (RecipShift+1)'((ONE + 64'd2) / 64'd3);
+      5'd4: recip = (RecipShift+1)'((ONE + 64'd3) / 64'd4);
+      5'd5: recip = (RecipShift+1)'((ONE + 64'd4) / 64'd5);
+      5'd6: recip = (RecipShift+1)'((ONE + 64'd5) / 64'd6);
+      5'd7: recip = (RecipShift+1)'((ONE + 64'd6) / 64'd7);
+      5'd8: recip = (RecipShift+1)'((ONE + 64'd7) / 64'd8);
+      5'd9: recip = (RecipShift+1)'((ONE + 64'd8) / 64'd9);
+      5'd10: recip = (RecipShift+1)'((ONE + 64'd9) / 64'd10);
+      5'd11: recip = (RecipShift+1)'((ONE + 64'd10) / 64'd11);
+      5'd12: recip = (RecipShift+1)'((ONE + 64'd11) / 64'd12);
+      5'd13: recip = (RecipShift+1)'((ONE + 64'd12) / 64'd13);
+      5'd14: recip = (RecipShift+1)'((ONE + 64'd13) / 64'd14);
+      5'd15: recip = (RecipShift+1)'((ONE + 64'd14) / 64'd15);
+      5'd16: recip = (RecipShift+1)'((ONE + 64'd15) / 64'd16);
+      default: recip = (RecipShift+1)'((ONE + 64'd1) / 64'd2);
     endcase
   end
 
