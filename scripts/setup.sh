@@ -13,6 +13,7 @@ PACKAGES=(
   libpng-dev                      # geometry-image previews
   libtinygltf-dev                 # glTF 2.0 input
   draco                           # the per-frame baseline of scripts/results.sh
+  yosys nextpnr-ice40             # synthesis figures (scripts/hardware.sh)
   verilator libsystemc-dev        # RTL and HLS co-simulation
   libusb-1.0-0-dev                # device transport
 )
