@@ -78,20 +78,8 @@ size_t pyramid_nodes(int rows, int cols, size_t* level_off, int* depth) {
 }
 
 constexpr uint8_t kSig = 0x80, kNeg = 0x40, kRefined = 0x20, kPlaneMask = 0x1F;
-constexpr int kMaxSubbands = 3 * kMaxLevels + 1;
-constexpr int kSetCtx = 16;
-
-struct Contexts {
-  uint16_t set[kMaxSubbands][kSetCtx];
-  uint16_t leaf[kMaxSubbands][3];
-  uint16_t sign[kMaxSubbands];
-  uint16_t ref[kMaxSubbands][2];
-  void reset() {
-    uint16_t* p = &set[0][0];
-    const size_t count = sizeof(*this) / sizeof(uint16_t);
-    for (size_t i = 0; i < count; ++i) p[i] = kProbInit;
-  }
-};
+constexpr int kSetCtx = kSetContexts;
+using Contexts = BitplaneContexts;
 
 struct Decoder {
   RangeDecoder rc;

@@ -45,6 +45,20 @@ struct Subband {
 };
 
 inline constexpr int subband_count(int levels) { return 3 * levels + 1; }
+
+// The adaptive contexts of one channel payload (§7.2), shared by the decoder and the encoder.
+inline constexpr int kMaxSubbands = 3 * kMaxLevels + 1;
+inline constexpr int kSetContexts = 16;
+struct BitplaneContexts {
+  uint16_t set[kMaxSubbands][kSetContexts];
+  uint16_t leaf[kMaxSubbands][3];
+  uint16_t sign[kMaxSubbands];
+  uint16_t ref[kMaxSubbands][2];
+  void reset() {
+    uint16_t* p = &set[0][0];
+    for (size_t i = 0; i < sizeof(*this) / sizeof(uint16_t); ++i) p[i] = kProbInit;
+  }
+};
 // Subband `index` in coding order: LL_L, then HL_l, LH_l, HH_l for l = L..1.
 Subband subband_at(int n, int levels, int index);
 

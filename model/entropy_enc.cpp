@@ -45,19 +45,8 @@ namespace {
 
 inline int ceil_shift(int v, int k) { return (v + (1 << k) - 1) >> k; }
 
-constexpr int kMaxSubbands = 3 * kMaxLevels + 1;
-constexpr int kSetCtx = 16;
-
-struct Contexts {
-  uint16_t set[kMaxSubbands][kSetCtx];
-  uint16_t leaf[kMaxSubbands][3];
-  uint16_t sign[kMaxSubbands];
-  uint16_t ref[kMaxSubbands][2];
-  void reset() {
-    uint16_t* p = &set[0][0];
-    for (size_t i = 0; i < sizeof(*this) / sizeof(uint16_t); ++i) p[i] = kProbInit;
-  }
-};
+constexpr int kSetCtx = kSetContexts;
+using Contexts = BitplaneContexts;
 
 struct Encoder {
   RangeEncoder rc;

@@ -77,7 +77,7 @@ TEST(Encoder, AutoChoosesIdentityForAStillAndIntraAtASceneChange) {
   const EncodeResult r = encode_video(v, c);
   int intra_after_change = 0;
   for (const EncodedFrameInfo& i : r.info) {
-    if (i.display >= 1 && i.display < 6) EXPECT_EQ(i.type, FrameType::kP) << i.display;
+    if (i.display >= 1 && i.display < 6) { EXPECT_EQ(i.type, FrameType::kP) << i.display; }
     if (i.display == 6) intra_after_change = i.type == FrameType::kI;
   }
   EXPECT_EQ(intra_after_change, 1) << "the scene change is coded as an I-frame";
@@ -86,7 +86,7 @@ TEST(Encoder, AutoChoosesIdentityForAStillAndIntraAtASceneChange) {
   // A still frame is predicted by the identity, or by a global transform that is the identity
   // to within a few coefficient steps (the choice is by measured error): a few bytes at most.
   for (const EncodedFrameInfo& i : r.info)
-    if (i.display >= 2 && i.display < 6) EXPECT_LE(i.side_bytes, 4u) << i.display;
+    if (i.display >= 2 && i.display < 6) { EXPECT_LE(i.side_bytes, 4u) << i.display; }
 }
 
 TEST(Encoder, ConstantQualityMeetsItsTarget) {

@@ -13,37 +13,11 @@
 #include "Vaffine.h"
 #include "model/affine.hpp"
 #include "model/weights.hpp"
+#include "tests/cosim/harness.hpp"
 #include "verilated.h"
 
 namespace gv {
 namespace {
-
-struct Harness {
-  std::unique_ptr<VerilatedContext> ctx;
-  std::unique_ptr<Vaffine> dut;
-  uint64_t cycles = 0;
-  Harness() : ctx(new VerilatedContext) {
-    ctx->randReset(2);
-    dut.reset(new Vaffine(ctx.get()));
-    dut->in_valid_i = 0;
-    dut->out_ready_i = 1;
-    dut->coef_we_i = 0;
-    dut->clk_i = 0;
-    dut->rst_ni = 0;
-    dut->eval();
-    for (int i = 0; i < 4; ++i) tick();
-    dut->rst_ni = 1;
-    tick();
-  }
-  ~Harness() { dut->final(); }
-  void tick() {
-    dut->clk_i = 1;
-    dut->eval();
-    dut->clk_i = 0;
-    dut->eval();
-    ++cycles;
-  }
-};
 
 struct Case {
   int n, patches, frac, tfrac;
@@ -70,15 +44,7 @@ void run_case(const Case& c, uint32_t seed) {
                           : std::ldexp((k / 4 == k % 4 ? 1.0 : 0.0) + nd(rng), c.frac);
       coef[p * 12 + k] = static_cast<int32_t>(std::clamp(std::round(v), -lim, lim));
     }
-  std::vector<WeightEntry> w(static_cast<size_t>(area) * 4);
-  for (int i = 0; i < area; ++i) {
-    int left = 256;
-    for (int k = 0; k < 4; ++k) {
-      const int wk = k == 3 ? left : static_cast<int>(rng() % (left + 1));
-      left -= wk;
-      w[i * 4 + k] = WeightEntry{static_cast<uint16_t>(wk), static_cast<uint8_t>(rng() % count), 0};
-    }
-  }
+  const std::vector<WeightEntry> w = random_weights(area, count, rng);
   const Sample* ref[3] = {x[0].data(), x[1].data(), x[2].data()};
   Sample* o[3] = {out[0].data(), out[1].data(), out[2].data()};
   std::vector<int32_t> centers(static_cast<size_t>(count) * 3);
@@ -86,7 +52,11 @@ void run_case(const Case& c, uint32_t seed) {
   const AffineParams ap{coef.data(), centers.data(), count, c.frac, c.tfrac};
   affine(ref, o, n, 16, ap, w.data());
 
-  Harness h;
+  Harness<Vaffine> h([](Vaffine& v) {
+    v.in_valid_i = 0;
+    v.out_ready_i = 1;
+    v.coef_we_i = 0;
+  });
   Vaffine& d = *h.dut;
   d.frac_i = static_cast<uint8_t>(c.frac);
   d.global_i = count == 1;
@@ -115,12 +85,10 @@ void run_case(const Case& c, uint32_t seed) {
       d.in_x0_i = x[0][i];
       d.in_x1_i = x[1][i];
       d.in_x2_i = x[2][i];
-      uint64_t patch = 0, weight = 0;
-      for (int k = 0; k < 4; ++k) {
-        patch |= static_cast<uint64_t>(w[i * 4 + k].patch) << (8 * k);
-        weight |= static_cast<uint64_t>(w[i * 4 + k].weight) << (9 * k);
-      }
-      d.in_patch_i = static_cast<uint32_t>(patch);
+      uint32_t patch;
+      uint64_t weight;
+      pack_entries(&w[static_cast<size_t>(i) * 4], &patch, &weight);
+      d.in_patch_i = patch;
       d.in_weight_i = weight;
     }
     d.out_ready_i = ready(rng);

@@ -12,38 +12,11 @@
 #include "Vblend.h"
 #include "model/blend.hpp"
 #include "model/weights.hpp"
+#include "tests/cosim/harness.hpp"
 #include "verilated.h"
 
 namespace gv {
 namespace {
-
-struct Harness {
-  std::unique_ptr<VerilatedContext> ctx;
-  std::unique_ptr<Vblend> dut;
-  uint64_t cycles = 0;
-  Harness() : ctx(new VerilatedContext) {
-    ctx->randReset(2);  // random initial state flushes out reset bugs
-    dut.reset(new Vblend(ctx.get()));
-    // Inputs start idle: randReset would otherwise leave in_valid_i random during setup.
-    dut->in_valid_i = 0;
-    dut->out_ready_i = 1;
-    dut->coef_we_i = 0;
-    dut->clk_i = 0;
-    dut->rst_ni = 0;
-    dut->eval();
-    for (int i = 0; i < 4; ++i) tick();
-    dut->rst_ni = 1;
-    tick();
-  }
-  ~Harness() { dut->final(); }
-  void tick() {
-    dut->clk_i = 1;
-    dut->eval();
-    dut->clk_i = 0;
-    dut->eval();
-    ++cycles;
-  }
-};
 
 struct Case {
   int n;
@@ -76,22 +49,18 @@ void run_case(const Case& c, uint32_t seed) {
       else coef[p * 9 + k] = (1 << (c.frac - 1)) + static_cast<int32_t>(rng() % (1u << (c.frac - 2))) - (1 << (c.frac - 3));
     }
   // Weight entries: four patches, weights a random partition of 256.
-  std::vector<WeightEntry> w(static_cast<size_t>(area) * 4);
-  for (int i = 0; i < area; ++i) {
-    int left = 256;
-    for (int k = 0; k < 4; ++k) {
-      const int wk = k == 3 ? left : static_cast<int>(rng() % (left + 1));
-      left -= wk;
-      w[i * 4 + k] = WeightEntry{static_cast<uint16_t>(wk), static_cast<uint8_t>(rng() % count), 0};
-    }
-  }
+  const std::vector<WeightEntry> w = random_weights(area, count, rng);
   const Sample* a[3] = {p0[0].data(), p0[1].data(), p0[2].data()};
   const Sample* b[3] = {p1[0].data(), p1[1].data(), p1[2].data()};
   Sample* o[3] = {out[0].data(), out[1].data(), out[2].data()};
   const BlendParams bp{coef.data(), count, c.frac, c.gfrac};
   blend(a, b, o, n, 16, bp, w.data());
 
-  Harness h;
+  Harness<Vblend> h([](Vblend& v) {
+    v.in_valid_i = 0;
+    v.out_ready_i = 1;
+    v.coef_we_i = 0;
+  });
   Vblend& d = *h.dut;
   d.frac_i = static_cast<uint8_t>(c.frac);
   d.gshift_i = static_cast<uint8_t>(c.frac - c.gfrac);
@@ -119,13 +88,10 @@ void run_case(const Case& c, uint32_t seed) {
       d.in_chan_i = static_cast<uint8_t>(ch);
       d.in_p0_i = p0[ch][i];
       d.in_p1_i = p1[ch][i];
-      uint64_t patch = 0;
-      uint64_t weight = 0;
-      for (int k = 0; k < 4; ++k) {
-        patch |= static_cast<uint64_t>(w[i * 4 + k].patch) << (8 * k);
-        weight |= static_cast<uint64_t>(w[i * 4 + k].weight) << (9 * k);
-      }
-      d.in_patch_i = static_cast<uint32_t>(patch);
+      uint32_t patch;
+      uint64_t weight;
+      pack_entries(&w[static_cast<size_t>(i) * 4], &patch, &weight);
+      d.in_patch_i = patch;
       d.in_weight_i = weight;
     }
     d.out_ready_i = ready(rng);

@@ -17,35 +17,20 @@
 #include "host/frame.hpp"
 #include "host/mesh.hpp"
 #include "model/idwt.hpp"
+#include "tests/cosim/harness.hpp"
 #include "verilated.h"
 
 namespace gv {
 namespace {
 
 struct Rtl {
-  std::unique_ptr<VerilatedContext> ctx;
-  std::unique_ptr<Vidwt> d;
-  uint64_t cycles = 0;
-  Rtl() : ctx(new VerilatedContext) {
-    ctx->randReset(2);
-    d.reset(new Vidwt(ctx.get()));
-    d->in_valid_i = 0;
-    d->out_ready_i = 0;
-    d->clk_i = 0;
-    d->rst_ni = 0;
-    d->eval();
-    for (int i = 0; i < 4; ++i) tick();
-    d->rst_ni = 1;
-    tick();
-  }
-  ~Rtl() { d->final(); }
-  void tick() {
-    d->clk_i = 1;
-    d->eval();
-    d->clk_i = 0;
-    d->eval();
-    ++cycles;
-  }
+  Harness<Vidwt> h{[](Vidwt& v) {
+    v.in_valid_i = 0;
+    v.out_ready_i = 0;
+  }};
+  Vidwt* d = h.dut.get();
+  uint64_t& cycles = h.cycles;
+  void tick() { h.tick(); }
   // Streams a batch of lines back to back through the engine (they overlap inside it), with
   // random output back-pressure with probability 1 - ready; results replace the inputs in order.
   void lines(std::vector<std::vector<Coef>>& batch, std::mt19937& rng, double ready) {

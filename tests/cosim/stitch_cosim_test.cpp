@@ -11,6 +11,7 @@
 
 #include "Vstitch.h"
 #include "model/stitch.hpp"
+#include "tests/cosim/harness.hpp"
 #include "verilated.h"
 
 namespace gv {
@@ -43,19 +44,13 @@ void run_case(int groups, bool extremes, double ready_prob, uint32_t seed) {
   Sample* planes[3] = {plane[0].data(), plane[1].data(), plane[2].data()};
   stitch(planes, plan);
 
-  auto ctx = std::make_unique<VerilatedContext>();
-  ctx->randReset(2);
-  auto d = std::make_unique<Vstitch>(ctx.get());
-  uint64_t cycles = 0;
-  auto tick = [&] { d->clk_i = 1; d->eval(); d->clk_i = 0; d->eval(); ++cycles; };
-  d->in_valid_i = 0;
-  d->out_ready_i = 1;
-  d->clk_i = 0;
-  d->rst_ni = 0;
-  d->eval();
-  for (int i = 0; i < 4; ++i) tick();
-  d->rst_ni = 1;
-  tick();
+  Harness<Vstitch> h([](Vstitch& v) {
+    v.in_valid_i = 0;
+    v.out_ready_i = 1;
+  });
+  Vstitch* d = h.dut.get();
+  uint64_t& cycles = h.cycles;
+  auto tick = [&] { h.tick(); };
   // Beats: every member of every group, channel by channel.
   struct Beat { Sample v; bool last; int count; int ch; uint32_t g; };
   std::vector<Beat> beats;
@@ -96,7 +91,6 @@ void run_case(int groups, bool extremes, double ready_prob, uint32_t seed) {
   const double mpc = static_cast<double>(beats.size()) / static_cast<double>(cycles - t0);
   std::printf("stitch %d groups, %zu members, ready %.2f: %.3f members/clock\n", groups, beats.size(), ready_prob, mpc);
   if (ready_prob == 1.0) { EXPECT_GE(mpc, 0.9); }
-  d->final();
 }
 
 TEST(StitchCosim, PairsAndCutNodeGroupsMatchTheModel) { run_case(2000, false, 1.0, 1); }

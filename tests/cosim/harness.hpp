@@ -1,0 +1,69 @@
+// Shared co-simulation plumbing for tests/cosim: one VerilatedContext per test with randReset(2)
+// (random initial state flushes out reset bugs), idle inputs through reset, clocking, and the
+// weight entries of kernels affine and blend.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <random>
+#include <vector>
+
+#include "model/weights.hpp"
+#include "verilated.h"
+
+namespace gv {
+
+template <class V>
+struct Harness {
+  std::unique_ptr<VerilatedContext> ctx;
+  std::unique_ptr<V> dut;
+  uint64_t cycles = 0;
+  // `idle` sets the inputs to a quiet state before reset (randReset would randomise them).
+  template <class Idle>
+  explicit Harness(Idle idle) : ctx(new VerilatedContext) {
+    ctx->randReset(2);
+    dut.reset(new V(ctx.get()));
+    idle(*dut);
+    dut->clk_i = 0;
+    dut->rst_ni = 0;
+    dut->eval();
+    for (int i = 0; i < 4; ++i) tick();
+    dut->rst_ni = 1;
+    tick();
+  }
+  ~Harness() { dut->final(); }
+  void tick() {
+    dut->clk_i = 1;
+    dut->eval();
+    dut->clk_i = 0;
+    dut->eval();
+    ++cycles;
+  }
+};
+
+// Four entries per sample over `count` patches, weights a random partition of 256.
+inline std::vector<WeightEntry> random_weights(int area, int count, std::mt19937& rng) {
+  std::vector<WeightEntry> w(static_cast<size_t>(area) * 4);
+  for (int i = 0; i < area; ++i) {
+    int left = 256;
+    for (int k = 0; k < 4; ++k) {
+      const int wk = k == 3 ? left : static_cast<int>(rng() % (left + 1));
+      left -= wk;
+      w[static_cast<size_t>(i) * 4 + k] = WeightEntry{static_cast<uint16_t>(wk), static_cast<uint8_t>(rng() % count), 0};
+    }
+  }
+  return w;
+}
+
+// The entries of one sample as the kernels' in_patch_i (4 x 8 bits) and in_weight_i (4 x 9 bits).
+inline void pack_entries(const WeightEntry* w, uint32_t* patch, uint64_t* weight) {
+  uint64_t p = 0, q = 0;
+  for (int k = 0; k < 4; ++k) {
+    p |= static_cast<uint64_t>(w[k].patch) << (8 * k);
+    q |= static_cast<uint64_t>(w[k].weight) << (9 * k);
+  }
+  *patch = static_cast<uint32_t>(p);
+  *weight = q;
+}
+
+}  // namespace gv
