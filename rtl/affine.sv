@@ -38,9 +38,6 @@ module affine #(
   localparam int unsigned NumPatches = 1 << PatchBits;
   localparam int unsigned ProdWidth = SampleWidth + 30;  // |a| < 2^28
   localparam int unsigned AccWidth = 64;
-  localparam int unsigned WeightedWidth = SampleWidth + WeightBits + 1;
-  localparam logic signed [AccWidth-1:0] SAMPLE_MAX = (AccWidth'(1) <<< (SampleWidth - 1)) - 1;
-  localparam logic signed [AccWidth-1:0] SAMPLE_MIN = -(AccWidth'(1) <<< (SampleWidth - 1));
 
   logic signed [31:0] a_q [NumPatches][3][3];  // [patch][output channel][input channel]
   logic signed [63:0] b_q [NumPatches][3];
@@ -84,46 +81,30 @@ module affine #(
     end
   end
 
-  // Stage 2: sum, shift, saturate, weight.
-  logic                            s2_valid_q;
-  logic signed [WeightedWidth-1:0] s2_wy_q [4];
-
-  always_ff @(posedge clk_i or negedge rst_ni) begin
-    if (!rst_ni) begin
-      s2_valid_q <= 1'b0;
-    end else if (advance) begin
-      s2_valid_q <= s1_valid_q;
-    end
-  end
-
-  always_ff @(posedge clk_i) begin
-    if (advance && s1_valid_q) begin
-      for (int k = 0; k < 4; k++) begin
-        logic signed [AccWidth-1:0] acc, y;
-        acc = AccWidth'(s1_p_q[k][0]) + AccWidth'(s1_p_q[k][1]) + AccWidth'(s1_p_q[k][2]) + s1_b_q[k];
-        y = acc >>> frac_i;
-        if (y > SAMPLE_MAX) y = SAMPLE_MAX;
-        if (y < SAMPLE_MIN) y = SAMPLE_MIN;
-        s2_wy_q[k] <= WeightedWidth'($signed(y[SampleWidth-1:0])) * $signed({1'b0, s1_w_q[k]});
-      end
-    end
-  end
-
-  // Stage 3: weighted sum, rounded.
-  logic signed [WeightedWidth+1:0] sum;
+  // Stage 2 and 3: per entry the accumulator, then the mix of the patches (patch_mix.sv).
+  logic [4*AccWidth-1:0]   acc;
+  logic [4*WeightBits-1:0] w;
   always_comb begin
-    sum = (WeightedWidth+2)'(128);
-    for (int k = 0; k < 4; k++) sum = sum + (WeightedWidth+2)'(s2_wy_q[k]);
-  end
-
-  always_ff @(posedge clk_i or negedge rst_ni) begin
-    if (!rst_ni) begin
-      out_valid_o <= 1'b0;
-      out_data_o  <= '0;
-    end else if (advance) begin
-      out_valid_o <= s2_valid_q;
-      if (s2_valid_q) out_data_o <= SampleWidth'(sum >>> 8);
+    for (int k = 0; k < 4; k++) begin
+      acc[k*AccWidth +: AccWidth] = AccWidth'(s1_p_q[k][0]) + AccWidth'(s1_p_q[k][1]) + AccWidth'(s1_p_q[k][2]) + s1_b_q[k];
+      w[k*WeightBits +: WeightBits] = s1_w_q[k];
     end
   end
+
+  patch_mix #(
+    .SampleWidth(SampleWidth),
+    .WeightBits (WeightBits),
+    .AccWidth   (AccWidth)
+  ) u_mix (
+    .clk_i,
+    .rst_ni,
+    .advance_i(advance),
+    .valid_i  (s1_valid_q),
+    .acc_i    (acc),
+    .frac_i,
+    .weight_i (w),
+    .valid_o  (out_valid_o),
+    .data_o   (out_data_o)
+  );
 
 endmodule

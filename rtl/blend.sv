@@ -39,9 +39,6 @@ module blend #(
   localparam int unsigned NumPatches = 1 << PatchBits;
   localparam int unsigned ProdWidth = SampleWidth + 20;  // |alpha|, |beta| < 2^18: 19 bits + sign
   localparam int unsigned AccWidth = SampleWidth + 24;   // the sum of two products, gamma, rounding
-  localparam int unsigned WeightedWidth = SampleWidth + WeightBits + 1;
-  localparam logic signed [AccWidth-1:0] SAMPLE_MAX = (AccWidth'(1) <<< (SampleWidth - 1)) - 1;
-  localparam logic signed [AccWidth-1:0] SAMPLE_MIN = -(AccWidth'(1) <<< (SampleWidth - 1));
 
   // Coefficients: alpha, beta, gamma per channel and patch.
   logic signed [31:0] alpha_q [NumPatches][3];
@@ -92,46 +89,30 @@ module blend #(
     end
   end
 
-  // Stage 2: per entry, round, shift, saturate; then weight.
-  logic                          s2_valid_q;
-  logic signed [WeightedWidth-1:0] s2_wy_q [4];
-
-  always_ff @(posedge clk_i or negedge rst_ni) begin
-    if (!rst_ni) begin
-      s2_valid_q <= 1'b0;
-    end else if (advance) begin
-      s2_valid_q <= s1_valid_q;
-    end
-  end
-
-  always_ff @(posedge clk_i) begin
-    if (advance && s1_valid_q) begin
-      for (int k = 0; k < 4; k++) begin
-        logic signed [AccWidth-1:0] acc, y;
-        acc = AccWidth'(s1_a_q[k]) + AccWidth'(s1_b_q[k]) + s1_g_q[k] + (AccWidth'(1) <<< (frac_i - 5'd1));
-        y = acc >>> frac_i;
-        if (y > SAMPLE_MAX) y = SAMPLE_MAX;
-        if (y < SAMPLE_MIN) y = SAMPLE_MIN;
-        s2_wy_q[k] <= WeightedWidth'($signed(y[SampleWidth-1:0])) * $signed({1'b0, s1_w_q[k]});
-      end
-    end
-  end
-
-  // Stage 3: sum of the weighted entries, rounded, to Q0.
-  logic signed [WeightedWidth+1:0] sum;
+  // Stage 2 and 3: per entry the accumulator, then the mix of the patches (patch_mix.sv).
+  logic [4*AccWidth-1:0]   acc;
+  logic [4*WeightBits-1:0] w;
   always_comb begin
-    sum = (WeightedWidth+2)'(128);
-    for (int k = 0; k < 4; k++) sum = sum + (WeightedWidth+2)'(s2_wy_q[k]);
-  end
-
-  always_ff @(posedge clk_i or negedge rst_ni) begin
-    if (!rst_ni) begin
-      out_valid_o <= 1'b0;
-      out_data_o  <= '0;
-    end else if (advance) begin
-      out_valid_o <= s2_valid_q;
-      if (s2_valid_q) out_data_o <= SampleWidth'(sum >>> 8);
+    for (int k = 0; k < 4; k++) begin
+      acc[k*AccWidth +: AccWidth] = AccWidth'(s1_a_q[k]) + AccWidth'(s1_b_q[k]) + s1_g_q[k] + (AccWidth'(1) <<< (frac_i - 5'd1));
+      w[k*WeightBits +: WeightBits] = s1_w_q[k];
     end
   end
+
+  patch_mix #(
+    .SampleWidth(SampleWidth),
+    .WeightBits (WeightBits),
+    .AccWidth   (AccWidth)
+  ) u_mix (
+    .clk_i,
+    .rst_ni,
+    .advance_i(advance),
+    .valid_i  (s1_valid_q),
+    .acc_i    (acc),
+    .frac_i,
+    .weight_i (w),
+    .valid_o  (out_valid_o),
+    .data_o   (out_data_o)
+  );
 
 endmodule

@@ -37,14 +37,15 @@ OUT=$W/hardware.md.part
   echo "|---|---|---|---|---|---|---|---|"
 } > "$OUT"
 for k in idwt affine blend stitch; do
+  F="rtl/$k.sv"
   case $k in
-    blend|affine) P="chparam -set PatchBits 4 $k;" ;;
+    blend|affine) P="chparam -set PatchBits 4 $k;"; F="$F rtl/patch_mix.sv" ;;
     idwt) P="chparam -set MaxHalf 32 -set LenBits 8 $k;" ;;
     *) P="" ;;
   esac
   echo "hardware: synthesizing $k" >&2
-  yosys -q -p "read_verilog -sv rtl/$k.sv; $P synth_ice40 -dsp -top $k; tee -o $W/ice40_$k.txt stat" >/dev/null 2>&1
-  yosys -q -p "read_verilog -sv rtl/$k.sv; $P synth_ecp5 -top $k; tee -o $W/ecp5_$k.txt stat" >/dev/null 2>&1
+  yosys -q -p "read_verilog -sv $F; $P synth_ice40 -dsp -top $k; tee -o $W/ice40_$k.txt stat" >/dev/null 2>&1
+  yosys -q -p "read_verilog -sv $F; $P synth_ecp5 -top $k; tee -o $W/ecp5_$k.txt stat" >/dev/null 2>&1
   cnt() { awk -v pat="$2" '$1 ~ pat {s += $2} END {print s + 0}' "$1"; }
   il=$(cnt $W/ice40_$k.txt '^SB_LUT4$'); iff=$(cnt $W/ice40_$k.txt '^SB_DFF'); im=$(cnt $W/ice40_$k.txt '^SB_MAC16$'); ir=$(cnt $W/ice40_$k.txt '^SB_RAM40')
   el=$(cnt $W/ecp5_$k.txt '^LUT4$'); ef=$(cnt $W/ecp5_$k.txt '^TRELLIS_FF$'); em=$(cnt $W/ecp5_$k.txt '^MULT18X18D$')
