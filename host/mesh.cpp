@@ -3,6 +3,8 @@
 
 #include "host/gltf.hpp"
 
+#include <glob.h>
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -234,6 +236,19 @@ MeshFrame read_mesh(const std::string& path) {
 
 std::vector<std::string> frame_files(const std::string& input) {
   std::vector<std::string> out;
+  if (input.find_first_of("*?[") != std::string::npos && input.find(',') == std::string::npos) {
+    // A glob (quoted, so the shell left it alone): its matches in natural order.
+    glob_t g{};
+    const int rc = ::glob(input.c_str(), 0, nullptr, &g);
+    if (rc == 0)
+      for (size_t i = 0; i < g.gl_pathc; ++i) out.push_back(g.gl_pathv[i]);
+    globfree(&g);
+    if (out.empty()) fail(input, "the pattern matches no file");
+    std::sort(out.begin(), out.end(), [](const std::string& a, const std::string& b) {
+      return natural_less(fs::path(a).filename().string(), fs::path(b).filename().string());
+    });
+    return out;
+  }
   if (input.find(',') != std::string::npos) {
     std::stringstream ss(input);
     std::string part;

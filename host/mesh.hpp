@@ -35,7 +35,8 @@ MeshFrame read_ply(const std::string& path);
 MeshFrame read_mesh(const std::string& path);  // by extension: .obj, .ply
 
 // Expands an input argument into frame files: a folder (its .obj/.ply files in natural numeric
-// order: 2.obj before 10.obj), a single file, or a comma-separated list of files.
+// order: 2.obj before 10.obj), a glob such as 'frames/f*.obj' (natural order), a single file, or a
+// comma-separated list of files.
 std::vector<std::string> frame_files(const std::string& input);
 
 // Reads every frame, checks that they share connectivity, drops unused vertices (with a note).

@@ -53,6 +53,10 @@ TEST(MeshInput, NaturalOrderTriangulationAndUnusedVertices) {
   ASSERT_EQ(m.notes.size(), 2u);
   EXPECT_NE(m.notes[0].find("triangulated"), std::string::npos);
   EXPECT_NE(m.notes[1].find("unused"), std::string::npos);
+  const std::vector<std::string> globbed = frame_files((d / "*.obj").string());
+  ASSERT_EQ(globbed.size(), 3u);
+  EXPECT_EQ(fs::path(globbed[2]).filename(), "10.obj");
+  EXPECT_NE(error_of([&] { frame_files((d / "*.ply").string()); }).find("matches no file"), std::string::npos);
   EXPECT_TRUE(natural_less("frame2", "frame10"));
   EXPECT_TRUE(natural_less("0001.obj", "0002.obj"));
 }
