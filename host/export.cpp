@@ -11,9 +11,48 @@
 #include <stdexcept>
 
 #include "host/gim.hpp"
-#include "host/io.hpp"
 
 namespace gv {
+
+std::string frame_md5(const Frame& f) {
+  std::vector<uint8_t> bytes;
+  bytes.reserve(f.c[0].size() * kChannels * 2);
+  for (int c = 0; c < kChannels; ++c)
+    for (Sample s : f.c[c]) {
+      const uint16_t v = static_cast<uint16_t>(s);
+      bytes.push_back(static_cast<uint8_t>(v));
+      bytes.push_back(static_cast<uint8_t>(v >> 8));
+    }
+  return md5_hex(bytes.data(), bytes.size());
+}
+
+StreamFrames decode_frames(const std::string& path, const std::vector<uint8_t>& data, int lod, Progress* progress) {
+  StreamFrames r;
+  const Status hs = peek_sequence_header(data.data(), data.size(), &r.header);
+  if (hs != Status::kOk) throw std::runtime_error(path + ": first packet: " + status_text(hs));
+  if (lod < 0 || lod > r.header.levels)
+    throw std::runtime_error("--lod " + std::to_string(lod) + ": the stream has " + std::to_string(r.header.levels) + " levels");
+  std::vector<uint8_t> ws(Decoder::workspace_bytes(r.header, lod));
+  struct Ctx { StreamFrames* r; Progress* bar; } ctx{&r, progress};
+  StreamSink sink;
+  sink.ctx = &ctx;
+  sink.frame = [](void* p, const DecodedFrame& f) {
+    Ctx& c = *static_cast<Ctx*>(p);
+    Frame fr;
+    fr.n = f.n;
+    const size_t area = static_cast<size_t>(f.n) * f.n;
+    for (int k = 0; k < kChannels; ++k) fr.c[k].assign(f.plane[k], f.plane[k] + area);
+    c.r->md5.push_back({f.display, frame_md5(fr)});
+    c.r->frames[f.display] = std::move(fr);
+    if (c.bar) c.bar->tick(c.r->md5.size());
+  };
+  sink.error = [](void* p, size_t off, Status s, bool skipped) {
+    static_cast<Ctx*>(p)->r->errors.push_back({off, s, skipped});
+  };
+  decode_stream(data.data(), data.size(), lod, ws.data(), ws.size(), sink, &r.summary);
+  if (progress) progress->finish();
+  return r;
+}
 
 FloatImage dequantize(const Frame& f, const SequenceHeader& h) {
   FloatImage img;
@@ -24,6 +63,17 @@ FloatImage dequantize(const Frame& f, const SequenceHeader& h) {
       img.c[c][i] = std::ldexp(static_cast<double>(h.origin[c]) + static_cast<double>(f.c[c][i]) * h.step[c], -h.exponent);
   }
   return img;
+}
+
+DecodedVideo coordinates(const StreamFrames& s, int lod) {
+  DecodedVideo v;
+  v.n = lod_size(s.header.n, lod);
+  v.fps = s.header.fps_den ? static_cast<double>(s.header.fps_num) / s.header.fps_den : 30;
+  for (const auto& [disp, f] : s.frames) {
+    v.display.push_back(disp);
+    v.frames.push_back(dequantize(f, s.header));
+  }
+  return v;
 }
 
 namespace {

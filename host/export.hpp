@@ -1,14 +1,39 @@
-// gv host: decoded geometry videos as meshes: OBJ or PLY per frame, or one glTF 2.0 file with a
-// morph target per frame (or a mesh per frame); texture coordinates are the grid position.
+// gv host: decoded output: a whole stream through the model's stream decoder, frame digests, and
+// decoded geometry videos as meshes (OBJ or PLY per frame, or one glTF 2.0 file with a morph
+// target per frame or a mesh per frame; texture coordinates are the grid position).
 #pragma once
 
+#include <map>
 #include <string>
 #include <vector>
 
 #include "host/frame.hpp"
+#include "host/io.hpp"
+#include "model/decoder.hpp"
 #include "model/syntax.hpp"
 
 namespace gv {
+
+// MD5 of a frame's samples as int16 little-endian, x plane then y then z, row-major
+// (bitstream.md §14): the digest of `gv decode --md5` and of the conformance vectors.
+std::string frame_md5(const Frame& f);
+
+struct StreamError {
+  size_t offset;  // byte offset of the packet
+  Status status;
+  bool skipped;   // a frame skipped while waiting for the next I-frame
+};
+struct StreamFrames {
+  SequenceHeader header{};
+  std::map<uint32_t, Frame> frames;                   // by display index
+  std::vector<std::pair<uint32_t, std::string>> md5;  // display index and frame_md5, decode order
+  std::vector<StreamError> errors;
+  StreamSummary summary;
+};
+// Decodes a stream held in memory through the model (decode_stream) at level of detail `lod`.
+// Throws, naming `path`, if the first packet is not a valid sequence header or lod is out of range.
+StreamFrames decode_frames(const std::string& path, const std::vector<uint8_t>& data, int lod = 0,
+                           Progress* progress = nullptr);
 
 // Decoded frames in coordinates (bitstream.md §4.3), in display order.
 struct DecodedVideo {
@@ -19,6 +44,8 @@ struct DecodedVideo {
 };
 
 FloatImage dequantize(const Frame& f, const SequenceHeader& h);
+// The decoded frames of `s` in coordinates, display order; `lod` as they were decoded.
+DecodedVideo coordinates(const StreamFrames& s, int lod);
 
 // `pattern` holds a printf-style integer field (frame_%04d.obj), filled with the 1-based frame
 // number; the extension picks the format (.obj, .ply).

@@ -92,19 +92,6 @@ TransformMode mode_by_name(const std::string& s) {
   throw std::runtime_error("--predict: unknown predictor '" + s + "' (identity, global, local)");
 }
 
-std::string frame_md5(const DecodedFrame& f) {
-  const size_t area = static_cast<size_t>(f.n) * f.n;
-  std::vector<uint8_t> bytes(area * kChannels * 2);
-  size_t k = 0;
-  for (int c = 0; c < kChannels; ++c)
-    for (size_t i = 0; i < area; ++i) {
-      const uint16_t v = static_cast<uint16_t>(f.plane[c][i]);
-      bytes[k++] = static_cast<uint8_t>(v);
-      bytes[k++] = static_cast<uint8_t>(v >> 8);
-    }
-  return md5_hex(bytes.data(), bytes.size());
-}
-
 EncodeConfig synth_config(const Args& a, EncodeConfig c) {
   c.name = a.str("sequence", c.name);
   c.n = static_cast<int>(a.num("size", c.n));
@@ -139,47 +126,22 @@ SynthResult encode_synthetic(const EncodeConfig& c) {
   return r;
 }
 
-// Decodes a stream through the model; returns decoded frames by display index.
-struct DecodeResult {
-  std::map<uint32_t, Frame> frames;
-  std::vector<std::pair<uint32_t, std::string>> md5;  // decode order
-  StreamSummary summary;
-  std::vector<std::string> errors;
+// Decodes a stream through the model with a progress bar; errors as "FILE: byte N: what" lines.
+struct DecodeResult : StreamFrames {
+  std::vector<std::string> messages;
 };
 
 DecodeResult decode_all(const std::string& path, const std::vector<uint8_t>& data, int lod) {
   SequenceHeader h;
-  const Status hs = peek_sequence_header(data.data(), data.size(), &h);
-  if (hs != Status::kOk) throw std::runtime_error(path + ": first packet: " + status_text(hs));
-  if (lod < 0 || lod > h.levels)
-    throw std::runtime_error("--lod " + std::to_string(lod) + ": the stream has " + std::to_string(h.levels) + " levels");
-  std::vector<uint8_t> ws(Decoder::workspace_bytes(h, lod));
+  const uint32_t total = peek_sequence_header(data.data(), data.size(), &h) == Status::kOk ? h.frame_count : 0;
+  Progress bar("decode", total);
   DecodeResult r;
-  struct Ctx { DecodeResult* r; const std::string* path; Progress* bar; } ctx{&r, &path, nullptr};
-  Progress bar("decode", h.frame_count);
-  ctx.bar = &bar;
-  StreamSink sink;
-  sink.ctx = &ctx;
-  sink.frame = [](void* p, const DecodedFrame& f) {
-    Ctx& c = *static_cast<Ctx*>(p);
-    Frame fr;
-    fr.n = f.n;
-    const size_t area = static_cast<size_t>(f.n) * f.n;
-    for (int k = 0; k < kChannels; ++k) fr.c[k].assign(f.plane[k], f.plane[k] + area);
-    c.r->frames[f.display] = std::move(fr);
-    c.r->md5.push_back({f.display, frame_md5(f)});
-    c.bar->tick(c.r->md5.size());
-  };
-  sink.error = [](void* p, size_t off, Status s, bool skipped) {
-    Ctx& c = *static_cast<Ctx*>(p);
-    c.r->errors.push_back(*c.path + ": byte " + std::to_string(off) + ": " +
-                          (skipped ? "frame skipped until the next I-frame" : status_text(s)));
-  };
-  decode_stream(data.data(), data.size(), lod, ws.data(), ws.size(), sink, &r.summary);
-  bar.finish();
+  static_cast<StreamFrames&>(r) = decode_frames(path, data, lod, &bar);
+  for (const StreamError& e : r.errors)
+    r.messages.push_back(path + ": byte " + std::to_string(e.offset) + ": " +
+                         (e.skipped ? "frame skipped until the next I-frame" : status_text(e.status)));
   return r;
 }
-
 
 int cmd_demo(const Args& a) {
   if (a.has("help")) {
@@ -233,11 +195,10 @@ int cmd_demo(const Args& a) {
   const auto t2 = std::chrono::steady_clock::now();
   DecodeResult d = decode_all(out, back, 0);
   const double t_dec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t2).count();
-  for (const std::string& e : d.errors) std::fprintf(stderr, "%s\n", e.c_str());
+  for (const std::string& e : d.messages) std::fprintf(stderr, "%s\n", e.c_str());
   int exact = 0;
   for (auto& [disp, f] : d.frames) exact += r.recon.at(disp).c == f.c;
-  SequenceHeader h;
-  peek_sequence_header(back.data(), back.size(), &h);
+  const SequenceHeader& h = d.header;
   const std::vector<Tri> tris = grid_triangles(n);
   const double diag = bbox_diagonal(m.positions[0]);
   double sum = 0;
@@ -349,21 +310,13 @@ int cmd_decode(const Args& a) {
   const std::string path = a.pos[0];
   const std::vector<uint8_t> data = read_file(path);
   DecodeResult d = decode_all(path, data, static_cast<int>(a.num("lod", 0)));
-  for (const std::string& e : d.errors) std::fprintf(stderr, "%s\n", e.c_str());
+  for (const std::string& e : d.messages) std::fprintf(stderr, "%s\n", e.c_str());
   if (a.has("md5"))
     for (auto& [disp, m] : d.md5) std::printf("%u %s\n", disp, m.c_str());
   const std::string out = a.str("output", "");
   const std::string ext = std::filesystem::path(out).extension().string();
   if (!out.empty() && ext != ".raw") {
-    SequenceHeader h;
-    peek_sequence_header(data.data(), data.size(), &h);
-    DecodedVideo v;
-    v.n = lod_size(h.n, static_cast<int>(a.num("lod", 0)));
-    v.fps = h.fps_den ? static_cast<double>(h.fps_num) / h.fps_den : 30;
-    for (auto& [disp, f] : d.frames) {
-      v.display.push_back(disp);
-      v.frames.push_back(dequantize(f, h));
-    }
+    const DecodedVideo v = coordinates(d, static_cast<int>(a.num("lod", 0)));
     if (v.frames.empty()) throw std::runtime_error(path + ": no frame decoded");
     if (ext == ".gltf" || ext == ".glb") write_gltf(v, out, !a.has("gltf-meshes"));
     else write_mesh_frames(v, out);
@@ -424,32 +377,32 @@ Surfaces load_surfaces(const std::string& path) {
 DecodedVideo decode_video(const std::string& path, const std::vector<uint8_t>& data, int lod, SequenceHeader* hdr,
                           StreamSummary* sum) {
   DecodeResult d = decode_all(path, data, lod);
-  for (const std::string& e : d.errors) std::fprintf(stderr, "%s\n", e.c_str());
-  SequenceHeader h;
-  peek_sequence_header(data.data(), data.size(), &h);
-  DecodedVideo v;
-  v.n = lod_size(h.n, lod);
-  v.fps = h.fps_den ? static_cast<double>(h.fps_num) / h.fps_den : 30;
-  for (auto& [disp, f] : d.frames) {
-    v.display.push_back(disp);
-    v.frames.push_back(dequantize(f, h));
-  }
-  if (hdr) *hdr = h;
+  for (const std::string& e : d.messages) std::fprintf(stderr, "%s\n", e.c_str());
+  if (hdr) *hdr = d.header;
   if (sum) *sum = d.summary;
-  return v;
+  return coordinates(d, lod);
 }
 
-// Vertex count of the original animation, for bits per vertex: from a prepared folder's
-// prepare.json, else by loading the meshes.
-size_t original_vertices(const std::string& input) {
-  if (is_prepared_dir(input)) {
-    const std::vector<uint8_t> j = read_file(input + "/prepare.json");
-    const std::string s(j.begin(), j.end());
-    const size_t at = s.find("\"vertices\":");
-    if (at == std::string::npos) throw std::runtime_error(input + "/prepare.json: no vertices field");
-    return static_cast<size_t>(std::strtoull(s.c_str() + at + 11, nullptr, 10));
-  }
-  return load_animation(input).vertex_count();
+// Vertex count of the original animation, for bits per vertex: a prepared folder's prepare.json.
+size_t prepared_vertices(const std::string& dir) {
+  const std::vector<uint8_t> j = read_file(dir + "/prepare.json");
+  const std::string s(j.begin(), j.end());
+  const size_t at = s.find("\"vertices\":");
+  if (at == std::string::npos) throw std::runtime_error(dir + "/prepare.json: no vertices field");
+  return static_cast<size_t>(std::strtoull(s.c_str() + at + 11, nullptr, 10));
+}
+
+// ... or, for meshes already loaded by load_surfaces, the vertices the faces use (as load_animation
+// counts them after dropping unused ones); glTF input is counted as loaded.
+size_t original_vertices(const std::string& input, const Surfaces& s) {
+  if (is_prepared_dir(input)) return prepared_vertices(input);
+  if (!s.shared_connectivity) throw std::runtime_error(input + ": frames differ in connectivity: connectivity differs");
+  const std::string ext = std::filesystem::path(input).extension().string();
+  if (ext == ".gltf" || ext == ".glb") return s.frames[0].v.size();
+  std::vector<char> used(s.frames[0].v.size(), 0);
+  for (const Tri& t : s.frames[0].f)
+    for (int v : t) used[v] = 1;
+  return static_cast<size_t>(std::count(used.begin(), used.end(), 1));
 }
 
 int cmd_encode(const Args& a) {
@@ -490,7 +443,7 @@ int cmd_encode(const Args& a) {
   const auto t0 = std::chrono::steady_clock::now();
   if (is_prepared_dir(input)) {
     video = read_prepared(input);
-    verts = original_vertices(input);
+    verts = prepared_vertices(input);
   } else {
     MeshAnimation m = load_animation(input);
     for (const std::string& note : m.notes) std::fprintf(stderr, "note: %s\n", note.c_str());
@@ -531,7 +484,7 @@ int cmd_eval(const Args& a) {
     return a.has("help") ? 0 : 2;
   }
   const Surfaces orig = load_surfaces(a.pos[0]);
-  const size_t verts = original_vertices(a.pos[0]);
+  const size_t verts = original_vertices(a.pos[0], orig);
   const std::vector<uint8_t> data = read_file(a.pos[1]);
   SequenceHeader h;
   StreamSummary sum;

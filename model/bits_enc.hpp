@@ -18,9 +18,6 @@ class ByteWriter {
   void s32(int32_t v) { put(static_cast<uint32_t>(v), 4); }
   void bytes(const uint8_t* p, size_t k) { d_.insert(d_.end(), p, p + k); }
   void bytes(const std::vector<uint8_t>& v) { bytes(v.data(), v.size()); }
-  void patch_u32(size_t at, uint32_t v) {
-    for (int i = 0; i < 4; ++i) d_[at + i] = static_cast<uint8_t>(v >> (8 * i));
-  }
 
  private:
   void put(uint64_t v, int k) {

@@ -12,7 +12,6 @@ class RangeEncoder {
   void bin(uint16_t* p, int bit);
   // Flushes and returns the payload. The decoder's reads then match byte for byte (§7.1).
   std::vector<uint8_t> finish();
-  size_t bytes_so_far() const { return out_.size() + cache_size_; }
 
  private:
   void shift_low();

@@ -8,37 +8,21 @@
 #include <vector>
 
 #include "host/encoder.hpp"
+#include "host/export.hpp"
 #include "host/synth.hpp"
 #include "model/decoder.hpp"
 
 namespace gv {
 namespace {
 
-struct Decoded {
-  std::map<uint32_t, Frame> frames;
-  std::vector<uint32_t> order;
-  std::vector<std::pair<size_t, Status>> errors;
-  StreamSummary sum;
-};
+using Decoded = StreamFrames;
 
-Decoded decode(const std::vector<uint8_t>& s, int lod = 0) {
-  SequenceHeader h;
-  EXPECT_EQ(peek_sequence_header(s.data(), s.size(), &h), Status::kOk);
-  std::vector<uint8_t> ws(Decoder::workspace_bytes(h, lod));
-  Decoded d;
-  StreamSink sink;
-  sink.ctx = &d;
-  sink.frame = [](void* p, const DecodedFrame& f) {
-    Decoded& d = *static_cast<Decoded*>(p);
-    Frame fr;
-    fr.n = f.n;
-    for (int c = 0; c < 3; ++c) fr.c[c].assign(f.plane[c], f.plane[c] + static_cast<size_t>(f.n) * f.n);
-    d.frames[f.display] = fr;
-    d.order.push_back(f.display);
-  };
-  sink.error = [](void* p, size_t off, Status s, bool) { static_cast<Decoded*>(p)->errors.push_back({off, s}); };
-  decode_stream(s.data(), s.size(), lod, ws.data(), ws.size(), sink, &d.sum);
-  return d;
+Decoded decode(const std::vector<uint8_t>& s, int lod = 0) { return decode_frames("stream", s, lod); }
+
+std::vector<uint32_t> order(const Decoded& d) {
+  std::vector<uint32_t> o;
+  for (const auto& [disp, md5] : d.md5) o.push_back(disp);
+  return o;
 }
 
 EncodeConfig config(int n, int gop, int bframes, bool lossless) {
@@ -88,7 +72,7 @@ TEST(Decoder, IsDeterministic) {
   const Decoded a = decode(r.stream), b = decode(r.stream);
   ASSERT_EQ(a.frames.size(), b.frames.size());
   for (auto& [t, f] : a.frames) EXPECT_EQ(f.c, b.frames.at(t).c);
-  EXPECT_EQ(a.order, b.order);
+  EXPECT_EQ(order(a), order(b));
 }
 
 TEST(Decoder, EveryPayloadCutDecodes) {
@@ -187,8 +171,8 @@ TEST(Decoder, CorruptPacketIsReportedAndDecodingResumesAtTheNextIFrame) {
   bad[victim->offset + victim->bytes / 2] ^= 0x55;
   const Decoded d = decode(bad);
   ASSERT_FALSE(d.errors.empty());
-  EXPECT_EQ(d.errors[0].first, victim->offset);
-  EXPECT_EQ(d.errors[0].second, Status::kBadCrc);
+  EXPECT_EQ(d.errors[0].offset, victim->offset);
+  EXPECT_EQ(d.errors[0].status, Status::kBadCrc);
   for (uint32_t t : {0u, 1u}) EXPECT_EQ(d.frames.at(t).c, clean.frames.at(t).c);
   for (uint32_t t = 2; t < 6; ++t) EXPECT_EQ(d.frames.count(t), 0u) << "frame " << t << " depends on the lost frame";
   for (uint32_t t = 6; t < 12; ++t) EXPECT_EQ(d.frames.at(t).c, clean.frames.at(t).c) << "frame " << t;

@@ -18,23 +18,10 @@ namespace {
 namespace fs = std::filesystem;
 
 std::map<uint32_t, Frame> decode(const std::vector<uint8_t>& s, SequenceHeader* hdr = nullptr) {
-  SequenceHeader h;
-  EXPECT_EQ(peek_sequence_header(s.data(), s.size(), &h), Status::kOk);
-  if (hdr) *hdr = h;
-  std::vector<uint8_t> ws(Decoder::workspace_bytes(h, 0));
-  std::map<uint32_t, Frame> out;
-  StreamSink sink;
-  sink.ctx = &out;
-  sink.frame = [](void* p, const DecodedFrame& f) {
-    Frame fr;
-    fr.n = f.n;
-    for (int c = 0; c < 3; ++c) fr.c[c].assign(f.plane[c], f.plane[c] + static_cast<size_t>(f.n) * f.n);
-    (*static_cast<std::map<uint32_t, Frame>*>(p))[f.display] = fr;
-  };
-  StreamSummary sum;
-  decode_stream(s.data(), s.size(), 0, ws.data(), ws.size(), sink, &sum);
-  EXPECT_EQ(sum.errors, 0u);
-  return out;
+  StreamFrames d = decode_frames("stream", s);
+  EXPECT_EQ(d.summary.errors, 0u);
+  if (hdr) *hdr = d.header;
+  return std::move(d.frames);
 }
 
 double rms(const Frame& a, const Frame& b) {

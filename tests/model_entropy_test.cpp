@@ -117,7 +117,6 @@ TEST(BitPlane, EveryCutDecodesWithinThePlaneBound) {
   p.top_plane = e.top_plane;
   std::vector<uint8_t> work(entropy_workspace_bytes(n, levels));
   std::vector<Coef> out(src.size());
-  int64_t prev_err = INT64_MAX;
   for (size_t cut = 0; cut <= e.bytes.size(); ++cut) {
     ChannelStats st;
     ASSERT_EQ(decode_channel(e.bytes.data(), cut, p, out.data(), work.data(), work.size(), &st), Status::kOk);
@@ -130,8 +129,6 @@ TEST(BitPlane, EveryCutDecodesWithinThePlaneBound) {
     }
     if (cut == e.bytes.size()) { EXPECT_EQ(err, 0); }
     if (st.planes_complete == e.top_plane) { EXPECT_EQ(err, 0); }
-    (void)prev_err;
-    prev_err = err;
   }
 }
 

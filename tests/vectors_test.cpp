@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "host/encoder.hpp"
+#include "host/export.hpp"
 #include "host/io.hpp"
 #include "host/synth.hpp"
 #include "model/decoder.hpp"
@@ -19,37 +20,17 @@ namespace fs = std::filesystem;
 const fs::path kDir = fs::path(GV_SOURCE_DIR) / "tests" / "vectors";
 
 struct Out {
-  std::string md5;
+  std::string md5;  // "display md5" lines, decode order: the format of the .md5 files
   std::map<uint32_t, Frame> frames;
   uint32_t errors = 0;
 };
 
 Out decode(const std::vector<uint8_t>& s, int lod) {
-  SequenceHeader h;
-  EXPECT_EQ(peek_sequence_header(s.data(), s.size(), &h), Status::kOk);
-  std::vector<uint8_t> ws(Decoder::workspace_bytes(h, lod));
+  StreamFrames d = decode_frames("vector", s, lod);
   Out o;
-  StreamSink sink;
-  sink.ctx = &o;
-  sink.frame = [](void* p, const DecodedFrame& f) {
-    Out& o = *static_cast<Out*>(p);
-    const size_t area = static_cast<size_t>(f.n) * f.n;
-    std::vector<uint8_t> b;
-    Frame fr;
-    fr.n = f.n;
-    for (int c = 0; c < 3; ++c) {
-      fr.c[c].assign(f.plane[c], f.plane[c] + area);
-      for (size_t i = 0; i < area; ++i) {
-        b.push_back(static_cast<uint8_t>(static_cast<uint16_t>(f.plane[c][i])));
-        b.push_back(static_cast<uint8_t>(static_cast<uint16_t>(f.plane[c][i]) >> 8));
-      }
-    }
-    o.frames[f.display] = fr;
-    o.md5 += std::to_string(f.display) + " " + md5_hex(b.data(), b.size()) + "\n";
-  };
-  StreamSummary sum;
-  decode_stream(s.data(), s.size(), lod, ws.data(), ws.size(), sink, &sum);
-  o.errors = sum.errors;
+  for (const auto& [disp, m] : d.md5) o.md5 += std::to_string(disp) + " " + m + "\n";
+  o.frames = std::move(d.frames);
+  o.errors = d.summary.errors;
   return o;
 }
 

@@ -72,42 +72,31 @@ void run_case(const Case& c, uint32_t seed) {
         h.tick();
       }
   d.coef_we_i = 0;
-  size_t sent = 0, got = 0;
   const size_t total = static_cast<size_t>(area) * 3;
-  const uint64_t start = h.cycles;
-  std::bernoulli_distribution ready(c.ready_prob);
-  while (got < total) {
-    if (h.cycles - start > 20 * total + 1000) FAIL() << "affine: stalled at " << got << " of " << total;
-    d.in_valid_i = sent < total;
-    if (sent < total) {
-      const int ch = static_cast<int>(sent / area), i = static_cast<int>(sent % area);
-      d.in_chan_i = static_cast<uint8_t>(ch);
-      d.in_x0_i = x[0][i];
-      d.in_x1_i = x[1][i];
-      d.in_x2_i = x[2][i];
-      uint32_t patch;
-      uint64_t weight;
-      pack_entries(&w[static_cast<size_t>(i) * 4], &patch, &weight);
-      d.in_patch_i = patch;
-      d.in_weight_i = weight;
-    }
-    d.out_ready_i = ready(rng);
-    d.eval();
-    const bool take = d.out_valid_o && d.out_ready_i;
-    const bool give = d.in_valid_i && d.in_ready_o;
-    const Sample y = static_cast<Sample>(d.out_data_o);
-    h.tick();
-    if (give) ++sent;
-    if (take) {
-      const int ch = static_cast<int>(got / area), i = static_cast<int>(got % area);
-      ASSERT_EQ(y, out[ch][i]) << "kernel affine, channel " << ch << ", sample " << i << " (row " << i / n << ", col "
-                               << i % n << "): expected " << out[ch][i] << ", RTL " << y;
-      ++got;
-    }
-  }
-  const double spc = static_cast<double>(total) / static_cast<double>(h.cycles - start);
+  const uint64_t cycles = h.stream(total, c.ready_prob, rng,
+      [&](size_t k) {
+        const int ch = static_cast<int>(k / area), i = static_cast<int>(k % area);
+        d.in_chan_i = static_cast<uint8_t>(ch);
+        d.in_x0_i = x[0][i];
+        d.in_x1_i = x[1][i];
+        d.in_x2_i = x[2][i];
+        uint32_t patch;
+        uint64_t weight;
+        pack_entries(&w[static_cast<size_t>(i) * 4], &patch, &weight);
+        d.in_patch_i = patch;
+        d.in_weight_i = weight;
+      },
+      [&](size_t k) {
+        const int ch = static_cast<int>(k / area), i = static_cast<int>(k % area);
+        const Sample y = static_cast<Sample>(d.out_data_o);
+        EXPECT_EQ(y, out[ch][i]) << "kernel affine, channel " << ch << ", sample " << i << " (row " << i / n << ", col "
+                                 << i % n << "): expected " << out[ch][i] << ", RTL " << y;
+        return y == out[ch][i];
+      });
+  ASSERT_GT(cycles, 0u);
+  const double spc = static_cast<double>(total) / static_cast<double>(cycles);
   std::printf("affine n=%d patches=%d F=%d spread=%.2f ready=%.2f: %zu samples in %llu cycles, %.3f samples/clock\n", n,
-              count, c.frac, c.spread, c.ready_prob, total, static_cast<unsigned long long>(h.cycles - start), spc);
+              count, c.frac, c.spread, c.ready_prob, total, static_cast<unsigned long long>(cycles), spc);
   if (c.ready_prob == 1.0) { EXPECT_GE(spc, 0.9) << "affine must sustain 0.9 samples per clock"; }
 }
 

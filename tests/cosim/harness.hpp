@@ -8,6 +8,8 @@
 #include <random>
 #include <vector>
 
+#include <gtest/gtest.h>
+
 #include "model/weights.hpp"
 #include "verilated.h"
 
@@ -38,6 +40,32 @@ struct Harness {
     dut->clk_i = 0;
     dut->eval();
     ++cycles;
+  }
+  // Streams `total` input beats and takes `total` output beats, with the output ready at random
+  // with probability `ready`. set(k) drives input beat k; take(k) checks output beat k (read from
+  // *dut) and returns false to stop at a mismatch. Returns the cycles used, or 0 after a failure.
+  template <class Set, class Take>
+  uint64_t stream(size_t total, double ready, std::mt19937& rng, Set set, Take take) {
+    size_t sent = 0, got = 0;
+    const uint64_t start = cycles;
+    std::bernoulli_distribution rdy(ready);
+    while (got < total) {
+      if (cycles - start > 20 * total + 1000) {
+        ADD_FAILURE() << "stalled at output " << got << " of " << total;
+        return 0;
+      }
+      dut->in_valid_i = sent < total;
+      if (sent < total) set(sent);
+      dut->out_ready_i = rdy(rng);
+      dut->eval();
+      const bool give = dut->in_valid_i && dut->in_ready_o, out = dut->out_valid_o && dut->out_ready_i;
+      if (out && !take(got)) return 0;
+      tick();
+      if (give) ++sent;
+      if (out) ++got;
+    }
+    dut->in_valid_i = 0;
+    return cycles - start;
   }
 };
 

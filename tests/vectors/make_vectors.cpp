@@ -8,6 +8,7 @@
 #include <string>
 
 #include "host/encoder.hpp"
+#include "host/export.hpp"
 #include "host/io.hpp"
 #include "host/synth.hpp"
 #include "model/decoder.hpp"
@@ -36,34 +37,13 @@ constexpr Vector kVectors[] = {
 };
 
 std::string md5_lines(const std::vector<uint8_t>& s, int lod, std::map<uint32_t, Frame>* frames) {
-  SequenceHeader h;
-  if (peek_sequence_header(s.data(), s.size(), &h) != Status::kOk) throw std::runtime_error("bad header");
-  std::vector<uint8_t> ws(Decoder::workspace_bytes(h, lod));
-  struct Ctx { std::string out; std::map<uint32_t, Frame>* frames; } ctx{"", frames};
-  StreamSink sink;
-  sink.ctx = &ctx;
-  sink.frame = [](void* p, const DecodedFrame& f) {
-    Ctx& c = *static_cast<Ctx*>(p);
-    const size_t area = static_cast<size_t>(f.n) * f.n;
-    std::vector<uint8_t> b;
-    Frame fr;
-    fr.n = f.n;
-    for (int ch = 0; ch < 3; ++ch) {
-      fr.c[ch].assign(f.plane[ch], f.plane[ch] + area);
-      for (size_t i = 0; i < area; ++i) {
-        b.push_back(static_cast<uint8_t>(static_cast<uint16_t>(f.plane[ch][i])));
-        b.push_back(static_cast<uint8_t>(static_cast<uint16_t>(f.plane[ch][i]) >> 8));
-      }
-    }
-    if (c.frames) (*c.frames)[f.display] = fr;
-    c.out += std::to_string(f.display) + " " + md5_hex(b.data(), b.size()) + "\n";
-  };
-  sink.error = [](void*, size_t off, Status st, bool) {
-    throw std::runtime_error("decode error at byte " + std::to_string(off) + ": " + status_text(st));
-  };
-  StreamSummary sum;
-  decode_stream(s.data(), s.size(), lod, ws.data(), ws.size(), sink, &sum);
-  return ctx.out;
+  StreamFrames d = decode_frames("vector", s, lod);
+  if (!d.errors.empty())
+    throw std::runtime_error("decode error at byte " + std::to_string(d.errors[0].offset) + ": " + status_text(d.errors[0].status));
+  std::string out;
+  for (const auto& [disp, m] : d.md5) out += std::to_string(disp) + " " + m + "\n";
+  if (frames) *frames = std::move(d.frames);
+  return out;
 }
 
 }  // namespace
