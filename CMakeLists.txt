@@ -13,11 +13,16 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(GV_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(GV_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(GV_BUILD_RTL "Build the decoder core under Verilator (gv rtl, core co-simulation)" ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 
 add_subdirectory(model)
+add_subdirectory(firmware)
 add_subdirectory(host)
+if(GV_BUILD_RTL)
+  add_subdirectory(rtl)
+endif()
 
 if(GV_BUILD_TESTS)
   enable_testing()

@@ -56,6 +56,7 @@ enum class Status : uint8_t {
   kNoSequenceHeader,
   kWorkspaceTooSmall,
   kRangeOverflow,     // forward transform left the idwt datapath range (encoder side)
+  kHardwareFault,     // a decoder core reported an error or did not finish (firmware side)
 };
 
 // Short fixed English text per status, naming the syntax element at fault.

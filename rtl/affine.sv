@@ -15,6 +15,7 @@ module affine #(
   input  logic                          clk_i,
   input  logic                          rst_ni,
   input  logic [4:0]                    frac_i,     // F, 8..24
+  input  logic [4:0]                    bit_depth_i,  // B, 8..SampleWidth: outputs saturate to B bits
   input  logic                          global_i,
   // Coefficient write port: sel 0..2 = a_c0..a_c2 (32-bit), sel 3 = b_c (64-bit).
   input  logic                          coef_we_i,
@@ -102,6 +103,7 @@ module affine #(
     .valid_i  (s1_valid_q),
     .acc_i    (acc),
     .frac_i,
+    .bit_depth_i,
     .weight_i (w),
     .valid_o  (out_valid_o),
     .data_o   (out_data_o)

@@ -14,6 +14,7 @@ module blend #(
   input  logic                          rst_ni,
   // Configuration, stable while samples stream.
   input  logic [4:0]                    frac_i,     // Fb, 6..16
+  input  logic [4:0]                    bit_depth_i,  // B, 8..SampleWidth: outputs saturate to B bits
   input  logic [4:0]                    gshift_i,   // Fb - Fg, 0..16
   input  logic                          global_i,   // one blend for the whole frame
   // Coefficient write port: coefficient sel (0 alpha, 1 beta, 2 gamma) of channel chan, patch.
@@ -110,6 +111,7 @@ module blend #(
     .valid_i  (s1_valid_q),
     .acc_i    (acc),
     .frac_i,
+    .bit_depth_i,
     .weight_i (w),
     .valid_o  (out_valid_o),
     .data_o   (out_data_o)

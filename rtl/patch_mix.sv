@@ -12,14 +12,16 @@ module patch_mix #(
   input  logic                          valid_i,
   input  logic [4*AccWidth-1:0]         acc_i,     // four signed accumulators, entry k at [k*AccWidth +: AccWidth]
   input  logic [4:0]                    frac_i,
+  input  logic [4:0]                    bit_depth_i,  // B <= SampleWidth: saturate to B bits
   input  logic [4*WeightBits-1:0]       weight_i,
   output logic                          valid_o,
   output logic signed [SampleWidth-1:0] data_o
 );
 
   localparam int unsigned WeightedWidth = SampleWidth + WeightBits + 1;
-  localparam logic signed [AccWidth-1:0] SAMPLE_MAX = (AccWidth'(1) <<< (SampleWidth - 1)) - 1;
-  localparam logic signed [AccWidth-1:0] SAMPLE_MIN = -(AccWidth'(1) <<< (SampleWidth - 1));
+  logic signed [AccWidth-1:0] sample_max, sample_min;  // 2^(B-1) - 1 and -2^(B-1)
+  assign sample_max = (AccWidth'(1) <<< (bit_depth_i - 5'd1)) - 1;
+  assign sample_min = -(AccWidth'(1) <<< (bit_depth_i - 5'd1));
 
   // Stage 1: shift, saturate, weight.
   logic                            s1_valid_q;
@@ -38,8 +40,8 @@ module patch_mix #(
       for (int k = 0; k < 4; k++) begin
         logic signed [AccWidth-1:0] y;
         y = $signed(acc_i[k*AccWidth +: AccWidth]) >>> frac_i;
-        if (y > SAMPLE_MAX) y = SAMPLE_MAX;
-        if (y < SAMPLE_MIN) y = SAMPLE_MIN;
+        if (y > sample_max) y = sample_max;
+        if (y < sample_min) y = sample_min;
         s1_wy_q[k] <= WeightedWidth'($signed(y[SampleWidth-1:0])) * $signed({1'b0, weight_i[k*WeightBits +: WeightBits]});
       end
     end

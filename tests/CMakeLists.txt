@@ -41,7 +41,7 @@ add_test(NAME cli_test COMMAND ${CMAKE_COMMAND} -DGV=$<TARGET_FILE:gv> -DWORK=${
 set_tests_properties(cli_test PROPERTIES LABELS cli)
 
 # The decoder compiles freestanding (firmware): no allocation, exceptions or C++ runtime.
-add_test(NAME freestanding_check COMMAND ${CMAKE_COMMAND} "-DOBJECTS=$<JOIN:$<TARGET_OBJECTS:gv_model_freestanding>, >"
+add_test(NAME freestanding_check COMMAND ${CMAKE_COMMAND} "-DOBJECTS=$<JOIN:$<TARGET_OBJECTS:gv_model_freestanding>;$<TARGET_OBJECTS:gv_firmware_freestanding>, >"
          -P ${CMAKE_CURRENT_SOURCE_DIR}/freestanding_check.cmake)
 set_tests_properties(freestanding_check PROPERTIES LABELS model)
 
@@ -69,3 +69,13 @@ gv_cosim(affine patch_mix)
 gv_cosim(idwt)
 gv_cosim(blend patch_mix)
 gv_cosim(stitch)
+
+# The decoder core: lockstep with the model through the firmware and the memory model (rtl/sim).
+if(GV_BUILD_RTL)
+  add_executable(core_cosim_test cosim/core_cosim_test.cpp)
+  target_link_libraries(core_cosim_test PRIVATE gv_core_sim GTest::gtest_main)
+  target_compile_definitions(core_cosim_test PRIVATE GV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(core_cosim_test PROPERTIES LABELS cosim DISCOVERY_TIMEOUT 60)
+  add_test(NAME gv_core_lint COMMAND verilator --lint-only -Wall --top-module gv_core ${GV_CORE_SV})
+  set_tests_properties(gv_core_lint PROPERTIES LABELS lint)
+endif()

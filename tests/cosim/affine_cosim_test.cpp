@@ -25,14 +25,14 @@ struct Case {
   double ready_prob;
 };
 
-void run_case(const Case& c, uint32_t seed) {
+void run_case(const Case& c, uint32_t seed, int bd = 16) {
   std::mt19937 rng(seed);
   const int n = c.n, count = c.patches, area = n * n;
   std::vector<Sample> x[3], out[3];
   for (int ch = 0; ch < 3; ++ch) {
     x[ch].resize(area);
     out[ch].resize(area);
-    for (int i = 0; i < area; ++i) x[ch][i] = static_cast<Sample>(static_cast<int>(rng() % 65536) - 32768);
+    for (int i = 0; i < area; ++i) x[ch][i] = static_cast<Sample>(static_cast<int>(rng() % (1u << bd)) - (1 << (bd - 1)));
   }
   std::normal_distribution<double> nd(0, c.spread);
   std::vector<int32_t> coef(static_cast<size_t>(count) * 12);
@@ -50,7 +50,7 @@ void run_case(const Case& c, uint32_t seed) {
   std::vector<int32_t> centers(static_cast<size_t>(count) * 3);
   affine_centers(ref, n, 0, count == 16 ? 4 : (count == 4 ? 2 : 1), count, centers.data());
   const AffineParams ap{coef.data(), centers.data(), count, c.frac, c.tfrac};
-  affine(ref, o, n, 16, ap, w.data());
+  affine(ref, o, n, bd, ap, w.data());
 
   Harness<Vaffine> h([](Vaffine& v) {
     v.in_valid_i = 0;
@@ -59,6 +59,7 @@ void run_case(const Case& c, uint32_t seed) {
   });
   Vaffine& d = *h.dut;
   d.frac_i = static_cast<uint8_t>(c.frac);
+  d.bit_depth_i = static_cast<uint8_t>(bd);
   d.global_i = count == 1;
   for (int p = 0; p < count; ++p)
     for (int ch = 0; ch < 3; ++ch)
@@ -95,8 +96,8 @@ void run_case(const Case& c, uint32_t seed) {
       });
   ASSERT_GT(cycles, 0u);
   const double spc = static_cast<double>(total) / static_cast<double>(cycles);
-  std::printf("affine n=%d patches=%d F=%d spread=%.2f ready=%.2f: %zu samples in %llu cycles, %.3f samples/clock\n", n,
-              count, c.frac, c.spread, c.ready_prob, total, static_cast<unsigned long long>(cycles), spc);
+  std::printf("affine B=%d n=%d patches=%d F=%d spread=%.2f ready=%.2f: %zu samples in %llu cycles, %.3f samples/clock\n", bd,
+              n, count, c.frac, c.spread, c.ready_prob, total, static_cast<unsigned long long>(cycles), spc);
   if (c.ready_prob == 1.0) { EXPECT_GE(spc, 0.9) << "affine must sustain 0.9 samples per clock"; }
 }
 
@@ -109,6 +110,11 @@ TEST(AffineCosim, GlobalAndLocalMatchTheModel) {
 TEST(AffineCosim, SaturationAndExtremeCoefficients) {
   run_case({33, 16, 24, 8, 4.0, 1.0}, 4);
   run_case({33, 4, 8, 0, 3.0, 1.0}, 5);
+}
+
+TEST(AffineCosim, ReducedBitDepthSaturatesToB) {
+  run_case({33, 16, 16, 0, 3.0, 1.0}, 8, 10);
+  run_case({33, 4, 12, 2, 1.0, 0.7}, 9, 12);
 }
 
 TEST(AffineCosim, RandomBackPressure) {

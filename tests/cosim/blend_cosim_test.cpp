@@ -26,7 +26,7 @@ struct Case {
   double ready_prob;
 };
 
-void run_case(const Case& c, uint32_t seed) {
+void run_case(const Case& c, uint32_t seed, int bd = 16) {
   std::mt19937 rng(seed);
   const int n = c.n, count = c.patches, area = n * n;
   std::vector<Sample> p0[3], p1[3], out[3];
@@ -35,8 +35,8 @@ void run_case(const Case& c, uint32_t seed) {
     p1[ch].resize(area);
     out[ch].resize(area);
     for (int i = 0; i < area; ++i) {
-      p0[ch][i] = static_cast<Sample>(static_cast<int>(rng() % 65536) - 32768);
-      p1[ch][i] = static_cast<Sample>(static_cast<int>(rng() % 65536) - 32768);
+      p0[ch][i] = static_cast<Sample>(static_cast<int>(rng() % (1u << bd)) - (1 << (bd - 1)));
+      p1[ch][i] = static_cast<Sample>(static_cast<int>(rng() % (1u << bd)) - (1 << (bd - 1)));
     }
   }
   // Coefficients within the ranges of bitstream.md §6.2; "saturate" pushes alpha + beta far past 1.
@@ -54,7 +54,7 @@ void run_case(const Case& c, uint32_t seed) {
   const Sample* b[3] = {p1[0].data(), p1[1].data(), p1[2].data()};
   Sample* o[3] = {out[0].data(), out[1].data(), out[2].data()};
   const BlendParams bp{coef.data(), count, c.frac, c.gfrac};
-  blend(a, b, o, n, 16, bp, w.data());
+  blend(a, b, o, n, bd, bp, w.data());
 
   Harness<Vblend> h([](Vblend& v) {
     v.in_valid_i = 0;
@@ -63,6 +63,7 @@ void run_case(const Case& c, uint32_t seed) {
   });
   Vblend& d = *h.dut;
   d.frac_i = static_cast<uint8_t>(c.frac);
+  d.bit_depth_i = static_cast<uint8_t>(bd);
   d.gshift_i = static_cast<uint8_t>(c.frac - c.gfrac);
   d.global_i = count == 1;
   for (int p = 0; p < count; ++p)
@@ -98,7 +99,7 @@ void run_case(const Case& c, uint32_t seed) {
       });
   ASSERT_GT(cycles, 0u);
   const double spc = static_cast<double>(total) / static_cast<double>(cycles);
-  std::printf("blend %s n=%d patches=%d ready=%.2f: %zu samples in %llu cycles, %.3f samples/clock\n",
+  std::printf("blend B=%d %s n=%d patches=%d ready=%.2f: %zu samples in %llu cycles, %.3f samples/clock\n", bd,
               c.saturate ? "saturating" : "typical", n, count, c.ready_prob, total,
               static_cast<unsigned long long>(cycles), spc);
   if (c.ready_prob == 1.0) { EXPECT_GE(spc, 0.9) << "blend must sustain 0.9 samples per clock"; }
@@ -113,6 +114,11 @@ TEST(BlendCosim, GlobalAndLocalMatchTheModel) {
 TEST(BlendCosim, SaturationAndExtremes) {
   run_case({33, 16, 16, 0, true, 1.0}, 4);
   run_case({33, 4, 6, 6, true, 1.0}, 5);
+}
+
+TEST(BlendCosim, ReducedBitDepthSaturatesToB) {
+  run_case({33, 16, 16, 0, true, 1.0}, 8, 10);
+  run_case({33, 4, 8, 3, true, 0.7}, 9, 12);
 }
 
 TEST(BlendCosim, RandomBackPressure) {

@@ -1,0 +1,260 @@
+// gv firmware: the decoder core's driver (see core_driver.hpp; register map and buffer formats
+// in docs/registers.md).
+#include "firmware/core_driver.hpp"
+
+#include <string.h>
+
+#include "model/affine.hpp"
+#include "model/entropy.hpp"
+#include "model/idwt.hpp"
+
+namespace gv::fw {
+
+namespace {
+
+constexpr uint32_t align8(size_t v) { return static_cast<uint32_t>((v + 7) & ~size_t{7}); }
+
+// The shared-memory layout: what the core reads and writes, then the firmware's own scratch.
+struct Layout {
+  uint32_t plane, cplane;
+  uint32_t frames;      // 5 frames x 3 planes: stores 0..2, the prediction, the second prediction
+  uint32_t coef;        // 3 coefficient planes (full-resolution room for the entropy decoder)
+  uint32_t weights;     // m^2 packed weight words
+  uint32_t aff[2];      // affine coefficient tables
+  uint32_t blend;       // blend coefficient table
+  uint32_t list;        // stitch member list
+  uint32_t ework;       // entropy decoder scratch
+  uint32_t wfull;       // the model's weight table (start only)
+  uint32_t wscratch;
+  uint32_t plan[4];     // stitch plans at lod 0 and at lod (start only)
+  size_t total;
+};
+
+Layout carve(const SequenceHeader& h, int lod) {
+  Layout l{};
+  const int n = h.n, m = lod_size(n, lod);
+  const size_t marea = static_cast<size_t>(m) * m, area = static_cast<size_t>(n) * n;
+  const size_t patches = static_cast<size_t>(patch_count(h));
+  l.plane = align8(2 * marea);
+  l.cplane = align8(4 * area);
+  size_t at = 0;
+  auto take = [&](size_t bytes) {
+    const uint32_t here = static_cast<uint32_t>(at);
+    at = align8(at + bytes);
+    return here;
+  };
+  l.frames = take(size_t{5} * 3 * l.plane);
+  l.coef = take(size_t{3} * l.cplane);
+  l.weights = take(8 * marea);
+  l.aff[0] = take(8 * patches * kAffineCoefs);
+  l.aff[1] = take(8 * patches * kAffineCoefs);
+  l.blend = take(8 * patches * kBlendCoefs);
+  l.list = take(4 * (stitch_plan_words(n) + 1));
+  l.ework = take(entropy_workspace_bytes(n, h.levels));
+  l.wfull = take(sizeof(WeightEntry) * weight_entries(n));
+  l.wscratch = take(weights_scratch_bytes(n));
+  for (uint32_t& p : l.plan) p = take(4 * stitch_plan_words(n));
+  l.total = at;
+  return l;
+}
+
+inline void put64(uint8_t* p, int64_t v) { memcpy(p, &v, 8); }
+
+}  // namespace
+
+const char* core_error_text(uint32_t bit) {
+  switch (bit) {
+    case kErrGrid: return "GRID: grid size or level count";
+    case kErrFormat: return "GRID: filter or bit depth";
+    case kErrFrac: return "FRAC: affine or blend precision";
+    case kErrCount: return "COUNTS/BCOUNT/STITCH_COUNT: patch or member count";
+    case kErrAlign: return "an address or stride not 8-byte aligned";
+    case kErrStride: return "PLANE/CPLANE: stride smaller than a plane";
+    case kErrBusy: return "register written while busy";
+    case kErrStitch: return "stitch member list malformed";
+    default: return "unknown error bit";
+  }
+}
+
+size_t CoreDriver::memory_bytes(const SequenceHeader& h, int lod) { return carve(h, lod).total; }
+
+const Sample* CoreDriver::plane_ptr(uint32_t addr, int c) const {
+  return reinterpret_cast<const Sample*>(bus_.mem + addr + static_cast<uint32_t>(c) * plane_);
+}
+
+Status CoreDriver::start(const SequenceHeader& h, int lod, const CoreBus& bus) {
+  started_ = false;
+  if (lod < 0 || lod > h.levels) return Status::kBadGrid;
+  if (bus.read(bus.ctx, kId) != kCoreId) return Status::kHardwareFault;
+  const Layout l = carve(h, lod);
+  if (bus.mem_len < l.total) return Status::kWorkspaceTooSmall;
+  bus_ = bus;
+  h_ = h;
+  lod_ = lod;
+  m_ = lod_size(h.n, lod);
+  plane_ = l.plane;
+  cplane_ = l.cplane;
+  frames_ = l.frames;
+  coef_ = l.coef;
+  weights_ = l.weights;
+  aff_[0] = l.aff[0];
+  aff_[1] = l.aff[1];
+  blend_ = l.blend;
+  list_ = l.list;
+  ework_ = bus.mem + l.ework;
+  ework_len_ = entropy_workspace_bytes(h.n, h.levels);
+  uint8_t* mem = bus.mem;
+  auto words = [&](uint32_t at) { return reinterpret_cast<uint32_t*>(mem + at); };
+
+  const StitchPlan plan0 = build_stitch_plan(h, 0, words(l.plan[0]), words(l.plan[1]));
+  const StitchPlan plan = build_stitch_plan(h, lod, words(l.plan[2]), words(l.plan[3]));
+  WeightEntry* w = reinterpret_cast<WeightEntry*>(mem + l.wfull);
+  const Status st = derive_weights(h, plan0, w, mem + l.wscratch, weights_scratch_bytes(h.n));
+  if (st != Status::kOk) return st;
+  weights_lod(w, h.n, lod);
+
+  // Weights: one word per sample, patches in bytes 0..3, weights 1..3 in 9-bit fields from bit
+  // 32; weight 0 is implied, 256 minus the others (§8.3: the four sum to 256).
+  const size_t marea = static_cast<size_t>(m_) * m_;
+  for (size_t i = 0; i < marea; ++i) {
+    const WeightEntry* e = w + i * kWeightsPerSample;
+    uint64_t v = 0;
+    uint32_t sum = 0;
+    for (int k = 0; k < kWeightsPerSample; ++k) {
+      v |= static_cast<uint64_t>(e[k].patch) << (8 * k);
+      sum += e[k].weight;
+      if (k > 0) v |= static_cast<uint64_t>(e[k].weight) << (32 + 9 * (k - 1));
+    }
+    if (sum != kWeightOne) return Status::kBadWeightTable;
+    put64(mem + weights_ + 8 * i, static_cast<int64_t>(v));
+  }
+
+  // Stitch member list: a 32-bit entry per member, the sample index in bits 0..19; the last
+  // member of a group carries bit 31 and the group's size in bits 20..24.
+  uint32_t* list = words(list_);
+  uint32_t count = 0;
+  for (uint32_t g = 0; g < plan.groups; ++g) {
+    const uint32_t b = plan.start[g], e = plan.start[g + 1];
+    for (uint32_t k = b; k < e; ++k) {
+      uint32_t entry = plan.member[k];
+      if (k + 1 == e) entry |= (1u << 31) | ((e - b) << 20);
+      list[count++] = entry;
+    }
+  }
+  list[count] = 0;  // the odd half of the last word
+  list_count_ = count;
+  reset_references();
+  started_ = true;
+  return Status::kOk;
+}
+
+void CoreDriver::write_affine_table(uint32_t at, const AffineParams& ap) {
+  uint8_t* p = bus_.mem + at;
+  for (int q = 0; q < ap.count; ++q)
+    for (int c = 0; c < kChannels; ++c) {
+      const int32_t* a = ap.coefs + q * kAffineCoefs + 4 * c;
+      for (int j = 0; j < 3; ++j, p += 8) put64(p, a[j]);
+      put64(p, affine_bias(ap, q, c));
+      p += 8;
+    }
+}
+
+Status CoreDriver::decode_frame(const uint8_t* payload, size_t len, DecodedFrame* out) {
+  if (!started_) return Status::kNoSequenceHeader;
+  FrameHeader fh;
+  Status st = parse_frame_header(payload, len, &fh);
+  if (st != Status::kOk) return st;
+  const int nrefs = fh.type == FrameType::kB ? 2 : (fh.type == FrameType::kP ? 1 : 0);
+  int ref[2] = {-1, -1};
+  for (int r = 0; r < nrefs; ++r) {
+    for (int s = 1; s >= 0 && ref[r] < 0; --s)
+      if (slot_[s] >= 0 && slot_display_[s] == fh.ref[r]) ref[r] = slot_[s];
+    if (ref[r] < 0) return Status::kBadReference;
+  }
+  st = parse_side(h_, fh, affine_[0], affine_[1], blendc_);
+  if (st != Status::kOk) return st;
+
+  // Entropy decoding into the coefficient planes, at the level of detail.
+  for (int c = 0; c < kChannels; ++c) {
+    Coef* coef = reinterpret_cast<Coef*>(bus_.mem + coef_ + static_cast<uint32_t>(c) * cplane_);
+    const ChannelParams cp{h_.n, h_.levels, h_.bit_depth, h_.shifts, fh.top_plane[c]};
+    st = decode_channel(fh.payload[c], fh.payload_len[c], cp, coef, ework_, ework_len_, &out->stats[c]);
+    if (st != Status::kOk) return st;
+    lod_select(coef, h_.n, lod_);
+  }
+
+  // Buffers: the reconstruction goes to the store that is not a reference (§13).
+  int dst = 0;
+  while (dst == slot_[0] || dst == slot_[1]) ++dst;
+  const uint32_t pred = frame_addr(3), p1 = frame_addr(4);
+  uint32_t ops = 0, src[2] = {0, 0};
+  uint32_t counts = 0;
+  for (int r = 0; r < nrefs; ++r) {
+    const uint32_t ref_addr = frame_addr(ref[r]);
+    src[r] = ref_addr;
+    if (fh.tmode[r] == TransformMode::kIdentity) continue;
+    const int count = transform_count(h_, fh.tmode[r]);
+    const Sample* planes[kChannels] = {plane_ptr(ref_addr, 0), plane_ptr(ref_addr, 1), plane_ptr(ref_addr, 2)};
+    affine_centers(planes, h_.n, lod_, h_.patch_grid, count, centers_[r]);
+    const AffineParams ap{affine_[r], centers_[r], count, fh.affine_frac, fh.translation_frac};
+    write_affine_table(aff_[r], ap);
+    ops |= (1u | (count > 1 ? 2u : 0u)) << (2 * r);
+    counts |= static_cast<uint32_t>(count) << (16 * r);
+    bus_.write(bus_.ctx, r == 0 ? kAff0Src : kAff1Src, ref_addr);
+    bus_.write(bus_.ctx, r == 0 ? kAff0Dst : kAff1Dst, r == 0 ? pred : p1);
+    bus_.write(bus_.ctx, r == 0 ? kAff0Tab : kAff1Tab, aff_[r]);
+    src[r] = r == 0 ? pred : p1;
+  }
+  uint32_t recon_from = src[0];
+  if (nrefs == 2) {
+    const int count = blend_count(h_, fh.bmode);
+    uint8_t* p = bus_.mem + blend_;
+    for (int i = 0; i < count * kBlendCoefs; ++i, p += 8) put64(p, blendc_[i]);
+    ops |= 0x10u | (count > 1 ? 0x20u : 0u);
+    bus_.write(bus_.ctx, kBcount, static_cast<uint32_t>(count));
+    bus_.write(bus_.ctx, kBlendSrc0, src[0]);
+    bus_.write(bus_.ctx, kBlendSrc1, src[1]);
+    bus_.write(bus_.ctx, kBlendDst, pred);
+    bus_.write(bus_.ctx, kBlendTab, blend_);
+    recon_from = pred;
+  }
+  if (nrefs > 0) ops |= 0x40u;
+  pred_from_ = recon_from;
+
+  const uint32_t levels = static_cast<uint32_t>(h_.levels - lod_);
+  bus_.write(bus_.ctx, kGrid, static_cast<uint32_t>(m_) | (levels << 16) | (static_cast<uint32_t>(h_.filter) << 20) |
+                                  (static_cast<uint32_t>(h_.bit_depth) << 24));
+  bus_.write(bus_.ctx, kOps, ops);
+  bus_.write(bus_.ctx, kFrac, static_cast<uint32_t>(fh.affine_frac) | (static_cast<uint32_t>(fh.blend_frac) << 8) |
+                                  (static_cast<uint32_t>(fh.blend_frac - fh.gamma_frac) << 16));
+  bus_.write(bus_.ctx, kCounts, counts);
+  bus_.write(bus_.ctx, kPlane, plane_);
+  bus_.write(bus_.ctx, kCplane, cplane_);
+  bus_.write(bus_.ctx, kWeights, weights_);
+  bus_.write(bus_.ctx, kCoef, coef_);
+  bus_.write(bus_.ctx, kPred, recon_from);
+  bus_.write(bus_.ctx, kRec, frame_addr(dst));
+  bus_.write(bus_.ctx, kStitchList, list_);
+  bus_.write(bus_.ctx, kStitchCount, list_count_);
+  bus_.write(bus_.ctx, kCtrl, 1);
+  const bool finished = bus_.wait(bus_.ctx);
+  const uint32_t status = bus_.read(bus_.ctx, kStatus);
+  error_ = bus_.read(bus_.ctx, kError);
+  if (!finished || (status & 1u) || (status & 4u)) return Status::kHardwareFault;
+  cycles_ = CoreCycles{bus_.read(bus_.ctx, kCycles), bus_.read(bus_.ctx, kCycPred), bus_.read(bus_.ctx, kCycIdwt),
+                       bus_.read(bus_.ctx, kCycStitch)};
+
+  if (fh.type != FrameType::kB) {
+    slot_[0] = slot_[1];
+    slot_display_[0] = slot_display_[1];
+    slot_[1] = dst;
+    slot_display_[1] = fh.display;
+  }
+  out->display = fh.display;
+  out->type = fh.type;
+  out->n = m_;
+  for (int c = 0; c < kChannels; ++c) out->plane[c] = plane_ptr(frame_addr(dst), c);
+  return Status::kOk;
+}
+
+}  // namespace gv::fw

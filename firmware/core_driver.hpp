@@ -1,0 +1,91 @@
+// gv firmware: the driver of the decoder core (rtl/gv_core.sv, register map docs/registers.md).
+// It does the branchy, sequential part of decoding a frame with the model's own code (parsing,
+// side information, entropy decoding, the reference-buffer rules of docs/bitstream.md §13), lays
+// the frame's buffers out in the memory it shares with the core, programs the registers and
+// waits for the core. No heap, no exceptions: it builds with the model's freestanding flags.
+#pragma once
+
+#include "model/common.hpp"
+#include "model/affine.hpp"
+#include "model/decoder.hpp"
+#include "model/stitch.hpp"
+#include "model/syntax.hpp"
+#include "model/weights.hpp"
+
+namespace gv::fw {
+
+// Register byte offsets (docs/registers.md; rtl/gv_core.sv R_*).
+enum Reg : uint32_t {
+  kCtrl = 0x00, kStatus = 0x04, kGrid = 0x08, kOps = 0x0C, kFrac = 0x10, kCounts = 0x14,
+  kBcount = 0x18, kPlane = 0x1C, kCplane = 0x20, kAff0Src = 0x24, kAff0Dst = 0x28,
+  kAff0Tab = 0x2C, kAff1Src = 0x30, kAff1Dst = 0x34, kAff1Tab = 0x38, kBlendSrc0 = 0x3C,
+  kBlendSrc1 = 0x40, kBlendDst = 0x44, kBlendTab = 0x48, kWeights = 0x4C, kCoef = 0x50,
+  kPred = 0x54, kRec = 0x58, kStitchList = 0x5C, kStitchCount = 0x60, kCycles = 0x64,
+  kCycPred = 0x68, kCycIdwt = 0x6C, kCycStitch = 0x70, kError = 0x74, kId = 0x78,
+};
+inline constexpr uint32_t kCoreId = 0x67760001;  // "gv", register map version 1
+// ERROR bits.
+inline constexpr uint32_t kErrGrid = 1, kErrFormat = 2, kErrFrac = 4, kErrCount = 8, kErrAlign = 16,
+                          kErrStride = 32, kErrBusy = 64, kErrStitch = 128;
+// Names of the ERROR bits, for messages: "grid size/levels", ...
+const char* core_error_text(uint32_t bit);
+
+// How the firmware reaches the core: its registers, its completion, and the memory both share
+// (the core's address 0 is mem[0]).
+struct CoreBus {
+  void* ctx = nullptr;
+  void (*write)(void* ctx, uint32_t reg, uint32_t value) = nullptr;
+  uint32_t (*read)(void* ctx, uint32_t reg) = nullptr;
+  // Returns when STATUS.BUSY is clear (on a board: sleeps until irq_o). False if the core did
+  // not finish within the bus's own limit.
+  bool (*wait)(void* ctx) = nullptr;
+  uint8_t* mem = nullptr;
+  size_t mem_len = 0;
+};
+
+// The core's cycle counters of the last frame.
+struct CoreCycles {
+  uint32_t total = 0, prediction = 0, idwt = 0, stitch = 0;
+};
+
+class CoreDriver {
+ public:
+  // Shared memory needed for sequences with header `h` at level of detail `lod`.
+  static size_t memory_bytes(const SequenceHeader& h, int lod);
+  // Starts a sequence: checks the core's ID, derives the stitch member list and the packed
+  // weights into shared memory. `h`'s stitch view must be valid during this call only.
+  Status start(const SequenceHeader& h, int lod, const CoreBus& bus);
+  // Decodes one frame packet payload through the core. On error the references are unchanged.
+  // kHardwareFault: the core reported an error or did not finish (core_error() says which).
+  Status decode_frame(const uint8_t* payload, size_t len, DecodedFrame* out);
+  void reset_references() { slot_[0] = slot_[1] = -1; }
+  const CoreCycles& cycles() const { return cycles_; }
+  // Plane c of the last P/B-frame's prediction, as the core left it in shared memory.
+  const Sample* prediction(int c) const { return plane_ptr(pred_from_, c); }
+  uint32_t core_error() const { return error_; }
+  bool started() const { return started_; }
+  int lod() const { return lod_; }
+
+ private:
+  uint32_t frame_addr(int store) const { return frames_ + static_cast<uint32_t>(store) * 3u * plane_; }
+  const Sample* plane_ptr(uint32_t addr, int c) const;
+  void write_affine_table(uint32_t at, const AffineParams& ap);
+  CoreBus bus_{};
+  SequenceHeader h_{};
+  int lod_ = 0, m_ = 0;
+  bool started_ = false;
+  uint32_t plane_ = 0, cplane_ = 0;
+  uint32_t frames_ = 0, coef_ = 0, weights_ = 0, aff_[2] = {}, blend_ = 0, list_ = 0, list_count_ = 0;
+  uint8_t* ework_ = nullptr;
+  size_t ework_len_ = 0;
+  int32_t affine_[2][kMaxPatchGrid * kMaxPatchGrid * kAffineCoefs] = {};
+  int32_t blendc_[kMaxPatchGrid * kMaxPatchGrid * kBlendCoefs] = {};
+  int32_t centers_[2][kMaxPatchGrid * kMaxPatchGrid * kChannels] = {};
+  int slot_[2] = {-1, -1};
+  uint32_t slot_display_[2] = {};
+  CoreCycles cycles_{};
+  uint32_t pred_from_ = 0;
+  uint32_t error_ = 0;
+};
+
+}  // namespace gv::fw

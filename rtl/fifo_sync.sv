@@ -1,0 +1,52 @@
+// A synchronous first-word-fall-through FIFO: the decoder core's read-response and stitch-member
+// queues (gv_core.sv). Depth is a power of two. Pushing when full or popping when empty is the
+// caller's bug; the core never does either (its read credits count outstanding responses).
+module fifo_sync #(
+  parameter int unsigned Width = 8,
+  parameter int unsigned Depth = 8
+) (
+  input  logic                   clk_i,
+  input  logic                   rst_ni,
+  input  logic                   clr_i,   // synchronous flush
+  input  logic                   push_i,
+  input  logic [Width-1:0]       data_i,
+  input  logic                   pop_i,
+  output logic [Width-1:0]       data_o,
+  output logic                   empty_o,
+  output logic                   full_o,
+  output logic [$clog2(Depth):0] count_o
+);
+
+  localparam int unsigned PtrWidth = $clog2(Depth);
+
+  logic [Width-1:0]    mem_q [Depth];
+  logic [PtrWidth-1:0] rd_q, wr_q;
+  logic [PtrWidth:0]   cnt_q;
+
+  assign data_o  = mem_q[rd_q];
+  assign empty_o = cnt_q == '0;
+  assign full_o  = cnt_q == (PtrWidth+1)'(Depth);
+  assign count_o = cnt_q;
+
+  always_ff @(posedge clk_i or negedge rst_ni) begin
+    if (!rst_ni) begin
+      rd_q  <= '0;
+      wr_q  <= '0;
+      cnt_q <= '0;
+    end else if (clr_i) begin
+      rd_q  <= '0;
+      wr_q  <= '0;
+      cnt_q <= '0;
+    end else begin
+      if (push_i) wr_q <= wr_q + 1'b1;
+      if (pop_i) rd_q <= rd_q + 1'b1;
+      if (push_i && !pop_i) cnt_q <= cnt_q + 1'b1;
+      else if (pop_i && !push_i) cnt_q <= cnt_q - 1'b1;
+    end
+  end
+
+  always_ff @(posedge clk_i) begin
+    if (push_i) mem_q[wr_q] <= data_i;
+  end
+
+endmodule

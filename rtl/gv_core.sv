@@ -1,0 +1,812 @@
+// The gv decoder core: sequences kernels `affine`, `blend`, `idwt` and `stitch` over frame
+// buffers in memory to reconstruct one frame (docs/bitstream.md §12), configured through the
+// register map of docs/registers.md. The firmware parses the frame, entropy-decodes the three
+// coefficient planes into memory, folds the affine constants, builds the stitch member list and
+// picks the buffers (the reference-buffer rules of §13); the core does the per-sample work:
+//
+//   1. prediction: per enabled transform r, load its coefficient table into `affine` and map
+//      frame AFFr_SRC into AFFr_DST; then, for B-frames, load the blend table and blend
+//      BLEND_SRC0 and BLEND_SRC1 into BLEND_DST (in place is allowed);
+//   2. per channel, every inverse level of `idwt` in place over the coefficient plane (columns,
+//      then rows, coarse to fine, §5.4); the last row pass writes sat(PRED + residual) into REC
+//      instead of writing coefficients back (§12.2);
+//   3. per channel, `stitch` over the member list, in place in REC (§9).
+//
+// Memory is reached through one 64-bit read port (requests and in-order responses) and one
+// 64-bit write port with byte strobes, both valid/ready; docs/registers.md documents the
+// formats of every buffer. Two read streams share the read port, each with its own response
+// queue and credit, so a slow stream (the prediction read by the last idwt pass, the member list)
+// never blocks the other.
+module gv_core #(
+  parameter int unsigned MaxHalf = 128,   // idwt lines up to 2 * MaxHalf + 1 samples
+  parameter int unsigned PatchBits = 8,   // up to 2^PatchBits patches
+  parameter int unsigned RspDepth = 8     // responses queued per read stream: > memory latency + 1 for full rate
+) (
+  input  logic        clk_i,
+  input  logic        rst_ni,
+  // Register port (docs/registers.md): writes take effect at the clock edge; reads are combinational.
+  input  logic        reg_we_i,
+  input  logic [7:0]  reg_addr_i,
+  input  logic [31:0] reg_wdata_i,
+  output logic [31:0] reg_rdata_o,
+  output logic        irq_o,           // STATUS.DONE
+  // Memory read port: byte addresses, 8-byte aligned; responses in request order, never stalled.
+  output logic        rd_req_valid_o,
+  input  logic        rd_req_ready_i,
+  output logic [31:0] rd_req_addr_o,
+  input  logic        rd_rsp_valid_i,
+  input  logic [63:0] rd_rsp_data_i,
+  // Memory write port: byte strobes select the bytes of the aligned 64-bit word.
+  output logic        wr_valid_o,
+  input  logic        wr_ready_i,
+  output logic [31:0] wr_addr_o,
+  output logic [63:0] wr_data_o,
+  output logic [7:0]  wr_strb_o
+);
+
+  localparam int unsigned SampleWidth = 16;   // B <= 16
+  localparam int unsigned CoefWidth = 24;     // B + 8, the idwt datapath (§5.3)
+  localparam int unsigned LenBits = 13;
+  localparam int unsigned IdxBits = 20;       // sample index within a plane: grids up to 1023^2
+  localparam int unsigned CntBits = $clog2(RspDepth) + 2;
+  localparam int unsigned MaxGrid = 2 * MaxHalf + 1;
+  localparam logic [31:0] CORE_ID = 32'h6776_0001;  // "gv", register map version 1
+
+  // ------------------------------------------------------------------------------------------
+  // Registers (docs/registers.md).
+  localparam int unsigned R_CTRL = 0, R_STATUS = 1, R_GRID = 2, R_OPS = 3, R_FRAC = 4,
+                          R_COUNTS = 5, R_BCOUNT = 6, R_PLANE = 7, R_CPLANE = 8,
+                          R_AFF0_SRC = 9, R_AFF0_DST = 10, R_AFF0_TAB = 11,
+                          R_AFF1_SRC = 12, R_AFF1_DST = 13, R_AFF1_TAB = 14,
+                          R_BLEND_SRC0 = 15, R_BLEND_SRC1 = 16, R_BLEND_DST = 17, R_BLEND_TAB = 18,
+                          R_WEIGHTS = 19, R_COEF = 20, R_PRED = 21, R_REC = 22,
+                          R_STITCH_LIST = 23, R_STITCH_COUNT = 24,
+                          R_CYCLES = 25, R_CYC_PRED = 26, R_CYC_IDWT = 27, R_CYC_STITCH = 28,
+                          R_ERROR = 29, R_ID = 30;
+  localparam int unsigned NumRegs = 32;
+
+  // ERROR bits.
+  localparam int unsigned E_GRID = 0, E_FORMAT = 1, E_FRAC = 2, E_COUNT = 3, E_ALIGN = 4,
+                          E_STRIDE = 5, E_BUSY = 6, E_STITCH = 7;
+
+  // Steps of a frame.
+  localparam logic [3:0] S_IDLE = 4'd0, S_LOAD0 = 4'd1, S_AFF0 = 4'd2, S_LOAD1 = 4'd3,
+                         S_AFF1 = 4'd4, S_LOADB = 4'd5, S_BLEND = 4'd6, S_IDWT = 4'd7,
+                         S_STITCH = 4'd8, S_ABORT = 4'd9;
+
+  logic [31:0] cfg_q [NumRegs];
+  logic [3:0]  step_q;
+  logic        busy, done_q;
+  logic [7:0]  err_q;
+  logic [31:0] cyc_q, cyc_pred_q, cyc_idwt_q, cyc_stitch_q;
+
+  // Configuration fields.
+  logic [LenBits-1:0] m;          // grid side
+  logic [3:0]         levels;     // inverse levels to run
+  logic [1:0]         filter;
+  logic [4:0]         bit_depth;
+  logic               aff0_en, aff0_local, aff1_en, aff1_local, blend_en, blend_local, recon_pred;
+  logic [4:0]         afrac, bfrac, gshift;
+  logic [8:0]         count0, count1, bcount;
+  logic [31:0]        plane, cplane;
+  logic [IdxBits-1:0] stitch_count;
+  assign m            = cfg_q[R_GRID][LenBits-1:0];
+  assign levels       = cfg_q[R_GRID][19:16];
+  assign filter       = cfg_q[R_GRID][21:20];
+  assign bit_depth    = cfg_q[R_GRID][28:24];
+  assign aff0_en      = cfg_q[R_OPS][0];
+  assign aff0_local   = cfg_q[R_OPS][1];
+  assign aff1_en      = cfg_q[R_OPS][2];
+  assign aff1_local   = cfg_q[R_OPS][3];
+  assign blend_en     = cfg_q[R_OPS][4];
+  assign blend_local  = cfg_q[R_OPS][5];
+  assign recon_pred   = cfg_q[R_OPS][6];
+  assign afrac        = cfg_q[R_FRAC][4:0];
+  assign bfrac        = cfg_q[R_FRAC][12:8];
+  assign gshift       = cfg_q[R_FRAC][20:16];
+  assign count0       = cfg_q[R_COUNTS][8:0];
+  assign count1       = cfg_q[R_COUNTS][24:16];
+  assign bcount       = cfg_q[R_BCOUNT][8:0];
+  assign plane        = cfg_q[R_PLANE];
+  assign cplane       = cfg_q[R_CPLANE];
+  assign stitch_count = cfg_q[R_STITCH_COUNT][IdxBits-1:0];
+
+  logic [2*LenBits-1:0] area;  // m^2 samples per plane
+  assign area = m * m;
+
+  // Validation at START: one ERROR bit per rule.
+  logic [7:0] check;
+  always_comb begin
+    logic [LenBits-1:0] mm1, low;
+    logic [31:0] addr_or;
+    mm1 = m - 1'b1;
+    low = (LenBits'(1) << levels) - 1'b1;
+    check = '0;
+    if (m < LenBits'(2) || m > LenBits'(MaxGrid) || cfg_q[R_GRID][15:LenBits] != '0 || levels > 4'd12 ||
+        (levels != 4'd0 && ((mm1 & low) != '0 || (mm1 >> levels) == '0)))
+      check[E_GRID] = 1'b1;
+    if (filter == 2'd3 || bit_depth < 5'd8 || bit_depth > 5'd16) check[E_FORMAT] = 1'b1;
+    if (((aff0_en || aff1_en) && (afrac < 5'd8 || afrac > 5'd24)) ||
+        (blend_en && (bfrac < 5'd6 || bfrac > 5'd16 || gshift > bfrac)))
+      check[E_FRAC] = 1'b1;
+    if ((aff0_en && (count0 == '0 || count0 > 9'((1 << PatchBits)))) ||
+        (aff1_en && (count1 == '0 || count1 > 9'((1 << PatchBits)))) ||
+        (blend_en && (bcount == '0 || bcount > 9'((1 << PatchBits)))) ||
+        cfg_q[R_STITCH_COUNT][31:IdxBits] != '0)
+      check[E_COUNT] = 1'b1;
+    addr_or = '0;
+    for (int r = R_PLANE; r <= R_STITCH_LIST; r++) addr_or = addr_or | cfg_q[r];
+    if (addr_or[2:0] != 3'd0) check[E_ALIGN] = 1'b1;
+    if (plane < 32'(area) * 2 || cplane < 32'(area) * 4) check[E_STRIDE] = 1'b1;
+  end
+
+  logic start;
+  assign start = reg_we_i && reg_addr_i[7:2] == 6'(R_CTRL) && reg_wdata_i[0];
+  assign busy  = step_q != S_IDLE;
+
+  always_ff @(posedge clk_i or negedge rst_ni) begin
+    if (!rst_ni) begin
+      for (int r = 0; r < NumRegs; r++) cfg_q[r] <= '0;
+    end else if (reg_we_i && !busy && reg_addr_i[7:2] >= 6'(R_GRID) && reg_addr_i[7:2] <= 6'(R_STITCH_COUNT)) begin
+      cfg_q[reg_addr_i[6:2]] <= reg_wdata_i;
+    end
+  end
+
+  always_comb begin
+    unique case (reg_addr_i[7:2])
+      6'(R_STATUS):     reg_rdata_o = {29'd0, err_q != '0, done_q, busy};
+      6'(R_CYCLES):     reg_rdata_o = cyc_q;
+      6'(R_CYC_PRED):   reg_rdata_o = cyc_pred_q;
+      6'(R_CYC_IDWT):   reg_rdata_o = cyc_idwt_q;
+      6'(R_CYC_STITCH): reg_rdata_o = cyc_stitch_q;
+      6'(R_ERROR):      reg_rdata_o = {24'd0, err_q};
+      6'(R_ID):         reg_rdata_o = CORE_ID;
+      default:          reg_rdata_o = (reg_addr_i[7:2] >= 6'(R_GRID) && reg_addr_i[7:2] <= 6'(R_STITCH_COUNT))
+                                      ? cfg_q[reg_addr_i[6:2]] : 32'd0;
+    endcase
+  end
+  assign irq_o = done_q;
+
+  // ------------------------------------------------------------------------------------------
+  // Per-step state. init_q is the cycle after entering a step or pass, when counters reset.
+  logic               init_q;
+  logic [1:0]         chan_q;     // idwt and stitch: the channel
+  logic [3:0]         lv_q;       // idwt: the level being synthesised (levels .. 1)
+  logic               row_q;      // idwt: 0 column pass, 1 row pass
+  logic               bypass, final_pass;
+  assign bypass     = levels == 4'd0;  // no inverse level: the coefficients are the residual
+  assign final_pass = bypass || (lv_q == 4'd1 && row_q);
+
+  // The level grid: g samples a side at stride st, so st * m between its rows.
+  logic [LenBits-1:0] g;
+  logic [IdxBits-1:0] st, stm, line_step, elem_step;
+  assign g         = final_pass ? m : ((m - 1'b1) >> (lv_q - 4'd1)) + 1'b1;
+  assign st        = IdxBits'(1) << (lv_q - 4'd1);
+  assign stm       = IdxBits'(m) << (lv_q - 4'd1);
+  assign line_step = row_q ? stm : st;
+  assign elem_step = row_q ? st : stm;
+
+  // Buffer addresses of this step.
+  function automatic logic [31:0] plane_off(input logic [1:0] c, input logic [31:0] stride);
+    plane_off = c == 2'd0 ? 32'd0 : (c == 2'd1 ? stride : stride << 1);
+  endfunction
+  logic [31:0] coef_base, pred_base, rec_base, tab_base, dst_base;
+  assign coef_base = cfg_q[R_COEF] + plane_off(chan_q, cplane);
+  assign pred_base = cfg_q[R_PRED] + plane_off(chan_q, plane);
+  assign rec_base  = cfg_q[R_REC] + plane_off(chan_q, plane);
+  assign tab_base  = step_q == S_LOAD0 ? cfg_q[R_AFF0_TAB] : (step_q == S_LOAD1 ? cfg_q[R_AFF1_TAB] : cfg_q[R_BLEND_TAB]);
+  assign dst_base  = step_q == S_AFF0 ? cfg_q[R_AFF0_DST] : (step_q == S_AFF1 ? cfg_q[R_AFF1_DST] : cfg_q[R_BLEND_DST]);
+
+  logic is_load, is_map, is_blend;
+  assign is_load  = step_q == S_LOAD0 || step_q == S_LOAD1 || step_q == S_LOADB;
+  assign is_map   = step_q == S_AFF0 || step_q == S_AFF1 || step_q == S_BLEND;  // sample-major passes
+  assign is_blend = step_q == S_BLEND;
+
+  // Words in a coefficient table: 12 per affine patch, 9 per blend patch (docs/registers.md).
+  logic [IdxBits-1:0] table_words;
+  always_comb begin
+    logic [IdxBits-1:0] c;
+    c = step_q == S_LOAD0 ? IdxBits'(count0) : (step_q == S_LOAD1 ? IdxBits'(count1) : IdxBits'(bcount));
+    table_words = step_q == S_LOADB ? (c << 3) + c : (c << 3) + (c << 2);
+  end
+
+  logic [IdxBits-1:0] last_sample;  // area - 1
+  assign last_sample = IdxBits'(area) - 1'b1;
+
+  // ------------------------------------------------------------------------------------------
+  // Read port: stream A (the step's main input) and stream B (prediction / member list).
+  logic              a_req_valid, b_req_valid;
+  logic [31:0]       a_req_addr, b_req_addr;
+  logic [7:0]        a_req_tag;
+  logic [CntBits-1:0] a_inflight_q, b_inflight_q;
+  logic [$clog2(RspDepth):0] a_count, b_count;
+  logic              a_credit, b_credit, a_go, b_go, rd_fire, a_fire, b_fire;
+  assign a_credit = a_inflight_q + CntBits'(a_count) < CntBits'(RspDepth);
+  assign b_credit = b_inflight_q + CntBits'(b_count) < CntBits'(RspDepth);
+  assign b_go = b_req_valid && b_credit;
+  assign a_go = a_req_valid && a_credit && !b_go;
+  assign rd_req_valid_o = a_go || b_go;
+  assign rd_req_addr_o  = b_go ? b_req_addr : a_req_addr;
+  assign rd_fire = rd_req_valid_o && rd_req_ready_i;
+  assign a_fire  = rd_fire && !b_go;
+  assign b_fire  = rd_fire && b_go;
+
+  logic       unused_pend_full, unused_a_full, unused_b_full;
+  logic [$clog2(2 * RspDepth):0] unused_pend_count;
+  logic [5:0] unused_mem_count;
+  logic       flush_q;  // clears the queues and kernels after an aborted frame
+  logic [8:0] pend_head;
+  logic       unused_pend_empty;
+  fifo_sync #(.Width(9), .Depth(2 * RspDepth)) u_pending (
+    .clk_i, .rst_ni, .clr_i(flush_q),
+    .push_i(rd_fire), .data_i({b_go, a_req_tag}),
+    .pop_i(rd_rsp_valid_i), .data_o(pend_head), .empty_o(unused_pend_empty), .full_o(unused_pend_full), .count_o(unused_pend_count)
+  );
+
+  logic [71:0] a_head;
+  logic [63:0] b_head;
+  logic        a_empty, b_empty, a_pop, b_pop;
+  fifo_sync #(.Width(72), .Depth(RspDepth)) u_rsp_a (
+    .clk_i, .rst_ni, .clr_i(flush_q),
+    .push_i(rd_rsp_valid_i && !pend_head[8]), .data_i({pend_head[7:0], rd_rsp_data_i}),
+    .pop_i(a_pop), .data_o(a_head), .empty_o(a_empty), .full_o(unused_a_full), .count_o(a_count)
+  );
+  fifo_sync #(.Width(64), .Depth(RspDepth)) u_rsp_b (
+    .clk_i, .rst_ni, .clr_i(flush_q),
+    .push_i(rd_rsp_valid_i && pend_head[8]), .data_i(rd_rsp_data_i),
+    .pop_i(b_pop), .data_o(b_head), .empty_o(b_empty), .full_o(unused_b_full), .count_o(b_count)
+  );
+
+  always_ff @(posedge clk_i or negedge rst_ni) begin
+    if (!rst_ni) begin
+      a_inflight_q <= '0;
+      b_inflight_q <= '0;
+    end else begin
+      a_inflight_q <= a_inflight_q + CntBits'(a_fire) - CntBits'(rd_rsp_valid_i && !pend_head[8]);
+      b_inflight_q <= b_inflight_q + CntBits'(b_fire) - CntBits'(rd_rsp_valid_i && pend_head[8]);
+    end
+  end
+
+  logic [7:0]  a_tag;
+  logic [63:0] a_data;
+  assign a_tag  = a_head[71:64];
+  assign a_data = a_head[63:0];
+
+  // ------------------------------------------------------------------------------------------
+  // Kernels.
+  localparam int unsigned WeightBits = 9;
+
+  // Sample records of the sample-major passes: up to six samples (affine: x0..x2 of the
+  // source; blend: three of each source) and the packed weights, held for three channel beats.
+  logic [63:0]            xw_q [6];    // the current four-sample words of each source plane
+  logic                   rec_valid_q;
+  logic [SampleWidth-1:0] rec_x_q [6];
+  logic [63:0]            rec_w_q;
+  logic [1:0]             beat_q;
+  logic [4*PatchBits-1:0] rec_patch;
+  logic [4*WeightBits-1:0] rec_weight;
+  always_comb begin
+    logic [WeightBits-1:0] w1, w2, w3;
+    w1 = rec_w_q[32 +: WeightBits];
+    w2 = rec_w_q[41 +: WeightBits];
+    w3 = rec_w_q[50 +: WeightBits];
+    for (int k = 0; k < 4; k++) rec_patch[k*PatchBits +: PatchBits] = rec_w_q[8*k +: PatchBits];
+    rec_weight = {w3, w2, w1, WeightBits'(256) - w1 - w2 - w3};  // the four weights sum to 256 (§8.3)
+  end
+
+  function automatic logic [SampleWidth-1:0] lane16(input logic [63:0] w, input logic [1:0] l);
+    lane16 = w[16*l +: 16];
+  endfunction
+
+  logic                          aff_in_valid, aff_in_ready, aff_out_valid, aff_out_ready;
+  logic signed [SampleWidth-1:0] aff_out;
+  logic                          coef_we_aff, coef_we_blend;
+  logic [PatchBits-1:0]          ld_patch_q;
+  logic [1:0]                    ld_chan_q, ld_sel_q;
+  assign aff_in_valid = (step_q == S_AFF0 || step_q == S_AFF1) && rec_valid_q;
+  affine #(.SampleWidth(SampleWidth), .PatchBits(PatchBits), .WeightBits(WeightBits)) u_affine (
+    .clk_i, .rst_ni(rst_ni && !flush_q),
+    .frac_i(afrac), .bit_depth_i(bit_depth),
+    .global_i(step_q == S_AFF0 ? !aff0_local : !aff1_local),
+    .coef_we_i(coef_we_aff), .coef_patch_i(ld_patch_q), .coef_chan_i(ld_chan_q), .coef_sel_i(ld_sel_q),
+    .coef_data_i(a_data),
+    .in_valid_i(aff_in_valid), .in_ready_o(aff_in_ready), .in_chan_i(beat_q),
+    .in_x0_i(rec_x_q[0]), .in_x1_i(rec_x_q[1]), .in_x2_i(rec_x_q[2]),
+    .in_patch_i(rec_patch), .in_weight_i(rec_weight),
+    .out_valid_o(aff_out_valid), .out_ready_i(aff_out_ready), .out_data_o(aff_out)
+  );
+
+  logic                          bl_in_valid, bl_in_ready, bl_out_valid, bl_out_ready;
+  logic signed [SampleWidth-1:0] bl_out;
+  assign bl_in_valid = is_blend && rec_valid_q;
+  blend #(.SampleWidth(SampleWidth), .PatchBits(PatchBits), .WeightBits(WeightBits)) u_blend (
+    .clk_i, .rst_ni(rst_ni && !flush_q),
+    .frac_i(bfrac), .bit_depth_i(bit_depth), .gshift_i(gshift), .global_i(!blend_local),
+    .coef_we_i(coef_we_blend), .coef_patch_i(ld_patch_q), .coef_chan_i(ld_chan_q), .coef_sel_i(ld_sel_q),
+    .coef_data_i(a_data[31:0]),
+    .in_valid_i(bl_in_valid), .in_ready_o(bl_in_ready), .in_chan_i(beat_q),
+    .in_p0_i(rec_x_q[3'(beat_q)]), .in_p1_i(rec_x_q[3'd3 + 3'(beat_q)]),
+    .in_patch_i(rec_patch), .in_weight_i(rec_weight),
+    .out_valid_o(bl_out_valid), .out_ready_i(bl_out_ready), .out_data_o(bl_out)
+  );
+
+  logic                        map_fire;  // a channel beat enters affine or blend
+  assign map_fire = (aff_in_valid && aff_in_ready) || (bl_in_valid && bl_in_ready);
+
+  // idwt: the lane of the response word. Single coefficients carry their lane in tag bit 0; the
+  // last pass reads whole words, two coefficients (tag bit 1) but the last of an odd plane.
+  logic                        pair_lane_q;
+  logic                        cw_lane;
+  logic signed [CoefWidth-1:0] cw_coef;
+  logic                        cw_last;  // this coefficient finishes the head word
+  assign cw_lane = final_pass ? pair_lane_q : a_tag[0];
+  assign cw_coef = cw_lane ? a_data[32 +: CoefWidth] : a_data[CoefWidth-1:0];
+  assign cw_last = !final_pass || !a_tag[1] || pair_lane_q;
+
+  logic                        eng_in_valid, eng_in_ready, eng_out_valid, eng_out_ready;
+  logic signed [CoefWidth-1:0] eng_out;
+  assign eng_in_valid = step_q == S_IDWT && !bypass && !a_empty && !init_q;
+  idwt #(.DataWidth(CoefWidth), .MaxHalf(MaxHalf), .LenBits(LenBits)) u_idwt (
+    .clk_i, .rst_ni(rst_ni && !flush_q),
+    .filter_i(filter), .bit_depth_i(bit_depth), .len_i(g),
+    .in_valid_i(eng_in_valid), .in_ready_o(eng_in_ready), .in_data_i(cw_coef),
+    .out_valid_o(eng_out_valid), .out_ready_i(eng_out_ready), .out_data_o(eng_out)
+  );
+
+  logic                          st_in_valid, st_in_ready, st_out_valid, st_out_ready;
+  logic signed [SampleWidth-1:0] st_out;
+  logic [4:0]                    st_out_count;
+  assign st_in_valid = step_q == S_STITCH && !a_empty;
+  stitch #(.SampleWidth(SampleWidth)) u_stitch (
+    .clk_i, .rst_ni(rst_ni && !flush_q),
+    .in_valid_i(st_in_valid), .in_ready_o(st_in_ready), .in_data_i(lane16(a_data, a_tag[1:0])),
+    .in_last_i(a_tag[7]), .in_count_i(a_tag[6:2]),
+    .out_valid_o(st_out_valid), .out_ready_i(st_out_ready), .out_data_o(st_out), .out_count_o(st_out_count)
+  );
+
+  // Stitch: the member list (stream B, two 32-bit entries per word) feeds the member reads
+  // (stream A); each member's sample index waits in `members` until its group's average is out.
+  logic        half_q;           // which entry of the list word is next
+  logic [31:0] entry;
+  logic        entry_valid;
+  logic [IdxBits-1:0] mem_head;
+  logic        mem_full, mem_empty, mem_pop;
+  assign entry = half_q ? b_head[63:32] : b_head[31:0];
+  logic unused_bits;  // byte offsets within a register, reserved entry bits
+  assign unused_bits = ^{reg_addr_i[1:0], entry[30:25]};
+  fifo_sync #(.Width(IdxBits), .Depth(32)) u_members (
+    .clk_i, .rst_ni, .clr_i(flush_q),
+    .push_i(step_q == S_STITCH && a_fire), .data_i(entry[IdxBits-1:0]),
+    .pop_i(mem_pop), .data_o(mem_head), .empty_o(mem_empty), .full_o(mem_full), .count_o(unused_mem_count)
+  );
+
+  // ------------------------------------------------------------------------------------------
+  // Read generators.
+  logic [IdxBits-1:0] ga_i_q;                // sample, word or entry index
+  logic [2:0]         ga_j_q;                // sample-major passes: source word j, 7 = weights
+  logic               ga_done_q;
+  logic [IdxBits-1:0] ga_base_q, ga_pos_q;   // idwt line walk: line start, sample index
+  logic [LenBits-1:0] ga_k_q, ga_l_q;        // sample in line, line
+  logic [IdxBits-1:0] gb_w_q;
+  logic               gb_done_q;
+  logic [2:0]         nsrc;                  // source words per four samples
+  assign nsrc = is_blend ? 3'd6 : 3'd3;
+
+  always_comb begin
+    logic [31:0] src;
+    logic [1:0]  c;
+    a_req_valid = 1'b0;
+    a_req_addr  = '0;
+    a_req_tag   = '0;
+    entry_valid = step_q == S_STITCH && !b_empty && !ga_done_q && !init_q;
+    c = ga_j_q >= 3'd3 ? 2'(ga_j_q - 3'd3) : ga_j_q[1:0];
+    if (is_blend) src = ga_j_q >= 3'd3 ? cfg_q[R_BLEND_SRC1] : cfg_q[R_BLEND_SRC0];
+    else src = step_q == S_AFF0 ? cfg_q[R_AFF0_SRC] : cfg_q[R_AFF1_SRC];
+    if (!init_q && !ga_done_q) begin
+      if (is_load) begin
+        a_req_valid = 1'b1;
+        a_req_addr  = tab_base + 32'({ga_i_q, 3'b000});
+      end else if (is_map) begin
+        a_req_valid = 1'b1;
+        if (ga_j_q == 3'd7) begin
+          a_req_addr = cfg_q[R_WEIGHTS] + 32'({ga_i_q, 3'b000});
+          a_req_tag  = 8'd7;
+        end else begin
+          a_req_addr = src + plane_off(c, plane) + 32'({ga_i_q[IdxBits-1:2], 3'b000});
+          a_req_tag  = {5'd0, ga_j_q};
+        end
+      end else if (step_q == S_IDWT) begin
+        a_req_valid = 1'b1;
+        if (final_pass) begin  // whole words of the plane, in raster order
+          a_req_addr = coef_base + 32'({ga_i_q, 3'b000});
+          a_req_tag  = {6'd0, {ga_i_q, 1'b1} < (IdxBits+1)'(area), 1'b0};
+        end else begin
+          a_req_addr = coef_base + 32'({ga_pos_q[IdxBits-1:1], 3'b000});
+          a_req_tag  = {7'd0, ga_pos_q[0]};
+        end
+      end else if (step_q == S_STITCH) begin
+        a_req_valid = entry_valid && !mem_full;
+        a_req_addr  = rec_base + 32'({entry[IdxBits-1:2], 3'b000});
+        a_req_tag   = {entry[31], entry[24:20], entry[1:0]};
+      end
+    end
+  end
+
+  always_comb begin
+    b_req_valid = 1'b0;
+    b_req_addr  = '0;
+    if (!init_q && !gb_done_q) begin
+      if (step_q == S_IDWT && final_pass && recon_pred) begin
+        b_req_valid = 1'b1;
+        b_req_addr  = pred_base + 32'({gb_w_q, 3'b000});
+      end else if (step_q == S_STITCH) begin
+        b_req_valid = 1'b1;
+        b_req_addr  = cfg_q[R_STITCH_LIST] + 32'({gb_w_q, 3'b000});
+      end
+    end
+  end
+
+  // Stitch list checks: a group closes with `last` and its member count, 2..16.
+  logic [4:0]         grp_q;  // members of the open group issued so far
+  logic [IdxBits-1:0] se_q;   // entries issued
+  logic               list_bad;
+  always_comb begin
+    list_bad = 1'b0;
+    if (step_q == S_STITCH && a_fire) begin
+      if (entry[31]) list_bad = entry[24:20] != grp_q + 5'd1 || entry[24:20] < 5'd2;
+      else list_bad = grp_q == 5'd15 || se_q == stitch_count - 1'b1;
+    end
+  end
+
+  // ------------------------------------------------------------------------------------------
+  // Consumers of stream A and B, and the write stream.
+  logic               pred_ok;         // the last idwt pass has its prediction sample
+  logic [1:0]         pl_q;            // lane of the prediction word
+  logic [IdxBits-1:0] ca_i_q;          // records / table words / coefficients consumed
+  logic [IdxBits-1:0] wi_q;            // output sample index
+  logic [1:0]         wc_q;            // output channel of the sample-major passes
+  logic [IdxBits-1:0] ww_base_q, ww_pos_q;
+  logic [LenBits-1:0] ww_k_q, ww_l_q;
+  logic [IdxBits-1:0] ws_q;            // stitch writes
+  logic [4:0]         wb_k_q;          // member of the group being written
+  logic               w_done_q;
+  logic               w_valid, w_ready, w_fire, w_last;
+  logic [31:0]        w_addr;
+  logic [63:0]        w_data;
+  logic [7:0]         w_strb;
+  logic               wr_valid_q;
+
+  assign w_ready = !wr_valid_q || wr_ready_i;
+  assign pred_ok = !recon_pred || !b_empty;
+
+  // The reconstruction of the last pass: sat(prediction + residual) to B bits (§12.2).
+  logic                   rc_valid;
+  logic signed [CoefWidth-1:0] rc_res;
+  logic signed [SampleWidth-1:0] rc_out;
+  assign rc_valid = step_q == S_IDWT && final_pass && !init_q && (bypass ? !a_empty : eng_out_valid);
+  assign rc_res   = bypass ? cw_coef : eng_out;
+  always_comb begin
+    logic signed [CoefWidth+1:0] v, hi, lo;
+    v  = (CoefWidth+2)'(rc_res) + (recon_pred ? (CoefWidth+2)'($signed(lane16(b_head, pl_q))) : '0);
+    hi = ((CoefWidth+2)'(1) <<< (bit_depth - 5'd1)) - 1;
+    lo = -((CoefWidth+2)'(1) <<< (bit_depth - 5'd1));
+    rc_out = SampleWidth'(v > hi ? hi : (v < lo ? lo : v));
+  end
+
+  function automatic logic [7:0] strb16(input logic [1:0] lane);
+    strb16 = 8'b11 << {lane, 1'b0};
+  endfunction
+
+  always_comb begin
+    w_valid       = 1'b0;
+    w_addr        = '0;
+    w_data        = '0;
+    w_strb        = '0;
+    w_last        = 1'b0;
+    aff_out_ready = 1'b0;
+    bl_out_ready  = 1'b0;
+    eng_out_ready = 1'b0;
+    st_out_ready  = 1'b0;
+    mem_pop       = 1'b0;
+    if (step_q == S_AFF0 || step_q == S_AFF1 || step_q == S_BLEND) begin
+      w_valid = is_blend ? bl_out_valid : aff_out_valid;
+      w_addr  = dst_base + plane_off(wc_q, plane) + 32'({wi_q[IdxBits-1:2], 3'b000});
+      w_data  = {4{is_blend ? bl_out : aff_out}};
+      w_strb  = strb16(wi_q[1:0]);
+      w_last  = wi_q == last_sample && wc_q == 2'd2;
+      aff_out_ready = !is_blend && w_ready;
+      bl_out_ready  = is_blend && w_ready;
+    end else if (step_q == S_IDWT && !final_pass) begin
+      w_valid = eng_out_valid;
+      w_addr  = coef_base + 32'({ww_pos_q[IdxBits-1:1], 3'b000});
+      w_data  = {2{32'(eng_out)}};
+      w_strb  = ww_pos_q[0] ? 8'hF0 : 8'h0F;
+      w_last  = ww_l_q == g - 1'b1 && ww_k_q == g - 1'b1;
+      eng_out_ready = w_ready;
+    end else if (step_q == S_IDWT) begin
+      w_valid = rc_valid && pred_ok;
+      w_addr  = rec_base + 32'({wi_q[IdxBits-1:2], 3'b000});
+      w_data  = {4{rc_out}};
+      w_strb  = strb16(wi_q[1:0]);
+      w_last  = wi_q == last_sample;
+      eng_out_ready = !bypass && w_ready && pred_ok;
+    end else if (step_q == S_STITCH) begin
+      w_valid = st_out_valid && !mem_empty;
+      w_addr  = rec_base + 32'({mem_head[IdxBits-1:2], 3'b000});
+      w_data  = {4{st_out}};
+      w_strb  = strb16(mem_head[1:0]);
+      w_last  = ws_q == stitch_count - 1'b1;
+      st_out_ready = w_ready && !mem_empty && wb_k_q == st_out_count - 5'd1;
+      mem_pop = w_ready && w_valid;
+    end
+    if (w_done_q) w_valid = 1'b0;
+  end
+  assign w_fire = w_valid && w_ready;
+
+  // Stream A pops, per step.
+  logic rec_free;
+  assign rec_free = !rec_valid_q || (map_fire && beat_q == 2'd2);
+  always_comb begin
+    a_pop         = 1'b0;
+    coef_we_aff   = 1'b0;
+    coef_we_blend = 1'b0;
+    if (!a_empty && !init_q) begin
+      if (is_load) begin
+        a_pop         = 1'b1;
+        coef_we_aff   = step_q != S_LOADB;
+        coef_we_blend = step_q == S_LOADB;
+      end else if (is_map) begin
+        a_pop = a_tag[2:0] != 3'd7 || rec_free;
+      end else if (step_q == S_IDWT) begin
+        a_pop = cw_last && (bypass ? w_fire : eng_in_valid && eng_in_ready);
+      end else if (step_q == S_STITCH) begin
+        a_pop = st_in_ready;
+      end
+    end
+  end
+  // Stream B pops: the prediction word after its fourth sample (or the plane's last), the list
+  // word after its second entry (or the list's last).
+  always_comb begin
+    b_pop = 1'b0;
+    if (step_q == S_IDWT && final_pass && recon_pred)
+      b_pop = w_fire && (pl_q == 2'd3 || wi_q == last_sample);
+    else if (step_q == S_STITCH)
+      b_pop = a_fire && (half_q || se_q == stitch_count - 1'b1);
+  end
+
+  // ------------------------------------------------------------------------------------------
+  // Sequencing.
+  logic step_done;
+  assign step_done = !init_q && (is_load ? ca_i_q == table_words : w_done_q && !wr_valid_q);
+
+  function automatic logic [3:0] after(input logic [3:0] s, input logic a1, input logic b, input logic s_en);
+    logic [3:0] n;
+    n = s;
+    if (s == S_IDLE || s == S_LOAD0 || s == S_AFF0) n = S_LOAD1;
+    if (n == S_LOAD1 && !a1) n = S_LOADB;
+    if (s == S_LOAD1) n = S_AFF1;
+    if (s == S_AFF1) n = S_LOADB;
+    if (n == S_LOADB && !b) n = S_IDWT;
+    if (s == S_LOADB) n = S_BLEND;
+    if (s == S_BLEND) n = S_IDWT;
+    if (s == S_IDWT) n = s_en ? S_STITCH : S_IDLE;
+    if (s == S_STITCH) n = S_IDLE;
+    if (s == S_LOAD0) n = S_AFF0;
+    after = n;
+  endfunction
+
+  always_ff @(posedge clk_i or negedge rst_ni) begin
+    if (!rst_ni) begin
+      step_q       <= S_IDLE;
+      done_q       <= 1'b0;
+      err_q        <= '0;
+      init_q       <= 1'b0;
+      flush_q      <= 1'b0;
+      chan_q       <= '0;
+      lv_q         <= '0;
+      row_q        <= 1'b0;
+      cyc_q        <= '0;
+      cyc_pred_q   <= '0;
+      cyc_idwt_q   <= '0;
+      cyc_stitch_q <= '0;
+    end else begin
+      flush_q <= 1'b0;
+      init_q  <= 1'b0;
+      if (busy) begin
+        cyc_q <= cyc_q + 1'b1;
+        if (step_q == S_IDWT) cyc_idwt_q <= cyc_idwt_q + 1'b1;
+        else if (step_q == S_STITCH) cyc_stitch_q <= cyc_stitch_q + 1'b1;
+        else if (step_q != S_ABORT) cyc_pred_q <= cyc_pred_q + 1'b1;
+      end
+      if (reg_we_i && busy) err_q[E_BUSY] <= 1'b1;  // refused: the frame's configuration is in use
+      if (start && !busy) begin
+        err_q  <= check;
+        done_q <= 1'b0;
+        if (check == '0) begin
+          step_q       <= aff0_en ? S_LOAD0 : after(S_IDLE, aff1_en, blend_en, stitch_count != '0);
+          init_q       <= 1'b1;
+          chan_q       <= '0;
+          lv_q         <= levels;
+          row_q        <= 1'b0;
+          cyc_q        <= '0;
+          cyc_pred_q   <= '0;
+          cyc_idwt_q   <= '0;
+          cyc_stitch_q <= '0;
+        end
+      end else if (list_bad) begin
+        err_q[E_STITCH] <= 1'b1;
+        step_q <= S_ABORT;
+      end else if (step_q == S_ABORT) begin
+        // Wait for the outstanding reads and the write in flight, then clear the datapath.
+        if (a_inflight_q == '0 && b_inflight_q == '0 && !wr_valid_q && !flush_q) begin
+          flush_q <= 1'b1;
+          step_q  <= S_IDLE;
+          done_q  <= 1'b1;
+        end
+      end else if (busy && step_done) begin
+        init_q <= 1'b1;
+        if (step_q == S_IDWT && !final_pass) begin
+          if (row_q) begin
+            lv_q  <= lv_q - 1'b1;
+            row_q <= 1'b0;
+          end else begin
+            row_q <= 1'b1;
+          end
+        end else if ((step_q == S_IDWT || step_q == S_STITCH) && chan_q != 2'd2) begin
+          chan_q <= chan_q + 1'b1;
+          lv_q   <= levels;
+          row_q  <= 1'b0;
+        end else begin
+          chan_q <= '0;
+          step_q <= after(step_q, aff1_en, blend_en, stitch_count != '0);
+          if (after(step_q, aff1_en, blend_en, stitch_count != '0) == S_IDLE) begin
+            done_q <= 1'b1;
+            init_q <= 1'b0;
+          end
+        end
+      end
+    end
+  end
+
+  // Counters of the step: reset on init, advanced by the read, consume and write fires.
+  always_ff @(posedge clk_i or negedge rst_ni) begin
+    if (!rst_ni) begin
+      ga_i_q <= '0; ga_j_q <= '0; ga_done_q <= 1'b0;
+      ga_base_q <= '0; ga_pos_q <= '0; ga_k_q <= '0; ga_l_q <= '0;
+      gb_w_q <= '0; gb_done_q <= 1'b0;
+      ca_i_q <= '0; ld_patch_q <= '0; ld_chan_q <= '0; ld_sel_q <= '0;
+      rec_valid_q <= 1'b0; beat_q <= '0; pair_lane_q <= 1'b0; pl_q <= '0;
+      half_q <= 1'b0; grp_q <= '0; se_q <= '0;
+      wi_q <= '0; wc_q <= '0; ww_base_q <= '0; ww_pos_q <= '0; ww_k_q <= '0; ww_l_q <= '0;
+      ws_q <= '0; wb_k_q <= '0; w_done_q <= 1'b0;
+    end else if (init_q || flush_q) begin
+      ga_i_q <= '0; ga_j_q <= '0; ga_done_q <= 1'b0;
+      ga_base_q <= '0; ga_pos_q <= '0; ga_k_q <= '0; ga_l_q <= '0;
+      gb_w_q <= '0; gb_done_q <= 1'b0;
+      ca_i_q <= '0; ld_patch_q <= '0; ld_chan_q <= '0; ld_sel_q <= '0;
+      rec_valid_q <= 1'b0; beat_q <= '0; pair_lane_q <= 1'b0; pl_q <= '0;
+      half_q <= 1'b0; grp_q <= '0; se_q <= '0;
+      wi_q <= '0; wc_q <= '0; ww_base_q <= '0; ww_pos_q <= '0; ww_k_q <= '0; ww_l_q <= '0;
+      ws_q <= '0; wb_k_q <= '0; w_done_q <= 1'b0;
+    end else begin
+      // Stream A requests.
+      if (a_fire) begin
+        if (is_load) begin
+          ga_i_q <= ga_i_q + 1'b1;
+          if (ga_i_q == table_words - 1'b1) ga_done_q <= 1'b1;
+        end else if (is_map) begin
+          if (ga_j_q == 3'd7) begin
+            ga_i_q <= ga_i_q + 1'b1;
+            ga_j_q <= ga_i_q[1:0] == 2'd3 ? 3'd0 : 3'd7;
+            if (ga_i_q == last_sample) ga_done_q <= 1'b1;
+          end else begin
+            ga_j_q <= ga_j_q + 1'b1 == nsrc ? 3'd7 : ga_j_q + 1'b1;
+          end
+        end else if (step_q == S_IDWT && final_pass) begin
+          ga_i_q <= ga_i_q + 1'b1;
+          if ({ga_i_q, 1'b1} >= (IdxBits+1)'(last_sample)) ga_done_q <= 1'b1;
+        end else if (step_q == S_IDWT) begin
+          if (ga_k_q == g - 1'b1) begin
+            ga_k_q    <= '0;
+            ga_l_q    <= ga_l_q + 1'b1;
+            ga_base_q <= ga_base_q + line_step;
+            ga_pos_q  <= ga_base_q + line_step;
+            if (ga_l_q == g - 1'b1) ga_done_q <= 1'b1;
+          end else begin
+            ga_k_q   <= ga_k_q + 1'b1;
+            ga_pos_q <= ga_pos_q + elem_step;
+          end
+        end else if (step_q == S_STITCH) begin
+          se_q   <= se_q + 1'b1;
+          half_q <= !half_q;
+          grp_q  <= entry[31] ? 5'd0 : grp_q + 5'd1;
+          if (se_q == stitch_count - 1'b1) ga_done_q <= 1'b1;
+        end
+      end
+      // Stream B requests.
+      if (b_fire) begin
+        gb_w_q <= gb_w_q + 1'b1;
+        if (step_q == S_IDWT ? {gb_w_q, 2'b11} >= (IdxBits+2)'(last_sample)
+                             : {gb_w_q, 1'b1} >= (IdxBits+1)'(stitch_count - 1'b1))
+          gb_done_q <= 1'b1;
+      end
+      // Stream A consumption.
+      if (a_pop && is_load) begin
+        ca_i_q <= ca_i_q + 1'b1;
+        if (ld_sel_q == (step_q == S_LOADB ? 2'd2 : 2'd3)) begin
+          ld_sel_q <= '0;
+          if (ld_chan_q == 2'd2) begin
+            ld_chan_q  <= '0;
+            ld_patch_q <= ld_patch_q + 1'b1;
+          end else begin
+            ld_chan_q <= ld_chan_q + 1'b1;
+          end
+        end else begin
+          ld_sel_q <= ld_sel_q + 1'b1;
+        end
+      end
+      if (is_map) begin
+        if (a_pop && a_tag[2:0] != 3'd7) xw_q[a_tag[2:0]] <= a_data;
+        if (a_pop && a_tag[2:0] == 3'd7) begin
+          rec_valid_q <= 1'b1;
+          for (int k = 0; k < 6; k++) rec_x_q[k] <= lane16(xw_q[k], ca_i_q[1:0]);
+          rec_w_q <= a_data;
+          ca_i_q  <= ca_i_q + 1'b1;
+        end else if (map_fire && beat_q == 2'd2) begin
+          rec_valid_q <= 1'b0;
+        end
+        if (map_fire) beat_q <= beat_q == 2'd2 ? 2'd0 : beat_q + 1'b1;
+      end
+      if (step_q == S_IDWT && final_pass && a_tag[1] &&
+          (bypass ? w_fire : eng_in_valid && eng_in_ready))
+        pair_lane_q <= !pair_lane_q;
+      // Writes.
+      if (w_fire) begin
+        if (w_last) w_done_q <= 1'b1;
+        if (is_map) begin
+          if (wc_q == 2'd2) begin
+            wc_q <= '0;
+            wi_q <= wi_q + 1'b1;
+          end else begin
+            wc_q <= wc_q + 1'b1;
+          end
+        end else if (step_q == S_IDWT && final_pass) begin
+          wi_q <= wi_q + 1'b1;
+          pl_q <= pl_q + 1'b1;
+        end else if (step_q == S_IDWT) begin
+          if (ww_k_q == g - 1'b1) begin
+            ww_k_q    <= '0;
+            ww_l_q    <= ww_l_q + 1'b1;
+            ww_base_q <= ww_base_q + line_step;
+            ww_pos_q  <= ww_base_q + line_step;
+          end else begin
+            ww_k_q   <= ww_k_q + 1'b1;
+            ww_pos_q <= ww_pos_q + elem_step;
+          end
+        end else if (step_q == S_STITCH) begin
+          ws_q   <= ws_q + 1'b1;
+          wb_k_q <= wb_k_q == st_out_count - 5'd1 ? 5'd0 : wb_k_q + 5'd1;
+        end
+      end
+    end
+  end
+
+  // The write register: decouples the kernels from the port.
+  always_ff @(posedge clk_i or negedge rst_ni) begin
+    if (!rst_ni) begin
+      wr_valid_q <= 1'b0;
+      wr_addr_o  <= '0;
+      wr_data_o  <= '0;
+      wr_strb_o  <= '0;
+    end else if (w_ready) begin
+      wr_valid_q <= w_fire;
+      if (w_fire) begin
+        wr_addr_o <= w_addr;
+        wr_data_o <= w_data;
+        wr_strb_o <= w_strb;
+      end
+    end
+  end
+  assign wr_valid_o = wr_valid_q;
+
+endmodule

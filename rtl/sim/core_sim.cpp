@@ -1,0 +1,282 @@
+// The decoder core under Verilator with its memory model (core_sim.hpp).
+#include "rtl/sim/core_sim.hpp"
+
+#include <cstdio>
+#include <cstring>
+
+#include "Vgv_core.h"
+#include "verilated.h"
+
+namespace gv::sim {
+
+CoreSim::CoreSim(size_t mem_bytes, const MemoryOptions& opt)
+    : ctx_(new VerilatedContext),
+      mem_((mem_bytes + 7) / 8, 0),
+      mem_len_(mem_.size() * 8),
+      opt_(opt),
+      rng_(opt.seed),
+      rd_rdy_(opt.read_ready),
+      wr_rdy_(opt.write_ready) {
+  if (opt_.latency < 1) opt_.latency = 1;
+  ctx_->randReset(2);  // random initial state flushes out reset bugs
+  dut_.reset(new Vgv_core(ctx_.get()));
+  dut_->reg_we_i = 0;
+  dut_->reg_addr_i = 0;
+  dut_->reg_wdata_i = 0;
+  dut_->rd_req_ready_i = 0;
+  dut_->rd_rsp_valid_i = 0;
+  dut_->wr_ready_i = 0;
+  dut_->clk_i = 0;
+  dut_->rst_ni = 0;
+  dut_->eval();
+  for (int i = 0; i < 4; ++i) tick();
+  dut_->rst_ni = 1;
+  tick();
+}
+
+CoreSim::~CoreSim() { dut_->final(); }
+
+void CoreSim::drive() {
+  dut_->rd_req_ready_i = rd_rdy_(rng_);
+  dut_->wr_ready_i = wr_rdy_(rng_);
+  const bool rsp = queue_head_ < queue_.size() && queue_[queue_head_].due <= cycles_;
+  dut_->rd_rsp_valid_i = rsp;
+  dut_->rd_rsp_data_i = rsp ? queue_[queue_head_].data : 0;
+}
+
+void CoreSim::tick() {
+  drive();
+  dut_->eval();
+  const bool live = dut_->rst_ni;  // in reset the outputs are not yet defined
+  const bool rd = live && dut_->rd_req_valid_o && dut_->rd_req_ready_i;
+  const bool wr = live && dut_->wr_valid_o && dut_->wr_ready_i;
+  const bool rsp = dut_->rd_rsp_valid_i;
+  const uint32_t raddr = dut_->rd_req_addr_o, waddr = dut_->wr_addr_o;
+  const uint64_t wdata = dut_->wr_data_o;
+  const uint8_t strb = dut_->wr_strb_o;
+  dut_->clk_i = 1;
+  dut_->eval();
+  dut_->clk_i = 0;
+  dut_->eval();
+  auto check = [&](uint32_t addr, const char* port) {
+    if (addr % 8 == 0 && addr + 8ull <= mem_len_) return true;
+    if (fault_.empty()) {
+      char buf[96];
+      std::snprintf(buf, sizeof buf, "%s port: address 0x%08x outside the %zu-byte memory or unaligned", port, addr,
+                    mem_len_);
+      fault_ = buf;
+    }
+    return false;
+  };
+  if (rsp) ++queue_head_;
+  if (wr && check(waddr, "write")) {
+    uint64_t& w = mem_[waddr / 8];
+    for (int b = 0; b < 8; ++b)
+      if (strb & (1u << b)) w = (w & ~(0xFFull << (8 * b))) | (wdata & (0xFFull << (8 * b)));
+  }
+  if (rd) queue_.push_back({cycles_ + static_cast<uint64_t>(opt_.latency), check(raddr, "read") ? mem_[raddr / 8] : 0});
+  if (queue_head_ > 4096 && queue_head_ == queue_.size()) {
+    queue_.clear();
+    queue_head_ = 0;
+  }
+  ++cycles_;
+}
+
+void CoreSim::write_reg(uint32_t addr, uint32_t value) {
+  dut_->reg_we_i = 1;
+  dut_->reg_addr_i = static_cast<uint8_t>(addr);
+  dut_->reg_wdata_i = value;
+  tick();
+  dut_->reg_we_i = 0;
+}
+
+uint32_t CoreSim::read_reg(uint32_t addr) {
+  dut_->reg_addr_i = static_cast<uint8_t>(addr);
+  dut_->eval();
+  return dut_->reg_rdata_o;
+}
+
+bool CoreSim::wait_idle() {
+  const uint64_t limit = cycles_ + opt_.frame_limit;
+  while (read_reg(fw::kStatus) & 1u) {
+    if (cycles_ >= limit) return false;
+    tick();
+  }
+  return true;
+}
+
+fw::CoreBus CoreSim::bus() {
+  fw::CoreBus b;
+  b.ctx = this;
+  b.write = [](void* c, uint32_t r, uint32_t v) { static_cast<CoreSim*>(c)->write_reg(r, v); };
+  b.read = [](void* c, uint32_t r) { return static_cast<CoreSim*>(c)->read_reg(r); };
+  b.wait = [](void* c) { return static_cast<CoreSim*>(c)->wait_idle(); };
+  b.mem = mem();
+  b.mem_len = mem_len_;
+  return b;
+}
+
+}  // namespace gv::sim
+
+// ---------------------------------------------------------------------------------------------
+// Lockstep decoding against the model.
+
+#include <chrono>
+
+#include "host/export.hpp"
+#include "model/stitch.hpp"
+
+namespace gv::sim {
+
+namespace {
+
+const char* type_name(FrameType t) { return t == FrameType::kI ? "I" : (t == FrameType::kP ? "P" : "B"); }
+
+uint64_t ideal_cycles(const SequenceHeader& h, const FrameHeader& fh, int lod, uint32_t members) {
+  const uint64_t m = static_cast<uint64_t>(lod_size(h.n, lod)), area = m * m;
+  uint64_t lines = 0;
+  for (int l = h.levels - lod; l >= 1; --l) {
+    const uint64_t g = ((m - 1) >> (l - 1)) + 1;
+    lines += 2 * g * g;
+  }
+  uint64_t ideal = 3 * lines + 3 * static_cast<uint64_t>(members);
+  const int nrefs = fh.type == FrameType::kB ? 2 : (fh.type == FrameType::kP ? 1 : 0);
+  for (int r = 0; r < nrefs; ++r)
+    if (fh.tmode[r] != TransformMode::kIdentity) ideal += 3 * area;
+  if (nrefs == 2) ideal += 3 * area;
+  return ideal;
+}
+
+}  // namespace
+
+Lockstep run_lockstep(const std::vector<uint8_t>& stream, int lod, const MemoryOptions& opt, Progress* progress) {
+  Lockstep r;
+  const auto t0 = std::chrono::steady_clock::now();
+  Decoder model;
+  fw::CoreDriver drv;
+  std::unique_ptr<CoreSim> sim;
+  std::vector<uint8_t> ws;
+  std::vector<uint32_t> plan_start, plan_member;
+  StitchPlan plan{};
+  std::vector<uint8_t> is_member;
+  SequenceHeader h{};
+  size_t pos = 0;
+  uint32_t index = 0;
+  char buf[512];
+  while (pos < stream.size()) {
+    if (stream.size() - pos == kFooterBytes) break;
+    Packet pk;
+    Status st = parse_packet(stream.data() + pos, stream.size() - pos, &pk);
+    if (st != Status::kOk) {
+      std::snprintf(buf, sizeof buf, "packet at byte %zu: %s", pos, status_text(st));
+      r.error = buf;
+      break;
+    }
+    if (pk.type == PacketType::kSequence) {
+      st = parse_sequence_header(pk.payload, pk.payload_len, &h);
+      if (st == Status::kOk && (lod < 0 || lod > h.levels)) st = Status::kBadGrid;
+      if (st == Status::kOk) {
+        ws.assign(Decoder::workspace_bytes(h, lod), 0);
+        st = model.start(h, lod, ws.data(), ws.size());
+      }
+      if (st == Status::kOk) {
+        if (!sim) sim = std::make_unique<CoreSim>(fw::CoreDriver::memory_bytes(h, lod), opt);
+        st = drv.start(h, lod, sim->bus());
+      }
+      if (st != Status::kOk) {
+        std::snprintf(buf, sizeof buf, "sequence header at byte %zu: %s", pos, status_text(st));
+        r.error = buf;
+        break;
+      }
+      plan_start.assign(stitch_plan_words(h.n), 0);
+      plan_member.assign(stitch_plan_words(h.n), 0);
+      plan = build_stitch_plan(h, lod, plan_start.data(), plan_member.data());
+      const int m = lod_size(h.n, lod);
+      is_member.assign(static_cast<size_t>(m) * m, 0);
+      for (uint32_t k = 0; k < plan.start[plan.groups]; ++k) is_member[plan.member[k]] = 1;
+      h.stitch_groups = h.stitch_runs = nullptr;
+    } else if (pk.type == PacketType::kFrame) {
+      FrameHeader fh;
+      st = parse_frame_header(pk.payload, pk.payload_len, &fh);
+      const Sample* const* mp = nullptr;
+      if (st == Status::kOk && model.started()) st = model.predict(fh, &mp);
+      const int m = model.started() ? lod_size(h.n, lod) : 0;
+      const size_t area = static_cast<size_t>(m) * m;
+      std::vector<Sample> pred[kChannels];
+      if (st == Status::kOk && mp)
+        for (int c = 0; c < kChannels; ++c) pred[c].assign(mp[c], mp[c] + area);
+      DecodedFrame mf{}, cf{};
+      if (st == Status::kOk) st = model.decode_frame(pk.payload, pk.payload_len, &mf);
+      if (st != Status::kOk) {
+        std::snprintf(buf, sizeof buf, "frame packet at byte %zu: %s", pos, status_text(st));
+        r.error = buf;
+        break;
+      }
+      st = drv.decode_frame(pk.payload, pk.payload_len, &cf);
+      if (st != Status::kOk) {
+        std::string why = status_text(st);
+        for (uint32_t b = 1; b <= fw::kErrStitch; b <<= 1)
+          if (drv.core_error() & b) why += std::string("; core ERROR: ") + fw::core_error_text(b);
+        if (!sim->fault().empty()) why += "; memory model: " + sim->fault();
+        std::snprintf(buf, sizeof buf, "frame %u (display %u, %s) through the core: %s", index, fh.display,
+                      type_name(fh.type), why.c_str());
+        r.error = buf;
+        break;
+      }
+      if (!sim->fault().empty()) {
+        r.error = "frame " + std::to_string(index) + ": memory model: " + sim->fault();
+        break;
+      }
+      // Compare: the prediction, then the reconstruction.
+      auto first_diff = [&](const Sample* const* a, const Sample* const* b, int* ch, size_t* at) {
+        for (int c = 0; c < kChannels; ++c)
+          for (size_t i = 0; i < area; ++i)
+            if (a[c][i] != b[c][i]) {
+              *ch = c;
+              *at = i;
+              return true;
+            }
+        return false;
+      };
+      int ch = 0;
+      size_t at = 0;
+      const char* kernel = nullptr;
+      const Sample* want_planes[kChannels] = {mf.plane[0], mf.plane[1], mf.plane[2]};
+      const Sample* got_planes[kChannels] = {cf.plane[0], cf.plane[1], cf.plane[2]};
+      if (mp) {
+        const Sample* mpp[kChannels] = {pred[0].data(), pred[1].data(), pred[2].data()};
+        const Sample* cpp[kChannels] = {drv.prediction(0), drv.prediction(1), drv.prediction(2)};
+        if (first_diff(mpp, cpp, &ch, &at)) {
+          kernel = fh.type == FrameType::kB ? "blend" : "affine";
+          for (int c = 0; c < kChannels; ++c) {
+            want_planes[c] = mpp[c];
+            got_planes[c] = cpp[c];
+          }
+        }
+      }
+      if (!kernel && first_diff(want_planes, got_planes, &ch, &at)) kernel = is_member[at] ? "stitch" : "idwt";
+      if (kernel) {
+        std::snprintf(buf, sizeof buf,
+                      "kernel %s: frame %u (display %u, %s), channel %d, sample %zu (row %zu, col %zu): model %d, RTL %d",
+                      kernel, index, fh.display, type_name(fh.type), ch, at, at / m, at % m, want_planes[ch][at],
+                      got_planes[ch][at]);
+        r.mismatch = buf;
+        break;
+      }
+      Frame f;
+      f.n = m;
+      for (int c = 0; c < kChannels; ++c) f.c[c].assign(cf.plane[c], cf.plane[c] + area);
+      r.md5.push_back({fh.display, frame_md5(f)});
+      r.frames.push_back({fh.display, fh.type, drv.cycles(), ideal_cycles(h, fh, lod, plan.start[plan.groups])});
+      ++index;
+      if (progress) progress->tick(index);
+    }
+    pos += pk.total_len;
+  }
+  if (progress) progress->finish();
+  if (sim) r.sim_cycles = sim->cycles();
+  r.sim_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+}  // namespace gv::sim

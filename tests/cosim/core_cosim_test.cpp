@@ -1,0 +1,219 @@
+// Co-simulation of the decoder core (rtl/gv_core.sv) under Verilator, driven by the firmware
+// (firmware/core_driver.cpp) over a memory model (rtl/sim/core_sim.cpp), in lockstep with the
+// model: every frame of the conformance vectors, of encoded synthetic sequences at 65², 129² and
+// 257² and of a real cowheavy sequence must equal the model's sample for sample (and so match the
+// recorded frame MD5s), with and without memory stalls. Cycles per frame are checked against
+// the kernels' ideal; bad register writes and a malformed member list are refused cleanly.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "host/encoder.hpp"
+#include "host/export.hpp"
+#include "host/mesh.hpp"
+#include "host/prepare.hpp"
+#include "host/synth.hpp"
+#include "rtl/sim/core_sim.hpp"
+
+namespace gv {
+namespace {
+
+namespace fs = std::filesystem;
+const fs::path kVectors = fs::path(GV_SOURCE_DIR) / "tests" / "vectors";
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+std::string md5_text(const sim::Lockstep& r) {
+  std::string s;
+  for (const auto& [d, m] : r.md5) s += std::to_string(d) + " " + m + "\n";
+  return s;
+}
+
+// Cycles against the ideal, per frame type, and the simulation speed.
+double report(const char* what, const sim::Lockstep& r) {
+  uint64_t cyc[3] = {}, ideal[3] = {}, count[3] = {}, total = 0, total_ideal = 0;
+  for (const auto& f : r.frames) {
+    const int t = static_cast<int>(f.type);
+    cyc[t] += f.cycles.total;
+    ideal[t] += f.ideal;
+    ++count[t];
+    total += f.cycles.total;
+    total_ideal += f.ideal;
+  }
+  std::printf("core %s: %zu frames", what, r.frames.size());
+  const char* names = "IPB";
+  for (int t = 0; t < 3; ++t)
+    if (count[t])
+      std::printf(", %c %llu cycles/frame (ideal %llu, %.3fx)", names[t], static_cast<unsigned long long>(cyc[t] / count[t]),
+                  static_cast<unsigned long long>(ideal[t] / count[t]), static_cast<double>(cyc[t]) / ideal[t]);
+  const double ratio = static_cast<double>(total) / static_cast<double>(total_ideal);
+  std::printf("; all %.3fx the ideal; Verilator %.2f M cycles/s\n", ratio, r.sim_cycles / r.sim_seconds / 1e6);
+  return ratio;
+}
+
+void expect_clean(const sim::Lockstep& r, const std::string& what) {
+  EXPECT_EQ(r.error, "") << what;
+  EXPECT_EQ(r.mismatch, "") << what;
+}
+
+TEST(CoreCosim, ConformanceVectorsMatchTheirMd5s) {
+  int lists = 0;
+  for (const auto& e : fs::directory_iterator(kVectors)) {
+    if (e.path().extension() != ".gv") continue;
+    const std::vector<uint8_t> s = read_file(e.path().string());
+    for (int lod = 0; lod <= 4; ++lod) {
+      fs::path want = e.path();
+      want.replace_extension(lod == 0 ? ".md5" : ".lod" + std::to_string(lod) + ".md5");
+      if (!fs::exists(want)) continue;
+      ++lists;
+      const sim::Lockstep r = sim::run_lockstep(s, lod);
+      const std::string name = e.path().filename().string() + " lod " + std::to_string(lod);
+      expect_clean(r, name);
+      EXPECT_EQ(md5_text(r), slurp(want)) << name;
+      report(name.c_str(), r);
+    }
+  }
+  EXPECT_GE(lists, 7);
+}
+
+TEST(CoreCosim, MemoryStallsAndLatencyChangeNothing) {
+  const struct {
+    const char* vector;
+    sim::MemoryOptions opt;
+  } cases[] = {
+      {"b_tube33_localblend_dd97", {9, 0.6, 0.5, 11}},
+      {"p_torus33_local_dd137", {1, 0.8, 0.3, 12}},
+      {"gop_ball65_global_dd137", {2, 0.3, 0.9, 13}},
+  };
+  for (const auto& c : cases) {
+    const fs::path p = kVectors / (std::string(c.vector) + ".gv");
+    const sim::Lockstep r = sim::run_lockstep(read_file(p.string()), 0, c.opt);
+    expect_clean(r, c.vector);
+    EXPECT_EQ(md5_text(r), slurp(kVectors / (std::string(c.vector) + ".md5"))) << c.vector;
+    char what[128];
+    std::snprintf(what, sizeof what, "%s latency %d ready %.1f/%.1f", c.vector, c.opt.latency, c.opt.read_ready,
+                  c.opt.write_ready);
+    report(what, r);
+  }
+}
+
+// I, P and B frames of the synthetic ball with local transforms and blends: the core's cycles
+// per frame stay within 1.25x the kernels' ideal at every grid size.
+TEST(CoreCosim, CyclesPerFrameWithinBudgetAt65And129And257) {
+  for (int n : {65, 129, 257}) {
+    EncodeConfig c;
+    c.n = n;
+    c.frames = 5;
+    c.gop = 5;
+    c.bframes = 1;
+    c.patches = 4;
+    c.bpv = 4;
+    const EncodeResult e = encode_video(synth::ball(n, c.frames), c);
+    const sim::Lockstep r = sim::run_lockstep(e.stream, 0);
+    const std::string name = "ball " + std::to_string(n) + "x" + std::to_string(n);
+    expect_clean(r, name);
+    ASSERT_EQ(r.frames.size(), 5u);
+    for (const auto& [d, m] : r.md5) EXPECT_EQ(m, frame_md5(e.recon.at(d))) << name << " display " << d;
+    const double ratio = report(name.c_str(), r);
+    EXPECT_LE(ratio, 1.25) << name;
+  }
+}
+
+TEST(CoreCosim, RealCowheavySequence) {
+  const fs::path d = fs::path(GV_SOURCE_DIR) / ".." / "shared" / "data" / "cowheavy";
+  if (!fs::exists(d)) GTEST_SKIP() << "../shared/data not present (a fresh clone has no shared data)";
+  std::vector<std::string> files = frame_files(d.string());
+  files.resize(6);
+  PrepareOptions opt;
+  opt.gim.n = 65;
+  const Prepared p = prepare(load_frames(files, "cowheavy"), opt);
+  EncodeConfig c;
+  c.n = 65;
+  c.frames = 6;
+  c.gop = 6;
+  c.bframes = 1;
+  c.patches = 4;
+  c.bpv = 4;
+  c.vertices = 2904;
+  const EncodeResult e = encode_video(p.video, c);
+  const sim::Lockstep r = sim::run_lockstep(e.stream, 0, {3, 0.9, 0.9, 5});
+  expect_clean(r, "cowheavy");
+  ASSERT_EQ(r.frames.size(), 6u);
+  for (const auto& [disp, m] : r.md5) EXPECT_EQ(m, frame_md5(e.recon.at(disp))) << "cowheavy display " << disp;
+  report("cowheavy 65x65", r);
+}
+
+// The register map refuses what it cannot run: each rule sets its ERROR bit, the core stays
+// idle, and a malformed member list aborts the frame without hanging.
+TEST(CoreCosim, BadRegisterWritesAreRefused) {
+  sim::CoreSim s(1 << 16);
+  EXPECT_EQ(s.read_reg(fw::kId), fw::kCoreId);
+  auto program = [&](uint32_t grid) {
+    s.write_reg(fw::kGrid, grid);
+    s.write_reg(fw::kOps, 0);
+    s.write_reg(fw::kPlane, 2048);
+    s.write_reg(fw::kCplane, 4096);
+    s.write_reg(fw::kCoef, 0x100);
+    s.write_reg(fw::kRec, 0x4000);
+    s.write_reg(fw::kStitchList, 0x8000);
+    s.write_reg(fw::kStitchCount, 0);
+  };
+  const uint32_t good = 17u | (3u << 16) | (2u << 20) | (16u << 24);
+  struct Bad {
+    uint32_t reg, value, bit;
+  } bad[] = {
+      {fw::kGrid, 18u | (3u << 16) | (16u << 24), fw::kErrGrid},   // 18 - 1 is not a multiple of 2^3
+      {fw::kGrid, 17u | (5u << 16) | (16u << 24), fw::kErrGrid},   // (17-1) >> 5 == 0
+      {fw::kGrid, 17u | (3u << 16) | (3u << 20) | (16u << 24), fw::kErrFormat},
+      {fw::kGrid, 17u | (3u << 16) | (17u << 24), fw::kErrFormat},
+      {fw::kCoef, 0x104, fw::kErrAlign},
+      {fw::kPlane, 96, fw::kErrStride},
+      {fw::kStitchCount, 1u << 20, fw::kErrCount},
+  };
+  for (const Bad& b : bad) {
+    program(good);
+    s.write_reg(b.reg, b.value);
+    s.write_reg(fw::kCtrl, 1);
+    for (int i = 0; i < 4; ++i) s.tick();
+    EXPECT_EQ(s.read_reg(fw::kStatus) & 1u, 0u) << "reg " << b.reg;
+    EXPECT_EQ(s.read_reg(fw::kError), b.bit) << "reg 0x" << std::hex << b.reg << " = 0x" << b.value;
+  }
+  // A good configuration runs; writes while it runs are refused and flagged.
+  program(good);
+  s.write_reg(fw::kCtrl, 1);
+  EXPECT_EQ(s.read_reg(fw::kStatus) & 1u, 1u);
+  s.write_reg(fw::kGrid, 33);
+  ASSERT_TRUE(s.wait_idle());
+  EXPECT_EQ(s.read_reg(fw::kGrid), good) << "a write while busy must not land";
+  EXPECT_EQ(s.read_reg(fw::kError), fw::kErrBusy);
+  EXPECT_EQ(s.read_reg(fw::kStatus) & 2u, 2u);
+  // A member list whose group never closes, and one whose count disagrees: aborted, no hang.
+  uint32_t* list = reinterpret_cast<uint32_t*>(s.mem() + 0x8000);
+  const uint32_t lists[2][3] = {{1, 2, 3}, {1, 2, (1u << 31) | (5u << 20) | 3}};
+  for (const auto& l : lists) {
+    for (int k = 0; k < 3; ++k) list[k] = l[k];
+    program(good);
+    s.write_reg(fw::kStitchCount, 3);
+    s.write_reg(fw::kCtrl, 1);
+    ASSERT_TRUE(s.wait_idle()) << "the core hung on a malformed member list";
+    EXPECT_EQ(s.read_reg(fw::kError), fw::kErrStitch);
+  }
+  // And the core still decodes a whole stream afterwards is covered by every other test, which
+  // share nothing with this one; here the same instance runs a good frame again.
+  program(good);
+  s.write_reg(fw::kCtrl, 1);
+  ASSERT_TRUE(s.wait_idle());
+  EXPECT_EQ(s.read_reg(fw::kError), 0u);
+  EXPECT_EQ(s.fault(), "");
+}
+
+}  // namespace
+}  // namespace gv
