@@ -10,3 +10,7 @@ target_link_libraries(gv_host PUBLIC gv_model_enc Eigen3::Eigen OpenSSL::Crypto 
 
 add_executable(gv gv.cpp)
 target_link_libraries(gv PRIVATE gv_host)
+if(GV_BUILD_RTL)
+  target_link_libraries(gv PRIVATE gv_core_sim)
+  target_compile_definitions(gv PRIVATE GV_HAVE_RTL=1)
+endif()

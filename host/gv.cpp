@@ -1,4 +1,5 @@
-// gv: the geometry-video command line. Verbs: demo, synth, info, decode.
+// gv: the geometry-video command line. Verbs: demo, synth, info, decode, prepare, compare, encode,
+// eval, rtl.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -19,6 +20,9 @@
 #include "host/synth.hpp"
 #include "model/decoder.hpp"
 #include "model/idwt.hpp"
+#ifdef GV_HAVE_RTL
+#include "rtl/sim/core_sim.hpp"
+#endif
 
 namespace {
 
@@ -143,6 +147,80 @@ DecodeResult decode_all(const std::string& path, const std::vector<uint8_t>& dat
   return r;
 }
 
+// Decodes `stream` through the RTL decoder core under Verilator in lockstep with the model and
+// prints the match and the cycles per frame. Returns 0 if every frame matched.
+int rtl_check(const std::string& path, const std::vector<uint8_t>& stream, int lod, const Args& a) {
+#ifdef GV_HAVE_RTL
+  sim::MemoryOptions opt;
+  opt.latency = static_cast<int>(a.num("latency", 4));
+  opt.read_ready = a.real("read-ready", 1.0);
+  opt.write_ready = a.real("write-ready", 1.0);
+  if (opt.latency < 1 || opt.latency > 64) throw std::runtime_error("--latency must be 1..64 clocks");
+  if (!(opt.read_ready > 0 && opt.read_ready <= 1) || !(opt.write_ready > 0 && opt.write_ready <= 1))
+    throw std::runtime_error("--read-ready and --write-ready must be in (0, 1]");
+  SequenceHeader h;
+  const Status hs = peek_sequence_header(stream.data(), stream.size(), &h);
+  if (hs != Status::kOk) throw std::runtime_error(path + ": first packet: " + status_text(hs));
+  uint32_t count = 0;
+  for (size_t pos = 0; pos < stream.size();) {
+    Packet pk;
+    if (parse_packet(stream.data() + pos, stream.size() - pos, &pk) != Status::kOk) break;
+    count += pk.type == PacketType::kFrame;
+    pos += pk.total_len;
+  }
+  Progress bar("rtl", count);
+  const sim::Lockstep r = sim::run_lockstep(stream, lod, opt, &bar);
+  uint64_t cyc[3] = {}, ideal[3] = {}, num[3] = {}, total = 0, total_ideal = 0;
+  for (const auto& f : r.frames) {
+    const int t = static_cast<int>(f.type);
+    cyc[t] += f.cycles.total;
+    ideal[t] += f.ideal;
+    ++num[t];
+    total += f.cycles.total;
+    total_ideal += f.ideal;
+  }
+  const int m = lod_size(h.n, lod);
+  std::printf("rtl      %zu frames through the RTL decoder core (Verilator, %dx%d, memory latency %d): %s\n", r.frames.size(),
+              m, m, opt.latency, r.mismatch.empty() && r.error.empty() ? "every frame matched the model bit for bit" : "FAILED");
+  if (!r.mismatch.empty()) std::fprintf(stderr, "%s: %s\n", path.c_str(), r.mismatch.c_str());
+  if (!r.error.empty()) std::fprintf(stderr, "%s: %s\n", path.c_str(), r.error.c_str());
+  const char* names = "IPB";
+  for (int t = 0; t < 3; ++t)
+    if (num[t])
+      std::printf("cycles   %c-frames: %llu cycles/frame (kernels' ideal %llu, %.3fx)\n", names[t],
+                  static_cast<unsigned long long>(cyc[t] / num[t]), static_cast<unsigned long long>(ideal[t] / num[t]),
+                  static_cast<double>(cyc[t]) / static_cast<double>(ideal[t]));
+  if (total_ideal)
+    std::printf("cycles   all: %.3fx the ideal; at 24 MHz %.0f frames/s; Verilator %.2f M cycles/s\n",
+                static_cast<double>(total) / static_cast<double>(total_ideal),
+                24e6 * static_cast<double>(r.frames.size()) / static_cast<double>(total), r.sim_cycles / r.sim_seconds / 1e6);
+  return r.mismatch.empty() && r.error.empty() ? 0 : 1;
+#else
+  (void)stream;
+  (void)lod;
+  (void)a;
+  std::printf("rtl      %s: not built with the RTL core (configure with -DGV_BUILD_RTL=ON and Verilator)\n", path.c_str());
+  return 0;
+#endif
+}
+
+int cmd_rtl(const Args& a) {
+  if (a.has("help") || a.pos.size() != 1) {
+    std::puts(
+        "usage: gv rtl FILE [--lod K] [--latency N] [--read-ready P] [--write-ready P]\n"
+        "Decodes FILE through the RTL decoder core (rtl/gv_core.sv under Verilator, driven by the\n"
+        "firmware in firmware/core_driver.cpp over a simulated memory) in lockstep with the\n"
+        "reference model, and prints whether every frame matched bit for bit and the core's\n"
+        "cycles per frame beside the kernels' ideal of one sample per clock. The memory answers\n"
+        "reads after N clocks (default 4); its ports take a request with probability P per clock\n"
+        "(default 1). The first mismatch names the kernel, frame, sample and both values. Exit\n"
+        "status 1 on a mismatch or error.");
+    return a.has("help") ? 0 : 2;
+  }
+  const std::string path = a.pos[0];
+  return rtl_check(path, read_file(path), static_cast<int>(a.num("lod", 0)), a);
+}
+
 int cmd_demo(const Args& a) {
   if (a.has("help")) {
     std::puts(
@@ -154,7 +232,9 @@ int cmd_demo(const Args& a) {
         "vertex), writes FILE (default build/gv-demo.gv or gv-demo.gv), decodes the file back\n"
         "through the model's stream decoder, and prints the rate, the L2 shape distance to the\n"
         "original meshes and whether every decoded frame matched the encoder's reconstruction bit\n"
-        "for bit. Exit status 1 if any frame differs.");
+        "for bit; then decodes it again through the RTL decoder core under Verilator (gv rtl)\n"
+        "and prints that it matched the model and the core's cycles per frame. Exit status 1 if\n"
+        "any frame differs.");
     return 0;
   }
   const std::string seq = a.str("sequence", "ball");
@@ -214,7 +294,8 @@ int cmd_demo(const Args& a) {
   std::printf("match    %d/%d frames bit-exact with the encoder's reconstruction\n", exact, frames);
   std::printf("error    L2 shape distance %.2f x 1e-4 of the bounding-box diagonal (mean over frames)\n",
               1e4 * sum / std::max<size_t>(1, d.frames.size()));
-  return exact == frames && d.summary.errors == 0 ? 0 : 1;
+  const int rtl = rtl_check(out, back, 0, a);
+  return exact == frames && d.summary.errors == 0 && rtl == 0 ? 0 : 1;
 }
 
 int cmd_synth(const Args& a) {
@@ -680,7 +761,8 @@ void usage() {
       "  encode   mesh animation or prepared folder -> .gv stream\n"
       "  eval     L2 shape distance and bits per vertex of a stream against its original\n"
       "  prepare  mesh animation -> cut, parametrization, stitch table, geometry images\n"
-      "  compare  surface distance (L2, Hausdorff) between two sequences, per frame");
+      "  compare  surface distance (L2, Hausdorff) between two sequences, per frame\n"
+      "  rtl      decode a stream through the RTL decoder core (Verilator) against the model");
 }
 
 }  // namespace
@@ -702,6 +784,7 @@ int main(int argc, char** argv) {
     if (verb == "encode") return cmd_encode(a);
     if (verb == "eval") return cmd_eval(a);
     if (verb == "compare") return cmd_compare(a);
+    if (verb == "rtl") return cmd_rtl(a);
     std::fprintf(stderr, "gv: unknown verb '%s'\n", verb.c_str());
     usage();
     return 2;

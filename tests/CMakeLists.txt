@@ -36,7 +36,7 @@ add_executable(make_vectors vectors/make_vectors.cpp)
 target_link_libraries(make_vectors PRIVATE gv_host)
 
 # Command-line behaviour: help, bad input, exit codes, no partial files.
-add_test(NAME cli_test COMMAND ${CMAKE_COMMAND} -DGV=$<TARGET_FILE:gv> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli
+add_test(NAME cli_test COMMAND ${CMAKE_COMMAND} -DGV=$<TARGET_FILE:gv> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli -DRTL=${GV_BUILD_RTL}
          -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.cmake)
 set_tests_properties(cli_test PROPERTIES LABELS cli)
 
