@@ -170,30 +170,17 @@ int rtl_check(const std::string& path, const std::vector<uint8_t>& stream, int l
   }
   Progress bar("rtl", count);
   const sim::Lockstep r = sim::run_lockstep(stream, lod, opt, &bar);
-  uint64_t cyc[3] = {}, ideal[3] = {}, num[3] = {}, total = 0, total_ideal = 0;
-  for (const auto& f : r.frames) {
-    const int t = static_cast<int>(f.type);
-    cyc[t] += f.cycles.total;
-    ideal[t] += f.ideal;
-    ++num[t];
-    total += f.cycles.total;
-    total_ideal += f.ideal;
-  }
+  const sim::CycleSummary c = sim::summarize(r);
   const int m = lod_size(h.n, lod);
   std::printf("rtl      %zu frames through the RTL decoder core (Verilator, %dx%d, memory latency %d): %s\n", r.frames.size(),
               m, m, opt.latency, r.mismatch.empty() && r.error.empty() ? "every frame matched the model bit for bit" : "FAILED");
   if (!r.mismatch.empty()) std::fprintf(stderr, "%s: %s\n", path.c_str(), r.mismatch.c_str());
   if (!r.error.empty()) std::fprintf(stderr, "%s: %s\n", path.c_str(), r.error.c_str());
-  const char* names = "IPB";
-  for (int t = 0; t < 3; ++t)
-    if (num[t])
-      std::printf("cycles   %c-frames: %llu cycles/frame (kernels' ideal %llu, %.3fx)\n", names[t],
-                  static_cast<unsigned long long>(cyc[t] / num[t]), static_cast<unsigned long long>(ideal[t] / num[t]),
-                  static_cast<double>(cyc[t]) / static_cast<double>(ideal[t]));
-  if (total_ideal)
-    std::printf("cycles   all: %.3fx the ideal; at 24 MHz %.0f frames/s; Verilator %.2f M cycles/s\n",
-                static_cast<double>(total) / static_cast<double>(total_ideal),
-                24e6 * static_cast<double>(r.frames.size()) / static_cast<double>(total), r.sim_cycles / r.sim_seconds / 1e6);
+  if (c.total_ideal) {
+    std::printf("cycles   %s\n", sim::describe(c).c_str());
+    std::printf("cycles   all: %.3fx the kernels' ideal; at 24 MHz %.0f frames/s; Verilator %.2f M cycles/s\n", c.ratio(),
+                24e6 * static_cast<double>(r.frames.size()) / static_cast<double>(c.total), r.sim_cycles / r.sim_seconds / 1e6);
+  }
   return r.mismatch.empty() && r.error.empty() ? 0 : 1;
 #else
   (void)stream;

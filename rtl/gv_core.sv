@@ -668,18 +668,10 @@ module gv_core #(
     end
   end
 
-  // Counters of the step: reset on init, advanced by the read, consume and write fires.
-  always_ff @(posedge clk_i or negedge rst_ni) begin
-    if (!rst_ni) begin
-      ga_i_q <= '0; ga_j_q <= '0; ga_done_q <= 1'b0;
-      ga_base_q <= '0; ga_pos_q <= '0; ga_k_q <= '0; ga_l_q <= '0;
-      gb_w_q <= '0; gb_done_q <= 1'b0;
-      ca_i_q <= '0; ld_patch_q <= '0; ld_chan_q <= '0; ld_sel_q <= '0;
-      rec_valid_q <= 1'b0; beat_q <= '0; pair_lane_q <= 1'b0; pl_q <= '0;
-      half_q <= 1'b0; grp_q <= '0; se_q <= '0;
-      wi_q <= '0; wc_q <= '0; ww_base_q <= '0; ww_pos_q <= '0; ww_k_q <= '0; ww_l_q <= '0;
-      ws_q <= '0; wb_k_q <= '0; w_done_q <= 1'b0;
-    end else if (init_q || flush_q) begin
+  // Counters of the step: cleared on init (every step starts with it, so they need no reset),
+  // advanced by the read, consume and write fires.
+  always_ff @(posedge clk_i) begin
+    if (init_q || flush_q) begin
       ga_i_q <= '0; ga_j_q <= '0; ga_done_q <= 1'b0;
       ga_base_q <= '0; ga_pos_q <= '0; ga_k_q <= '0; ga_l_q <= '0;
       gb_w_q <= '0; gb_done_q <= 1'b0;

@@ -2,14 +2,17 @@
 // sample per clock in, one average per group out:
 //   avg = floor((sum + floor(n/2)) / n),  n = 2..16 members
 // Pairs (nearly every group: complementary seam samples) take (a + b + 1) >>> 1 at full rate.
-// Larger groups (cut-nodes, a handful per frame) divide exactly with a restoring divider, four
-// quotient bits per clock (7 clocks), holding the input meanwhile: no multiplier. Mirrors
+// Larger groups (cut-nodes, a handful per frame) divide exactly with a restoring divider, Radix
+// quotient bits per clock, holding the input meanwhile: no multiplier. Mirrors
 // gv::stitch.
 //
 // Stream in: member values; in_last_i marks a group's last member, with in_count_i = n.
 // Stream out: the group's average and n (the write-back unit stores it at every member).
 module stitch #(
-  parameter int unsigned SampleWidth = 16
+  parameter int unsigned SampleWidth = 16,
+  // Quotient bits per clock of the divider, 1..4: 1 closes 24 MHz on the iCE40 UP5K with room
+  // (a 16-member group then takes 26 clocks; 4 takes 7 clocks but only reaches 18 MHz there).
+  parameter int unsigned Radix = 1
 ) (
   input  logic                          clk_i,
   input  logic                          rst_ni,
@@ -29,7 +32,6 @@ module stitch #(
   localparam int unsigned SumWidth = SampleWidth + 5;
   localparam int unsigned UWidth = SampleWidth + 10;
   localparam logic [UWidth-1:0] BIAS = UWidth'(1) << (SampleWidth + 4);
-  localparam int unsigned Radix = 4;                                    // quotient bits per clock
   localparam int unsigned QWidth = (UWidth + Radix - 1) / Radix * Radix;  // u padded to whole steps
   localparam int unsigned BitIdx = $clog2(QWidth);
 

@@ -1,25 +1,50 @@
 #!/usr/bin/env bash
-# Regenerates docs/hardware.md: co-simulation throughput of every RTL kernel (Verilator) and
-# Yosys synthesis figures for the low-power configuration (65x65 grid, 16 patches) on iCE40 and
-# ECP5. Needs a build (scripts/test.sh) and Debian's yosys. Takes a few minutes.
+# Regenerates docs/hardware.md: the decoder core's cycles per frame and the kernels' throughput in
+# co-simulation (Verilator), Yosys synthesis of every kernel and of the core for the low-power
+# configuration (65x65 grid, 16 patches) on iCE40 and ECP5, and nextpnr-ice40 place-and-route on
+# the iCE40 UP5K of what fits there. Needs a build (scripts/test.sh), Debian's yosys and
+# nextpnr-ice40. Takes about 10 minutes.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-command -v yosys >/dev/null || { echo "hardware: yosys missing (apt-get install yosys)"; exit 1; }
+for t in yosys nextpnr-ice40; do command -v $t >/dev/null || { echo "hardware: $t missing (scripts/setup.sh installs it)"; exit 1; }; done
+for t in build/tests/core_cosim_test build/tests/idwt_cosim_test; do [ -x $t ] || { echo "hardware: $t missing: run scripts/test.sh first"; exit 1; }; done
 W=build/hardware
 mkdir -p "$W"
 OUT=$W/hardware.md.part
+cnt() { awk -v pat="$2" '$1 ~ pat {s += $2} END {print s + 0}' "$1"; }
+
+echo "hardware: co-simulating the core" >&2
+build/tests/core_cosim_test --gtest_filter='CoreCosim.Cycles*:CoreCosim.Memory*:CoreCosim.RealCowheavy*:CoreCosim.Conformance*' \
+  > $W/core_cosim.txt 2>&1 || { cat $W/core_cosim.txt; echo "hardware: core co-simulation failed"; exit 1; }
+
 {
   echo "# Hardware"
   echo
-  echo "Regenerate with \`scripts/hardware.sh\` ($(date -u +%Y-%m-%d), Verilator $(verilator --version | cut -d' ' -f2), $(yosys -V | cut -d' ' -f1-2))."
-  echo "The four kernels are in \`rtl/\` (see \`rtl/README.md\`); each is co-simulated word for word"
-  echo "against the model (\`ctest -L cosim\`). The decoder core that sequences them over frame buffers,"
-  echo "its register map and memory port, and place-and-route are not written yet."
+  echo "Regenerate with \`scripts/hardware.sh\` ($(date -u +%Y-%m-%d), Verilator $(verilator --version | cut -d' ' -f2), $(yosys -V | cut -d' ' -f1-2), $(nextpnr-ice40 --version 2>&1 | head -1))."
+  echo "The kernels and the decoder core are in \`rtl/\` (\`rtl/README.md\`), its register map and memory"
+  echo "port in \`docs/registers.md\`; every figure below comes from this run."
   echo
-  echo "## Throughput in co-simulation"
+  echo "## The decoder core in co-simulation"
   echo
-  echo "Samples per clock with the output always ready (the target is at least 0.9), and Verilator's"
-  echo "simulation speed, from the co-simulation tests:"
+  echo "Whole frames through \`rtl/gv_core.sv\` under Verilator, driven by the firmware"
+  echo "(\`firmware/core_driver.cpp\`) over the memory model of \`rtl/sim/core_sim.cpp\` (read latency 4"
+  echo "clocks unless stated, both ports always ready unless stated), in lockstep with the model: every"
+  echo "frame below matched the model sample for sample. The ideal is the kernels' own work at one"
+  echo "sample per clock each, run one after another: 3·m² per affine pass, 3·m² per blend, 3 × 2g² per"
+  echo "idwt level grid g, 3 × the stitch members (\`rtl/sim/core_sim.hpp\`). The target is 1.25×"
+  echo "at 65², 129² and 257² (ball: I P B frames with local transforms and blends; cowheavy: 6 real"
+  echo "frames, latency 3, ports ready 90% of clocks)."
+  echo
+  echo '```'
+  grep -E '^core ' $W/core_cosim.txt
+  echo '```'
+  echo
+  echo "At 24 MHz the 65² B-frame above (the costliest type) runs at $(awk '/^core ball 65x65/ {for (i = 1; i <= NF; i++) if ($i == "B") {c = $(i+1)}} END {printf "%.0f", 24e6 / c}' $W/core_cosim.txt) frames/s."
+  echo
+  echo "## Kernel throughput in co-simulation"
+  echo
+  echo "Samples per clock with the output always ready (the target is at least 0.9), from the kernel"
+  echo "co-simulation tests:"
   echo
   echo '```'
   for k in idwt affine blend stitch; do
@@ -29,27 +54,87 @@ OUT=$W/hardware.md.part
   echo
   echo "## Synthesis"
   echo
-  echo "Each kernel alone, for the 65x65 configuration (idwt lines up to 65 samples, 16 patches),"
-  echo "\`synth_ice40 -dsp\` and \`synth_ecp5\`. For scale, the iCE40 UP5K has 5280 LUT4, 5280 flip-flops,"
-  echo "8 SB_MAC16 DSPs and 30 EBR block RAMs plus 128 KiB SPRAM."
+  echo "The 65x65 configuration (idwt lines up to 65 samples, 16 patches), \`synth_ice40 -dsp\` and"
+  echo "\`synth_ecp5\`. For scale, the iCE40 UP5K has 5280 LUT4, 5280 flip-flops, 8 SB_MAC16 DSPs and 30"
+  echo "EBR block RAMs plus 128 KiB SPRAM; the ECP5-85F has 84 000 LUT4 and 156 MULT18."
   echo
-  echo "| kernel | iCE40 LUT4 | iCE40 FF | iCE40 SB_MAC16 | iCE40 EBR | ECP5 LUT4 | ECP5 FF | ECP5 MULT18 |"
+  echo "| design | iCE40 LUT4 | iCE40 FF | iCE40 SB_MAC16 | iCE40 EBR | ECP5 LUT4 | ECP5 FF | ECP5 MULT18 |"
   echo "|---|---|---|---|---|---|---|---|"
 } > "$OUT"
-for k in idwt affine blend stitch; do
-  F="rtl/$k.sv"
+# The core's own logic (sequencer, registers, queues) is synthesized with the kernels as black
+# boxes; flattening the whole core makes Yosys run for over half an hour, so the core's total is
+# the sum of its separately synthesized parts.
+rm -f $W/fit.txt.part
+tot=(0 0 0 0 0 0 0)
+for k in idwt affine blend stitch gv_core; do
   case $k in
-    blend|affine) P="chparam -set PatchBits 4 $k;"; F="$F rtl/patch_mix.sv" ;;
-    idwt) P="chparam -set MaxHalf 32 -set LenBits 8 $k;" ;;
-    *) P="" ;;
+    blend|affine) F="read_verilog -sv rtl/$k.sv rtl/patch_mix.sv"; P="chparam -set PatchBits 4 $k;" ;;
+    idwt) F="read_verilog -sv rtl/$k.sv"; P="chparam -set MaxHalf 32 -set LenBits 13 $k;" ;;
+    gv_core) F="read_verilog -sv rtl/gv_core.sv rtl/fifo_sync.sv; read_verilog -sv -lib rtl/affine.sv rtl/blend.sv rtl/idwt.sv rtl/stitch.sv"
+             P="chparam -set MaxHalf 32 -set PatchBits 4 $k;" ;;
+    *) F="read_verilog -sv rtl/$k.sv"; P="" ;;
   esac
   echo "hardware: synthesizing $k" >&2
-  yosys -q -p "read_verilog -sv $F; $P synth_ice40 -dsp -top $k; tee -o $W/ice40_$k.txt stat" >/dev/null 2>&1
-  yosys -q -p "read_verilog -sv $F; $P synth_ecp5 -top $k; tee -o $W/ecp5_$k.txt stat" >/dev/null 2>&1
-  cnt() { awk -v pat="$2" '$1 ~ pat {s += $2} END {print s + 0}' "$1"; }
-  il=$(cnt $W/ice40_$k.txt '^SB_LUT4$'); iff=$(cnt $W/ice40_$k.txt '^SB_DFF'); im=$(cnt $W/ice40_$k.txt '^SB_MAC16$'); ir=$(cnt $W/ice40_$k.txt '^SB_RAM40')
-  el=$(cnt $W/ecp5_$k.txt '^LUT4$'); ef=$(cnt $W/ecp5_$k.txt '^TRELLIS_FF$'); em=$(cnt $W/ecp5_$k.txt '^MULT18X18D$')
-  echo "| \`$k\` | $il | $iff | $im | $ir | $el | $ef | $em |" >> "$OUT"
+  yosys -q -p "$F; $P synth_ice40 -dsp -top $k; tee -o $W/ice40_$k.txt stat" >/dev/null 2>&1 &
+  yosys -q -p "$F; $P synth_ecp5 -top $k; tee -o $W/ecp5_$k.txt stat" >/dev/null 2>&1 &
+  wait
+  v=($(cnt $W/ice40_$k.txt '^SB_LUT4$') $(cnt $W/ice40_$k.txt '^SB_DFF') $(cnt $W/ice40_$k.txt '^SB_MAC16$') $(cnt $W/ice40_$k.txt '^SB_RAM40')
+     $(cnt $W/ecp5_$k.txt '^LUT4$') $(cnt $W/ecp5_$k.txt '^TRELLIS_FF$') $(cnt $W/ecp5_$k.txt '^MULT18X18D$'))
+  for i in 0 1 2 3 4 5 6; do tot[$i]=$((tot[$i] + v[$i])); done
+  name="\`$k\`"; [ $k = gv_core ] && name="\`gv_core\` without its kernels (sequencer, registers, queues)"
+  echo "| $name | ${v[0]} | ${v[1]} | ${v[2]} | ${v[3]} | ${v[4]} | ${v[5]} | ${v[6]} |" >> "$OUT"
+  echo "$k ${v[0]} ${v[2]} ${v[3]}" >> $W/fit.txt.part
 done
+echo "| **the core, in all** | **${tot[0]}** | **${tot[1]}** | **${tot[2]}** | **${tot[3]}** | **${tot[4]}** | **${tot[5]}** | **${tot[6]}** |" >> "$OUT"
+echo "core ${tot[0]} ${tot[2]} ${tot[3]}" >> $W/fit.txt.part
+mv $W/fit.txt.part $W/fit.txt
+
+echo "hardware: place and route on the UP5K" >&2
+yosys -q -p "read_verilog -sv rtl/pnr/stitch_pnr.sv rtl/stitch.sv; synth_ice40 -dsp -top stitch_pnr -json $W/stitch_pnr.json" >/dev/null 2>&1
+nextpnr-ice40 --up5k --package sg48 --json $W/stitch_pnr.json --pcf-allow-unconstrained --freq 24 --seed 1 \
+  --asc $W/stitch_pnr.asc > $W/stitch_pnr.log 2>&1 || true
+lc=$(grep -m1 'ICESTORM_LC:' $W/stitch_pnr.log | awk '{print $2}' | tr -d '/')
+fmax=$(grep 'Max frequency for clock' $W/stitch_pnr.log | tail -1 | sed -E 's/.*: ([0-9.]+) MHz.*/\1/')
+{
+  echo
+  echo "## Place and route on the iCE40 UP5K"
+  echo
+  echo "\`nextpnr-ice40 --up5k --package sg48 --freq 24\` (seed 1). Each design is wrapped in a harness"
+  echo "(\`rtl/pnr/\`) that feeds its inputs from a shift register and folds its registered outputs into"
+  echo "one pin, so it needs four pins and is timed register to register."
+  echo
+  echo "| design | fits the UP5K (Yosys LUT4 ≤ 5280, SB_MAC16 ≤ 8, EBR ≤ 30) | logic cells after P&R | fmax |"
+  echo "|---|---|---|---|"
+  while read -r k l m r; do
+    if [ "$l" -le 5280 ] && [ "$m" -le 8 ] && [ "$r" -le 30 ]; then fits=yes; else fits="no: $l LUT4, $m SB_MAC16"; fi
+    if [ "$k" = stitch ]; then echo "| \`$k\` | $fits | $lc of 5280 | **$fmax MHz** |"; else echo "| \`$k\` | $fits | | |"; fi
+  done < $W/fit.txt
+  cat <<'TEXT'
+
+## The 65² core and the UP5K
+
+The core does not fit the UP5K, and only `stitch` of the kernels does (it closes 24 MHz). What the
+numbers above say, and what a UP5K core has to change:
+
+- **Logic.** The kernels keep their working sets in flip-flops read through wide multiplexers:
+  `idwt` holds three line slots of 33 + 32 samples × 24 bits and reads eight taps at arbitrary
+  mirrored positions every clock; `affine` and `blend` read four patches' coefficients (160 bits
+  each for affine) per clock out of a 16-patch table. Yosys cannot map such arrays to EBR (one
+  synchronous read port each), so they become LUTs: the idwt and affine alone are several times the
+  UP5K. The way out is structural, not a tuning: `idwt` as a streaming lifting pipeline (lines
+  arrive in order, so each lifting step needs only a few samples of history and the symmetric
+  extension at the ends comes from that history: registers, no line memory), and the affine/blend
+  coefficient tables in EBR read over several clocks.
+- **Time.** There is room to trade clocks for area: 30 frames/s at 24 MHz allows 800 000 clocks per
+  frame, about ten times the measured B-frame above, so each kernel can take several clocks per
+  sample with one time-multiplexed SB_MAC16 instead of 12–28 parallel multipliers.
+- **Memory.** 128 KiB of SPRAM does not hold today's buffer plan at 65² (five frame buffers of
+  25 350 B, three 16 900 B coefficient planes, a 33 800 B weight table: about 216 KB). Three frame
+  buffers (two references and the output: 76 050 B), one coefficient plane at a time (16 900 B,
+  the firmware decoding the next channel while the core transforms this one) and the weights
+  (33 800 B) make 126 750 B, which fits with 4 KB for the coefficient tables and member list, if
+  the prediction is computed inside the last idwt pass instead of into its own buffers.
+TEXT
+} >> "$OUT"
 mv "$OUT" docs/hardware.md
 echo "hardware: wrote docs/hardware.md" >&2

@@ -149,6 +149,33 @@ uint64_t ideal_cycles(const SequenceHeader& h, const FrameHeader& fh, int lod, u
 
 }  // namespace
 
+CycleSummary summarize(const Lockstep& r) {
+  CycleSummary s;
+  for (const auto& f : r.frames) {
+    const int t = static_cast<int>(f.type);
+    s.cycles[t] += f.cycles.total;
+    s.ideal[t] += f.ideal;
+    ++s.frames[t];
+    s.total += f.cycles.total;
+    s.total_ideal += f.ideal;
+  }
+  return s;
+}
+
+std::string describe(const CycleSummary& s) {
+  std::string out;
+  char buf[128];
+  for (int t = 0; t < 3; ++t) {
+    if (!s.frames[t]) continue;
+    std::snprintf(buf, sizeof buf, "%s%c %llu cycles/frame (ideal %llu, %.3fx)", out.empty() ? "" : ", ", "IPB"[t],
+                  static_cast<unsigned long long>(s.cycles[t] / s.frames[t]),
+                  static_cast<unsigned long long>(s.ideal[t] / s.frames[t]),
+                  static_cast<double>(s.cycles[t]) / static_cast<double>(s.ideal[t]));
+    out += buf;
+  }
+  return out;
+}
+
 Lockstep run_lockstep(const std::vector<uint8_t>& stream, int lod, const MemoryOptions& opt, Progress* progress) {
   Lockstep r;
   const auto t0 = std::chrono::steady_clock::now();

@@ -88,6 +88,15 @@ struct Lockstep {
   uint64_t sim_cycles = 0;
   double sim_seconds = 0;
 };
+// Cycles per frame type (I, P, B) and in all, against the ideal.
+struct CycleSummary {
+  uint64_t cycles[3] = {}, ideal[3] = {}, frames[3] = {}, total = 0, total_ideal = 0;
+  double ratio() const { return total_ideal ? static_cast<double>(total) / static_cast<double>(total_ideal) : 0; }
+};
+CycleSummary summarize(const Lockstep& r);
+// "I 37236 cycles/frame (ideal 35016, 1.063x), P ...": the per-type part of a report line.
+std::string describe(const CycleSummary& s);
+
 Lockstep run_lockstep(const std::vector<uint8_t>& stream, int lod, const MemoryOptions& opt = {},
                       Progress* progress = nullptr);
 

@@ -39,24 +39,10 @@ std::string md5_text(const sim::Lockstep& r) {
 
 // Cycles against the ideal, per frame type, and the simulation speed.
 double report(const char* what, const sim::Lockstep& r) {
-  uint64_t cyc[3] = {}, ideal[3] = {}, count[3] = {}, total = 0, total_ideal = 0;
-  for (const auto& f : r.frames) {
-    const int t = static_cast<int>(f.type);
-    cyc[t] += f.cycles.total;
-    ideal[t] += f.ideal;
-    ++count[t];
-    total += f.cycles.total;
-    total_ideal += f.ideal;
-  }
-  std::printf("core %s: %zu frames", what, r.frames.size());
-  const char* names = "IPB";
-  for (int t = 0; t < 3; ++t)
-    if (count[t])
-      std::printf(", %c %llu cycles/frame (ideal %llu, %.3fx)", names[t], static_cast<unsigned long long>(cyc[t] / count[t]),
-                  static_cast<unsigned long long>(ideal[t] / count[t]), static_cast<double>(cyc[t]) / ideal[t]);
-  const double ratio = static_cast<double>(total) / static_cast<double>(total_ideal);
-  std::printf("; all %.3fx the ideal; Verilator %.2f M cycles/s\n", ratio, r.sim_cycles / r.sim_seconds / 1e6);
-  return ratio;
+  const sim::CycleSummary c = sim::summarize(r);
+  std::printf("core %s: %zu frames, %s; all %.3fx the ideal; Verilator %.2f M cycles/s\n", what, r.frames.size(),
+              sim::describe(c).c_str(), c.ratio(), r.sim_cycles / r.sim_seconds / 1e6);
+  return c.ratio();
 }
 
 void expect_clean(const sim::Lockstep& r, const std::string& what) {
