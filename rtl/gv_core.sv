@@ -18,7 +18,7 @@
 // queue and credit, so a slow stream (the prediction read by the last idwt pass, the member list)
 // never blocks the other.
 module gv_core #(
-  parameter int unsigned MaxHalf = 128,   // idwt lines up to 2 * MaxHalf + 1 samples
+  parameter int unsigned MaxGrid = 1023,  // largest grid side M (sample indices have 20 bits)
   parameter int unsigned PatchBits = 8,   // up to 2^PatchBits patches
   parameter int unsigned RspDepth = 8     // responses queued per read stream: > memory latency + 1 for full rate
 ) (
@@ -49,7 +49,6 @@ module gv_core #(
   localparam int unsigned LenBits = 13;
   localparam int unsigned IdxBits = 20;       // sample index within a plane: grids up to 1023^2
   localparam int unsigned CntBits = $clog2(RspDepth) + 2;
-  localparam int unsigned MaxGrid = 2 * MaxHalf + 1;
   localparam logic [31:0] CORE_ID = 32'h6776_0001;  // "gv", register map version 1
 
   // ------------------------------------------------------------------------------------------
@@ -346,7 +345,7 @@ module gv_core #(
   logic                        eng_in_valid, eng_in_ready, eng_out_valid, eng_out_ready;
   logic signed [CoefWidth-1:0] eng_out;
   assign eng_in_valid = step_q == S_IDWT && !bypass && !a_empty && !init_q;
-  idwt #(.DataWidth(CoefWidth), .MaxHalf(MaxHalf), .LenBits(LenBits)) u_idwt (
+  idwt #(.DataWidth(CoefWidth), .LenBits(LenBits)) u_idwt (
     .clk_i, .rst_ni(rst_ni && !flush_q),
     .filter_i(filter), .bit_depth_i(bit_depth), .len_i(g),
     .in_valid_i(eng_in_valid), .in_ready_o(eng_in_ready), .in_data_i(cw_coef),

@@ -69,9 +69,9 @@ tot=(0 0 0 0 0 0 0)
 for k in idwt affine blend stitch gv_core; do
   case $k in
     blend|affine) F="read_verilog -sv rtl/$k.sv rtl/patch_mix.sv"; P="chparam -set PatchBits 4 $k;" ;;
-    idwt) F="read_verilog -sv rtl/$k.sv"; P="chparam -set MaxHalf 32 -set LenBits 13 $k;" ;;
+    idwt) F="read_verilog -sv rtl/$k.sv"; P="chparam -set LenBits 13 $k;" ;;
     gv_core) F="read_verilog -sv rtl/gv_core.sv rtl/fifo_sync.sv; read_verilog -sv -lib rtl/affine.sv rtl/blend.sv rtl/idwt.sv rtl/stitch.sv"
-             P="chparam -set MaxHalf 32 -set PatchBits 4 $k;" ;;
+             P="chparam -set PatchBits 4 $k;" ;;
     *) F="read_verilog -sv rtl/$k.sv"; P="" ;;
   esac
   echo "hardware: synthesizing $k" >&2

@@ -78,4 +78,10 @@ if(GV_BUILD_RTL)
   gtest_discover_tests(core_cosim_test PROPERTIES LABELS cosim DISCOVERY_TIMEOUT 60)
   add_test(NAME gv_core_lint COMMAND verilator --lint-only -Wall --top-module gv_core ${GV_CORE_SV})
   set_tests_properties(gv_core_lint PROPERTIES LABELS lint)
+  # The place-and-route harnesses of scripts/hardware.sh.
+  foreach(k idwt stitch)
+    add_test(NAME ${k}_pnr_lint COMMAND verilator --lint-only -Wall --top-module ${k}_pnr
+             ${PROJECT_SOURCE_DIR}/rtl/pnr/${k}_pnr.sv ${PROJECT_SOURCE_DIR}/rtl/${k}.sv)
+    set_tests_properties(${k}_pnr_lint PROPERTIES LABELS lint)
+  endforeach()
 endif()
