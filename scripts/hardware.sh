@@ -90,44 +90,58 @@ echo "core ${tot[0]} ${tot[2]} ${tot[3]}" >> $W/fit.txt.part
 mv $W/fit.txt.part $W/fit.txt
 
 echo "hardware: place and route on the UP5K" >&2
-yosys -q -p "read_verilog -sv rtl/pnr/stitch_pnr.sv rtl/stitch.sv; synth_ice40 -dsp -top stitch_pnr -json $W/stitch_pnr.json" >/dev/null 2>&1
-nextpnr-ice40 --up5k --package sg48 --json $W/stitch_pnr.json --pcf-allow-unconstrained --freq 24 --seed 1 \
-  --asc $W/stitch_pnr.asc > $W/stitch_pnr.log 2>&1 || true
-lc=$(grep -m1 'ICESTORM_LC:' $W/stitch_pnr.log | awk '{print $2}' | tr -d '/')
-fmax=$(grep 'Max frequency for clock' $W/stitch_pnr.log | tail -1 | sed -E 's/.*: ([0-9.]+) MHz.*/\1/')
+declare -A PNR
+for k in idwt stitch; do
+  yosys -q -p "read_verilog -sv rtl/pnr/${k}_pnr.sv rtl/$k.sv; synth_ice40 -dsp -top ${k}_pnr -json $W/${k}_pnr.json" >/dev/null 2>&1
+  f=""
+  for seed in 1 2 3; do
+    nextpnr-ice40 --up5k --package sg48 --json $W/${k}_pnr.json --pcf-allow-unconstrained --freq 24 --seed $seed \
+      --asc $W/${k}_pnr_$seed.asc > $W/${k}_pnr_$seed.log 2>&1 || true
+    f="$f${f:+ / }$(grep 'Max frequency for clock' $W/${k}_pnr_$seed.log | tail -1 | sed -E 's/.*: ([0-9.]+) MHz.*/\1/')"
+  done
+  lc=$(grep -m1 'ICESTORM_LC:' $W/${k}_pnr_1.log | awk '{print $2}' | tr -d '/')
+  ram=$(grep -m1 'ICESTORM_RAM:' $W/${k}_pnr_1.log | awk '{print $2}' | tr -d '/')
+  PNR[$k]="$lc of 5280 | $ram of 30 | $f MHz"
+done
 {
   echo
   echo "## Place and route on the iCE40 UP5K"
   echo
-  echo "\`nextpnr-ice40 --up5k --package sg48 --freq 24\` (seed 1). Each design is wrapped in a harness"
-  echo "(\`rtl/pnr/\`) that feeds its inputs from a shift register and folds its registered outputs into"
-  echo "one pin, so it needs four pins and is timed register to register."
+  echo "\`nextpnr-ice40 --up5k --package sg48 --freq 24\`, seeds 1, 2 and 3 (the last post-route figure of"
+  echo "each). Each design is wrapped in a harness (\`rtl/pnr/\`) that feeds its inputs from a shift"
+  echo "register and folds its registered outputs into one pin, so it needs four pins and is timed"
+  echo "register to register; the harness's own flip-flops are included in the cell counts."
   echo
-  echo "| design | fits the UP5K (Yosys LUT4 ≤ 5280, SB_MAC16 ≤ 8, EBR ≤ 30) | logic cells after P&R | fmax |"
-  echo "|---|---|---|---|"
+  echo "| design | fits the UP5K by Yosys (LUT4 ≤ 5280, SB_MAC16 ≤ 8, EBR ≤ 30) | logic cells | EBR | fmax, seeds 1 / 2 / 3 |"
+  echo "|---|---|---|---|---|"
   while read -r k l m r; do
-    if [ "$l" -le 5280 ] && [ "$m" -le 8 ] && [ "$r" -le 30 ]; then fits=yes; else fits="no: $l LUT4, $m SB_MAC16"; fi
-    if [ "$k" = stitch ]; then echo "| \`$k\` | $fits | $lc of 5280 | **$fmax MHz** |"; else echo "| \`$k\` | $fits | | |"; fi
+    if [ "$l" -le 5280 ] && [ "$m" -le 8 ] && [ "$r" -le 30 ]; then fits=yes; else fits="no: $l LUT4, $m SB_MAC16, $r EBR"; fi
+    if [ -n "${PNR[$k]:-}" ]; then echo "| \`$k\` | $fits | ${PNR[$k]} |"; else echo "| \`$k\` | $fits | | | |"; fi
   done < $W/fit.txt
   cat <<'TEXT'
 
 ## The 65² core and the UP5K
 
-The core does not fit the UP5K, and only `stitch` of the kernels does (it closes 24 MHz). What the
-numbers above say, and what a UP5K core has to change:
+The whole core does not fit the UP5K yet. Two of its four kernels do, each closing 24 MHz:
+`stitch`, and `idwt` since it became a streaming engine. What the numbers above say, and what the
+rest has to change:
 
-- **Logic.** The kernels keep their working sets in flip-flops read through wide multiplexers:
-  `idwt` holds three line slots of 33 + 32 samples × 24 bits and reads eight taps at arbitrary
-  mirrored positions every clock; `affine` and `blend` read four patches' coefficients (160 bits
-  each for affine) per clock out of a 16-patch table. Yosys cannot map such arrays to EBR (one
-  synchronous read port each), so they become LUTs: the idwt and affine alone are several times the
-  UP5K. The way out is structural, not a tuning: `idwt` as a streaming lifting pipeline (lines
-  arrive in order, so each lifting step needs only a few samples of history and the symmetric
-  extension at the ends comes from that history: registers, no line memory), and the affine/blend
-  coefficient tables in EBR read over several clocks.
-- **Time.** There is room to trade clocks for area: 30 frames/s at 24 MHz allows 800 000 clocks per
-  frame, about ten times the measured B-frame above, so each kernel can take several clocks per
-  sample with one time-multiplexed SB_MAC16 instead of 12–28 parallel multipliers.
+- **idwt** keeps no line memory: lines arrive in order and each lifting step reads a few
+  neighbours, so it holds a 16-sample ring of raw samples, a 16-sample ring of updated s'
+  samples and a queue of d samples, in EBR; the symmetric extension reads mirrored positions
+  through constant offset tables. The earlier line engine, three full line slots read at eight
+  mirrored taps per clock, took 25 780 LUT4 at 65² (see the git history of this file); this one needs about 1 700
+  LUT4 and 20 EBR at any grid size.
+- **affine and blend** still evaluate four patches per clock with 12 (affine) and 8 (blend)
+  parallel products and read their coefficient tables through wide multiplexers: tens of
+  thousands of LUT4 and 20–28 SB_MAC16. There is room to trade clocks for area: 30 frames/s at
+  24 MHz allows 800 000 clocks per frame, about ten times the measured B-frame above, so a UP5K
+  variant can take 12–16 clocks per channel sample through one SB_MAC16 with its table in EBR
+  (a 65² B-frame would then cost about 590 000 clocks).
+- **The sequencer** (registers, read queues, address arithmetic, 64-bit ports) is about 6 100
+  LUT4 and 4 000 flip-flops by itself: its queues and configuration live in flip-flops and every
+  address is 32 bits wide. A UP5K sequencer would use 17-bit addresses into the SPRAM, a 16-bit
+  memory port and queues in EBR.
 - **Memory.** 128 KiB of SPRAM does not hold today's buffer plan at 65² (five frame buffers of
   25 350 B, three 16 900 B coefficient planes, a 33 800 B weight table: about 216 KB). Three frame
   buffers (two references and the output: 76 050 B), one coefficient plane at a time (16 900 B,
