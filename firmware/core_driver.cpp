@@ -167,8 +167,7 @@ Status CoreDriver::decode_frame(const uint8_t* payload, size_t len, DecodedFrame
   const int nrefs = fh.type == FrameType::kB ? 2 : (fh.type == FrameType::kP ? 1 : 0);
   int ref[2] = {-1, -1};
   for (int r = 0; r < nrefs; ++r) {
-    for (int s = 1; s >= 0 && ref[r] < 0; --s)
-      if (slot_[s] >= 0 && slot_display_[s] == fh.ref[r]) ref[r] = slot_[s];
+    ref[r] = refs_.find(fh.ref[r]);
     if (ref[r] < 0) return Status::kBadReference;
   }
   st = parse_side(h_, fh, affine_[0], affine_[1], blendc_);
@@ -184,8 +183,7 @@ Status CoreDriver::decode_frame(const uint8_t* payload, size_t len, DecodedFrame
   }
 
   // Buffers: the reconstruction goes to the store that is not a reference (§13).
-  int dst = 0;
-  while (dst == slot_[0] || dst == slot_[1]) ++dst;
+  const int dst = refs_.free_store();
   const uint32_t pred = frame_addr(3), p1 = frame_addr(4);
   uint32_t ops = 0, src[2] = {0, 0};
   uint32_t counts = 0;
@@ -244,12 +242,7 @@ Status CoreDriver::decode_frame(const uint8_t* payload, size_t len, DecodedFrame
   cycles_ = CoreCycles{bus_.read(bus_.ctx, kCycles), bus_.read(bus_.ctx, kCycPred), bus_.read(bus_.ctx, kCycIdwt),
                        bus_.read(bus_.ctx, kCycStitch)};
 
-  if (fh.type != FrameType::kB) {
-    slot_[0] = slot_[1];
-    slot_display_[0] = slot_display_[1];
-    slot_[1] = dst;
-    slot_display_[1] = fh.display;
-  }
+  if (fh.type != FrameType::kB) refs_.push(dst, fh.display);
   out->display = fh.display;
   out->type = fh.type;
   out->n = m_;

@@ -58,7 +58,7 @@ class CoreDriver {
   // Decodes one frame packet payload through the core. On error the references are unchanged.
   // kHardwareFault: the core reported an error or did not finish (core_error() says which).
   Status decode_frame(const uint8_t* payload, size_t len, DecodedFrame* out);
-  void reset_references() { slot_[0] = slot_[1] = -1; }
+  void reset_references() { refs_.reset(); }
   const CoreCycles& cycles() const { return cycles_; }
   // Plane c of the last P/B-frame's prediction, as the core left it in shared memory.
   const Sample* prediction(int c) const { return plane_ptr(pred_from_, c); }
@@ -81,8 +81,7 @@ class CoreDriver {
   int32_t affine_[2][kMaxPatchGrid * kMaxPatchGrid * kAffineCoefs] = {};
   int32_t blendc_[kMaxPatchGrid * kMaxPatchGrid * kBlendCoefs] = {};
   int32_t centers_[2][kMaxPatchGrid * kMaxPatchGrid * kChannels] = {};
-  int slot_[2] = {-1, -1};
-  uint32_t slot_display_[2] = {};
+  RefBuffer refs_;
   CoreCycles cycles_{};
   uint32_t pred_from_ = 0;
   uint32_t error_ = 0;

@@ -371,7 +371,7 @@ Trial StreamEncoder::trial(const FramePlan& plan, const Frame& target, double cu
   t.plan = plan;
   auto run = [&]() {
     t.payload = write_frame_payload(fp);
-    const Decoder::RefState saved = dec_->refs();
+    const RefBuffer saved = dec_->refs();
     DecodedFrame df;
     const Status st = dec_->decode_frame(t.payload.data(), t.payload.size(), &df);
     dec_->set_refs(saved);

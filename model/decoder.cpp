@@ -111,18 +111,12 @@ Status Decoder::start(const SequenceHeader& h, int lod, uint8_t* ws, size_t ws_l
   return Status::kOk;
 }
 
-int Decoder::find_ref(uint32_t display) const {
-  for (int s = 1; s >= 0; --s)
-    if (slot_[s] >= 0 && slot_display_[s] == display) return slot_[s];
-  return -1;
-}
-
 Status Decoder::predict(const FrameHeader& fh, const Sample* const** pred) {
   if (!started_) return Status::kNoSequenceHeader;
   int ref[2] = {-1, -1};
   const int nrefs = fh.type == FrameType::kB ? 2 : (fh.type == FrameType::kP ? 1 : 0);
   for (int r = 0; r < nrefs; ++r) {
-    ref[r] = find_ref(fh.ref[r]);
+    ref[r] = refs_.find(fh.ref[r]);
     if (ref[r] < 0) return Status::kBadReference;
   }
   const Status st = parse_side(h_, fh, affine_[0], affine_[1], blend_);
@@ -163,8 +157,7 @@ Status Decoder::decode_frame(const uint8_t* payload, size_t len, DecodedFrame* o
   if (st != Status::kOk) return st;
 
   const int bd = h_.bit_depth;
-  int dst = 0;
-  while (dst == slot_[0] || dst == slot_[1]) ++dst;
+  const int dst = refs_.free_store();
   Sample* const* rec = store_[dst];
   const size_t marea = static_cast<size_t>(m_) * m_;
   const int32_t lo = sample_min(bd), hi = sample_max(bd);
@@ -185,12 +178,7 @@ Status Decoder::decode_frame(const uint8_t* payload, size_t len, DecodedFrame* o
   }
   stitch(rec, plan_);
 
-  if (fh.type != FrameType::kB) {
-    slot_[0] = slot_[1];
-    slot_display_[0] = slot_display_[1];
-    slot_[1] = dst;
-    slot_display_[1] = fh.display;
-  }
+  if (fh.type != FrameType::kB) refs_.push(dst, fh.display);
   out->display = fh.display;
   out->type = fh.type;
   out->n = m_;

@@ -10,6 +10,34 @@
 
 namespace gv {
 
+// The reference buffer of §13: which of three frame stores hold the older (slot 0) and the newer
+// (slot 1) reference, and their display indices. Shared by the model's decoder and the firmware
+// that drives the hardware core, so both apply the same rules.
+struct RefBuffer {
+  int slot[2] = {-1, -1};
+  uint32_t display[2] = {};
+  // The store holding display index `d` (the newer reference first), or -1.
+  int find(uint32_t d) const {
+    for (int s = 1; s >= 0; --s)
+      if (slot[s] >= 0 && display[s] == d) return slot[s];
+    return -1;
+  }
+  // The store a new frame is decoded into: the first that is not a reference.
+  int free_store() const {
+    int dst = 0;
+    while (dst == slot[0] || dst == slot[1]) ++dst;
+    return dst;
+  }
+  // After an I- or P-frame decoded into `store`: it becomes the newer reference.
+  void push(int store, uint32_t d) {
+    slot[0] = slot[1];
+    display[0] = display[1];
+    slot[1] = store;
+    display[1] = d;
+  }
+  void reset() { slot[0] = slot[1] = -1; }
+};
+
 struct DecodedFrame {
   uint32_t display;
   FrameType type;
@@ -31,26 +59,16 @@ class Decoder {
   // half of decode_frame, exposed so the encoder predicts exactly as every decoder does.
   // Valid until the next predict/decode_frame call.
   Status predict(const FrameHeader& fh, const Sample* const** pred);
-  void reset_references() { slot_[0] = slot_[1] = -1; }
+  void reset_references() { refs_.reset(); }
   // The reference buffer's state, to undo a trial decode (encoder rate-distortion search): a
   // decode writes only into the store that is not a reference, so restoring this is exact.
-  struct RefState {
-    int slot[2];
-    uint32_t display[2];
-  };
-  RefState refs() const { return {{slot_[0], slot_[1]}, {slot_display_[0], slot_display_[1]}}; }
-  void set_refs(const RefState& s) {
-    slot_[0] = s.slot[0];
-    slot_[1] = s.slot[1];
-    slot_display_[0] = s.display[0];
-    slot_display_[1] = s.display[1];
-  }
+  const RefBuffer& refs() const { return refs_; }
+  void set_refs(const RefBuffer& r) { refs_ = r; }
   const SequenceHeader& header() const { return h_; }
   int lod() const { return lod_; }
   bool started() const { return started_; }
 
  private:
-  int find_ref(uint32_t display) const;
   SequenceHeader h_{};
   int lod_ = 0, m_ = 0;
   bool started_ = false;
@@ -67,8 +85,7 @@ class Decoder {
   int32_t* affine_[2] = {};
   int32_t* blend_ = nullptr;
   int32_t centers_[2][kMaxPatchGrid * kMaxPatchGrid * kChannels] = {};
-  int slot_[2] = {-1, -1};          // store index of the older and the newer reference
-  uint32_t slot_display_[2] = {};
+  RefBuffer refs_;
 };
 
 // Receives the stream decoder's output, in decode order.
