@@ -54,7 +54,7 @@ build/tests/core_cosim_test --gtest_filter='CoreCosim.Cycles*:CoreCosim.Memory*:
   echo
   echo "## Synthesis"
   echo
-  echo "The 65x65 configuration (idwt lines up to 65 samples, 16 patches), \`synth_ice40 -dsp\` and"
+  echo "The 65x65 configuration (16 patches; the idwt has no size parameter), \`synth_ice40 -dsp\` and"
   echo "\`synth_ecp5\`. For scale, the iCE40 UP5K has 5280 LUT4, 5280 flip-flops, 8 SB_MAC16 DSPs and 30"
   echo "EBR block RAMs plus 128 KiB SPRAM; the ECP5-85F has 84 000 LUT4 and 156 MULT18."
   echo
@@ -99,8 +99,8 @@ for k in idwt stitch; do
       --asc $W/${k}_pnr_$seed.asc > $W/${k}_pnr_$seed.log 2>&1 || true
     f="$f${f:+ / }$(grep 'Max frequency for clock' $W/${k}_pnr_$seed.log | tail -1 | sed -E 's/.*: ([0-9.]+) MHz.*/\1/')"
   done
-  lc=$(grep -m1 'ICESTORM_LC:' $W/${k}_pnr_1.log | awk '{print $2}' | tr -d '/')
-  ram=$(grep -m1 'ICESTORM_RAM:' $W/${k}_pnr_1.log | awk '{print $2}' | tr -d '/')
+  lc=$(grep -m1 'ICESTORM_LC:' $W/${k}_pnr_1.log | sed -E 's/.*ICESTORM_LC: *([0-9]+).*/\1/')
+  ram=$(grep -m1 'ICESTORM_RAM:' $W/${k}_pnr_1.log | sed -E 's/.*ICESTORM_RAM: *([0-9]+).*/\1/')
   PNR[$k]="$lc of 5280 | $ram of 30 | $f MHz"
 done
 {
@@ -130,8 +130,9 @@ rest has to change:
   neighbours, so it holds a 16-sample ring of raw samples, a 16-sample ring of updated s'
   samples and a queue of d samples, in EBR; the symmetric extension reads mirrored positions
   through constant offset tables. The earlier line engine, three full line slots read at eight
-  mirrored taps per clock, took 25 780 LUT4 at 65² (see the git history of this file); this one needs about 1 700
-  LUT4 and 20 EBR at any grid size.
+  mirrored taps per clock, took 25 780 LUT4 at 65² (see the git history of this file); this
+  one needs about 1 900 LUT4 and 20 EBR at any grid size. Its deeper pipelines cost a little at
+  small grids (the 17² streams above run at 1.3× the ideal: each pass boundary drains them).
 - **affine and blend** still evaluate four patches per clock with 12 (affine) and 8 (blend)
   parallel products and read their coefficient tables through wide multiplexers: tens of
   thousands of LUT4 and 20–28 SB_MAC16. There is room to trade clocks for area: 30 frames/s at
