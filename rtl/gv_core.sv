@@ -20,7 +20,7 @@
 module gv_core #(
   parameter int unsigned MaxGrid = 1023,  // largest grid side M (sample indices have 20 bits)
   parameter int unsigned PatchBits = 8,   // up to 2^PatchBits patches
-  parameter int unsigned RspDepth = 8     // responses queued per read stream: > memory latency + 1 for full rate
+  parameter int unsigned RspDepth = 8     // responses queued per read stream: full rate up to a latency of RspDepth / 2
 ) (
   input  logic        clk_i,
   input  logic        rst_ni,

@@ -3,7 +3,7 @@
 # co-simulation (Verilator), Yosys synthesis of every kernel and of the core for the low-power
 # configuration (65x65 grid, 16 patches) on iCE40 and ECP5, and nextpnr-ice40 place-and-route on
 # the iCE40 UP5K of what fits there. Needs a build (scripts/test.sh), Debian's yosys and
-# nextpnr-ice40. Takes about 10 minutes.
+# nextpnr-ice40. Takes about 15 minutes (Yosys on the whole core is most of it).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 for t in yosys nextpnr-ice40; do command -v $t >/dev/null || { echo "hardware: $t missing (scripts/setup.sh installs it)"; exit 1; }; done
@@ -61,32 +61,31 @@ build/tests/core_cosim_test --gtest_filter='CoreCosim.Cycles*:CoreCosim.Memory*:
   echo "| design | iCE40 LUT4 | iCE40 FF | iCE40 SB_MAC16 | iCE40 EBR | ECP5 LUT4 | ECP5 FF | ECP5 MULT18 |"
   echo "|---|---|---|---|---|---|---|---|"
 } > "$OUT"
-# The core's own logic (sequencer, registers, queues) is synthesized with the kernels as black
-# boxes; flattening the whole core makes Yosys run for over half an hour, so the core's total is
-# the sum of its separately synthesized parts.
+# The core is synthesized whole (flattened), and its own logic (sequencer, registers, queues)
+# again with the kernels as black boxes, for the breakdown.
 rm -f $W/fit.txt.part
-tot=(0 0 0 0 0 0 0)
-for k in idwt affine blend stitch gv_core; do
+for k in idwt affine blend stitch gv_core core; do
   case $k in
     blend|affine) F="read_verilog -sv rtl/$k.sv rtl/patch_mix.sv"; P="chparam -set PatchBits 4 $k;" ;;
     idwt) F="read_verilog -sv rtl/$k.sv"; P="chparam -set LenBits 13 $k;" ;;
     gv_core) F="read_verilog -sv rtl/gv_core.sv rtl/fifo_sync.sv; read_verilog -sv -lib rtl/affine.sv rtl/blend.sv rtl/idwt.sv rtl/stitch.sv"
              P="chparam -set PatchBits 4 $k;" ;;
+    core) F="read_verilog -sv rtl/gv_core.sv rtl/fifo_sync.sv rtl/affine.sv rtl/blend.sv rtl/patch_mix.sv rtl/idwt.sv rtl/stitch.sv"
+          P="chparam -set PatchBits 4 gv_core;" ;;
     *) F="read_verilog -sv rtl/$k.sv"; P="" ;;
   esac
   echo "hardware: synthesizing $k" >&2
-  yosys -q -p "$F; $P synth_ice40 -dsp -top $k; tee -o $W/ice40_$k.txt stat" >/dev/null 2>&1 &
-  yosys -q -p "$F; $P synth_ecp5 -top $k; tee -o $W/ecp5_$k.txt stat" >/dev/null 2>&1 &
+  top=$k; [ $k = core ] && top=gv_core
+  yosys -q -p "$F; $P synth_ice40 -dsp -top $top; tee -o $W/ice40_$k.txt stat" >/dev/null 2>&1 &
+  yosys -q -p "$F; $P synth_ecp5 -top $top; tee -o $W/ecp5_$k.txt stat" >/dev/null 2>&1 &
   wait
   v=($(cnt $W/ice40_$k.txt '^SB_LUT4$') $(cnt $W/ice40_$k.txt '^SB_DFF') $(cnt $W/ice40_$k.txt '^SB_MAC16$') $(cnt $W/ice40_$k.txt '^SB_RAM40')
      $(cnt $W/ecp5_$k.txt '^LUT4$') $(cnt $W/ecp5_$k.txt '^TRELLIS_FF$') $(cnt $W/ecp5_$k.txt '^MULT18X18D$'))
-  for i in 0 1 2 3 4 5 6; do tot[$i]=$((tot[$i] + v[$i])); done
   name="\`$k\`"; [ $k = gv_core ] && name="\`gv_core\` without its kernels (sequencer, registers, queues)"
+  [ $k = core ] && name="**the core \`gv_core\`, whole**"
   echo "| $name | ${v[0]} | ${v[1]} | ${v[2]} | ${v[3]} | ${v[4]} | ${v[5]} | ${v[6]} |" >> "$OUT"
   echo "$k ${v[0]} ${v[2]} ${v[3]}" >> $W/fit.txt.part
 done
-echo "| **the core, in all** | **${tot[0]}** | **${tot[1]}** | **${tot[2]}** | **${tot[3]}** | **${tot[4]}** | **${tot[5]}** | **${tot[6]}** |" >> "$OUT"
-echo "core ${tot[0]} ${tot[2]} ${tot[3]}" >> $W/fit.txt.part
 mv $W/fit.txt.part $W/fit.txt
 
 echo "hardware: place and route on the UP5K" >&2
