@@ -122,8 +122,10 @@ done
 ## The 65² core and the UP5K
 
 The whole core does not fit the UP5K yet. Two of its four kernels do, each closing 24 MHz:
-`stitch`, and `idwt` since it became a streaming engine. What the numbers above say, and what the
-rest has to change:
+`stitch`, and `idwt` since it became a streaming engine. By Yosys's counts the whole core fits the
+larger family, an ECP5-85F (LUT4 and MULT18 above); Debian 12 packages no nextpnr for ECP5, so
+there is no timing for it here. What the numbers above say, and what the rest has to change for
+the UP5K:
 
 - **idwt** keeps no line memory: lines arrive in order and each lifting step reads a few
   neighbours, so it holds a 16-sample ring of raw samples, a 16-sample ring of updated s'
