@@ -55,18 +55,8 @@ module affine #(
   assign in_ready_o = advance;
 
   // Stage 1: the three products of each entry.
-  logic                        s1_valid_q;
   logic signed [ProdWidth-1:0] s1_p_q [4][3];
   logic signed [AccWidth-1:0]  s1_b_q [4];
-  logic [WeightBits-1:0]       s1_w_q [4];
-
-  always_ff @(posedge clk_i or negedge rst_ni) begin
-    if (!rst_ni) begin
-      s1_valid_q <= 1'b0;
-    end else if (advance) begin
-      s1_valid_q <= in_valid_i;
-    end
-  end
 
   always_ff @(posedge clk_i) begin
     if (advance && in_valid_i) begin
@@ -77,18 +67,16 @@ module affine #(
         s1_p_q[k][1] <= ProdWidth'(a_q[p][in_chan_i][1]) * ProdWidth'(in_x1_i);
         s1_p_q[k][2] <= ProdWidth'(a_q[p][in_chan_i][2]) * ProdWidth'(in_x2_i);
         s1_b_q[k] <= b_q[p][in_chan_i];
-        s1_w_q[k] <= global_i ? ((k == 0) ? WeightBits'(256) : '0) : in_weight_i[k*WeightBits +: WeightBits];
       end
     end
   end
 
-  // Stage 2 and 3: per entry the accumulator, then the mix of the patches (patch_mix.sv).
+  // Per entry the accumulator, then the mix of the patches (patch_mix.sv, which carries the
+  // beat's weights alongside stage 1).
   logic [4*AccWidth-1:0]   acc;
-  logic [4*WeightBits-1:0] w;
   always_comb begin
     for (int k = 0; k < 4; k++) begin
       acc[k*AccWidth +: AccWidth] = AccWidth'(s1_p_q[k][0]) + AccWidth'(s1_p_q[k][1]) + AccWidth'(s1_p_q[k][2]) + s1_b_q[k];
-      w[k*WeightBits +: WeightBits] = s1_w_q[k];
     end
   end
 
@@ -99,12 +87,13 @@ module affine #(
   ) u_mix (
     .clk_i,
     .rst_ni,
-    .advance_i(advance),
-    .valid_i  (s1_valid_q),
-    .acc_i    (acc),
+    .advance_i  (advance),
+    .in_valid_i,
+    .global_i,
+    .in_weight_i,
+    .acc_i      (acc),
     .frac_i,
     .bit_depth_i,
-    .weight_i (w),
     .valid_o  (out_valid_o),
     .data_o   (out_data_o)
   );

@@ -63,19 +63,9 @@ module blend #(
   assign in_ready_o = advance;
 
   // Stage 1: products alpha * p0 and beta * p1 for the four entries.
-  logic                          s1_valid_q;
   logic signed [ProdWidth-1:0]   s1_a_q [4];
   logic signed [ProdWidth-1:0]   s1_b_q [4];
   logic signed [AccWidth-1:0]    s1_g_q [4];
-  logic [WeightBits-1:0]         s1_w_q [4];
-
-  always_ff @(posedge clk_i or negedge rst_ni) begin
-    if (!rst_ni) begin
-      s1_valid_q <= 1'b0;
-    end else if (advance) begin
-      s1_valid_q <= in_valid_i;
-    end
-  end
 
   always_ff @(posedge clk_i) begin
     if (advance && in_valid_i) begin
@@ -85,18 +75,16 @@ module blend #(
         s1_a_q[k] <= ProdWidth'(alpha_q[p][in_chan_i]) * ProdWidth'(in_p0_i);
         s1_b_q[k] <= ProdWidth'(beta_q[p][in_chan_i]) * ProdWidth'(in_p1_i);
         s1_g_q[k] <= AccWidth'(gamma_q[p][in_chan_i]) <<< gshift_i;
-        s1_w_q[k] <= global_i ? ((k == 0) ? WeightBits'(256) : '0) : in_weight_i[k*WeightBits +: WeightBits];
       end
     end
   end
 
-  // Stage 2 and 3: per entry the accumulator, then the mix of the patches (patch_mix.sv).
+  // Per entry the accumulator, then the mix of the patches (patch_mix.sv, which carries the
+  // beat's weights alongside stage 1).
   logic [4*AccWidth-1:0]   acc;
-  logic [4*WeightBits-1:0] w;
   always_comb begin
     for (int k = 0; k < 4; k++) begin
       acc[k*AccWidth +: AccWidth] = AccWidth'(s1_a_q[k]) + AccWidth'(s1_b_q[k]) + s1_g_q[k] + (AccWidth'(1) <<< (frac_i - 5'd1));
-      w[k*WeightBits +: WeightBits] = s1_w_q[k];
     end
   end
 
@@ -107,12 +95,13 @@ module blend #(
   ) u_mix (
     .clk_i,
     .rst_ni,
-    .advance_i(advance),
-    .valid_i  (s1_valid_q),
-    .acc_i    (acc),
+    .advance_i  (advance),
+    .in_valid_i,
+    .global_i,
+    .in_weight_i,
+    .acc_i      (acc),
     .frac_i,
     .bit_depth_i,
-    .weight_i (w),
     .valid_o  (out_valid_o),
     .data_o   (out_data_o)
   );
