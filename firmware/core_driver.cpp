@@ -37,12 +37,8 @@ Layout carve(const SequenceHeader& h, int lod) {
   const size_t patches = static_cast<size_t>(patch_count(h));
   l.plane = align8(2 * marea);
   l.cplane = align8(4 * area);
-  size_t at = 0;
-  auto take = [&](size_t bytes) {
-    const uint32_t here = static_cast<uint32_t>(at);
-    at = align8(at + bytes);
-    return here;
-  };
+  Carver c{nullptr, 8};
+  auto take = [&](size_t bytes) { return static_cast<uint32_t>(c.offset(bytes)); };
   l.frames = take(size_t{5} * 3 * l.plane);
   l.coef = take(size_t{3} * l.cplane);
   l.weights = take(8 * marea);
@@ -54,7 +50,7 @@ Layout carve(const SequenceHeader& h, int lod) {
   l.wfull = take(sizeof(WeightEntry) * weight_entries(n));
   l.wscratch = take(weights_scratch_bytes(n));
   for (uint32_t& p : l.plan) p = take(4 * stitch_plan_words(n));
-  l.total = at;
+  l.total = c.offset(0);  // the end, aligned
   return l;
 }
 

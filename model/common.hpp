@@ -83,4 +83,24 @@ inline constexpr int32_t clamp32(int32_t v, int32_t lo, int32_t hi) {
 // Grid side after skipping `lod` finest wavelet levels.
 inline constexpr int lod_size(int n, int lod) { return ((n - 1) >> lod) + 1; }
 
+// Lays consecutive regions out in one buffer, each at a multiple of `align` (a power of two):
+// offset() returns where the next region of `bytes` starts; take() the same as a pointer into
+// `base`. With base == nullptr take() only measures. The allocation-free layouts of the decoder
+// workspace and of the firmware's shared memory.
+struct Carver {
+  uint8_t* base = nullptr;
+  size_t align = 64;
+  size_t used = 0;
+  size_t offset(size_t bytes) {
+    const size_t at = (used + align - 1) & ~(align - 1);
+    used = at + bytes;
+    return at;
+  }
+  template <typename T>
+  T* take(size_t count) {
+    const size_t at = offset(count * sizeof(T));
+    return base ? reinterpret_cast<T*>(base + at) : nullptr;
+  }
+};
+
 }  // namespace gv

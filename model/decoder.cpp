@@ -12,18 +12,6 @@ namespace {
 constexpr size_t kAlign = 64;
 inline size_t align_up(size_t v) { return (v + kAlign - 1) & ~(kAlign - 1); }
 
-// Carves consecutive aligned regions out of one buffer; with base == nullptr it only measures.
-struct Carver {
-  uint8_t* base;
-  size_t used = 0;
-  template <typename T>
-  T* take(size_t count) {
-    const size_t at = align_up(used);
-    used = at + count * sizeof(T);
-    return base ? reinterpret_cast<T*>(base + at) : nullptr;
-  }
-};
-
 struct Layout {
   Coef* coef;
   Coef* line;
@@ -44,7 +32,7 @@ struct Layout {
 };
 
 Layout carve(const SequenceHeader& h, int lod, uint8_t* base) {
-  Carver c{base};
+  Carver c{base, kAlign};
   Layout l{};
   const int n = h.n, m = lod_size(n, lod);
   const size_t area = static_cast<size_t>(n) * n, marea = static_cast<size_t>(m) * m;
@@ -112,6 +100,7 @@ Status Decoder::start(const SequenceHeader& h, int lod, uint8_t* ws, size_t ws_l
 }
 
 Status Decoder::predict(const FrameHeader& fh, const Sample* const** pred) {
+  last_pred_ = nullptr;
   if (!started_) return Status::kNoSequenceHeader;
   int ref[2] = {-1, -1};
   const int nrefs = fh.type == FrameType::kB ? 2 : (fh.type == FrameType::kP ? 1 : 0);
@@ -144,6 +133,7 @@ Status Decoder::predict(const FrameHeader& fh, const Sample* const** pred) {
     for (int c = 0; c < kChannels; ++c) predp_[0][c] = pred_[c];
     *pred = predp_[0];
   }
+  last_pred_ = *pred;
   return Status::kOk;
 }
 

@@ -59,6 +59,9 @@ class Decoder {
   // half of decode_frame, exposed so the encoder predicts exactly as every decoder does.
   // Valid until the next predict/decode_frame call.
   Status predict(const FrameHeader& fh, const Sample* const** pred);
+  // The prediction of the last predict/decode_frame (nullptr for an I-frame), as the
+  // reconstruction used it. Valid until the next predict/decode_frame call.
+  const Sample* const* prediction() const { return last_pred_; }
   void reset_references() { refs_.reset(); }
   // The reference buffer's state, to undo a trial decode (encoder rate-distortion search): a
   // decode writes only into the store that is not a reference, so restoring this is exact.
@@ -86,6 +89,7 @@ class Decoder {
   int32_t* blend_ = nullptr;
   int32_t centers_[2][kMaxPatchGrid * kMaxPatchGrid * kChannels] = {};
   RefBuffer refs_;
+  const Sample* const* last_pred_ = nullptr;
 };
 
 // Receives the stream decoder's output, in decode order.

@@ -185,6 +185,24 @@ module gv_core #(
   assign line_step = row_q ? stm : st;
   assign elem_step = row_q ? st : stm;
 
+  // A pass over the level grid as a walk: g lines of g samples, sample k of line l at index pos;
+  // lines start line_step apart, samples elem_step apart (no multiplier). The state packs
+  // {line start, pos, k, l}; the reads and the writes back each walk it.
+  localparam int unsigned WalkBits = 2 * IdxBits + 2 * LenBits;
+  localparam int unsigned PosAt = 2 * LenBits;  // the state's fields: l, k, pos, line start
+  function automatic logic [WalkBits-1:0] walk_next(input logic [WalkBits-1:0] w, input logic [LenBits-1:0] gg,
+                                                     input logic [IdxBits-1:0] ls, input logic [IdxBits-1:0] es);
+    logic [IdxBits-1:0] base, pos;
+    logic [LenBits-1:0] k, l;
+    {base, pos, k, l} = w;
+    if (k == gg - 1'b1) begin
+      base = base + ls;
+      walk_next = {base, base, {LenBits{1'b0}}, l + 1'b1};
+    end else begin
+      walk_next = {base, pos + es, k + 1'b1, l};
+    end
+  endfunction
+
   // Buffer addresses of this step.
   function automatic logic [31:0] plane_off(input logic [1:0] c, input logic [31:0] stride);
     plane_off = c == 2'd0 ? 32'd0 : (c == 2'd1 ? stride : stride << 1);
@@ -384,8 +402,9 @@ module gv_core #(
   logic [IdxBits-1:0] ga_i_q;                // sample, word or entry index
   logic [2:0]         ga_j_q;                // sample-major passes: source word j, 7 = weights
   logic               ga_done_q;
-  logic [IdxBits-1:0] ga_base_q, ga_pos_q;   // idwt line walk: line start, sample index
-  logic [LenBits-1:0] ga_k_q, ga_l_q;        // sample in line, line
+  logic [WalkBits-1:0] ga_walk_q;           // idwt line walk of the reads
+  logic [IdxBits-1:0]  ga_pos;
+  assign ga_pos = ga_walk_q[PosAt +: IdxBits];
   logic [IdxBits-1:0] gb_w_q;
   logic               gb_done_q;
   logic [2:0]         nsrc;                  // source words per four samples
@@ -420,8 +439,8 @@ module gv_core #(
           a_req_addr = coef_base + 32'({ga_i_q, 3'b000});
           a_req_tag  = {6'd0, {ga_i_q, 1'b1} < (IdxBits+1)'(area), 1'b0};
         end else begin
-          a_req_addr = coef_base + 32'({ga_pos_q[IdxBits-1:1], 3'b000});
-          a_req_tag  = {7'd0, ga_pos_q[0]};
+          a_req_addr = coef_base + 32'({ga_pos[IdxBits-1:1], 3'b000});
+          a_req_tag  = {7'd0, ga_pos[0]};
         end
       end else if (step_q == S_STITCH) begin
         a_req_valid = entry_valid && !mem_full;
@@ -464,8 +483,9 @@ module gv_core #(
   logic [IdxBits-1:0] ca_i_q;          // records / table words / coefficients consumed
   logic [IdxBits-1:0] wi_q;            // output sample index
   logic [1:0]         wc_q;            // output channel of the sample-major passes
-  logic [IdxBits-1:0] ww_base_q, ww_pos_q;
-  logic [LenBits-1:0] ww_k_q, ww_l_q;
+  logic [WalkBits-1:0] ww_walk_q;           // the same walk for the writes back
+  logic [IdxBits-1:0]  ww_pos;
+  assign ww_pos = ww_walk_q[PosAt +: IdxBits];
   logic [IdxBits-1:0] ws_q;            // stitch writes
   logic [4:0]         wb_k_q;          // member of the group being written
   logic               w_done_q;
@@ -517,10 +537,10 @@ module gv_core #(
       bl_out_ready  = is_blend && w_ready;
     end else if (step_q == S_IDWT && !final_pass) begin
       w_valid = eng_out_valid;
-      w_addr  = coef_base + 32'({ww_pos_q[IdxBits-1:1], 3'b000});
+      w_addr  = coef_base + 32'({ww_pos[IdxBits-1:1], 3'b000});
       w_data  = {2{32'(eng_out)}};
-      w_strb  = ww_pos_q[0] ? 8'hF0 : 8'h0F;
-      w_last  = ww_l_q == g - 1'b1 && ww_k_q == g - 1'b1;
+      w_strb  = ww_pos[0] ? 8'hF0 : 8'h0F;
+      w_last  = ww_walk_q[2*LenBits-1:0] == {2{g - 1'b1}};
       eng_out_ready = w_ready;
     end else if (step_q == S_IDWT) begin
       w_valid = rc_valid && pred_ok;
@@ -578,20 +598,18 @@ module gv_core #(
   logic step_done;
   assign step_done = !init_q && (is_load ? ca_i_q == table_words : w_done_q && !wr_valid_q);
 
+  // The step after s (S_IDLE: the first after AFF0's), skipping disabled ones.
   function automatic logic [3:0] after(input logic [3:0] s, input logic a1, input logic b, input logic s_en);
-    logic [3:0] n;
-    n = s;
-    if (s == S_IDLE || s == S_LOAD0 || s == S_AFF0) n = S_LOAD1;
-    if (n == S_LOAD1 && !a1) n = S_LOADB;
-    if (s == S_LOAD1) n = S_AFF1;
-    if (s == S_AFF1) n = S_LOADB;
-    if (n == S_LOADB && !b) n = S_IDWT;
-    if (s == S_LOADB) n = S_BLEND;
-    if (s == S_BLEND) n = S_IDWT;
-    if (s == S_IDWT) n = s_en ? S_STITCH : S_IDLE;
-    if (s == S_STITCH) n = S_IDLE;
-    if (s == S_LOAD0) n = S_AFF0;
-    after = n;
+    unique case (s)
+      S_LOAD0:                 after = S_AFF0;
+      S_IDLE, S_AFF0:          after = a1 ? S_LOAD1 : (b ? S_LOADB : S_IDWT);
+      S_LOAD1:                 after = S_AFF1;
+      S_AFF1:                  after = b ? S_LOADB : S_IDWT;
+      S_LOADB:                 after = S_BLEND;
+      S_BLEND:                 after = S_IDWT;
+      S_IDWT:                  after = s_en ? S_STITCH : S_IDLE;
+      default:                 after = S_IDLE;  // S_STITCH, S_ABORT
+    endcase
   endfunction
 
   always_ff @(posedge clk_i or negedge rst_ni) begin
@@ -672,12 +690,12 @@ module gv_core #(
   always_ff @(posedge clk_i) begin
     if (init_q || flush_q) begin
       ga_i_q <= '0; ga_j_q <= '0; ga_done_q <= 1'b0;
-      ga_base_q <= '0; ga_pos_q <= '0; ga_k_q <= '0; ga_l_q <= '0;
+      ga_walk_q <= '0;
       gb_w_q <= '0; gb_done_q <= 1'b0;
       ca_i_q <= '0; ld_patch_q <= '0; ld_chan_q <= '0; ld_sel_q <= '0;
       rec_valid_q <= 1'b0; beat_q <= '0; pair_lane_q <= 1'b0; pl_q <= '0;
       half_q <= 1'b0; grp_q <= '0; se_q <= '0;
-      wi_q <= '0; wc_q <= '0; ww_base_q <= '0; ww_pos_q <= '0; ww_k_q <= '0; ww_l_q <= '0;
+      wi_q <= '0; wc_q <= '0; ww_walk_q <= '0;
       ws_q <= '0; wb_k_q <= '0; w_done_q <= 1'b0;
     end else begin
       // Stream A requests.
@@ -697,16 +715,8 @@ module gv_core #(
           ga_i_q <= ga_i_q + 1'b1;
           if ({ga_i_q, 1'b1} >= (IdxBits+1)'(last_sample)) ga_done_q <= 1'b1;
         end else if (step_q == S_IDWT) begin
-          if (ga_k_q == g - 1'b1) begin
-            ga_k_q    <= '0;
-            ga_l_q    <= ga_l_q + 1'b1;
-            ga_base_q <= ga_base_q + line_step;
-            ga_pos_q  <= ga_base_q + line_step;
-            if (ga_l_q == g - 1'b1) ga_done_q <= 1'b1;
-          end else begin
-            ga_k_q   <= ga_k_q + 1'b1;
-            ga_pos_q <= ga_pos_q + elem_step;
-          end
+          ga_walk_q <= walk_next(ga_walk_q, g, line_step, elem_step);
+          if (ga_walk_q[2*LenBits-1:0] == {2{g - 1'b1}}) ga_done_q <= 1'b1;
         end else if (step_q == S_STITCH) begin
           se_q   <= se_q + 1'b1;
           half_q <= !half_q;
@@ -765,15 +775,7 @@ module gv_core #(
           wi_q <= wi_q + 1'b1;
           pl_q <= pl_q + 1'b1;
         end else if (step_q == S_IDWT) begin
-          if (ww_k_q == g - 1'b1) begin
-            ww_k_q    <= '0;
-            ww_l_q    <= ww_l_q + 1'b1;
-            ww_base_q <= ww_base_q + line_step;
-            ww_pos_q  <= ww_base_q + line_step;
-          end else begin
-            ww_k_q   <= ww_k_q + 1'b1;
-            ww_pos_q <= ww_pos_q + elem_step;
-          end
+          ww_walk_q <= walk_next(ww_walk_q, g, line_step, elem_step);
         end else if (step_q == S_STITCH) begin
           ws_q   <= ws_q + 1'b1;
           wb_k_q <= wb_k_q == st_out_count - 5'd1 ? 5'd0 : wb_k_q + 5'd1;

@@ -225,15 +225,11 @@ Lockstep run_lockstep(const std::vector<uint8_t>& stream, int lod, const MemoryO
     } else if (pk.type == PacketType::kFrame) {
       FrameHeader fh;
       st = parse_frame_header(pk.payload, pk.payload_len, &fh);
-      const Sample* const* mp = nullptr;
-      if (st == Status::kOk && model.started()) st = model.predict(fh, &mp);
       const int m = model.started() ? lod_size(h.n, lod) : 0;
       const size_t area = static_cast<size_t>(m) * m;
-      std::vector<Sample> pred[kChannels];
-      if (st == Status::kOk && mp)
-        for (int c = 0; c < kChannels; ++c) pred[c].assign(mp[c], mp[c] + area);
       DecodedFrame mf{}, cf{};
       if (st == Status::kOk) st = model.decode_frame(pk.payload, pk.payload_len, &mf);
+      const Sample* const* mp = st == Status::kOk ? model.prediction() : nullptr;
       if (st != Status::kOk) {
         std::snprintf(buf, sizeof buf, "frame packet at byte %zu: %s", pos, status_text(st));
         r.error = buf;
@@ -271,7 +267,7 @@ Lockstep run_lockstep(const std::vector<uint8_t>& stream, int lod, const MemoryO
       const Sample* want_planes[kChannels] = {mf.plane[0], mf.plane[1], mf.plane[2]};
       const Sample* got_planes[kChannels] = {cf.plane[0], cf.plane[1], cf.plane[2]};
       if (mp) {
-        const Sample* mpp[kChannels] = {pred[0].data(), pred[1].data(), pred[2].data()};
+        const Sample* mpp[kChannels] = {mp[0], mp[1], mp[2]};
         const Sample* cpp[kChannels] = {drv.prediction(0), drv.prediction(1), drv.prediction(2)};
         if (first_diff(mpp, cpp, &ch, &at)) {
           kernel = fh.type == FrameType::kB ? "blend" : "affine";
