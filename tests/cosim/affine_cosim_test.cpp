@@ -81,19 +81,9 @@ void run_case(const Case& c, uint32_t seed, int bd = 16) {
         d.in_x0_i = x[0][i];
         d.in_x1_i = x[1][i];
         d.in_x2_i = x[2][i];
-        uint32_t patch;
-        uint64_t weight;
-        pack_entries(&w[static_cast<size_t>(i) * 4], &patch, &weight);
-        d.in_patch_i = patch;
-        d.in_weight_i = weight;
+        drive_entries(d, &w[static_cast<size_t>(i) * 4]);
       },
-      [&](size_t k) {
-        const int ch = static_cast<int>(k / area), i = static_cast<int>(k % area);
-        const Sample y = static_cast<Sample>(d.out_data_o);
-        EXPECT_EQ(y, out[ch][i]) << "kernel affine, channel " << ch << ", sample " << i << " (row " << i / n << ", col "
-                                 << i % n << "): expected " << out[ch][i] << ", RTL " << y;
-        return y == out[ch][i];
-      });
+      [&](size_t k) { return check_beat("affine", d, k, n, out); });
   ASSERT_GT(cycles, 0u);
   const double spc = static_cast<double>(total) / static_cast<double>(cycles);
   std::printf("affine B=%d n=%d patches=%d F=%d spread=%.2f ready=%.2f: %zu samples in %llu cycles, %.3f samples/clock\n", bd,

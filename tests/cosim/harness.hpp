@@ -1,6 +1,6 @@
 // Shared co-simulation plumbing for tests/cosim: one VerilatedContext per test with randReset(2)
 // (random initial state flushes out reset bugs), idle inputs through reset, clocking, and the
-// weight entries of kernels affine and blend.
+// weight entries of kernels affine and blend, and the output check of their streams.
 #pragma once
 
 #include <cstdint>
@@ -83,15 +83,30 @@ inline std::vector<WeightEntry> random_weights(int area, int count, std::mt19937
   return w;
 }
 
-// The entries of one sample as the kernels' in_patch_i (4 x 8 bits) and in_weight_i (4 x 9 bits).
-inline void pack_entries(const WeightEntry* w, uint32_t* patch, uint64_t* weight) {
+// Drives kernel affine's or blend's in_patch_i (4 x 8 bits) and in_weight_i (4 x 9 bits) with one
+// sample's four entries.
+template <class V>
+void drive_entries(V& d, const WeightEntry* w) {
   uint64_t p = 0, q = 0;
   for (int k = 0; k < 4; ++k) {
     p |= static_cast<uint64_t>(w[k].patch) << (8 * k);
     q |= static_cast<uint64_t>(w[k].weight) << (9 * k);
   }
-  *patch = static_cast<uint32_t>(p);
-  *weight = q;
+  d.in_patch_i = static_cast<uint32_t>(p);
+  d.in_weight_i = q;
+}
+
+// Checks output beat k of a channel-major stream over three n x n planes (channel k / n^2,
+// sample k % n^2) against the model's `want`, naming the kernel, channel and sample on a mismatch.
+template <class V>
+bool check_beat(const char* kernel, const V& d, size_t k, int n, const std::vector<Sample> want[3]) {
+  const size_t area = static_cast<size_t>(n) * n;
+  const int ch = static_cast<int>(k / area);
+  const size_t i = k % area;
+  const Sample y = static_cast<Sample>(d.out_data_o);
+  EXPECT_EQ(y, want[ch][i]) << "kernel " << kernel << ", channel " << ch << ", sample " << i << " (row " << i / n
+                            << ", col " << i % n << "): expected " << want[ch][i] << ", RTL " << y;
+  return y == want[ch][i];
 }
 
 }  // namespace gv
