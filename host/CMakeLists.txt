@@ -4,9 +4,10 @@ find_package(OpenSSL REQUIRED)
 find_package(PNG REQUIRED)
 find_package(Threads REQUIRED)
 find_package(TinyGLTF REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 
-add_library(gv_host STATIC frame.cpp synth.cpp encoder.cpp io.cpp mesh.cpp cut.cpp param.cpp gim.cpp metric.cpp prepare.cpp gltf.cpp export.cpp)
-target_link_libraries(gv_host PUBLIC gv_model_enc Eigen3::Eigen OpenSSL::Crypto PNG::PNG Threads::Threads TinyGLTF::TinyGLTF)
+add_library(gv_host STATIC frame.cpp synth.cpp encoder.cpp io.cpp mesh.cpp cut.cpp param.cpp gim.cpp metric.cpp prepare.cpp gltf.cpp decode.cpp export.cpp)
+target_link_libraries(gv_host PUBLIC gv_model_enc Eigen3::Eigen OpenSSL::Crypto PNG::PNG Threads::Threads TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
 
 add_executable(gv gv.cpp)
 target_link_libraries(gv PRIVATE gv_host)

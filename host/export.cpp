@@ -14,55 +14,81 @@
 
 namespace gv {
 
-std::string frame_md5(const Frame& f) {
+namespace {
+
+std::string planes_md5(const Sample* const* planes, size_t area) {
   std::vector<uint8_t> bytes;
-  bytes.reserve(f.c[0].size() * kChannels * 2);
+  bytes.reserve(area * kChannels * 2);
   for (int c = 0; c < kChannels; ++c)
-    for (Sample s : f.c[c]) {
-      const uint16_t v = static_cast<uint16_t>(s);
+    for (size_t i = 0; i < area; ++i) {
+      const uint16_t v = static_cast<uint16_t>(planes[c][i]);
       bytes.push_back(static_cast<uint8_t>(v));
       bytes.push_back(static_cast<uint8_t>(v >> 8));
     }
   return md5_hex(bytes.data(), bytes.size());
 }
 
-StreamFrames decode_frames(const std::string& path, const std::vector<uint8_t>& data, int lod, Progress* progress) {
+}  // namespace
+
+std::string frame_md5(const Frame& f) {
+  const Sample* p[kChannels] = {f.c[0].data(), f.c[1].data(), f.c[2].data()};
+  return planes_md5(p, f.c[0].size());
+}
+
+std::string frame_md5(const DecodedFrame& f) { return planes_md5(f.plane, static_cast<size_t>(f.n) * f.n); }
+
+Frame to_frame(const DecodedFrame& f) {
+  Frame fr;
+  fr.n = f.n;
+  const size_t area = static_cast<size_t>(f.n) * f.n;
+  for (int k = 0; k < kChannels; ++k) fr.c[k].assign(f.plane[k], f.plane[k] + area);
+  return fr;
+}
+
+StreamFrames decode_frames(const std::string& path, const std::vector<uint8_t>& data, int lod, Progress* progress,
+                           const DecodeLimits& limits) {
+  struct Collect : FrameConsumer {
+    StreamFrames* r;
+    std::string path;
+    void sequence(const SequenceInfo& s) override {
+      if (s.index > 0)
+        throw std::runtime_error(path + ": byte " + std::to_string(s.offset) + ": a second sequence (decode_frames takes one)");
+      r->header = s.header;
+    }
+    void frame(const SequenceInfo&, const DecodedFrame& f) override {
+      r->md5.push_back({f.display, frame_md5(f)});
+      r->frames[f.display] = to_frame(f);
+    }
+  };
   StreamFrames r;
-  const Status hs = peek_sequence_header(data.data(), data.size(), &r.header);
-  if (hs != Status::kOk) throw std::runtime_error(path + ": first packet: " + status_text(hs));
-  if (lod < 0 || lod > r.header.levels)
-    throw std::runtime_error("--lod " + std::to_string(lod) + ": the stream has " + std::to_string(r.header.levels) + " levels");
-  std::vector<uint8_t> ws(Decoder::workspace_bytes(r.header, lod));
-  struct Ctx { StreamFrames* r; Progress* bar; } ctx{&r, progress};
-  StreamSink sink;
-  sink.ctx = &ctx;
-  sink.frame = [](void* p, const DecodedFrame& f) {
-    Ctx& c = *static_cast<Ctx*>(p);
-    Frame fr;
-    fr.n = f.n;
-    const size_t area = static_cast<size_t>(f.n) * f.n;
-    for (int k = 0; k < kChannels; ++k) fr.c[k].assign(f.plane[k], f.plane[k] + area);
-    c.r->md5.push_back({f.display, frame_md5(fr)});
-    c.r->frames[f.display] = std::move(fr);
-    if (c.bar) c.bar->tick(c.r->md5.size());
-  };
-  sink.error = [](void* p, size_t off, Status s, bool skipped) {
-    static_cast<Ctx*>(p)->r->errors.push_back({off, s, skipped});
-  };
-  decode_stream(data.data(), data.size(), lod, ws.data(), ws.size(), sink, &r.summary);
-  if (progress) progress->finish();
+  Collect c;
+  c.r = &r;
+  c.path = path;
+  const DecodeReport rep = decode_bytes(path, data.data(), data.size(), lod, limits, c, progress);
+  if (rep.sequences.empty()) peek_sequence_header(data.data(), data.size(), &r.header);
+  r.header.stitch_groups = r.header.stitch_runs = nullptr;
+  r.errors = rep.errors;
+  r.summary = rep.summary;
   return r;
 }
 
-FloatImage dequantize(const Frame& f, const SequenceHeader& h) {
+FloatImage dequantize(const DecodedFrame& f, const SequenceHeader& h) {
   FloatImage img;
   img.n = f.n;
+  const size_t area = static_cast<size_t>(f.n) * f.n;
   for (int c = 0; c < 3; ++c) {
-    img.c[c].resize(f.c[c].size());
-    for (size_t i = 0; i < f.c[c].size(); ++i)
-      img.c[c][i] = std::ldexp(static_cast<double>(h.origin[c]) + static_cast<double>(f.c[c][i]) * h.step[c], -h.exponent);
+    img.c[c].resize(area);
+    for (size_t i = 0; i < area; ++i)
+      img.c[c][i] = std::ldexp(static_cast<double>(h.origin[c]) + static_cast<double>(f.plane[c][i]) * h.step[c], -h.exponent);
   }
   return img;
+}
+
+FloatImage dequantize(const Frame& f, const SequenceHeader& h) {
+  DecodedFrame d{};
+  d.n = f.n;
+  for (int c = 0; c < kChannels; ++c) d.plane[c] = f.c[c].data();
+  return dequantize(d, h);
 }
 
 DecodedVideo coordinates(const StreamFrames& s, int lod) {
@@ -76,61 +102,44 @@ DecodedVideo coordinates(const StreamFrames& s, int lod) {
   return v;
 }
 
-namespace {
-
-std::string frame_path(const std::string& pattern, size_t k) {
-  if (pattern.find('%') == std::string::npos) throw std::runtime_error(pattern + ": the output name needs a frame field such as %04d");
-  char buf[4096];
-  std::snprintf(buf, sizeof buf, pattern.c_str(), static_cast<int>(k + 1));
-  return buf;
-}
-
-}  // namespace
-
-void write_mesh_frames(const DecodedVideo& v, const std::string& pattern) {
-  const std::vector<Tri> tris = grid_triangles(v.n);
-  const std::string ext = std::filesystem::path(pattern).extension().string();
-  if (ext != ".obj" && ext != ".ply") throw std::runtime_error(pattern + ": unknown mesh format (use .obj, .ply, .gltf or .glb)");
-  const size_t area = static_cast<size_t>(v.n) * v.n;
-  frame_path(pattern, 0);  // checks the frame field before anything is created
-  const std::filesystem::path parent = std::filesystem::path(pattern).parent_path();
-  std::error_code ec;
-  if (!parent.empty()) std::filesystem::create_directories(parent, ec);
-  for (size_t k = 0; k < v.frames.size(); ++k) {
-    const FloatImage& f = v.frames[k];
-    std::vector<uint8_t> out;
-    if (ext == ".obj") {
-      std::ostringstream s;
-      s.precision(9);
-      s << "# gv decode: frame " << k + 1 << ", " << v.n << "x" << v.n << " geometry image\n";
-      for (size_t i = 0; i < area; ++i) s << "v " << f.c[0][i] << ' ' << f.c[1][i] << ' ' << f.c[2][i] << '\n';
-      for (size_t i = 0; i < area; ++i)
-        s << "vt " << static_cast<double>(i % v.n) / (v.n - 1) << ' ' << 1.0 - static_cast<double>(i / v.n) / (v.n - 1) << '\n';
-      for (const Tri& t : tris)
-        s << "f " << t[0] + 1 << '/' << t[0] + 1 << ' ' << t[1] + 1 << '/' << t[1] + 1 << ' ' << t[2] + 1 << '/' << t[2] + 1 << '\n';
-      const std::string str = s.str();
-      out.assign(str.begin(), str.end());
-    } else {
-      std::ostringstream s;
-      s << "ply\nformat binary_little_endian 1.0\ncomment gv decode frame " << k + 1 << "\nelement vertex " << area
-        << "\nproperty float x\nproperty float y\nproperty float z\nproperty float s\nproperty float t\nelement face "
-        << tris.size() << "\nproperty list uchar int vertex_indices\nend_header\n";
-      const std::string hdr = s.str();
-      out.assign(hdr.begin(), hdr.end());
-      auto put = [&](const void* p, size_t n) { out.insert(out.end(), static_cast<const uint8_t*>(p), static_cast<const uint8_t*>(p) + n); };
-      for (size_t i = 0; i < area; ++i) {
-        const float x[5] = {static_cast<float>(f.c[0][i]), static_cast<float>(f.c[1][i]), static_cast<float>(f.c[2][i]),
-                            static_cast<float>(i % v.n) / (v.n - 1), 1.0f - static_cast<float>(i / v.n) / (v.n - 1)};
-        put(x, sizeof x);
-      }
-      for (const Tri& t : tris) {
-        const uint8_t three = 3;
-        put(&three, 1);
-        put(t.data(), 12);
-      }
+std::vector<uint8_t> mesh_file(const FloatImage& f, const std::string& ext, uint64_t number) {
+  const int n = f.n;
+  const std::vector<Tri> tris = grid_triangles(n);
+  const size_t area = static_cast<size_t>(n) * n;
+  std::vector<uint8_t> out;
+  if (ext == ".obj") {
+    std::ostringstream s;
+    s.precision(9);
+    s << "# gv decode: frame " << number << ", " << n << "x" << n << " geometry image\n";
+    for (size_t i = 0; i < area; ++i) s << "v " << f.c[0][i] << ' ' << f.c[1][i] << ' ' << f.c[2][i] << '\n';
+    for (size_t i = 0; i < area; ++i)
+      s << "vt " << static_cast<double>(i % n) / (n - 1) << ' ' << 1.0 - static_cast<double>(i / n) / (n - 1) << '\n';
+    for (const Tri& t : tris)
+      s << "f " << t[0] + 1 << '/' << t[0] + 1 << ' ' << t[1] + 1 << '/' << t[1] + 1 << ' ' << t[2] + 1 << '/' << t[2] + 1 << '\n';
+    const std::string str = s.str();
+    out.assign(str.begin(), str.end());
+  } else if (ext == ".ply") {
+    std::ostringstream s;
+    s << "ply\nformat binary_little_endian 1.0\ncomment gv decode frame " << number << "\nelement vertex " << area
+      << "\nproperty float x\nproperty float y\nproperty float z\nproperty float s\nproperty float t\nelement face "
+      << tris.size() << "\nproperty list uchar int vertex_indices\nend_header\n";
+    const std::string hdr = s.str();
+    out.assign(hdr.begin(), hdr.end());
+    auto put = [&](const void* p, size_t k) { out.insert(out.end(), static_cast<const uint8_t*>(p), static_cast<const uint8_t*>(p) + k); };
+    for (size_t i = 0; i < area; ++i) {
+      const float x[5] = {static_cast<float>(f.c[0][i]), static_cast<float>(f.c[1][i]), static_cast<float>(f.c[2][i]),
+                          static_cast<float>(i % n) / (n - 1), 1.0f - static_cast<float>(i / n) / (n - 1)};
+      put(x, sizeof x);
     }
-    write_file_atomic(frame_path(pattern, k), out);
+    for (const Tri& t : tris) {
+      const uint8_t three = 3;
+      put(&three, 1);
+      put(t.data(), 12);
+    }
+  } else {
+    throw std::runtime_error("unknown mesh format '" + ext + "' (use .obj, .ply, .gltf, .glb or .raw)");
   }
+  return out;
 }
 
 void write_gltf(const DecodedVideo& v, const std::string& path, bool morph) {
@@ -185,7 +194,7 @@ void write_gltf(const DecodedVideo& v, const std::string& path, bool morph) {
   };
   const size_t F = v.frames.size();
   std::vector<float> times(F);
-  for (size_t k = 0; k < F; ++k) times[k] = static_cast<float>(k / v.fps);
+  for (size_t k = 0; k < F; ++k) times[k] = static_cast<float>((k < v.display.size() ? v.display[k] : k) / v.fps);
   const int tin = add(times.data(), F * 4, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR, F, 0, {0.0}, {static_cast<double>(times.back())});
   tinygltf::Scene scene;
   tinygltf::Animation anim;

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "host/decode.hpp"
 #include "host/frame.hpp"
 #include "host/io.hpp"
 #include "model/decoder.hpp"
@@ -17,12 +18,10 @@ namespace gv {
 // MD5 of a frame's samples as int16 little-endian, x plane then y then z, row-major
 // (bitstream.md §14): the digest of `gv decode --md5` and of the conformance vectors.
 std::string frame_md5(const Frame& f);
+std::string frame_md5(const DecodedFrame& f);
+Frame to_frame(const DecodedFrame& f);
 
-struct StreamError {
-  size_t offset;  // byte offset of the packet
-  Status status;
-  bool skipped;   // a frame skipped while waiting for the next I-frame
-};
+// A one-sequence stream decoded into memory (for tests and small tools; gv decode streams).
 struct StreamFrames {
   SequenceHeader header{};
   std::map<uint32_t, Frame> frames;                   // by display index
@@ -30,10 +29,11 @@ struct StreamFrames {
   std::vector<StreamError> errors;
   StreamSummary summary;
 };
-// Decodes a stream held in memory through the model (decode_stream) at level of detail `lod`.
-// Throws, naming `path`, if the first packet is not a valid sequence header or lod is out of range.
+// Decodes a stream held in memory through the model at level of detail `lod`. Throws, naming
+// `path`, if the first packet is not a valid sequence header, lod is out of range, or the stream
+// holds more than one sequence.
 StreamFrames decode_frames(const std::string& path, const std::vector<uint8_t>& data, int lod = 0,
-                           Progress* progress = nullptr);
+                           Progress* progress = nullptr, const DecodeLimits& limits = {});
 
 // Decoded frames in coordinates (bitstream.md §4.3), in display order.
 struct DecodedVideo {
@@ -44,14 +44,16 @@ struct DecodedVideo {
 };
 
 FloatImage dequantize(const Frame& f, const SequenceHeader& h);
+FloatImage dequantize(const DecodedFrame& f, const SequenceHeader& h);
 // The decoded frames of `s` in coordinates, display order; `lod` as they were decoded.
 DecodedVideo coordinates(const StreamFrames& s, int lod);
 
-// `pattern` holds a printf-style integer field (frame_%04d.obj), filled with the 1-based frame
-// number; the extension picks the format (.obj, .ply).
-void write_mesh_frames(const DecodedVideo& v, const std::string& pattern);
+// One frame as a mesh file's bytes, by extension (.obj, .ply): the regular grid triangulation
+// of §14 with texture coordinates at the grid position; `number` goes into its comment line.
+std::vector<uint8_t> mesh_file(const FloatImage& f, const std::string& ext, uint64_t number);
 // One .gltf or .glb: the first frame as the base mesh and every frame as a morph target animated
 // with STEP weights (morph = true), or one mesh node per frame shown in turn (morph = false).
+// Frame k is shown from time display[k] / fps, so a missing frame holds the one before it.
 void write_gltf(const DecodedVideo& v, const std::string& path, bool morph);
 
 }  // namespace gv

@@ -1,6 +1,8 @@
 // gv: the geometry-video command line. Verbs: demo, synth, info, decode, prepare, compare, encode,
 // eval, rtl.
 #include <algorithm>
+#include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <chrono>
@@ -11,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "host/decode.hpp"
 #include "host/encoder.hpp"
 #include "host/export.hpp"
 #include "host/gim.hpp"
@@ -18,6 +21,8 @@
 #include "host/metric.hpp"
 #include "host/prepare.hpp"
 #include "host/synth.hpp"
+#include <nlohmann/json.hpp>
+#include <unistd.h>
 #include "model/decoder.hpp"
 #include "model/idwt.hpp"
 #ifdef GV_HAVE_RTL
@@ -27,6 +32,7 @@
 namespace {
 
 using namespace gv;
+using json = nlohmann::json;
 
 struct Args {
   std::vector<std::string> pos;
@@ -36,30 +42,47 @@ struct Args {
     auto it = opt.find(k);
     return it == opt.end() ? d : it->second;
   }
-  long num(const std::string& k, long d) const {
+  // An integer option, parsed completely and range-checked: errors name the option.
+  long long num(const std::string& k, long long d, long long lo, long long hi) const {
     auto it = opt.find(k);
     if (it == opt.end()) return d;
+    const std::string& t = it->second;
     char* end = nullptr;
-    const long v = std::strtol(it->second.c_str(), &end, 10);
-    if (!end || *end) throw std::runtime_error("--" + k + " wants an integer, got '" + it->second + "'");
+    errno = 0;
+    const long long v = std::strtoll(t.c_str(), &end, 10);
+    if (t.empty() || !end || *end || std::isspace(static_cast<unsigned char>(t[0])))
+      throw std::runtime_error("--" + k + " wants an integer, got '" + t + "'");
+    if (errno == ERANGE || v < lo || v > hi)
+      throw std::runtime_error("--" + k + " " + t + ": must be " + std::to_string(lo) + ".." + std::to_string(hi));
     return v;
   }
-  double real(const std::string& k, double d) const {
+  // A finite real option in [lo, hi] (or (lo, hi] when open_lo).
+  double real(const std::string& k, double d, double lo, double hi, bool open_lo = false) const {
     auto it = opt.find(k);
     if (it == opt.end()) return d;
+    const std::string& t = it->second;
     char* end = nullptr;
-    const double v = std::strtod(it->second.c_str(), &end);
-    if (!end || *end) throw std::runtime_error("--" + k + " wants a number, got '" + it->second + "'");
+    const double v = std::strtod(t.c_str(), &end);
+    if (t.empty() || !end || *end || std::isspace(static_cast<unsigned char>(t[0])))
+      throw std::runtime_error("--" + k + " wants a number, got '" + t + "'");
+    if (!std::isfinite(v) || v < lo || v > hi || (open_lo && v == lo)) {
+      char b[128];
+      std::snprintf(b, sizeof b, "must be a finite number in %s%g, %g]", open_lo ? "(" : "[", lo, hi);
+      throw std::runtime_error("--" + k + " " + t + ": " + b);
+    }
     return v;
   }
+  bool overwrite() const { return has("overwrite"); }
 };
 
-// Parses "--key value", "--key=value", "-o value" and flags listed in `flags`.
+// Parses "--key value", "--key=value", "-o value", "-y" (--overwrite) and flags listed in `flags`.
 Args parse(int argc, char** argv, int from, const std::vector<std::string>& flags) {
   Args a;
   for (int i = from; i < argc; ++i) {
     std::string s = argv[i];
     if (s == "-o") s = "--output";
+    if (s == "-y") s = "--overwrite";
+    if (s == "-h") s = "--help";
     if (s.rfind("--", 0) == 0) {
       std::string k = s.substr(2), v;
       const size_t eq = k.find('=');
@@ -74,6 +97,24 @@ Args parse(int argc, char** argv, int from, const std::vector<std::string>& flag
   }
   return a;
 }
+
+// The decoding limits (host/decode.hpp), raised or lowered by --max-* options.
+DecodeLimits limits_from(const Args& a) {
+  DecodeLimits l;
+  l.max_grid = static_cast<int>(a.num("max-grid", l.max_grid, kMinGrid, kMaxGrid));
+  l.max_patch_grid = static_cast<int>(a.num("max-patches", l.max_patch_grid, 1, kMaxPatchGrid));
+  l.max_overlap = static_cast<int>(a.num("max-overlap", l.max_overlap, 0, kMaxOverlap));
+  l.max_frames = static_cast<uint32_t>(a.num("max-frames", l.max_frames, 1, 0xFFFFFFFFll));
+  l.max_samples = static_cast<uint64_t>(a.num("max-samples", static_cast<long long>(l.max_samples), 1, 1ll << 50));
+  l.max_packet = static_cast<size_t>(a.num("max-packet", static_cast<long long>(l.max_packet), 64,
+                                           static_cast<long long>(kMaxPacketPayload + kPacketOverhead)));
+  return l;
+}
+const char* kLimitsHelp =
+    "Limits on what a stream may ask for (docs/formats.md): --max-grid N (default 1025),\n"
+    "--max-patches P (16), --max-overlap O (256), --max-frames F (1000000; display indices stay\n"
+    "below it), --max-samples S (2^34 decoded samples), --max-packet BYTES (64 MiB). A sequence\n"
+    "header past a limit is refused before anything is allocated for it.\n";
 
 const char* type_name(FrameType t) { return t == FrameType::kI ? "I" : t == FrameType::kP ? "P" : "B"; }
 const char* filter_name(Filter f) {
@@ -98,12 +139,12 @@ TransformMode mode_by_name(const std::string& s) {
 
 EncodeConfig synth_config(const Args& a, EncodeConfig c) {
   c.name = a.str("sequence", c.name);
-  c.n = static_cast<int>(a.num("size", c.n));
-  c.frames = static_cast<int>(a.num("frames", c.frames));
-  c.gop = static_cast<int>(a.num("gop", c.gop));
-  c.bframes = static_cast<int>(a.num("bframes", c.bframes));
-  c.patches = static_cast<int>(a.num("patches", c.patches));
-  c.bpv = a.real("bpv", c.bpv);
+  c.n = static_cast<int>(a.num("size", c.n, 3, kMaxGrid));
+  c.frames = static_cast<int>(a.num("frames", c.frames, 1, 100000));
+  c.gop = static_cast<int>(a.num("gop", c.gop, 1, 100000));
+  c.bframes = static_cast<int>(a.num("bframes", c.bframes, 0, 16));
+  c.patches = static_cast<int>(a.num("patches", c.patches, 1, kMaxPatchGrid));
+  c.bpv = a.real("bpv", c.bpv, 0, 1e6, true);
   c.lossless = a.has("lossless");
   if (a.has("filter")) c.filter = filter_by_name(a.str("filter", ""));
   if (a.has("predict")) c.pmode = mode_by_name(a.str("predict", ""));
@@ -130,31 +171,14 @@ SynthResult encode_synthetic(const EncodeConfig& c) {
   return r;
 }
 
-// Decodes a stream through the model with a progress bar; errors as "FILE: byte N: what" lines.
-struct DecodeResult : StreamFrames {
-  std::vector<std::string> messages;
-};
-
-DecodeResult decode_all(const std::string& path, const std::vector<uint8_t>& data, int lod) {
-  SequenceHeader h;
-  const uint32_t total = peek_sequence_header(data.data(), data.size(), &h) == Status::kOk ? h.frame_count : 0;
-  Progress bar("decode", total);
-  DecodeResult r;
-  static_cast<StreamFrames&>(r) = decode_frames(path, data, lod, &bar);
-  for (const StreamError& e : r.errors)
-    r.messages.push_back(path + ": byte " + std::to_string(e.offset) + ": " +
-                         (e.skipped ? "frame skipped until the next I-frame" : status_text(e.status)));
-  return r;
-}
-
 // Decodes `stream` through the RTL decoder core under Verilator in lockstep with the model and
 // prints the match and the cycles per frame. Returns 0 if every frame matched.
 int rtl_check(const std::string& path, const std::vector<uint8_t>& stream, int lod, const Args& a) {
 #ifdef GV_HAVE_RTL
   sim::MemoryOptions opt;
-  opt.latency = static_cast<int>(a.num("latency", 4));
-  opt.read_ready = a.real("read-ready", 1.0);
-  opt.write_ready = a.real("write-ready", 1.0);
+  opt.latency = static_cast<int>(a.num("latency", 4, 1, 64));
+  opt.read_ready = a.real("read-ready", 1.0, 0, 1, true);
+  opt.write_ready = a.real("write-ready", 1.0, 0, 1, true);
   if (opt.latency < 1 || opt.latency > 64) throw std::runtime_error("--latency must be 1..64 clocks");
   if (!(opt.read_ready > 0 && opt.read_ready <= 1) || !(opt.write_ready > 0 && opt.write_ready <= 1))
     throw std::runtime_error("--read-ready and --write-ready must be in (0, 1]");
@@ -205,7 +229,7 @@ int cmd_rtl(const Args& a) {
     return a.has("help") ? 0 : 2;
   }
   const std::string path = a.pos[0];
-  return rtl_check(path, read_file(path), static_cast<int>(a.num("lod", 0)), a);
+  return rtl_check(path, read_file(path), static_cast<int>(a.num("lod", 0, 0, kMaxLevels)), a);
 }
 
 int cmd_demo(const Args& a) {
@@ -225,10 +249,11 @@ int cmd_demo(const Args& a) {
     return 0;
   }
   const std::string seq = a.str("sequence", "ball");
-  const int frames = static_cast<int>(a.num("frames", 48));
-  const int n = static_cast<int>(a.num("size", 65));
+  const int frames = static_cast<int>(a.num("frames", 48, 2, 1000));
+  const int n = static_cast<int>(a.num("size", 65, 9, kMaxGrid));
   if (frames < 2 || frames > 1000) throw std::runtime_error("--frames must be 2..1000");
   const std::string out = a.str("output", std::filesystem::is_directory("build") ? "build/gv-demo.gv" : "gv-demo.gv");
+  check_output(out, {}, a.overwrite());
   const MeshAnimation m = synth::mesh_by_name(seq, frames);
   validate(m);
   std::printf("gv demo: %s, %zu vertices, %d frames -> %dx%d geometry images\n", m.name.c_str(), m.vertex_count(), frames, n, n);
@@ -246,7 +271,7 @@ int cmd_demo(const Args& a) {
   c.gop = 24;
   c.bframes = 1;
   c.patches = 2;
-  c.bpv = a.real("bpv", 4.0);
+  c.bpv = a.real("bpv", 4.0, 0, 1e6, true);
   c.vertices = static_cast<double>(m.vertex_count());
   c.choose = true;
   const auto t1 = std::chrono::steady_clock::now();
@@ -260,9 +285,10 @@ int cmd_demo(const Args& a) {
               out.c_str(), r.stream.size(), ni, np, nb, bpvf, frames / t_enc);
   const std::vector<uint8_t> back = read_file(out);
   const auto t2 = std::chrono::steady_clock::now();
-  DecodeResult d = decode_all(out, back, 0);
+  Progress bar("decode", 0);
+  const StreamFrames d = decode_frames(out, back, 0, &bar);
   const double t_dec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t2).count();
-  for (const std::string& e : d.messages) std::fprintf(stderr, "%s\n", e.c_str());
+  for (const StreamError& e : d.errors) std::fprintf(stderr, "%s: byte %zu: %s\n", out.c_str(), e.offset, e.text.c_str());
   int exact = 0;
   for (auto& [disp, f] : d.frames) exact += r.recon.at(disp).c == f.c;
   const SequenceHeader& h = d.header;
@@ -295,112 +321,302 @@ int cmd_synth(const Args& a) {
     return a.has("help") ? 0 : 2;
   }
   const EncodeConfig c = synth_config(a, EncodeConfig{});
+  check_output(a.str("output", ""), {}, a.overwrite());
   SynthResult r = encode_synthetic(c);
   write_file_atomic(a.str("output", ""), r.stream);
   std::printf("%s: %zu bytes, %d frames\n", a.str("output", "").c_str(), r.stream.size(), c.frames);
   return 0;
 }
 
+const char* tmode_name(TransformMode m) {
+  return m == TransformMode::kIdentity ? "identity" : m == TransformMode::kGlobal ? "global" : "local";
+}
+
+json header_json(const SequenceHeader& h) {
+  return {{"grid", h.n}, {"levels", h.levels}, {"filter", filter_name(h.filter)}, {"bit_depth", h.bit_depth},
+          {"patch_grid", h.patch_grid}, {"overlap", h.overlap}, {"frame_count", h.frame_count},
+          {"fps", {h.fps_num, h.fps_den}}, {"stitch_groups", h.group_count}, {"stitch_runs", h.run_count}};
+}
+
 int cmd_info(const Args& a) {
   if (a.has("help") || a.pos.size() != 1) {
-    std::puts("usage: gv info FILE [--json]\nPrints the sequence header and every packet: type, frame, references, sizes.");
+    std::puts(
+        "usage: gv info FILE [--json]\n"
+        "Prints every sequence header and every packet: type, frame, references, predictor, sizes;\n"
+        "the index and the footer, whose index_offset must point at the index packet. --json prints\n"
+        "the same as one JSON document (docs/formats.md). Exit status 1 if FILE is empty, does not\n"
+        "start with a sequence header, holds a corrupt packet or a bad footer.");
     return a.has("help") ? 0 : 2;
   }
   const std::string path = a.pos[0];
   const std::vector<uint8_t> d = read_file(path);
-  const bool json = a.has("json");
-  size_t pos = 0;
-  bool first = true;
-  SequenceHeader h{};
-  std::string frames_json;
-  while (pos < d.size()) {
-    if (d.size() - pos == kFooterBytes && std::memcmp(d.data() + pos + 8, kFooterMagic, 4) == 0) break;
-    Packet p;
-    const Status st = parse_packet(d.data() + pos, d.size() - pos, &p);
-    if (st != Status::kOk) throw std::runtime_error(path + ": packet at byte " + std::to_string(pos) + ": " + status_text(st));
+  if (d.empty()) throw std::runtime_error(path + ": empty file (no sequence header)");
+  const bool js = a.has("json");
+  json doc = {{"file", path}, {"bytes", d.size()}, {"sequences", json::array()}, {"index", json::array()}};
+  std::string text;
+  auto line = [&](const char* fmt, auto... v) {
+    char b[512];
+    std::snprintf(b, sizeof b, fmt, v...);
+    text += b;
+  };
+  PacketReader reader;
+  bool have_footer = false;
+  for (;;) {
+    const PacketEvent e = reader.next(d.data() + reader.offset(), d.size() - reader.offset(), true);
+    if (e.kind == PacketEvent::kEnd) { have_footer = reader.footer(); break; }
+    if (e.kind == PacketEvent::kCorrupt)
+      throw std::runtime_error(path + ": packet at byte " + std::to_string(e.at) + ": " + status_text(e.status));
+    const Packet& p = e.packet;
     if (p.type == PacketType::kSequence) {
+      SequenceHeader h;
       const Status hs = parse_sequence_header(p.payload, p.payload_len, &h);
-      if (hs != Status::kOk) throw std::runtime_error(path + ": sequence header: " + status_text(hs));
-      if (json) {
-        std::printf("{\"grid\":%d,\"levels\":%d,\"filter\":\"%s\",\"bit_depth\":%d,\"patch_grid\":%d,"
-                    "\"overlap\":%d,\"frame_count\":%u,\"fps\":[%d,%d],\"stitch_groups\":%d,\"stitch_runs\":%d,\"frames\":[",
-                    h.n, h.levels, filter_name(h.filter), h.bit_depth, h.patch_grid, h.overlap,
-                    h.frame_count, h.fps_num, h.fps_den, h.group_count, h.run_count);
-      } else {
-        std::printf("sequence  grid %dx%d, %d levels, filter %s, %d-bit samples, %dx%d patches, overlap %d\n",
-                    h.n, h.n, h.levels, filter_name(h.filter), h.bit_depth, h.patch_grid, h.patch_grid, h.overlap);
-        std::printf("          %u frames at %d/%d fps, stitch: %d cut-node groups, %d pair runs\n",
-                    h.frame_count, h.fps_num, h.fps_den, h.group_count, h.run_count);
-        std::printf("%8s %5s %4s %8s %8s %9s %9s %6s %6s %6s\n", "offset", "frame", "type", "refs", "bytes",
-                    "side", "payload", "x", "y", "z");
-      }
+      if (hs != Status::kOk) throw std::runtime_error(path + ": sequence header at byte " + std::to_string(e.at) + ": " + status_text(hs));
+      json sj = header_json(h);
+      sj["offset"] = e.at;
+      sj["frames"] = json::array();
+      doc["sequences"].push_back(sj);
+      line("sequence  at byte %zu: grid %dx%d, %d levels, filter %s, %d-bit samples, %dx%d patches, overlap %d\n", e.at, h.n,
+           h.n, h.levels, filter_name(h.filter), h.bit_depth, h.patch_grid, h.patch_grid, h.overlap);
+      line("          %u frames at %d/%d fps, stitch: %d cut-node groups, %d pair runs\n", h.frame_count, h.fps_num,
+           h.fps_den, h.group_count, h.run_count);
+      line("%8s %5s %4s %8s %-15s %8s %9s %9s %6s %6s %6s\n", "offset", "frame", "type", "refs", "predictor", "bytes",
+           "side", "payload", "x", "y", "z");
     } else if (p.type == PacketType::kFrame) {
+      if (doc["sequences"].empty()) throw std::runtime_error(path + ": frame packet at byte " + std::to_string(e.at) + ": " + status_text(Status::kNoSequenceHeader));
       FrameHeader f;
       const Status fs = parse_frame_header(p.payload, p.payload_len, &f);
-      if (fs != Status::kOk) throw std::runtime_error(path + ": frame packet at byte " + std::to_string(pos) + ": " + status_text(fs));
-      std::string refs = f.type == FrameType::kI ? "-" : std::to_string(f.ref[0]);
-      if (f.type == FrameType::kB) refs += "," + std::to_string(f.ref[1]);
-      if (json) {
-        char buf[256];
-        std::snprintf(buf, sizeof buf, "%s{\"offset\":%zu,\"display\":%u,\"type\":\"%s\",\"bytes\":%zu,\"side\":%u,\"payload\":[%u,%u,%u]}",
-                      first ? "" : ",", pos, f.display, type_name(f.type), p.total_len, f.side_len,
-                      f.payload_len[0], f.payload_len[1], f.payload_len[2]);
-        frames_json += buf;
-        first = false;
-      } else {
-        std::printf("%8zu %5u %4s %8s %8zu %9u %9u %6u %6u %6u\n", pos, f.display, type_name(f.type), refs.c_str(),
-                    p.total_len, f.side_len, f.payload_len[0] + f.payload_len[1] + f.payload_len[2],
-                    f.payload_len[0], f.payload_len[1], f.payload_len[2]);
+      if (fs != Status::kOk) throw std::runtime_error(path + ": frame packet at byte " + std::to_string(e.at) + ": " + status_text(fs));
+      const int nrefs = f.type == FrameType::kI ? 0 : f.type == FrameType::kP ? 1 : 2;
+      std::string refs = nrefs ? std::to_string(f.ref[0]) : "-", pred = nrefs ? tmode_name(f.tmode[0]) : "-";
+      json rj = json::array(), pj = json::array();
+      for (int r = 0; r < nrefs; ++r) { rj.push_back(f.ref[r]); pj.push_back(tmode_name(f.tmode[r])); }
+      if (nrefs == 2) {
+        refs += "," + std::to_string(f.ref[1]);
+        pred += "," + std::string(tmode_name(f.tmode[1])) + (f.bmode == BlendMode::kGlobal ? "/g" : "/l");
       }
-    } else if (!json) {
-      std::printf("%8zu index, %u bytes\n", pos, p.payload_len);
+      json fj = {{"offset", e.at}, {"display", f.display}, {"type", type_name(f.type)}, {"refs", rj}, {"transform", pj},
+                 {"bytes", p.total_len}, {"side", f.side_len}, {"payload", {f.payload_len[0], f.payload_len[1], f.payload_len[2]}}};
+      if (nrefs == 2) fj["blend"] = f.bmode == BlendMode::kGlobal ? "global" : "local";
+      doc["sequences"].back()["frames"].push_back(fj);
+      line("%8zu %5u %4s %8s %-15s %8zu %9u %9u %6u %6u %6u\n", e.at, f.display, type_name(f.type), refs.c_str(), pred.c_str(),
+           p.total_len, f.side_len, f.payload_len[0] + f.payload_len[1] + f.payload_len[2], f.payload_len[0],
+           f.payload_len[1], f.payload_len[2]);
+    } else {
+      uint32_t count = 0;
+      const Status is = parse_index_count(p.payload, p.payload_len, &count);
+      if (is != Status::kOk) throw std::runtime_error(path + ": index packet at byte " + std::to_string(e.at) + ": " + status_text(is));
+      doc["index"].push_back({{"offset", e.at}, {"entries", count}});
+      line("%8zu index, %u entries\n", e.at, count);
     }
-    pos += p.total_len;
   }
-  if (json) std::printf("%s],\"bytes\":%zu}\n", frames_json.c_str(), d.size());
+  if (doc["sequences"].empty()) throw std::runtime_error(path + ": no sequence header");
+  if (have_footer) {
+    uint64_t off = 0;
+    for (int i = 0; i < 8; ++i) off |= static_cast<uint64_t>(d[d.size() - kFooterBytes + i]) << (8 * i);
+    bool ok = false;
+    for (const json& ix : doc["index"]) ok |= ix["offset"].get<uint64_t>() == off;
+    if (!ok) throw std::runtime_error(path + ": footer: index_offset " + std::to_string(off) + " does not point at an index packet");
+    doc["footer"] = {{"index_offset", off}};
+    line("%8zu footer, index at byte %llu\n", d.size() - kFooterBytes, static_cast<unsigned long long>(off));
+  }
+  if (js) std::printf("%s\n", doc.dump().c_str());
+  else std::fputs(text.c_str(), stdout);
   return 0;
+}
+
+// The name of an output for sequence `seq` of the stream: as given, or with ".sK" before the
+// extension when every sequence is written (--per-sequence).
+std::string sequence_name(const std::string& out, uint32_t seq, bool per_sequence) {
+  if (!per_sequence) return out;
+  const std::filesystem::path p(out);
+  return (p.parent_path() / (p.stem().string() + ".s" + std::to_string(seq) + p.extension().string())).string();
+}
+
+// gv decode's consumer: writes each sequence's frames as they decode (frame files, or a raw file
+// at the frame's display position) or keeps them for one glTF per sequence; everything is staged
+// and appears only on commit.
+class DecodeOutput : public FrameConsumer {
+ public:
+  DecodeOutput(const Args& a, const std::string& path)
+      : path_(path), out_(a.str("output", "")), md5_(a.has("md5")), json_(a.has("json")), per_seq_(a.has("per-sequence")),
+        only_(a.has("sequence") ? static_cast<long long>(a.num("sequence", 0, 0, 0xFFFFFFFFll)) : -1), morph_(!a.has("gltf-meshes")) {
+    ext_ = std::filesystem::path(out_).extension().string();
+    if (out_.empty()) return;
+    if (ext_ == ".obj" || ext_ == ".ply") {
+      pattern_ = std::make_unique<FramePattern>(out_);
+      pattern_->name(1);
+    } else if (ext_ != ".raw" && ext_ != ".gltf" && ext_ != ".glb") {
+      throw std::runtime_error(out_ + ": unknown output format (use frame_%04d.obj, frame_%04d.ply, .gltf, .glb or .raw)");
+    } else if (!per_seq_) {
+      check_output(out_, {path}, a.overwrite());
+    }
+  }
+  void sequence(const SequenceInfo& s) override {
+    finish_sequence();
+    if (s.index > 0 && md5_ && !json_)
+      std::printf("# sequence %u at byte %zu: %dx%d\n", s.index, s.offset, s.header.n, s.header.n);
+    if (s.index > 0 && !out_.empty() && !per_seq_ && only_ < 0)
+      throw std::runtime_error(path_ + ": byte " + std::to_string(s.offset) + ": sequence " + std::to_string(s.index) + " (" +
+                               std::to_string(s.header.n) + "x" + std::to_string(s.header.n) +
+                               ") follows sequence 0; choose one with --sequence K or write each with --per-sequence "
+                               "(nothing written)");
+    cur_ = s.header;
+    seq_ = s.index;
+    gltf_.clear();
+    if (raw_) { std::fclose(raw_); raw_ = nullptr; }
+  }
+  void frame(const SequenceInfo& s, const DecodedFrame& f) override {
+    const bool selected = only_ < 0 || static_cast<long long>(s.index) == only_;
+    if (md5_ && selected) {
+      const std::string m = frame_md5(f);
+      if (json_) frames_.push_back({{"sequence", s.index}, {"display", f.display}, {"type", type_name(f.type)}, {"md5", m}});
+      else std::printf("%u %s\n", f.display, m.c_str());
+    }
+    if (out_.empty() || !selected) return;
+    const std::string name = sequence_name(out_, s.index, per_seq_);
+    if (pattern_) {
+      const FramePattern pat(name);
+      const std::string tmp = staged_.stage(pat.name(uint64_t{f.display} + 1));
+      write_file_atomic(tmp, mesh_file(dequantize(f, cur_), ext_, uint64_t{f.display} + 1));
+    } else if (ext_ == ".raw") {
+      if (!raw_) {
+        raw_path_ = staged_.stage(name);
+        raw_ = std::fopen(raw_path_.c_str(), "wb");
+        if (!raw_) throw std::runtime_error(name + ": cannot create: " + std::strerror(errno));
+        raw_frame_ = static_cast<uint64_t>(f.n) * f.n * kChannels * 2;
+        raw_frames_ = s.header.frame_count;
+      }
+      raw_frames_ = std::max<uint64_t>(raw_frames_, uint64_t{f.display} + 1);
+      std::vector<uint8_t> b;
+      b.reserve(raw_frame_);
+      for (int c = 0; c < kChannels; ++c)
+        for (int i = 0; i < f.n * f.n; ++i) {
+          const uint16_t v = static_cast<uint16_t>(f.plane[c][i]);
+          b.push_back(static_cast<uint8_t>(v));
+          b.push_back(static_cast<uint8_t>(v >> 8));
+        }
+      if (fseeko(raw_, static_cast<off_t>(raw_frame_ * f.display), SEEK_SET) != 0 || std::fwrite(b.data(), 1, b.size(), raw_) != b.size())
+        throw std::runtime_error(name + ": write error: " + std::strerror(errno));
+    } else {
+      gltf_[f.display] = dequantize(f, cur_);
+      gltf_name_ = name;
+      gltf_n_ = f.n;
+    }
+  }
+  // Ends the last sequence and moves every output into place (unless nothing may be written).
+  void finish(bool write, bool overwrite) {
+    finish_sequence();
+    if (write) staged_.commit(overwrite);
+  }
+  json frames_json() const { return frames_; }
+
+ private:
+  void finish_sequence() {
+    if (raw_) {
+      // Missing frames at the end are holes too: the file is frame_count frames long.
+      const bool ok = std::fflush(raw_) == 0 && ::ftruncate(fileno(raw_), static_cast<off_t>(raw_frames_ * raw_frame_)) == 0;
+      const bool closed = std::fclose(raw_) == 0;
+      raw_ = nullptr;
+      if (!ok || !closed) throw std::runtime_error(raw_path_ + ": write error");
+    }
+    if (!gltf_.empty()) {
+      DecodedVideo v;
+      v.n = gltf_n_;
+      v.fps = cur_.fps_den ? static_cast<double>(cur_.fps_num) / cur_.fps_den : 30;
+      for (auto& [d, img] : gltf_) {
+        v.display.push_back(d);
+        v.frames.push_back(std::move(img));
+      }
+      gltf_.clear();
+      write_gltf(v, staged_.stage(gltf_name_), morph_);
+    }
+  }
+  std::string path_, out_, ext_;
+  bool md5_, json_, per_seq_;
+  long long only_;
+  bool morph_;
+  std::unique_ptr<FramePattern> pattern_;
+  StagedFiles staged_;
+  SequenceHeader cur_{};
+  uint32_t seq_ = 0;
+  std::FILE* raw_ = nullptr;
+  std::string raw_path_;
+  uint64_t raw_frame_ = 0, raw_frames_ = 0;
+  std::map<uint32_t, FloatImage> gltf_;
+  std::string gltf_name_;
+  int gltf_n_ = 0;
+  json frames_ = json::array();
+};
+
+std::string list_missing(const std::vector<uint32_t>& m) {
+  std::string s;
+  for (size_t i = 0; i < m.size() && i < 20; ++i) s += (i ? ", " : "") + std::to_string(m[i]);
+  if (m.size() > 20) s += ", ... (" + std::to_string(m.size()) + " in all)";
+  return s;
 }
 
 int cmd_decode(const Args& a) {
   if (a.has("help") || a.pos.size() != 1) {
-    std::puts(
-        "usage: gv decode FILE [--lod K] [--md5] [-o OUT]\n"
-        "Decodes FILE through the reference model. --md5 prints one line per decoded frame\n"
-        "(decode order): display index and the MD5 of its samples (x, y, z planes, int16\n"
-        "little-endian, row-major). -o writes the frames in display order: OUT.raw as those\n"
-        "samples; frame_%04d.obj or .ply one mesh per frame (texture coordinates = grid position);\n"
-        "OUT.gltf or .glb one glTF file with a morph target per frame (--gltf-meshes: one mesh\n"
-        "per frame).\n"
-        "--lod K decodes at reduced level of detail ((N-1)/2^K + 1 samples a side).\n"
-        "Exit status 1 if any packet was corrupt or any frame could not be decoded.");
+    std::printf(
+        "usage: gv decode FILE [--lod K] [--md5] [--json] [-o OUT] [--overwrite | -y] [--keep-going]\n"
+        "                 [--sequence K | --per-sequence] [--gltf-meshes] [--max-* LIMIT]\n"
+        "Decodes FILE through the reference model, streaming: memory holds the reference frames and\n"
+        "the frame being written, whatever the length of the stream.\n"
+        "--md5 prints one line per decoded frame (decode order): display index and the MD5 of its\n"
+        "samples (x, y, z planes, int16 little-endian, row-major).\n"
+        "-o writes the frames: frame_%%04d.obj or .ply one mesh per frame, the field filled with the\n"
+        "display index + 1 (%%%% for a literal %%); OUT.raw the samples of each frame at its display\n"
+        "position; OUT.gltf or .glb one glTF file with a morph target per frame (--gltf-meshes: one\n"
+        "mesh per frame). An existing file is never replaced without --overwrite, and the outputs\n"
+        "appear together, complete, or not at all: if any packet is corrupt or any frame is\n"
+        "missing, nothing is written unless --keep-going, which writes the frames that decoded at\n"
+        "their display positions and lists the missing ones on stderr (and in --json).\n"
+        "A stream with several sequences: --sequence K decodes sequence K (0-based) to OUT;\n"
+        "--per-sequence writes each sequence K to OUT with .sK before the extension.\n"
+        "--json prints a report: sequences, errors, missing frames (and the MD5s with --md5).\n"
+        "--lod K decodes at reduced level of detail ((N-1)/2^K + 1 samples a side).\n%s"
+        "Exit status 1 if any packet was corrupt or any frame could not be decoded.\n",
+        kLimitsHelp);
     return a.has("help") ? 0 : 2;
   }
   const std::string path = a.pos[0];
-  const std::vector<uint8_t> data = read_file(path);
-  DecodeResult d = decode_all(path, data, static_cast<int>(a.num("lod", 0)));
-  for (const std::string& e : d.messages) std::fprintf(stderr, "%s\n", e.c_str());
-  if (a.has("md5"))
-    for (auto& [disp, m] : d.md5) std::printf("%u %s\n", disp, m.c_str());
-  const std::string out = a.str("output", "");
-  const std::string ext = std::filesystem::path(out).extension().string();
-  if (!out.empty() && ext != ".raw") {
-    const DecodedVideo v = coordinates(d, static_cast<int>(a.num("lod", 0)));
-    if (v.frames.empty()) throw std::runtime_error(path + ": no frame decoded");
-    if (ext == ".gltf" || ext == ".glb") write_gltf(v, out, !a.has("gltf-meshes"));
-    else write_mesh_frames(v, out);
-  } else if (a.has("output")) {
-    std::vector<uint8_t> raw;
-    for (auto& [disp, f] : d.frames)
-      for (int c = 0; c < kChannels; ++c)
-        for (Sample s : f.c[c]) {
-          raw.push_back(static_cast<uint8_t>(static_cast<uint16_t>(s)));
-          raw.push_back(static_cast<uint8_t>(static_cast<uint16_t>(s) >> 8));
-        }
-    write_file_atomic(a.str("output", ""), raw);
+  if (a.has("sequence") && a.has("per-sequence")) throw std::runtime_error("--sequence and --per-sequence exclude each other");
+  const int lod = static_cast<int>(a.num("lod", 0, 0, kMaxLevels));
+  DecodeOutput out(a, path);
+  Progress bar("decode", 0);
+  const DecodeReport rep = decode_file(path, lod, limits_from(a), out, &bar);
+  for (const std::string& e : rep.messages()) std::fprintf(stderr, "%s\n", e.c_str());
+  const bool keep = a.has("keep-going");
+  uint64_t missing = 0;
+  json seqs = json::array();
+  for (const SequenceInfo& s : rep.sequences) {
+    const std::vector<uint32_t> m = s.missing();
+    missing += m.size();
+    if (!m.empty())
+      std::fprintf(stderr, "%s: sequence %u: %zu of %u frames missing (display index): %s\n", path.c_str(), s.index, m.size(),
+                   s.expected(), list_missing(m).c_str());
+    seqs.push_back({{"index", s.index}, {"offset", s.offset}, {"header", header_json(s.header)}, {"decoded_grid", s.m},
+                    {"decoded", s.decoded}, {"expected", s.expected()}, {"missing", m}});
   }
-  std::fprintf(stderr, "%s: %u frames decoded, %u errors, %u frames skipped\n", path.c_str(),
-               d.summary.frames, d.summary.errors, d.summary.skipped);
-  return d.summary.errors || d.summary.skipped ? 1 : 0;
+  const bool clean = rep.clean() && missing == 0;
+  const bool write = a.has("output") && (clean || keep);
+  out.finish(write, a.overwrite());
+  if (a.has("output") && !write)
+    std::fprintf(stderr, "%s: nothing written to %s (the stream is damaged; --keep-going writes the frames that decoded)\n",
+                 path.c_str(), a.str("output", "").c_str());
+  if (a.has("json")) {
+    json errs = json::array();
+    for (const StreamError& e : rep.errors)
+      errs.push_back({{"offset", e.offset}, {"status", status_text(e.status)}, {"skipped", e.skipped}, {"message", e.text}});
+    json doc = {{"file", path}, {"bytes", rep.bytes}, {"lod", lod}, {"sequences", seqs}, {"errors", errs},
+                {"frames_decoded", rep.summary.frames}, {"written", write}};
+    if (a.has("md5")) doc["frames"] = out.frames_json();
+    std::printf("%s\n", doc.dump().c_str());
+  }
+  std::fprintf(stderr, "%s: %u frames decoded in %zu sequences, %u errors, %u frames skipped, %llu missing\n", path.c_str(),
+               rep.summary.frames, rep.sequences.size(), rep.summary.errors, rep.summary.skipped,
+               static_cast<unsigned long long>(missing));
+  return clean ? 0 : 1;
 }
 
 // A sequence of triangle meshes: a mesh animation, or a prepared folder's geometry images.
@@ -441,23 +657,26 @@ Surfaces load_surfaces(const std::string& path) {
   return s;
 }
 
-// Decodes a stream file through the model: display-ordered frames in coordinates.
-DecodedVideo decode_video(const std::string& path, const std::vector<uint8_t>& data, int lod, SequenceHeader* hdr,
-                          StreamSummary* sum) {
-  DecodeResult d = decode_all(path, data, lod);
-  for (const std::string& e : d.messages) std::fprintf(stderr, "%s\n", e.c_str());
-  if (hdr) *hdr = d.header;
-  if (sum) *sum = d.summary;
-  return coordinates(d, lod);
+// The paths an input argument reads: the argument itself and, for a mesh sequence, its files.
+std::vector<std::string> input_paths(const std::string& input) {
+  std::vector<std::string> r{input};
+  try {
+    const std::string ext = std::filesystem::path(input).extension().string();
+    if (!is_prepared_dir(input) && ext != ".gltf" && ext != ".glb")
+      for (const std::string& f : frame_files(input)) r.push_back(f);
+  } catch (const std::exception&) {
+    // reading the input reports what is wrong with it
+  }
+  return r;
 }
 
 // Vertex count of the original animation, for bits per vertex: a prepared folder's prepare.json.
 size_t prepared_vertices(const std::string& dir) {
   const std::vector<uint8_t> j = read_file(dir + "/prepare.json");
-  const std::string s(j.begin(), j.end());
-  const size_t at = s.find("\"vertices\":");
-  if (at == std::string::npos) throw std::runtime_error(dir + "/prepare.json: no vertices field");
-  return static_cast<size_t>(std::strtoull(s.c_str() + at + 11, nullptr, 10));
+  const json doc = json::parse(j.begin(), j.end(), nullptr, false);
+  if (doc.is_discarded() || !doc.is_object() || !doc.contains("vertices") || !doc["vertices"].is_number_unsigned())
+    throw std::runtime_error(dir + "/prepare.json: not valid JSON with a \"vertices\" count");
+  return doc["vertices"].get<size_t>();
 }
 
 // ... or, for meshes already loaded by load_surfaces, the vertices the faces use (as load_animation
@@ -489,14 +708,14 @@ int cmd_encode(const Args& a) {
     return a.has("help") ? 0 : 2;
   }
   EncodeConfig c;
-  c.gop = static_cast<int>(a.num("gop", 20));
-  c.bframes = static_cast<int>(a.num("bframes", 0));
-  c.patches = static_cast<int>(a.num("patches", 4));
-  c.bpv = a.real("bpv", 4.0);
-  c.quality = a.real("quality", 0.0);
+  c.gop = static_cast<int>(a.num("gop", 20, 1, 100000));
+  c.bframes = static_cast<int>(a.num("bframes", 0, 0, 16));
+  c.patches = static_cast<int>(a.num("patches", 4, 1, kMaxPatchGrid));
+  c.bpv = a.real("bpv", 4.0, 0, 1e6, true);
+  c.quality = a.real("quality", 0.0, 0, 1e9);
   c.lossless = a.has("lossless");
-  c.p_share = a.real("pbits", 0.3);
-  c.b_share = a.real("bbits", 0.3);
+  c.p_share = a.real("pbits", 0.3, 0, 100, true);
+  c.b_share = a.real("bbits", 0.3, 0, 100, true);
   if (a.has("filter")) c.filter = filter_by_name(a.str("filter", ""));
   const std::string pred = a.str("predict", "auto");
   c.choose = pred == "auto";
@@ -506,6 +725,7 @@ int cmd_encode(const Args& a) {
       c.quality < 0 || c.p_share <= 0 || c.b_share <= 0)
     throw std::runtime_error("option out of range (--gop >= 1, --bframes 0..16, --patches 1..16, --bpv > 0, --quality >= 0, --pbits/--bbits > 0)");
   const std::string input = a.pos[0];
+  check_output(a.str("output", ""), input_paths(input), a.overwrite());
   GeometryVideo video;
   size_t verts = 0;
   const auto t0 = std::chrono::steady_clock::now();
@@ -517,7 +737,7 @@ int cmd_encode(const Args& a) {
     for (const std::string& note : m.notes) std::fprintf(stderr, "note: %s\n", note.c_str());
     validate(m);
     PrepareOptions opt;
-    opt.gim.n = static_cast<int>(a.num("size", 257));
+    opt.gim.n = static_cast<int>(a.num("size", 257, 3, kMaxGrid));
     if (default_levels(opt.gim.n) < opt.gim.lod) throw std::runtime_error("--size " + std::to_string(opt.gim.n) + ": the grid must be c*2^L+1 with L >= 2");
     Prepared p = prepare(m, opt, [](const std::string& st) { std::fprintf(stderr, "prepare: %s\n", st.c_str()); });
     video = std::move(p.video);
@@ -543,65 +763,83 @@ int cmd_encode(const Args& a) {
 
 int cmd_eval(const Args& a) {
   if (a.has("help") || a.pos.size() != 2) {
-    std::puts(
-        "usage: gv eval ORIGINAL FILE.gv [--csv | --json] [--samples K] [--lod K]\n"
+    std::printf(
+        "usage: gv eval ORIGINAL FILE.gv [--csv | --json] [--samples K] [--lod K] [--max-* LIMIT]\n"
         "Decodes FILE.gv through the model and measures it against ORIGINAL (a mesh animation or a\n"
         "prepared folder): per frame the L2 shape distance and Hausdorff distance (x 1e-4 of the\n"
         "first frame's bounding-box diagonal, as gv compare), the mean, and the rate in bits per\n"
-        "original vertex per frame (bpvf, every byte of the file counted) and decode frames/s.");
+        "original vertex per frame (bpvf, every byte of the file counted) and decode frames/s.\n"
+        "Frames are measured as they decode; FILE.gv must hold one sequence whose display indices\n"
+        "are ORIGINAL's frames.\n%s",
+        kLimitsHelp);
     return a.has("help") ? 0 : 2;
   }
+  if (a.has("csv") && a.has("json")) throw std::runtime_error("--csv and --json exclude each other");
   const Surfaces orig = load_surfaces(a.pos[0]);
   const size_t verts = original_vertices(a.pos[0], orig);
-  const std::vector<uint8_t> data = read_file(a.pos[1]);
-  SequenceHeader h;
-  StreamSummary sum;
-  const auto t0 = std::chrono::steady_clock::now();
-  const DecodedVideo v = decode_video(a.pos[1], data, static_cast<int>(a.num("lod", 0)), &h, &sum);
-  const double t_dec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (v.frames.size() != orig.frames.size())
-    throw std::runtime_error(a.pos[1] + ": decoded " + std::to_string(v.frames.size()) + " frames, " + a.pos[0] + " has " +
-                             std::to_string(orig.frames.size()));
-  const std::vector<Tri> tris = grid_triangles(v.n);
   const double diag = bbox_diagonal(orig.frames[0].v);
-  const int samples = static_cast<int>(a.num("samples", 40000));
-  const bool csv = a.has("csv"), json = a.has("json");
-  const double bpvf = 8.0 * data.size() / (static_cast<double>(verts) * v.frames.size());
-  if (csv) std::printf("frame,l2_e4,hausdorff_e4\n");
-  std::string js = "{\"frames\":[";
-  double sl2 = 0, sh = 0;
-  Progress bar("eval", v.frames.size());
-  for (size_t f = 0; f < v.frames.size(); ++f) {
-    TriMesh g;
-    g.f = tris;
-    g.v.resize(static_cast<size_t>(v.n) * v.n);
-    for (size_t i = 0; i < g.v.size(); ++i) g.v[i] = {v.frames[f].c[0][i], v.frames[f].c[1][i], v.frames[f].c[2][i]};
-    const SurfaceDistance d = surface_distance(orig.frames[f], g, samples);
-    const double l2 = 1e4 * d.rms() / diag, hd = 1e4 * d.hausdorff() / diag;
-    sl2 += l2;
-    sh += hd;
-    bar.tick(f + 1);
-    if (csv) std::printf("%zu,%.4f,%.4f\n", f + 1, l2, hd);
-    else if (json) {
-      char buf[128];
-      std::snprintf(buf, sizeof buf, "%s{\"frame\":%zu,\"l2_e4\":%.4f,\"hausdorff_e4\":%.4f}", f ? "," : "", f + 1, l2, hd);
-      js += buf;
+  const int samples = static_cast<int>(a.num("samples", 40000, 1, 100000000));
+  const int lod = static_cast<int>(a.num("lod", 0, 0, kMaxLevels));
+  struct Measure : FrameConsumer {
+    const Surfaces* orig;
+    std::string path, orig_path;
+    double diag;
+    int samples;
+    std::vector<Tri> tris;
+    std::map<uint32_t, std::pair<double, double>> rows;  // display: L2, Hausdorff (x 1e-4)
+    Progress* bar;
+    void sequence(const SequenceInfo& s) override {
+      if (s.index > 0)
+        throw std::runtime_error(path + ": byte " + std::to_string(s.offset) + ": a second sequence (gv eval measures one)");
+      tris.clear();
     }
+    void frame(const SequenceInfo& s, const DecodedFrame& f) override {
+      if (f.display >= orig->frames.size())
+        throw std::runtime_error(path + ": display index " + std::to_string(f.display) + ", but " + orig_path + " has " +
+                                 std::to_string(orig->frames.size()) + " frames");
+      if (tris.empty()) tris = grid_triangles(f.n);
+      const FloatImage img = dequantize(f, s.header);
+      TriMesh g;
+      g.f = tris;
+      g.v.resize(static_cast<size_t>(f.n) * f.n);
+      for (size_t i = 0; i < g.v.size(); ++i) g.v[i] = {img.c[0][i], img.c[1][i], img.c[2][i]};
+      const SurfaceDistance d = surface_distance(orig->frames[f.display], g, samples);
+      rows[f.display] = {1e4 * d.rms() / diag, 1e4 * d.hausdorff() / diag};
+    }
+  } m;
+  m.orig = &orig;
+  m.path = a.pos[1];
+  m.orig_path = a.pos[0];
+  m.diag = diag;
+  m.samples = samples;
+  Progress bar("eval", 0);
+  const auto t0 = std::chrono::steady_clock::now();
+  const DecodeReport rep = decode_file(a.pos[1], lod, limits_from(a), m, &bar);
+  const double t_dec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  for (const std::string& e : rep.messages()) std::fprintf(stderr, "%s\n", e.c_str());
+  if (m.rows.size() != orig.frames.size())
+    throw std::runtime_error(a.pos[1] + ": decoded " + std::to_string(m.rows.size()) + " frames, " + a.pos[0] + " has " +
+                             std::to_string(orig.frames.size()));
+  const bool csv = a.has("csv"), js = a.has("json");
+  const double n = static_cast<double>(m.rows.size());
+  const double bpvf = 8.0 * static_cast<double>(rep.bytes) / (static_cast<double>(verts) * n);
+  double sl2 = 0, sh = 0;
+  json fr = json::array();
+  if (csv) std::printf("frame,l2_e4,hausdorff_e4\n");
+  for (const auto& [d, v] : m.rows) {
+    sl2 += v.first;
+    sh += v.second;
+    if (csv) std::printf("%u,%.4f,%.4f\n", d + 1, v.first, v.second);
+    fr.push_back({{"frame", d + 1}, {"l2_e4", v.first}, {"hausdorff_e4", v.second}});
   }
-  bar.finish();
-  const double n = static_cast<double>(v.frames.size());
   if (csv) std::printf("mean,%.4f,%.4f\nbpvf,%.4f\n", sl2 / n, sh / n, bpvf);
-  else if (json) {
-    char buf[256];
-    std::snprintf(buf, sizeof buf, "],\"mean_l2_e4\":%.4f,\"mean_hausdorff_e4\":%.4f,\"bpvf\":%.4f,\"bytes\":%zu,\"decode_fps\":%.1f}",
-                  sl2 / n, sh / n, bpvf, data.size(), n / t_dec);
-    js += buf;
-    std::puts(js.c_str());
-  } else {
-    std::printf("%s: L2 %.4f x 1e-4 (mean over %zu frames), Hausdorff %.4f x 1e-4, %.3f bpvf, %zu bytes, decode %.1f frames/s\n",
-                a.pos[1].c_str(), sl2 / n, v.frames.size(), sh / n, bpvf, data.size(), n / t_dec);
-  }
-  return sum.errors ? 1 : 0;
+  else if (js)
+    std::printf("%s\n", json({{"frames", fr}, {"mean_l2_e4", sl2 / n}, {"mean_hausdorff_e4", sh / n}, {"bpvf", bpvf},
+                              {"bytes", rep.bytes}, {"decode_fps", n / t_dec}}).dump().c_str());
+  else
+    std::printf("%s: L2 %.4f x 1e-4 (mean over %zu frames), Hausdorff %.4f x 1e-4, %.3f bpvf, %zu bytes, decode and measure %.1f frames/s\n",
+                a.pos[1].c_str(), sl2 / n, m.rows.size(), sh / n, bpvf, rep.bytes, n / t_dec);
+  return rep.summary.errors ? 1 : 0;
 }
 
 int cmd_prepare(const Args& a) {
@@ -617,9 +855,9 @@ int cmd_prepare(const Args& a) {
     return a.has("help") ? 0 : 2;
   }
   PrepareOptions opt;
-  opt.gim.n = static_cast<int>(a.num("size", 257));
-  opt.gim.lod = static_cast<int>(a.num("lod", 2));
-  opt.cut.frames = static_cast<int>(a.num("cut-frames", 0));
+  opt.gim.n = static_cast<int>(a.num("size", 257, 3, kMaxGrid));
+  opt.gim.lod = static_cast<int>(a.num("lod", 2, 0, kMaxLevels));
+  opt.cut.frames = static_cast<int>(a.num("cut-frames", 0, 0, 1000000));
   opt.gim.stretch.all_frames = a.has("stretch-all-frames");
   if (opt.gim.n < 9 || opt.gim.n > kMaxGrid || default_levels(opt.gim.n) < opt.gim.lod || opt.gim.lod < 0)
     throw std::runtime_error("--size " + std::to_string(opt.gim.n) + " with --lod " + std::to_string(opt.gim.lod) +
@@ -628,6 +866,8 @@ int cmd_prepare(const Args& a) {
   auto since = [](std::chrono::steady_clock::time_point t) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
   };
+  const std::vector<std::string> inputs = input_paths(a.pos[0]);
+  check_prepared_output(a.str("output", ""), inputs, a.overwrite());
   std::fprintf(stderr, "prepare: loading %s\n", a.pos[0].c_str());
   MeshAnimation m = load_animation(a.pos[0]);
   const double t_load = since(t0);
@@ -639,7 +879,7 @@ int cmd_prepare(const Args& a) {
   Prepared p = prepare(m, opt, [](const std::string& st) { std::fprintf(stderr, "prepare: %s\n", st.c_str()); });
   p.times.load = t_load;
   p.times.validate = t_val;
-  write_prepared(a.str("output", ""), m, p);
+  write_prepared(a.str("output", ""), m, p, inputs, a.overwrite());
   std::printf("%s: %zu frames at %dx%d; genus %d, %d boundary loops; cut %zu edges (%d paths added);\n"
               "  L2 stretch %.4f (mean-value start %.4f); %d corner and %d edge splits; stitch %zu groups, %zu runs\n"
               "  seconds: load %.2f, validate %.2f, cut %.2f, parametrize %.2f, rasterize %.2f\n",
@@ -665,7 +905,7 @@ int cmd_compare(const Args& a) {
   if (A.frames.size() != B.frames.size())
     throw std::runtime_error(a.pos[1] + ": " + std::to_string(B.frames.size()) + " frames, " + a.pos[0] + " has " +
                              std::to_string(A.frames.size()));
-  const int samples = static_cast<int>(a.num("samples", 40000));
+  const int samples = static_cast<int>(a.num("samples", 40000, 1, 100000000));
   const double diag = bbox_diagonal(A.frames[0].v);
   bool same = A.shared_connectivity && B.shared_connectivity;
   for (size_t f = 0; f < A.frames.size() && same; ++f) same = A.frames[f].f == B.frames[f].f && A.frames[f].v.size() == B.frames[f].v.size();

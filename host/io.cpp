@@ -9,7 +9,9 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <stdexcept>
+#include <system_error>
 
 namespace gv {
 
@@ -57,6 +59,111 @@ std::string md5_hex(const void* data, size_t len) {
     s.push_back(hex[out[i] & 15]);
   }
   return s;
+}
+
+namespace fs = std::filesystem;
+
+bool path_within(const std::string& inner, const std::string& outer) {
+  std::error_code ec;
+  const fs::path a = fs::weakly_canonical(fs::absolute(inner, ec), ec);
+  const fs::path b = fs::weakly_canonical(fs::absolute(outer, ec), ec);
+  auto ai = a.begin();
+  for (auto bi = b.begin(); bi != b.end(); ++bi, ++ai) {
+    if (bi->empty()) continue;  // a trailing separator
+    if (ai == a.end() || *ai != *bi) return false;
+  }
+  return true;
+}
+
+void check_output(const std::string& out, const std::vector<std::string>& inputs, bool overwrite) {
+  std::error_code ec;
+  for (const std::string& in : inputs) {
+    if (in.empty()) continue;
+    const bool same = fs::exists(in, ec) && fs::exists(out, ec) ? fs::equivalent(in, out, ec) : path_within(out, in) && path_within(in, out);
+    if (same) throw std::runtime_error(out + ": is also an input; refusing to write over it");
+    if (path_within(in, out)) throw std::runtime_error(out + ": holds the input " + in + "; refusing to write over it");
+  }
+  const fs::file_status st = fs::symlink_status(out, ec);
+  if (fs::exists(st)) {
+    if (fs::is_directory(st)) throw std::runtime_error(out + ": is a folder");
+    if (!overwrite) throw std::runtime_error(out + ": exists (use --overwrite to replace it)");
+  }
+}
+
+FramePattern::FramePattern(std::string pattern) : pattern_(std::move(pattern)) {
+  int fields = 0;
+  std::string* part = &head_;
+  auto bad = [&](const std::string& why) {
+    return std::runtime_error(pattern_ + ": " + why + " (the name needs one frame field such as %04d; %% for a literal %)");
+  };
+  for (size_t i = 0; i < pattern_.size(); ++i) {
+    const char c = pattern_[i];
+    if (c != '%') { part->push_back(c); continue; }
+    if (i + 1 < pattern_.size() && pattern_[i + 1] == '%') { part->push_back('%'); ++i; continue; }
+    size_t j = i + 1;
+    const bool zero = j < pattern_.size() && pattern_[j] == '0';
+    if (zero) ++j;
+    int width = 0, digits = 0;
+    while (j < pattern_.size() && pattern_[j] >= '0' && pattern_[j] <= '9' && digits < 2) {
+      width = width * 10 + (pattern_[j] - '0');
+      ++j;
+      ++digits;
+    }
+    if (j >= pattern_.size() || pattern_[j] != 'd') throw bad("unsupported field '" + pattern_.substr(i, j - i + 1) + "'");
+    if (width > 9) throw bad("field width over 9");
+    if (++fields > 1) throw bad("more than one frame field");
+    zero_ = zero;
+    width_ = width;
+    part = &tail_;
+    i = j;
+  }
+  if (fields == 0) throw bad("no frame field");
+}
+
+std::string FramePattern::name(uint64_t number) const {
+  std::string d = std::to_string(number);
+  if (static_cast<int>(d.size()) < width_) d.insert(0, static_cast<size_t>(width_) - d.size(), zero_ ? '0' : ' ');
+  return head_ + d + tail_;
+}
+
+StagedFiles::~StagedFiles() {
+  std::error_code ec;
+  for (const auto& [final_dir, stage_dir] : dirs_) fs::remove_all(stage_dir, ec);
+}
+
+std::string StagedFiles::stage(const std::string& final_path) {
+  fs::path parent = fs::path(final_path).parent_path();
+  if (parent.empty()) parent = ".";
+  std::string stage_dir;
+  for (const auto& [f, sd] : dirs_)
+    if (f == parent.string()) stage_dir = sd;
+  if (stage_dir.empty()) {
+    std::error_code ec;
+    fs::create_directories(parent, ec);
+    std::string templ = (parent / ".gv-staging-XXXXXX").string();
+    if (!::mkdtemp(templ.data())) throw std::runtime_error(final_path + ": cannot create: " + std::strerror(errno));
+    dirs_.push_back({parent.string(), templ});
+    stage_dir = templ;
+  }
+  File f{final_path, (fs::path(stage_dir) / (std::to_string(files_.size()) + "-" + fs::path(final_path).filename().string())).string()};
+  files_.push_back(f);
+  return f.temp_path;
+}
+
+void StagedFiles::commit(bool overwrite) {
+  std::error_code ec;
+  std::map<std::string, int> seen;
+  for (const File& f : files_) {
+    if (seen[f.final_path]++) throw std::runtime_error(f.final_path + ": two outputs have this name");
+    const fs::file_status st = fs::symlink_status(f.final_path, ec);
+    if (fs::exists(st) && (fs::is_directory(st) || !overwrite))
+      throw std::runtime_error(f.final_path + (fs::is_directory(st) ? ": is a folder" : ": exists (use --overwrite to replace it)"));
+  }
+  for (const File& f : files_) {
+    fs::rename(f.temp_path, f.final_path, ec);
+    if (ec) throw std::runtime_error(f.final_path + ": cannot move into place: " + ec.message());
+  }
+  files_.clear();
 }
 
 Progress::Progress(std::string label, uint64_t total)

@@ -4,6 +4,7 @@
 #include <png.h>
 
 #include <chrono>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -13,6 +14,9 @@
 #include <stdexcept>
 
 #include "host/io.hpp"
+
+#include <nlohmann/json.hpp>
+#include <stdlib.h>
 
 namespace gv {
 
@@ -136,15 +140,53 @@ void write_png16(const std::string& path, const FloatImage& img) {
   fs::rename(tmp, path);
 }
 
-void write_prepared(const std::string& dir, const MeshAnimation& m, const Prepared& p) {
-  const fs::path final_dir(dir);
-  std::string tmp_name = ".";
-  tmp_name.append(final_dir.filename().string()).append(".part");
-  const fs::path tmp = final_dir.parent_path() / tmp_name;
+namespace {
+
+// A folder that write_prepared made: prepare.json says so.
+bool is_gv_prepared(const fs::path& dir) {
+  std::ifstream f(dir / "prepare.json");
+  if (!f) return false;
+  const nlohmann::json j = nlohmann::json::parse(f, nullptr, false);
+  return !j.is_discarded() && j.is_object() && j.value("format", "") == "gv-prepare";
+}
+
+// A new hidden folder beside `final_dir` (mkdtemp: never an existing one).
+fs::path make_sibling(const fs::path& final_dir, const char* what) {
+  fs::path parent = final_dir.parent_path();
+  if (parent.empty()) parent = ".";
   std::error_code ec;
-  fs::remove_all(tmp, ec);
-  if (!fs::create_directories(tmp / "frames", ec) && ec)
+  fs::create_directories(parent, ec);
+  std::string templ = (parent / ("." + final_dir.filename().string() + what + "XXXXXX")).string();
+  if (!::mkdtemp(templ.data())) throw std::runtime_error(final_dir.string() + ": cannot create: " + std::strerror(errno));
+  return templ;
+}
+
+}  // namespace
+
+void check_prepared_output(const std::string& dir, const std::vector<std::string>& inputs, bool overwrite) {
+  if (dir.empty() || fs::path(dir).filename().empty() || fs::path(dir).filename() == "." || fs::path(dir).filename() == "..")
+    throw std::runtime_error("'" + dir + "': name the prepared folder itself (a new folder, or one gv prepare wrote)");
+  for (const std::string& in : inputs)
+    if (!in.empty() && path_within(in, dir))
+      throw std::runtime_error(dir + ": is or holds the input " + in + "; refusing to replace it");
+  std::error_code ec;
+  const fs::file_status st = fs::symlink_status(dir, ec);
+  if (!fs::exists(st)) return;
+  if (!fs::is_directory(st)) throw std::runtime_error(dir + ": exists and is not a folder; refusing to replace it");
+  if (!is_gv_prepared(dir)) throw std::runtime_error(dir + ": exists and is not a gv prepared folder; refusing to replace it");
+  if (!overwrite) throw std::runtime_error(dir + ": exists (use --overwrite to replace it)");
+}
+
+void write_prepared(const std::string& dir, const MeshAnimation& m, const Prepared& p, const std::vector<std::string>& inputs,
+                    bool overwrite) {
+  check_prepared_output(dir, inputs, overwrite);
+  const fs::path final_dir(dir);
+  const fs::path tmp = make_sibling(final_dir, ".part-");
+  std::error_code ec;
+  if (!fs::create_directories(tmp / "frames", ec) && ec) {
+    fs::remove_all(tmp, ec);
     throw std::runtime_error(dir + ": cannot create: " + ec.message());
+  }
   try {
     // Stitch table.
     {
@@ -185,31 +227,48 @@ void write_prepared(const std::string& dir, const MeshAnimation& m, const Prepar
     }
     write_png16((tmp / "preview.png").string(), p.video.frames[0]);
     {
-      std::ostringstream s;
-      s.precision(6);
-      s << "{\n  \"format\": \"gv-prepare\",\n  \"version\": 1,\n  \"source\": \"" << m.name << "\",\n"
-        << "  \"grid\": " << p.param.n << ",\n  \"frames\": " << p.video.frames.size() << ",\n"
-        << "  \"vertices\": " << m.vertex_count() << ",\n  \"faces\": " << m.faces.size() << ",\n"
-        << "  \"genus\": " << p.topo.genus << ",\n  \"boundary_loops\": " << p.topo.boundary_loops << ",\n"
-        << "  \"cut_edges\": " << p.param.cut.size() << ",\n  \"cut_paths_added\": " << p.cut_report.iterations << ",\n"
-        << "  \"stretch_floater\": " << p.param.stretch.floater << ",\n  \"stretch_final\": " << p.param.stretch.final << ",\n"
-        << "  \"corner_splits\": " << p.param.corner_splits << ",\n  \"edge_splits\": " << p.param.edge_splits << ",\n"
-        << "  \"stitch_groups\": " << p.param.stitch.groups.size() << ",\n  \"stitch_runs\": " << p.param.stitch.runs.size() << ",\n"
-        << "  \"seconds\": {\"load\": " << p.times.load << ", \"validate\": " << p.times.validate << ", \"cut\": " << p.times.cut
-        << ", \"parametrize\": " << p.times.parametrize << ", \"rasterize\": " << p.times.rasterize << "}\n}\n";
-      const std::string t = s.str();
+      const nlohmann::json j = {
+          {"format", "gv-prepare"}, {"version", 1}, {"source", m.name}, {"grid", p.param.n},
+          {"frames", p.video.frames.size()}, {"vertices", m.vertex_count()}, {"faces", m.faces.size()},
+          {"genus", p.topo.genus}, {"boundary_loops", p.topo.boundary_loops}, {"cut_edges", p.param.cut.size()},
+          {"cut_paths_added", p.cut_report.iterations}, {"stretch_floater", p.param.stretch.floater},
+          {"stretch_final", p.param.stretch.final}, {"corner_splits", p.param.corner_splits},
+          {"edge_splits", p.param.edge_splits}, {"stitch_groups", p.param.stitch.groups.size()},
+          {"stitch_runs", p.param.stitch.runs.size()},
+          {"seconds", {{"load", p.times.load}, {"validate", p.times.validate}, {"cut", p.times.cut},
+                       {"parametrize", p.times.parametrize}, {"rasterize", p.times.rasterize}}}};
+      // Invalid UTF-8 in a source name is replaced, never written as invalid JSON.
+      const std::string t = j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
       write_file_atomic((tmp / "prepare.json").string(), std::vector<uint8_t>(t.begin(), t.end()));
     }
   } catch (...) {
     fs::remove_all(tmp, ec);
     throw;
   }
-  fs::remove_all(final_dir, ec);
+  // Swap: the old prepared folder (checked above, and again here) steps aside, the new one moves
+  // in, and only then is the old one removed.
+  fs::path old;
+  if (fs::exists(final_dir, ec)) {
+    if (!is_gv_prepared(final_dir)) {
+      fs::remove_all(tmp, ec);
+      throw std::runtime_error(dir + ": is no longer a gv prepared folder; refusing to replace it");
+    }
+    old = make_sibling(final_dir, ".old-");
+    fs::remove(old, ec);  // rename wants the name free
+    fs::rename(final_dir, old, ec);
+    if (ec) {
+      fs::remove_all(tmp, ec);
+      throw std::runtime_error(dir + ": cannot move the old prepared folder aside: " + ec.message());
+    }
+  }
   fs::rename(tmp, final_dir, ec);
   if (ec) {
+    const std::string why = ec.message();
+    if (!old.empty()) fs::rename(old, final_dir, ec);
     fs::remove_all(tmp, ec);
-    throw std::runtime_error(dir + ": cannot move the prepared folder into place");
+    throw std::runtime_error(dir + ": cannot move the prepared folder into place: " + why);
   }
+  if (!old.empty()) fs::remove_all(old, ec);
 }
 
 bool is_prepared_dir(const std::string& path) {

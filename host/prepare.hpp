@@ -37,7 +37,13 @@ Prepared prepare(const MeshAnimation& m, const PrepareOptions& opt,
 
 // Files of a prepared sequence: prepare.json, stitch.txt, cut.txt, param.obj, frames/NNNN.gim and
 // preview.png. Written to a temporary folder and renamed into place.
-void write_prepared(const std::string& dir, const MeshAnimation& m, const Prepared& p);
+// Writes the prepared folder `dir` complete or not at all: into a hidden folder beside it, swapped
+// in at the end. An existing `dir` is replaced only with `overwrite` and only if it is itself a
+// gv prepared folder; `dir` must not be or hold any of `inputs` (check_prepared_output).
+void write_prepared(const std::string& dir, const MeshAnimation& m, const Prepared& p,
+                    const std::vector<std::string>& inputs = {}, bool overwrite = false);
+// Throws, naming `dir`, where write_prepared would refuse it: before the work starts.
+void check_prepared_output(const std::string& dir, const std::vector<std::string>& inputs, bool overwrite);
 
 // Reads a folder written by write_prepared back as a geometry video.
 GeometryVideo read_prepared(const std::string& dir);

@@ -57,6 +57,7 @@ enum class Status : uint8_t {
   kWorkspaceTooSmall,
   kRangeOverflow,     // forward transform left the idwt datapath range (encoder side)
   kHardwareFault,     // a decoder core reported an error or did not finish (firmware side)
+  kLimitExceeded,     // the stream asks for more than the decoding application allows (§13.1)
 };
 
 // Short fixed English text per status, naming the syntax element at fault.

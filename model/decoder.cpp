@@ -1,6 +1,8 @@
 // gv reference model: frame and stream decoding (docs/bitstream.md §12-§13).
 #include "decoder.hpp"
 
+#include "bits.hpp"
+
 #include "affine.hpp"
 #include "blend.hpp"
 #include "idwt.hpp"
@@ -193,6 +195,7 @@ bool is_footer(const uint8_t* p, size_t left) {
   return true;
 }
 
+// The first position in data[from, len) holding the sync bytes, or len.
 size_t next_sync(const uint8_t* data, size_t len, size_t from) {
   for (size_t i = from; i + 4 <= len; ++i)
     if (data[i] == kSync[0] && data[i + 1] == kSync[1] && data[i + 2] == kSync[2] &&
@@ -203,60 +206,125 @@ size_t next_sync(const uint8_t* data, size_t len, size_t from) {
 
 }  // namespace
 
-Status decode_stream(const uint8_t* data, size_t len, int lod, uint8_t* ws, size_t ws_len,
-                     const StreamSink& sink, StreamSummary* summary) {
-  Decoder dec;
-  StreamSummary sum{};
-  bool need_i = true;
-  size_t pos = 0;
-  auto fail = [&](size_t at, Status s, bool skipped) {
-    if (skipped) ++sum.skipped; else ++sum.errors;
-    if (sink.error) sink.error(sink.ctx, at, s, skipped);
-  };
-  while (pos < len) {
-    if (is_footer(data + pos, len - pos)) { sum.footer = true; break; }
-    Packet pk;
-    const Status st = parse_packet(data + pos, len - pos, &pk);
-    if (st != Status::kOk) {
-      fail(pos, st, false);
-      need_i = true;
-      dec.reset_references();
-      pos = next_sync(data, len, pos + 1);
-      continue;
-    }
-    if (pk.type == PacketType::kSequence) {
-      SequenceHeader h;
-      Status hs = parse_sequence_header(pk.payload, pk.payload_len, &h);
-      if (hs == Status::kOk) hs = dec.start(h, lod, ws, ws_len);
-      if (hs != Status::kOk) fail(pos, hs, false);
-      need_i = true;
-    } else if (pk.type == PacketType::kFrame) {
-      if (!dec.started()) {
-        fail(pos, Status::kNoSequenceHeader, false);
-      } else if (need_i && (pk.payload_len < 1 || pk.payload[0] != 0)) {
-        fail(pos, Status::kBadReference, true);
-      } else {
-        DecodedFrame f;
-        const Status fs = dec.decode_frame(pk.payload, pk.payload_len, &f);
-        if (fs != Status::kOk) {
-          fail(pos, fs, false);
-          need_i = true;
-          dec.reset_references();
-        } else {
-          need_i = false;
-          ++sum.frames;
-          if (sink.frame) sink.frame(sink.ctx, f);
-        }
-      }
+void StreamDecoder::fail(size_t at, Status s, bool skipped) {
+  if (skipped) ++sum_.skipped; else ++sum_.errors;
+  if (sink_.error) sink_.error(sink_.ctx, at, s, skipped);
+}
+
+void StreamDecoder::packet(const Packet& pk, size_t at) {
+  if (pk.type == PacketType::kSequence) {
+    SequenceHeader h;
+    Status hs = parse_sequence_header(pk.payload, pk.payload_len, &h);
+    dec_.stop();  // the frames that follow belong to this header, valid or not (§13)
+    uint8_t* ws = nullptr;
+    if (hs == Status::kOk && (lod_ < 0 || lod_ > h.levels)) hs = Status::kBadGrid;
+    const size_t bytes = hs == Status::kOk ? Decoder::workspace_bytes(h, lod_) : 0;
+    if (hs == Status::kOk) hs = sink_.sequence ? sink_.sequence(sink_.ctx, h, at, bytes, &ws) : Status::kWorkspaceTooSmall;
+    if (hs == Status::kOk) hs = dec_.start(h, lod_, ws, bytes);
+    if (hs != Status::kOk) fail(at, hs, false); else ++sum_.sequences;
+    need_i_ = true;
+  } else if (pk.type == PacketType::kFrame) {
+    if (!dec_.started()) {
+      fail(at, Status::kNoSequenceHeader, false);
+    } else if (need_i_ && (pk.payload_len < 1 || pk.payload[0] != 0)) {
+      fail(at, Status::kBadReference, true);
     } else {
-      uint32_t count;
-      const Status is = parse_index_count(pk.payload, pk.payload_len, &count);
-      if (is != Status::kOk) fail(pos, is, false);
+      DecodedFrame f;
+      const Status fs = dec_.decode_frame(pk.payload, pk.payload_len, &f);
+      if (fs != Status::kOk) {
+        fail(at, fs, false);
+        need_i_ = true;
+        dec_.reset_references();
+      } else {
+        need_i_ = false;
+        ++sum_.frames;
+        if (sink_.frame) sink_.frame(sink_.ctx, f, at);
+      }
     }
-    pos += pk.total_len;
+  } else {
+    uint32_t count;
+    const Status is = parse_index_count(pk.payload, pk.payload_len, &count);
+    if (is != Status::kOk) fail(at, is, false);
   }
-  if (summary) *summary = sum;
-  return dec.started() || sum.frames ? Status::kOk : Status::kNoSequenceHeader;
+}
+
+PacketEvent PacketReader::next(const uint8_t* data, size_t len, bool eof) {
+  size_t used = 0;
+  PacketEvent e{PacketEvent::kNeedMore, 0, {}, Status::kOk};
+  while (!ended_) {
+    const uint8_t* p = data + used;
+    const size_t left = len - used, at = offset_ + used;
+    if (scanning_) {  // after a corrupt packet: the next sync bytes (§13)
+      const size_t i = next_sync(p, left, 0);
+      if (i < left) {
+        used += i;
+        scanning_ = false;
+        continue;
+      }
+      if (eof) { used = len; ended_ = true; break; }
+      used += left > 3 ? left - 3 : 0;  // keep a sync word's first bytes
+      need_ = len - used + 1;
+      break;
+    }
+    if (left == 0 && eof) { ended_ = true; break; }
+    // Only the end of the stream tells a footer from a corrupt packet; no packet is that short.
+    if (!eof && left <= kFooterBytes) { need_ = kFooterBytes + 1; break; }
+    if (eof && is_footer(p, left)) { footer_ = true; used = len; ended_ = true; break; }
+    size_t total = 0;  // the packet's length, once its header is here and its sync matches
+    if (left >= kPacketHeaderBytes && p[0] == kSync[0] && p[1] == kSync[1] && p[2] == kSync[2] && p[3] == kSync[3]) {
+      ByteReader r(p + 6, 4);
+      const uint32_t plen = r.u32();
+      total = plen <= kMaxPacketPayload ? kPacketOverhead + plen : 0;
+    }
+    e.at = at;
+    if (total > max_packet_) {
+      e.status = Status::kLimitExceeded;
+    } else if (total > left && !eof) {
+      need_ = total;
+      break;
+    } else {
+      e.status = parse_packet(p, left, &e.packet);
+      if (e.status == Status::kOk) {
+        e.kind = PacketEvent::kPacket;
+        offset_ += used + e.packet.total_len;
+        return e;
+      }
+    }
+    e.kind = PacketEvent::kCorrupt;
+    scanning_ = true;
+    offset_ += used + 1;
+    return e;
+  }
+  offset_ += used;
+  e.kind = ended_ ? PacketEvent::kEnd : PacketEvent::kNeedMore;
+  return e;
+}
+
+size_t StreamDecoder::feed(const uint8_t* data, size_t len, bool eof) {
+  const size_t base = reader_.offset();
+  while (!ended_) {
+    const size_t off = reader_.offset() - base;
+    const PacketEvent e = reader_.next(data + off, len - off, eof);
+    if (e.kind == PacketEvent::kNeedMore) break;
+    if (e.kind == PacketEvent::kEnd) {
+      ended_ = true;
+      sum_.footer = reader_.footer();
+    } else if (e.kind == PacketEvent::kCorrupt) {
+      fail(e.at, e.status, false);
+      need_i_ = true;
+      dec_.reset_references();
+    } else {
+      packet(e.packet, e.at);
+    }
+  }
+  return reader_.offset() - base;
+}
+
+Status decode_stream(const uint8_t* data, size_t len, int lod, const StreamSink& sink, StreamSummary* summary) {
+  StreamDecoder d(lod, sink);
+  d.feed(data, len, true);
+  if (summary) *summary = d.summary();
+  return d.summary().sequences || d.summary().frames ? Status::kOk : Status::kNoSequenceHeader;
 }
 
 }  // namespace gv

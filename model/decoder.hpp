@@ -63,6 +63,8 @@ class Decoder {
   // reconstruction used it. Valid until the next predict/decode_frame call.
   const Sample* const* prediction() const { return last_pred_; }
   void reset_references() { refs_.reset(); }
+  // Ends the sequence: frames are refused until the next start().
+  void stop() { started_ = false; }
   // The reference buffer's state, to undo a trial decode (encoder rate-distortion search): a
   // decode writes only into the store that is not a reference, so restoring this is exact.
   const RefBuffer& refs() const { return refs_; }
@@ -95,23 +97,81 @@ class Decoder {
 // Receives the stream decoder's output, in decode order.
 struct StreamSink {
   void* ctx = nullptr;
-  void (*frame)(void* ctx, const DecodedFrame& f) = nullptr;
+  // A sequence header at byte `offset` that parsed and validated: the application provides a
+  // workspace of at least `bytes` for it in *ws (the model allocates nothing), or refuses the
+  // sequence by returning a status other than kOk (kLimitExceeded, say). Required.
+  Status (*sequence)(void* ctx, const SequenceHeader& h, size_t offset, size_t bytes, uint8_t** ws) = nullptr;
+  void (*frame)(void* ctx, const DecodedFrame& f, size_t offset) = nullptr;  // offset of its packet
   // A packet that failed (offset of its first byte), or a frame skipped while waiting for the
   // next I-frame (skipped = true).
   void (*error)(void* ctx, size_t offset, Status s, bool skipped) = nullptr;
 };
 
 struct StreamSummary {
-  uint32_t frames = 0, errors = 0, skipped = 0;
+  uint32_t frames = 0, errors = 0, skipped = 0, sequences = 0;
   bool footer = false;
 };
 
 // Finds and parses the first sequence header of a stream (for sizing the workspace).
 Status peek_sequence_header(const uint8_t* data, size_t len, SequenceHeader* h);
 
+// The packet framing of §3 and §13: valid packets, corrupt ones (after which it resynchronizes
+// at the next sync bytes), and the footer. Fed incrementally: the caller keeps the stream's bytes
+// from offset() on and passes them to next(); bytes before offset() may be dropped.
+struct PacketEvent {
+  enum Kind : uint8_t { kNeedMore, kPacket, kCorrupt, kEnd } kind;
+  size_t at;      // stream offset of the packet (kPacket, kCorrupt)
+  Packet packet;  // kPacket: points into the bytes passed to next()
+  Status status;  // kCorrupt: why
+};
+class PacketReader {
+ public:
+  // max_packet: a packet longer than this (header, payload and CRC) is corrupt with
+  // kLimitExceeded, which bounds what the caller must buffer (default: §3.1's bound).
+  explicit PacketReader(size_t max_packet = kMaxPacketPayload + kPacketOverhead) : max_packet_(max_packet) {}
+  // data[0..len) are the stream's bytes from offset() on; eof: nothing follows them.
+  PacketEvent next(const uint8_t* data, size_t len, bool eof);
+  size_t offset() const { return offset_; }
+  // After kNeedMore: the bytes from offset() on it must see (or eof) before it can go on.
+  size_t need() const { return need_; }
+  bool footer() const { return footer_; }
+
+ private:
+  size_t max_packet_;
+  size_t offset_ = 0, need_ = 1;
+  bool scanning_ = false, ended_ = false, footer_ = false;
+};
+
+// The stream decoder of §13, fed incrementally: the application hands it the stream's bytes as
+// they arrive and keeps only what it has not consumed yet, so memory does not grow with the
+// stream. Fed the whole stream at once (eof = true) it is decode_stream.
+class StreamDecoder {
+ public:
+  StreamDecoder(int lod, const StreamSink& sink, size_t max_packet = kMaxPacketPayload + kPacketOverhead)
+      : reader_(max_packet), lod_(lod), sink_(sink) {}
+  // data[0..len) are the stream's bytes from offset() on; eof: nothing follows them. Decodes
+  // every packet it can and returns how many of the bytes it consumed; the caller drops those
+  // and calls again with at least need() bytes (or eof) once it has them.
+  size_t feed(const uint8_t* data, size_t len, bool eof);
+  size_t offset() const { return reader_.offset(); }
+  // Bytes from offset() on it must see before it can go on (0 once the stream has ended).
+  size_t need() const { return ended_ ? 0 : reader_.need(); }
+  bool ended() const { return ended_; }
+  const StreamSummary& summary() const { return sum_; }
+
+ private:
+  void fail(size_t at, Status s, bool skipped);
+  void packet(const Packet& pk, size_t at);
+  PacketReader reader_;
+  Decoder dec_;
+  int lod_;
+  StreamSink sink_;
+  StreamSummary sum_{};
+  bool need_i_ = true, ended_ = false;
+};
+
 // Decodes a whole stream held in memory. Corrupt packets are reported and skipped; decoding
 // resumes at the next packet with a valid CRC, and frames resume at the next I-frame.
-Status decode_stream(const uint8_t* data, size_t len, int lod, uint8_t* ws, size_t ws_len,
-                     const StreamSink& sink, StreamSummary* summary);
+Status decode_stream(const uint8_t* data, size_t len, int lod, const StreamSink& sink, StreamSummary* summary);
 
 }  // namespace gv

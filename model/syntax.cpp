@@ -33,6 +33,7 @@ const char* status_text(Status s) {
     case Status::kNoSequenceHeader: return "frame before any sequence header";
     case Status::kWorkspaceTooSmall: return "workspace too small";
     case Status::kHardwareFault: return "decoder core fault";
+    case Status::kLimitExceeded: return "exceeds the decoder's limits";
     case Status::kRangeOverflow: return "value outside the idwt datapath range";
   }
   return "unknown status";

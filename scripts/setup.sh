@@ -12,6 +12,8 @@ PACKAGES=(
   libeigen3-dev libssl-dev        # encoder linear algebra; MD5 for frame digests
   libpng-dev                      # geometry-image previews
   libtinygltf-dev                 # glTF 2.0 input
+  nlohmann-json3-dev              # JSON files and --json output
+  clang libclang-rt-14-dev        # libFuzzer targets and the sanitizer build (tests/fuzz)
   draco                           # the per-frame baseline of scripts/results.sh
   yosys nextpnr-ice40             # synthesis figures (scripts/hardware.sh)
   verilator libsystemc-dev        # RTL and HLS co-simulation

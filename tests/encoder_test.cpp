@@ -136,8 +136,9 @@ TEST(Export, ObjPlyAndGltfReadBack) {
   const fs::path d = fs::temp_directory_path() / "gv_export_test";
   fs::remove_all(d);
   fs::create_directories(d);
-  write_mesh_frames(dv, (d / "f_%02d.obj").string());
-  write_mesh_frames(dv, (d / "f_%02d.ply").string());
+  for (size_t k = 0; k < dv.frames.size(); ++k)
+    for (const char* ext : {".obj", ".ply"})
+      write_file_atomic((d / FramePattern(std::string("f_%02d") + ext).name(k + 1)).string(), mesh_file(dv.frames[k], ext, k + 1));
   write_gltf(dv, (d / "anim.glb").string(), true);
   write_gltf(dv, (d / "anim.gltf").string(), true);
   for (int k = 0; k < 3; ++k) {

@@ -77,14 +77,22 @@ std::vector<uint8_t> make_stream(int n, int levels) {
 
 struct Count {
   int frames = 0, errors = 0;
+  std::vector<uint8_t>* ws = nullptr;
 };
 
 StreamSummary run(const std::vector<uint8_t>& s, int lod = 0) {
   static std::vector<uint8_t> ws(16 << 20);  // reused: fresh 16 MiB per run is slow under ASan
   StreamSink sink;
   Count c;
+  c.ws = &ws;
   sink.ctx = &c;
-  sink.frame = [](void* p, const DecodedFrame& f) {
+  sink.sequence = [](void* p, const SequenceHeader&, size_t, size_t bytes, uint8_t** out) {
+    std::vector<uint8_t>& w = *static_cast<Count*>(p)->ws;
+    if (bytes > w.size()) return Status::kLimitExceeded;
+    *out = w.data();
+    return Status::kOk;
+  };
+  sink.frame = [](void* p, const DecodedFrame& f, size_t) {
     // Touch every output sample so a bad pointer would be caught.
     int64_t sum = 0;
     for (int ch = 0; ch < 3; ++ch)
@@ -96,7 +104,7 @@ StreamSummary run(const std::vector<uint8_t>& s, int lod = 0) {
     static_cast<Count*>(p)->errors++;
   };
   StreamSummary sum;
-  decode_stream(s.data(), s.size(), lod, ws.data(), ws.size(), sink, &sum);
+  decode_stream(s.data(), s.size(), lod, sink, &sum);
   EXPECT_EQ(static_cast<int>(sum.frames), c.frames);
   return sum;
 }

@@ -1,0 +1,202 @@
+// gv host: stream decoding with bounded memory and limits (see decode.hpp).
+#include "host/decode.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <stdexcept>
+
+namespace gv {
+
+uint32_t SequenceInfo::expected() const {
+  uint32_t last = 0;
+  for (size_t d = seen.size(); d > 0; --d)
+    if (seen[d - 1]) { last = static_cast<uint32_t>(d); break; }
+  return std::max(header.frame_count, last);
+}
+
+std::vector<uint32_t> SequenceInfo::missing() const {
+  std::vector<uint32_t> r;
+  const uint32_t e = expected();
+  for (uint32_t d = 0; d < e; ++d)
+    if (d >= seen.size() || !seen[d]) r.push_back(d);
+  return r;
+}
+
+std::vector<std::string> DecodeReport::messages() const {
+  std::vector<std::string> r;
+  for (const StreamError& e : errors) r.push_back(path + ": byte " + std::to_string(e.offset) + ": " + e.text);
+  return r;
+}
+
+namespace {
+
+// The model's sink, applying the limits and the bookkeeping.
+struct Session {
+  const DecodeLimits& limits;
+  FrameConsumer& out;
+  Progress* progress;
+  DecodeReport& report;
+  std::vector<uint8_t> ws;
+  std::string refused;  // why the last sequence header was refused, for its error message
+  uint64_t frames = 0, samples = 0;
+  std::exception_ptr failure;  // thrown by the consumer or a limit; ends decoding
+
+  Status sequence(const SequenceHeader& h, size_t offset, size_t bytes, uint8_t** w) {
+    refused.clear();
+    auto over = [&](const char* what, long long v, long long lim, const char* flag) {
+      refused = std::string(what) + " " + std::to_string(v) + " exceeds the decoder's limit of " + std::to_string(lim) + " (" + flag + ")";
+    };
+    if (h.n > limits.max_grid) over("grid size", h.n, limits.max_grid, "--max-grid");
+    else if (h.patch_grid > limits.max_patch_grid) over("patch grid", h.patch_grid, limits.max_patch_grid, "--max-patches");
+    else if (h.overlap > limits.max_overlap) over("overlap", h.overlap, limits.max_overlap, "--max-overlap");
+    if (!refused.empty()) return Status::kLimitExceeded;
+    if (ws.size() < bytes) {
+      ws.clear();
+      ws.shrink_to_fit();
+      ws.resize(bytes);
+    }
+    *w = ws.data();
+    SequenceInfo s;
+    s.index = static_cast<uint32_t>(report.sequences.size());
+    s.offset = offset;
+    s.header = h;
+    s.header.stitch_groups = s.header.stitch_runs = nullptr;
+    report.sequences.push_back(std::move(s));
+    return Status::kOk;
+  }
+
+  void frame(const DecodedFrame& f, size_t offset) {
+    SequenceInfo& s = report.sequences.back();
+    s.m = f.n;
+    const uint64_t area = static_cast<uint64_t>(f.n) * f.n * kChannels;
+    if (++frames > limits.max_frames || (samples += area) > limits.max_samples) {
+      const std::string what = frames > limits.max_frames
+                                   ? "the stream has more than " + std::to_string(limits.max_frames) + " frames (--max-frames)"
+                                   : "the stream decodes to more than " + std::to_string(limits.max_samples) + " samples (--max-samples)";
+      throw std::runtime_error(report.path + ": " + what);
+    }
+    if (f.display >= limits.max_frames) {
+      report.errors.push_back({offset, Status::kLimitExceeded, false,
+                               "sequence " + std::to_string(s.index) + ": display index " + std::to_string(f.display) +
+                                   " exceeds the decoder's limit of " + std::to_string(limits.max_frames) + " frames (--max-frames)"});
+      return;
+    }
+    if (s.seen.size() <= f.display) s.seen.resize(std::max<size_t>(f.display + 1, s.seen.size() * 2), 0);
+    if (s.seen[f.display]) {
+      report.errors.push_back({offset, Status::kBadIndex, false,
+                               "sequence " + std::to_string(s.index) + ": display index " + std::to_string(f.display) +
+                                   " decoded twice (the second is dropped)"});
+      return;
+    }
+    s.seen[f.display] = 1;
+    ++s.decoded;
+    out.frame(s, f);
+    if (progress) progress->tick(frames);
+  }
+
+  void error(size_t offset, Status st, bool skipped) {
+    std::string text = skipped ? "frame skipped until the next I-frame" : status_text(st);
+    if (st == Status::kLimitExceeded && !refused.empty()) text = "sequence header: " + refused;
+    else if (st == Status::kLimitExceeded) text = "packet longer than the decoder's limit of " + std::to_string(limits.max_packet) + " bytes (--max-packet)";
+    report.errors.push_back({offset, st, skipped, text});
+  }
+};
+
+StreamSink make_sink(Session& s) {
+  StreamSink k;
+  k.ctx = &s;
+  k.sequence = [](void* c, const SequenceHeader& h, size_t off, size_t bytes, uint8_t** w) {
+    Session& x = *static_cast<Session*>(c);
+    if (x.failure) return Status::kLimitExceeded;
+    try {
+      const Status st = x.sequence(h, off, bytes, w);
+      if (st == Status::kOk) x.out.sequence(x.report.sequences.back());
+      return st;
+    } catch (...) {
+      x.failure = std::current_exception();
+      return Status::kLimitExceeded;
+    }
+  };
+  k.frame = [](void* c, const DecodedFrame& f, size_t off) {
+    Session& x = *static_cast<Session*>(c);
+    if (x.failure) return;
+    try {
+      x.frame(f, off);
+    } catch (...) {
+      x.failure = std::current_exception();
+    }
+  };
+  k.error = [](void* c, size_t off, Status st, bool skipped) {
+    Session& x = *static_cast<Session*>(c);
+    if (!x.failure) x.error(off, st, skipped);
+  };
+  return k;
+}
+
+void check_first(const std::string& name, const uint8_t* data, size_t len, int lod, Progress* progress) {
+  SequenceHeader h;
+  const Status hs = peek_sequence_header(data, len, &h);
+  if (hs != Status::kOk) throw std::runtime_error(name + ": first packet: " + status_text(hs));
+  if (lod < 0 || lod > h.levels)
+    throw std::runtime_error("--lod " + std::to_string(lod) + ": the stream has " + std::to_string(h.levels) + " levels");
+  if (progress) progress->reset(h.frame_count);
+}
+
+}  // namespace
+
+DecodeReport decode_bytes(const std::string& name, const uint8_t* data, size_t len, int lod, const DecodeLimits& limits,
+                          FrameConsumer& out, Progress* progress) {
+  DecodeReport r;
+  r.path = name;
+  r.bytes = len;
+  check_first(name, data, len, lod, progress);
+  Session s{limits, out, progress, r, {}, {}, 0, 0, nullptr};
+  StreamDecoder dec(lod, make_sink(s), limits.max_packet);
+  dec.feed(data, len, true);
+  if (s.failure) std::rethrow_exception(s.failure);
+  r.summary = dec.summary();
+  if (progress) progress->finish();
+  return r;
+}
+
+DecodeReport decode_file(const std::string& path, int lod, const DecodeLimits& limits, FrameConsumer& out,
+                         Progress* progress) {
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
+  if (!f) throw std::runtime_error(path + ": cannot open: " + std::strerror(errno));
+  DecodeReport r;
+  r.path = path;
+  constexpr size_t kChunk = 1u << 16;
+  std::vector<uint8_t> buf;  // the stream's bytes from dec.offset() on: at most a packet and a chunk
+  bool eof = false;
+  auto fill = [&](size_t want) {
+    while (!eof && buf.size() < want) {
+      const size_t old = buf.size();
+      buf.resize(std::max(want, old + kChunk));
+      const size_t got = std::fread(buf.data() + old, 1, buf.size() - old, f.get());
+      buf.resize(old + got);
+      r.bytes += got;
+      if (got == 0) {
+        if (std::ferror(f.get())) throw std::runtime_error(path + ": read error: " + std::strerror(errno));
+        eof = true;
+      }
+    }
+  };
+  fill(kChunk);
+  check_first(path, buf.data(), buf.size(), lod, progress);
+  Session s{limits, out, progress, r, {}, {}, 0, 0, nullptr};
+  StreamDecoder dec(lod, make_sink(s), limits.max_packet);
+  while (!dec.ended() && !s.failure) {
+    fill(dec.need());  // need() always exceeds what the last feed left unconsumed
+    const size_t used = dec.feed(buf.data(), buf.size(), eof);
+    buf.erase(buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(used));
+  }
+  if (s.failure) std::rethrow_exception(s.failure);
+  r.summary = dec.summary();
+  if (progress) progress->finish();
+  return r;
+}
+
+}  // namespace gv
