@@ -185,12 +185,12 @@ int rtl_check(const std::string& path, const std::vector<uint8_t>& stream, int l
   SequenceHeader h;
   const Status hs = peek_sequence_header(stream.data(), stream.size(), &h);
   if (hs != Status::kOk) throw std::runtime_error(path + ": first packet: " + status_text(hs));
+  if (lod > h.levels) throw std::runtime_error("--lod " + std::to_string(lod) + ": the stream has " + std::to_string(h.levels) + " levels");
   uint32_t count = 0;
-  for (size_t pos = 0; pos < stream.size();) {
-    Packet pk;
-    if (parse_packet(stream.data() + pos, stream.size() - pos, &pk) != Status::kOk) break;
-    count += pk.type == PacketType::kFrame;
-    pos += pk.total_len;
+  for (PacketReader rd;;) {
+    const PacketEvent e = rd.next(stream.data() + rd.offset(), stream.size() - rd.offset(), true);
+    if (e.kind == PacketEvent::kEnd) break;
+    count += e.kind == PacketEvent::kPacket && e.packet.type == PacketType::kFrame;
   }
   Progress bar("rtl", count);
   const sim::Lockstep r = sim::run_lockstep(stream, lod, opt, &bar);
@@ -198,6 +198,9 @@ int rtl_check(const std::string& path, const std::vector<uint8_t>& stream, int l
   const int m = lod_size(h.n, lod);
   std::printf("rtl      %zu frames through the RTL decoder core (Verilator, %dx%d, memory latency %d): %s\n", r.frames.size(),
               m, m, opt.latency, r.mismatch.empty() && r.error.empty() ? "every frame matched the model bit for bit" : "FAILED");
+  for (const std::string& e : r.events) std::fprintf(stderr, "%s: %s\n", path.c_str(), e.c_str());
+  if (!r.events.empty() && r.mismatch.empty() && r.error.empty())
+    std::printf("recovery %zu corrupt packets or skipped frames, recovered from as the model's stream decoder does\n", r.events.size());
   if (!r.mismatch.empty()) std::fprintf(stderr, "%s: %s\n", path.c_str(), r.mismatch.c_str());
   if (!r.error.empty()) std::fprintf(stderr, "%s: %s\n", path.c_str(), r.error.c_str());
   if (c.total_ideal) {
@@ -205,7 +208,7 @@ int rtl_check(const std::string& path, const std::vector<uint8_t>& stream, int l
     std::printf("cycles   all: %.3fx the kernels' ideal; at 24 MHz %.0f frames/s; Verilator %.2f M cycles/s\n", c.ratio(),
                 24e6 * static_cast<double>(r.frames.size()) / static_cast<double>(c.total), r.sim_cycles / r.sim_seconds / 1e6);
   }
-  return r.mismatch.empty() && r.error.empty() ? 0 : 1;
+  return r.mismatch.empty() && r.error.empty() && r.events.empty() ? 0 : 1;
 #else
   (void)stream;
   (void)lod;
@@ -224,8 +227,10 @@ int cmd_rtl(const Args& a) {
         "reference model, and prints whether every frame matched bit for bit and the core's\n"
         "cycles per frame beside the kernels' ideal of one sample per clock. The memory answers\n"
         "reads after N clocks (default 4); its ports take a request with probability P per clock\n"
-        "(default 1). The first mismatch names the kernel, frame, sample and both values. Exit\n"
-        "status 1 on a mismatch or error.");
+        "(default 1). The first mismatch names the kernel, frame, sample and both values. A corrupt\n"
+        "packet is reported and decoding resumes at the next I-frame, as gv decode does; the\n"
+        "frames and events are checked against the model's stream decoder. Exit status 1 on a\n"
+        "mismatch, an error or a damaged stream.");
     return a.has("help") ? 0 : 2;
   }
   const std::string path = a.pos[0];
@@ -1001,7 +1006,8 @@ int main(int argc, char** argv) {
   }
   const std::string verb = argv[1];
   try {
-    const std::vector<std::string> flags = {"help", "json", "csv", "md5", "lossless", "stretch-all-frames", "gltf-meshes"};
+    const std::vector<std::string> flags = {"help", "json", "csv", "md5", "lossless", "stretch-all-frames", "gltf-meshes",
+                                             "overwrite", "keep-going", "per-sequence"};
     const Args a = parse(argc, argv, 2, flags);
     if (verb == "demo") return cmd_demo(a);
     if (verb == "synth") return cmd_synth(a);

@@ -17,6 +17,7 @@
 
 #include <nlohmann/json.hpp>
 #include <stdlib.h>
+#include <sys/stat.h>
 
 namespace gv {
 
@@ -158,6 +159,9 @@ fs::path make_sibling(const fs::path& final_dir, const char* what) {
   fs::create_directories(parent, ec);
   std::string templ = (parent / ("." + final_dir.filename().string() + what + "XXXXXX")).string();
   if (!::mkdtemp(templ.data())) throw std::runtime_error(final_dir.string() + ": cannot create: " + std::strerror(errno));
+  const mode_t mask = ::umask(0);  // mkdtemp makes 0700; a prepared folder gets the usual mode
+  ::umask(mask);
+  fs::permissions(templ, static_cast<fs::perms>(0777 & ~mask), ec);
   return templ;
 }
 

@@ -18,6 +18,7 @@ gv_test(vectors_test vectors vectors_test.cpp)
 gv_test(geometry_test host geometry_test.cpp)
 gv_test(gltf_test host gltf_test.cpp)
 gv_test(encoder_test host encoder_test.cpp)
+gv_test(safety_test host safety_test.cpp)
 
 # The robustness suite links its own copy of the model built with AddressSanitizer and
 # UndefinedBehaviorSanitizer, so an out-of-bounds read or an overflow fails the test.
@@ -39,6 +40,9 @@ target_link_libraries(make_vectors PRIVATE gv_host)
 add_test(NAME cli_test COMMAND ${CMAKE_COMMAND} -DGV=$<TARGET_FILE:gv> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli -DRTL=${GV_BUILD_RTL}
          -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.cmake)
 set_tests_properties(cli_test PROPERTIES LABELS cli)
+add_test(NAME safety_cli_test COMMAND ${CMAKE_COMMAND} -DGV=$<TARGET_FILE:gv> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/safety -DRTL=${GV_BUILD_RTL}
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/safety_cli_test.cmake)
+set_tests_properties(safety_cli_test PROPERTIES LABELS cli)
 
 # The decoder compiles freestanding (firmware): no allocation, exceptions or C++ runtime.
 add_test(NAME freestanding_check COMMAND ${CMAKE_COMMAND} "-DOBJECTS=$<JOIN:$<TARGET_OBJECTS:gv_model_freestanding>;$<TARGET_OBJECTS:gv_firmware_freestanding>, >"

@@ -81,7 +81,7 @@ if(RTL)
   run(1 ${GV} rtl ${WORK}/t.gv --latency 0)
   expect_in("${LAST_ERR}" "--latency 0: must be 1..64")
   run(1 ${GV} rtl ${WORK}/t.gv --lod 9)
-  expect_in("${LAST_ERR}" "sequence header at byte 0")
+  expect_in("${LAST_ERR}" "--lod 9: the stream has")
 endif()
 
 # Bad options: clear message, non-zero exit, no output file left behind.

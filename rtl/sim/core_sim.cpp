@@ -176,6 +176,37 @@ std::string describe(const CycleSummary& s) {
   return out;
 }
 
+namespace {
+
+// What the model's own stream decoder does with a stream: its frames (display and MD5) and its
+// events, in the form run_lockstep records them.
+struct ModelRun {
+  std::vector<std::pair<uint32_t, std::string>> md5;
+  std::vector<std::string> events;
+  std::vector<uint8_t> ws;
+};
+
+ModelRun model_run(const std::vector<uint8_t>& stream, int lod) {
+  ModelRun m;
+  StreamSink k;
+  k.ctx = &m;
+  k.sequence = [](void* c, const SequenceHeader&, size_t, size_t bytes, uint8_t** ws) {
+    ModelRun& r = *static_cast<ModelRun*>(c);
+    r.ws.assign(bytes, 0);
+    *ws = r.ws.data();
+    return Status::kOk;
+  };
+  k.frame = [](void* c, const DecodedFrame& f, size_t) { static_cast<ModelRun*>(c)->md5.push_back({f.display, frame_md5(f)}); };
+  k.error = [](void* c, size_t at, Status st, bool skipped) {
+    static_cast<ModelRun*>(c)->events.push_back("byte " + std::to_string(at) + ": " +
+                                                (skipped ? std::string("frame skipped until the next I-frame") : status_text(st)));
+  };
+  decode_stream(stream.data(), stream.size(), lod, k, nullptr);
+  return m;
+}
+
+}  // namespace
+
 Lockstep run_lockstep(const std::vector<uint8_t>& stream, int lod, const MemoryOptions& opt, Progress* progress) {
   Lockstep r;
   const auto t0 = std::chrono::steady_clock::now();
@@ -187,34 +218,49 @@ Lockstep run_lockstep(const std::vector<uint8_t>& stream, int lod, const MemoryO
   StitchPlan plan{};
   std::vector<uint8_t> is_member;
   SequenceHeader h{};
-  size_t pos = 0;
   uint32_t index = 0;
   char buf[512];
-  while (pos < stream.size()) {
-    if (stream.size() - pos == kFooterBytes) break;
-    Packet pk;
-    Status st = parse_packet(stream.data() + pos, stream.size() - pos, &pk);
-    if (st != Status::kOk) {
-      std::snprintf(buf, sizeof buf, "packet at byte %zu: %s", pos, status_text(st));
-      r.error = buf;
-      break;
+  PacketReader reader;
+  bool started = false, need_i = true;
+  auto event = [&](size_t at, const std::string& what) { r.events.push_back("byte " + std::to_string(at) + ": " + what); };
+  auto recover = [&] {  // §13: empty the reference buffer, frames resume at the next I-frame
+    need_i = true;
+    model.reset_references();
+    drv.reset_references();
+  };
+  for (;;) {
+    const PacketEvent e = reader.next(stream.data() + reader.offset(), stream.size() - reader.offset(), true);
+    if (e.kind == PacketEvent::kEnd) break;
+    const size_t pos = e.at;
+    if (e.kind == PacketEvent::kCorrupt) {
+      event(pos, status_text(e.status));
+      recover();
+      continue;
     }
+    const Packet& pk = e.packet;
+    Status st = Status::kOk;
     if (pk.type == PacketType::kSequence) {
+      started = false;
+      need_i = true;
       st = parse_sequence_header(pk.payload, pk.payload_len, &h);
       if (st == Status::kOk && (lod < 0 || lod > h.levels)) st = Status::kBadGrid;
       if (st == Status::kOk) {
         ws.assign(Decoder::workspace_bytes(h, lod), 0);
         st = model.start(h, lod, ws.data(), ws.size());
       }
-      if (st == Status::kOk) {
-        if (!sim) sim = std::make_unique<CoreSim>(fw::CoreDriver::memory_bytes(h, lod), opt);
-        st = drv.start(h, lod, sim->bus());
-      }
       if (st != Status::kOk) {
-        std::snprintf(buf, sizeof buf, "sequence header at byte %zu: %s", pos, status_text(st));
+        event(pos, status_text(st));
+        continue;
+      }
+      const size_t mem = fw::CoreDriver::memory_bytes(h, lod);
+      if (!sim || sim->mem_len() < mem) sim = std::make_unique<CoreSim>(mem, opt);  // a larger sequence: a larger memory
+      st = drv.start(h, lod, sim->bus());
+      if (st != Status::kOk) {
+        std::snprintf(buf, sizeof buf, "sequence header at byte %zu: the firmware refused it: %s", pos, status_text(st));
         r.error = buf;
         break;
       }
+      started = true;
       plan_start.assign(stitch_plan_words(h.n), 0);
       plan_member.assign(stitch_plan_words(h.n), 0);
       plan = build_stitch_plan(h, lod, plan_start.data(), plan_member.data());
@@ -222,19 +268,32 @@ Lockstep run_lockstep(const std::vector<uint8_t>& stream, int lod, const MemoryO
       is_member.assign(static_cast<size_t>(m) * m, 0);
       for (uint32_t k = 0; k < plan.start[plan.groups]; ++k) is_member[plan.member[k]] = 1;
       h.stitch_groups = h.stitch_runs = nullptr;
-    } else if (pk.type == PacketType::kFrame) {
+    } else if (pk.type == PacketType::kIndex) {
+      uint32_t count;
+      st = parse_index_count(pk.payload, pk.payload_len, &count);
+      if (st != Status::kOk) event(pos, status_text(st));
+    } else {
+      if (!started) {
+        event(pos, status_text(Status::kNoSequenceHeader));
+        continue;
+      }
+      if (need_i && (pk.payload_len < 1 || pk.payload[0] != 0)) {
+        event(pos, "frame skipped until the next I-frame");
+        continue;
+      }
       FrameHeader fh;
       st = parse_frame_header(pk.payload, pk.payload_len, &fh);
-      const int m = model.started() ? lod_size(h.n, lod) : 0;
+      const int m = lod_size(h.n, lod);
       const size_t area = static_cast<size_t>(m) * m;
       DecodedFrame mf{}, cf{};
       if (st == Status::kOk) st = model.decode_frame(pk.payload, pk.payload_len, &mf);
       const Sample* const* mp = st == Status::kOk ? model.prediction() : nullptr;
       if (st != Status::kOk) {
-        std::snprintf(buf, sizeof buf, "frame packet at byte %zu: %s", pos, status_text(st));
-        r.error = buf;
-        break;
+        event(pos, status_text(st));
+        recover();
+        continue;
       }
+      need_i = false;
       st = drv.decode_frame(pk.payload, pk.payload_len, &cf);
       if (st != Status::kOk) {
         std::string why = status_text(st);
@@ -294,9 +353,22 @@ Lockstep run_lockstep(const std::vector<uint8_t>& stream, int lod, const MemoryO
       ++index;
       if (progress) progress->tick(index);
     }
-    pos += pk.total_len;
   }
   if (progress) progress->finish();
+  if (r.mismatch.empty() && r.error.empty()) {
+    // The recovery: the same frames and the same events as the model's own stream decoder.
+    const ModelRun want = model_run(stream, lod);
+    if (want.events != r.events || want.md5 != r.md5) {
+      size_t i = 0;
+      while (i < want.events.size() && i < r.events.size() && want.events[i] == r.events[i]) ++i;
+      size_t j = 0;
+      while (j < want.md5.size() && j < r.md5.size() && want.md5[j] == r.md5[j]) ++j;
+      r.mismatch = "recovery differs from the model's stream decoder: event " + std::to_string(i) + ": model '" +
+                   (i < want.events.size() ? want.events[i] : "(none)") + "', core '" +
+                   (i < r.events.size() ? r.events[i] : "(none)") + "'; frame " + std::to_string(j) + " of " +
+                   std::to_string(want.md5.size());
+    }
+  }
   if (sim) r.sim_cycles = sim->cycles();
   r.sim_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;

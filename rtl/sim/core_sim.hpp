@@ -76,12 +76,18 @@ struct FrameStats {
 // is described in `mismatch`: the kernel it points to, the frame, the channel and sample, and
 // both values. The kernel is found by comparing the prediction first (affine, or blend for
 // B-frames), then the reconstruction: a stitch member points to stitch, any other sample to idwt.
+// Corrupt packets and frames that fail in the model are recovered from as §13 says.
 //
 // ideal = 3 m^2 per affine pass + 3 m^2 per blend pass + 3 x (the idwt's line samples:
 // 2 g^2 per level grid g) + 3 x (stitch members): the cycles the kernels need at one sample per
 // clock each, run one after another.
 struct Lockstep {
   std::vector<FrameStats> frames;
+  // Corrupt packets, failed and skipped frames, as "byte N: what", in stream order. The core
+  // recovers by the rules of §13 (resume at the next sync, frames at the next I-frame); the
+  // decoded frames and these events are checked against the model's own stream decoder, and a
+  // difference is a mismatch.
+  std::vector<std::string> events;
   std::vector<std::pair<uint32_t, std::string>> md5;  // display and frame MD5 of the core's output
   std::string mismatch;                               // "" if every frame matched
   std::string error;                                  // a stream or core error ("" if none)
