@@ -15,7 +15,22 @@ option(GV_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(GV_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(GV_BUILD_RTL "Build the decoder core under Verilator (gv rtl, core co-simulation)" ON)
 
+option(GV_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(GV_FUZZ "Build the fuzz targets with libFuzzer (clang; implies GV_SANITIZE)" OFF)
+
 add_compile_options(-Wall -Wextra -Wpedantic)
+if(GV_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "GV_FUZZ needs clang (configure with CC=clang CXX=clang++)")
+  endif()
+  set(GV_SANITIZE ON)
+  # Coverage for libFuzzer in everything the targets reach; the targets link the runtime.
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+if(GV_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 add_subdirectory(model)
 add_subdirectory(firmware)

@@ -7,6 +7,11 @@ target_link_libraries(bench_model PRIVATE gv_host benchmark::benchmark)
 add_executable(filter_study filter_study.cpp)
 target_link_libraries(filter_study PRIVATE gv_host)
 
+add_executable(repeat_stream repeat_stream.cpp)
+target_link_libraries(repeat_stream PRIVATE gv_host)
+add_executable(hostile_stream hostile_stream.cpp)
+target_link_libraries(hostile_stream PRIVATE gv_host)
+
 # Keeps the benchmark programs working: one very short run of each (not a timing test).
 add_test(NAME bench_smoke COMMAND bench_model --benchmark_min_time=0.001 --benchmark_filter=/65)
 add_test(NAME filter_study_smoke COMMAND filter_study --size 33)

@@ -8,3 +8,6 @@ add_library(gv_firmware_freestanding OBJECT core_driver.cpp)
 target_include_directories(gv_firmware_freestanding PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_options(gv_firmware_freestanding PRIVATE -ffreestanding -fno-exceptions -fno-rtti
   -fno-threadsafe-statics -fno-asynchronous-unwind-tables -Os)
+if(GV_SANITIZE)  # the freestanding check counts every external symbol: no sanitizer runtime here
+  target_compile_options(gv_firmware_freestanding PRIVATE -fno-sanitize=all)
+endif()

@@ -10,6 +10,12 @@
 
 namespace gv {
 
+uint64_t setup_work(const SequenceHeader& h) {
+  const uint64_t p = static_cast<uint64_t>(h.patch_grid);
+  const uint64_t side = std::min<uint64_t>(h.n, (h.n + p - 1) / p + 2 * static_cast<uint64_t>(h.overlap));
+  return p * p * side * side;
+}
+
 uint32_t SequenceInfo::expected() const {
   uint32_t last = 0;
   for (size_t d = seen.size(); d > 0; --d)
@@ -52,6 +58,9 @@ struct Session {
     if (h.n > limits.max_grid) over("grid size", h.n, limits.max_grid, "--max-grid");
     else if (h.patch_grid > limits.max_patch_grid) over("patch grid", h.patch_grid, limits.max_patch_grid, "--max-patches");
     else if (h.overlap > limits.max_overlap) over("overlap", h.overlap, limits.max_overlap, "--max-overlap");
+    else if (setup_work(h) > limits.max_setup)
+      over("setup work (patch weights: P^2 min(N, N/P + 2 O)^2 samples)", static_cast<long long>(setup_work(h)),
+           static_cast<long long>(limits.max_setup), "--max-setup");
     if (!refused.empty()) return Status::kLimitExceeded;
     if (ws.size() < bytes) {
       ws.clear();

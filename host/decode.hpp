@@ -21,12 +21,18 @@ struct DecodeLimits {
   int max_grid = 1025;                  // grid side N
   int max_patch_grid = kMaxPatchGrid;   // P (P x P patches)
   int max_overlap = kMaxOverlap;        // O
+  // Work of a sequence's setup, the patch-weight derivation of §8: each of the P^2 patches visits
+  // its block and the band O samples around it, P^2 * min(N, ceil(N/P) + 2 O)^2 samples.
+  uint64_t max_setup = 1ull << 25;
   uint32_t max_frames = 1'000'000;      // frames in the stream; display indices stay below it
   uint64_t max_samples = 1ull << 34;    // decoded samples in the stream, all frames and channels
   size_t max_packet = 64u << 20;        // bytes of one packet (what the reader buffers at most)
 };
 
 // One sequence of the stream, as decoding found it.
+// The setup work of a sequence header, as DecodeLimits::max_setup counts it.
+uint64_t setup_work(const SequenceHeader& h);
+
 struct SequenceInfo {
   uint32_t index = 0;       // 0-based position among the stream's sequences
   size_t offset = 0;        // byte offset of its header packet

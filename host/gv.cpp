@@ -104,6 +104,7 @@ DecodeLimits limits_from(const Args& a) {
   l.max_grid = static_cast<int>(a.num("max-grid", l.max_grid, kMinGrid, kMaxGrid));
   l.max_patch_grid = static_cast<int>(a.num("max-patches", l.max_patch_grid, 1, kMaxPatchGrid));
   l.max_overlap = static_cast<int>(a.num("max-overlap", l.max_overlap, 0, kMaxOverlap));
+  l.max_setup = static_cast<uint64_t>(a.num("max-setup", static_cast<long long>(l.max_setup), 1, 1ll << 40));
   l.max_frames = static_cast<uint32_t>(a.num("max-frames", l.max_frames, 1, 0xFFFFFFFFll));
   l.max_samples = static_cast<uint64_t>(a.num("max-samples", static_cast<long long>(l.max_samples), 1, 1ll << 50));
   l.max_packet = static_cast<size_t>(a.num("max-packet", static_cast<long long>(l.max_packet), 64,
@@ -112,7 +113,8 @@ DecodeLimits limits_from(const Args& a) {
 }
 const char* kLimitsHelp =
     "Limits on what a stream may ask for (docs/formats.md): --max-grid N (default 1025),\n"
-    "--max-patches P (16), --max-overlap O (256), --max-frames F (1000000; display indices stay\n"
+    "--max-patches P (16), --max-overlap O (256), --max-setup W (2^25: patch-weight work of a\n"
+    "sequence header, P^2 min(N, N/P + 2 O)^2), --max-frames F (1000000; display indices stay\n"
     "below it), --max-samples S (2^34 decoded samples), --max-packet BYTES (64 MiB). A sequence\n"
     "header past a limit is refused before anything is allocated for it.\n";
 

@@ -361,7 +361,9 @@ void validate(const MeshAnimation& m) {
       const int a = m.faces[i][k], b = m.faces[i][(k + 1) % 3];
       edges[{std::min(a, b), std::max(a, b)}].push_back(static_cast<int>(i));
     }
-  for (const auto& [e, fs_] : edges) {
+  for (const auto& kv : edges) {
+    const std::pair<int, int>& e = kv.first;  // (not a structured binding: clang 14 cannot capture those)
+    const std::vector<int>& fs_ = kv.second;
     if (fs_.size() > 2)
       fail(first, "edge " + std::to_string(e.first + 1) + "-" + std::to_string(e.second + 1) + " is non-manifold (" +
                       std::to_string(fs_.size()) + " faces)");

@@ -16,3 +16,6 @@ add_library(gv_model_freestanding OBJECT
 target_include_directories(gv_model_freestanding PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_compile_options(gv_model_freestanding PRIVATE -ffreestanding -fno-exceptions -fno-rtti
   -fno-threadsafe-statics -fno-asynchronous-unwind-tables -Os)
+if(GV_SANITIZE)  # the freestanding check counts every external symbol: no sanitizer runtime here
+  target_compile_options(gv_model_freestanding PRIVATE -fno-sanitize=all)
+endif()

@@ -18,6 +18,7 @@ PACKAGES=(
   yosys nextpnr-ice40             # synthesis figures (scripts/hardware.sh)
   verilator libsystemc-dev        # RTL and HLS co-simulation
   libusb-1.0-0-dev                # device transport
+  time                            # peak memory in scripts/memory.sh
 )
 
 missing=()
@@ -38,4 +39,4 @@ fi
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
 cmake --build build
 echo
-build/host/gv demo -o build/gv-demo.gv
+build/host/gv demo -o build/gv-demo.gv --overwrite  # the demo replaces its own earlier output

@@ -1,8 +1,20 @@
 #!/usr/bin/env bash
-# gv test suite: builds (Release) and runs every CTest suite: model, vectors, robustness
-# (sanitizer build), cli and a benchmark smoke run. Select with e.g. `scripts/test.sh -L model`.
+# gv test suite. Two builds, every CTest suite in each:
+#  1. build/      Release with g++: model, vectors, host, cli, cosim (RTL under Verilator), lint,
+#                 robustness (an ASan copy of the model; the fuzz seeds and regressions replayed),
+#                 bench smoke runs.
+#  2. build-asan/ clang with AddressSanitizer and UndefinedBehaviorSanitizer over everything
+#                 (GV_FUZZ=ON): the same suites, plus each libFuzzer target for a fixed number of
+#                 executions over its seed corpus (label fuzz; scripts/fuzz.sh runs them longer).
+# Select suites with e.g. `scripts/test.sh -L model`; GV_ASAN=0 skips the second build.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
 cmake --build build
 ctest --test-dir build --output-on-failure -j "$(nproc)" "$@"
+if [ "${GV_ASAN:-1}" != 0 ]; then
+  CC=clang CXX=clang++ cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGV_FUZZ=ON
+  cmake --build build-asan
+  ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
+    ctest --test-dir build-asan --output-on-failure -j "$(nproc)" "$@"
+fi

@@ -32,6 +32,8 @@ target_link_options(robustness_test PRIVATE -fsanitize=address,undefined)
 target_link_libraries(robustness_test PRIVATE GTest::gtest_main)
 gtest_discover_tests(robustness_test PROPERTIES LABELS robustness DISCOVERY_TIMEOUT 60)
 
+add_subdirectory(fuzz)
+
 # The conformance-vector generator (tests/vectors/README.md).
 add_executable(make_vectors vectors/make_vectors.cpp)
 target_link_libraries(make_vectors PRIVATE gv_host)

@@ -153,6 +153,14 @@ std::vector<uint8_t> hostile_header(int n, int levels, int patches, int overlap)
   return s;
 }
 
+SequenceHeader hostile_header_info(int n, int patches, int overlap) {
+  SequenceHeader h{};
+  h.n = n;
+  h.patch_grid = patches;
+  h.overlap = overlap;
+  return h;
+}
+
 TEST(DecodeLimits, AHostileHeaderIsRefusedBeforeAnythingIsAllocated) {
   const std::vector<uint8_t> s = hostile_header(4097, 12, 16, 256);
   Trace t;
@@ -162,6 +170,12 @@ TEST(DecodeLimits, AHostileHeaderIsRefusedBeforeAnythingIsAllocated) {
   EXPECT_NE(r.errors[0].text.find("grid size 4097 exceeds the decoder's limit of 1025 (--max-grid)"), std::string::npos)
       << r.errors[0].text;
   EXPECT_TRUE(r.sequences.empty());
+  // Within the grid limit, but the patch weights would take seconds: refused by the setup work.
+  const std::vector<uint8_t> w = hostile_header(1025, 10, 16, 256);
+  const DecodeReport rw = decode_bytes("w.gv", w.data(), w.size(), 0, {}, t);
+  ASSERT_EQ(rw.errors.size(), 1u);
+  EXPECT_NE(rw.errors[0].text.find("exceeds the decoder's limit of 33554432 (--max-setup)"), std::string::npos) << rw.errors[0].text;
+  EXPECT_EQ(setup_work(hostile_header_info(257, 4, 64)), 16u * (65 + 128) * (65 + 128));
   DecodeLimits l;
   l.max_grid = 129;
   l.max_overlap = 8;
