@@ -18,8 +18,10 @@ namespace {
 [[noreturn]] void fail(const std::string& path, const std::string& what) { throw std::runtime_error(path + ": " + what); }
 
 // Reads accessor `index` as rows of `comps` doubles (normalized integers mapped to [0,1]/[-1,1]).
+// Every offset, stride and count is checked against its buffer before any arithmetic that could
+// overflow; an accessor with fewer than `min_comps` components is refused.
 std::vector<std::vector<double>> read_accessor(const tinygltf::Model& m, int index, const std::string& path,
-                                               const std::string& what) {
+                                               const std::string& what, int min_comps) {
   if (index < 0 || index >= static_cast<int>(m.accessors.size())) fail(path, what + ": accessor " + std::to_string(index) + " does not exist");
   const tinygltf::Accessor& a = m.accessors[index];
   if (a.sparse.isSparse) fail(path, what + ": sparse accessors are not supported");
@@ -30,10 +32,17 @@ std::vector<std::vector<double>> read_accessor(const tinygltf::Model& m, int ind
   const int comps = tinygltf::GetNumComponentsInType(static_cast<uint32_t>(a.type));
   const int csize = tinygltf::GetComponentSizeInBytes(static_cast<uint32_t>(a.componentType));
   if (comps <= 0 || csize <= 0) fail(path, what + ": unknown accessor type");
-  const size_t stride = v.byteStride ? v.byteStride : static_cast<size_t>(comps * csize);
-  const size_t base = v.byteOffset + a.byteOffset;
-  if (a.count > 0 && (base + stride * (a.count - 1) + comps * csize > buf.size() || base + stride * (a.count - 1) + comps * csize > v.byteOffset + v.byteLength))
+  if (comps < min_comps) fail(path, what + ": accessor has " + std::to_string(comps) + " components, needs " + std::to_string(min_comps));
+  const size_t elem = static_cast<size_t>(comps) * static_cast<size_t>(csize);
+  const size_t stride = v.byteStride ? v.byteStride : elem;
+  if (stride < elem || stride > 256) fail(path, what + ": buffer view byteStride " + std::to_string(v.byteStride) + " out of range");
+  if (v.byteOffset > buf.size() || v.byteLength > buf.size() - v.byteOffset)
+    fail(path, what + ": buffer view runs past its buffer");
+  if (a.byteOffset > v.byteLength) fail(path, what + ": accessor byteOffset past its buffer view");
+  const size_t room = v.byteLength - a.byteOffset;  // bytes of the view from the accessor's start
+  if (a.count > 0 && (a.count - 1 > room / stride || (a.count - 1) * stride + elem > room))
     fail(path, what + ": accessor runs past its buffer");
+  const size_t base = v.byteOffset + a.byteOffset;
   std::vector<std::vector<double>> out(a.count, std::vector<double>(comps));
   for (size_t i = 0; i < a.count; ++i)
     for (int c = 0; c < comps; ++c) {
@@ -136,7 +145,7 @@ MeshAnimation load_gltf(const std::string& path, const GltfOptions& opt) {
     const std::string what = "mesh " + std::to_string(node.mesh) + " primitive " + std::to_string(pi);
     auto pos_it = p.attributes.find("POSITION");
     if (pos_it == p.attributes.end()) fail(path, what + ": no POSITION");
-    const auto pos = read_accessor(model, pos_it->second, path, what + " POSITION");
+    const auto pos = read_accessor(model, pos_it->second, path, what + " POSITION", 3);
     const size_t off = base.size();
     for (const auto& r : pos) base.push_back({r[0], r[1], r[2]});
     if (pi == 0) { ntargets = p.targets.size(); targets.assign(ntargets, {}); }
@@ -144,27 +153,36 @@ MeshAnimation load_gltf(const std::string& path, const GltfOptions& opt) {
     for (size_t t = 0; t < ntargets; ++t) {
       auto it = p.targets[t].find("POSITION");
       std::vector<std::vector<double>> d;
-      if (it != p.targets[t].end()) d = read_accessor(model, it->second, path, what + " target " + std::to_string(t));
+      if (it != p.targets[t].end()) d = read_accessor(model, it->second, path, what + " target " + std::to_string(t), 3);
       if (!d.empty() && d.size() != pos.size()) fail(path, what + " target " + std::to_string(t) + ": wrong vertex count");
       for (size_t v = 0; v < pos.size(); ++v) targets[t].push_back(d.empty() ? Eigen::Vector3d::Zero() : Eigen::Vector3d(d[v][0], d[v][1], d[v][2]));
     }
     auto ji = p.attributes.find("JOINTS_0"), wi = p.attributes.find("WEIGHTS_0");
     if (node.skin >= 0 && ji != p.attributes.end() && wi != p.attributes.end()) {
-      const auto J = read_accessor(model, ji->second, path, what + " JOINTS_0");
-      const auto W = read_accessor(model, wi->second, path, what + " WEIGHTS_0");
+      const auto J = read_accessor(model, ji->second, path, what + " JOINTS_0", 4);
+      const auto W = read_accessor(model, wi->second, path, what + " WEIGHTS_0", 4);
       if (J.size() != pos.size() || W.size() != pos.size()) fail(path, what + ": skin attributes of the wrong length");
       for (size_t v = 0; v < pos.size(); ++v) {
-        joints.push_back({static_cast<int>(J[v][0]), static_cast<int>(J[v][1]), static_cast<int>(J[v][2]), static_cast<int>(J[v][3])});
+        Eigen::Vector4i j;
+        for (int k = 0; k < 4; ++k) {
+          if (!(J[v][k] >= 0 && J[v][k] < 65536)) fail(path, what + ": vertex " + std::to_string(v) + " has joint index out of range");
+          j[k] = static_cast<int>(J[v][k]);
+        }
+        joints.push_back(j);
         weights.push_back({W[v][0], W[v][1], W[v][2], W[v][3]});
       }
     }
     if (p.indices >= 0) {
-      const auto idx = read_accessor(model, p.indices, path, what + " indices");
+      const auto idx = read_accessor(model, p.indices, path, what + " indices", 1);
       if (idx.size() % 3) fail(path, what + ": index count is not a multiple of three");
       for (size_t k = 0; k < idx.size(); k += 3) {
-        Tri t{static_cast<int>(idx[k][0] + off), static_cast<int>(idx[k + 1][0] + off), static_cast<int>(idx[k + 2][0] + off)};
-        for (int v : t)
-          if (v < 0 || static_cast<size_t>(v) >= base.size()) fail(path, what + ": index " + std::to_string(v - off) + " beyond its vertices");
+        Tri t{};
+        for (int j = 0; j < 3; ++j) {
+          const double x = idx[k + j][0];
+          if (!(x >= 0 && x < static_cast<double>(pos.size())))
+            fail(path, what + ": index " + std::to_string(x) + " beyond its " + std::to_string(pos.size()) + " vertices");
+          t[j] = static_cast<int>(off + static_cast<size_t>(x));
+        }
         faces.push_back(t);
       }
     } else {
@@ -207,16 +225,32 @@ MeshAnimation load_gltf(const std::string& path, const GltfOptions& opt) {
     for (const auto& c : anim->channels) {
       if (c.sampler < 0 || c.sampler >= static_cast<int>(anim->samplers.size())) fail(path, "glTF: channel without sampler");
       const auto& s = anim->samplers[c.sampler];
-      Chan ch{c.target_node, c.target_path, s.interpolation, read_accessor(model, s.input, path, "animation input"),
-              read_accessor(model, s.output, path, "animation output")};
+      Chan ch{c.target_node, c.target_path, s.interpolation, read_accessor(model, s.input, path, "animation input", 1),
+              read_accessor(model, s.output, path, "animation output", 1)};
       if (ch.in.empty() || ch.out.empty()) continue;
+      const size_t width = ch.path == "rotation" ? 4 : ch.path == "weights" ? ntargets : ch.path == "translation" || ch.path == "scale" ? 3 : 0;
+      if (width == 0) continue;  // a path gv does not animate
+      const size_t values = ch.out.size() * ch.out[0].size(), need = (ch.interp == "CUBICSPLINE" ? 3 : 1) * ch.in.size() * width;
+      if (values < need)
+        fail(path, "glTF: animation sampler output has " + std::to_string(values) + " values, its input needs " + std::to_string(need));
+      for (const auto& k : ch.in)
+        if (!std::isfinite(k[0])) fail(path, "glTF: animation input time is not finite");
       if (first) { t0 = ch.in.front()[0]; t1 = ch.in.back()[0]; first = false; }
       t0 = std::min(t0, ch.in.front()[0]);
       t1 = std::max(t1, ch.in.back()[0]);
       chans.push_back(std::move(ch));
     }
   }
-  const int frames = anim ? std::max(1, static_cast<int>(std::floor((t1 - t0) * opt.fps + 1e-9)) + 1) : 1;
+  constexpr double kMaxFrames = 100000;
+  const double span = (t1 - t0) * opt.fps;
+  if (anim && !(span >= 0 && span < kMaxFrames))
+    fail(path, "glTF: the animation runs from " + std::to_string(t0) + " to " + std::to_string(t1) + " s: more than " +
+                   std::to_string(static_cast<int>(kMaxFrames)) + " frames at " + std::to_string(opt.fps) + " frames/s");
+  const int frames = anim ? static_cast<int>(std::floor(span + 1e-9)) + 1 : 1;
+  constexpr double kMaxPositions = 1 << 26;  // frames x vertices held in memory (1.5 GiB)
+  if (static_cast<double>(frames) * static_cast<double>(base.size()) > kMaxPositions)
+    fail(path, "glTF: " + std::to_string(frames) + " frames of " + std::to_string(base.size()) +
+                   " vertices exceed the reader's limit of 2^26 vertex positions");
 
   MeshAnimation out;
   out.name = path;
@@ -244,7 +278,7 @@ MeshAnimation load_gltf(const std::string& path, const GltfOptions& opt) {
     if (skinned) {
       const tinygltf::Skin& sk = model.skins[node.skin];
       std::vector<std::vector<double>> ibm;
-      if (sk.inverseBindMatrices >= 0) ibm = read_accessor(model, sk.inverseBindMatrices, path, "inverseBindMatrices");
+      if (sk.inverseBindMatrices >= 0) ibm = read_accessor(model, sk.inverseBindMatrices, path, "inverseBindMatrices", 16);
       for (size_t j = 0; j < sk.joints.size(); ++j) {
         Eigen::Matrix4d inv = Eigen::Matrix4d::Identity();
         if (j < ibm.size())

@@ -458,6 +458,9 @@ class DecodeOutput : public FrameConsumer {
       check_output(out_, {path}, a.overwrite());
     }
   }
+  ~DecodeOutput() override {
+    if (raw_) std::fclose(raw_);
+  }
   void sequence(const SequenceInfo& s) override {
     finish_sequence();
     if (s.index > 0 && md5_ && !json_)
@@ -505,6 +508,12 @@ class DecodeOutput : public FrameConsumer {
       if (fseeko(raw_, static_cast<off_t>(raw_frame_ * f.display), SEEK_SET) != 0 || std::fwrite(b.data(), 1, b.size(), raw_) != b.size())
         throw std::runtime_error(name + ": write error: " + std::strerror(errno));
     } else {
+      // One glTF file holds every frame of its sequence: bounded, or refused with a way out.
+      gltf_bytes_ += static_cast<uint64_t>(f.n) * f.n * kChannels * sizeof(double);
+      if (gltf_bytes_ > kMaxGltfBytes)
+        throw std::runtime_error(name + ": a glTF file of this sequence would hold more than " +
+                                 std::to_string(kMaxGltfBytes >> 20) + " MiB of frames in memory; write frame files "
+                                 "(frame_%04d.obj or .ply) or .raw instead (nothing written)");
       gltf_[f.display] = dequantize(f, cur_);
       gltf_name_ = name;
       gltf_n_ = f.n;
@@ -535,6 +544,7 @@ class DecodeOutput : public FrameConsumer {
         v.frames.push_back(std::move(img));
       }
       gltf_.clear();
+      gltf_bytes_ = 0;
       write_gltf(v, staged_.stage(gltf_name_), morph_);
     }
   }
@@ -549,7 +559,9 @@ class DecodeOutput : public FrameConsumer {
   std::FILE* raw_ = nullptr;
   std::string raw_path_;
   uint64_t raw_frame_ = 0, raw_frames_ = 0;
+  static constexpr uint64_t kMaxGltfBytes = 1ull << 30;  // the writer makes about three more copies
   std::map<uint32_t, FloatImage> gltf_;
+  uint64_t gltf_bytes_ = 0;
   std::string gltf_name_;
   int gltf_n_ = 0;
   json frames_ = json::array();

@@ -19,11 +19,13 @@ foreach(t ${GV_FUZZ_TARGETS})
     list(APPEND inputs ${dir}/regressions/${t})
   endif()
   if(GV_FUZZ)
+    target_compile_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
     target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
     set(work ${CMAKE_CURRENT_BINARY_DIR}/corpus/${t})  # what libFuzzer finds is written here
-    file(MAKE_DIRECTORY ${work})
+    file(MAKE_DIRECTORY ${work} ${CMAKE_CURRENT_BINARY_DIR}/findings)
     add_test(NAME fuzz_${t} COMMAND fuzz_${t} -runs=${GV_FUZZ_RUNS} -seed=1 -max_len=16384 -timeout=10
-             -rss_limit_mb=2048 -dict=${dict} -print_final_stats=1 ${work} ${inputs})
+             -rss_limit_mb=2048 -dict=${dict} -print_final_stats=1
+             -artifact_prefix=${CMAKE_CURRENT_BINARY_DIR}/findings/${t}- ${work} ${inputs})
     set_tests_properties(fuzz_${t} PROPERTIES LABELS fuzz)
   else()
     target_sources(fuzz_${t} PRIVATE replay_main.cpp)

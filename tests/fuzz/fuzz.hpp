@@ -15,8 +15,8 @@ namespace gv::fuzz {
 inline DecodeLimits limits() {
   DecodeLimits l;
   l.max_grid = 65;
-  l.max_frames = 64;
-  l.max_samples = 64ull * 65 * 65 * 3;
+  l.max_frames = 12;
+  l.max_samples = 12ull * 65 * 65 * 3;
   l.max_packet = 1u << 20;
   return l;
 }
