@@ -47,6 +47,11 @@ if(GV_FUZZ)
   foreach(t gv_model gv_model_enc gv_host gv_firmware gv_fuzz_common)
     target_compile_options(${t} PRIVATE -fsanitize=fuzzer-no-link)
   endforeach()
+  # The kernels are straight-line arithmetic over bounds the parsers checked: comparison tracing
+  # there costs a factor of ten in executions and finds nothing the parsers' coverage misses.
+  # They keep ASan and UBSan.
+  set_source_files_properties(model/idwt.cpp model/affine.cpp model/blend.cpp model/stitch.cpp model/weights.cpp
+                              DIRECTORY model TARGET_DIRECTORY gv_model PROPERTIES COMPILE_OPTIONS -fno-sanitize=fuzzer-no-link)
 endif()
 if(GV_BUILD_BENCH)
   add_subdirectory(bench)

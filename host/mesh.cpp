@@ -169,6 +169,8 @@ MeshFrame read_ply(const std::string& path) {
     fail(path, "PLY format '" + format + "' not supported (ascii, binary_little_endian)");
   MeshFrame m;
   const bool ascii = format == "ascii";
+  std::error_code size_ec;
+  const uintmax_t file_bytes = fs::file_size(path, size_ec);
   std::vector<unsigned char> buf;
   for (const PlyElement& e : elems) {
     int ix = -1, iy = -1, iz = -1, iface = -1;
@@ -179,6 +181,9 @@ MeshFrame read_ply(const std::string& path) {
       if (e.props[k].list && (e.props[k].name == "vertex_indices" || e.props[k].name == "vertex_index")) iface = static_cast<int>(k);
     }
     if (e.name == "vertex" && (ix < 0 || iy < 0 || iz < 0)) fail(path, "vertex element lacks x, y or z");
+    // Every row takes at least a byte of the file: a larger count is a lie, not a reason to loop.
+    if (e.count > 0 && (e.props.empty() || e.count > file_bytes))
+      fail(path, "element " + e.name + " claims " + std::to_string(e.count) + " rows, more than the file holds");
     for (size_t r = 0; r < e.count; ++r) {
       Vec3 v{};
       std::vector<int> poly;
@@ -198,10 +203,13 @@ MeshFrame read_ply(const std::string& path) {
         };
         if (p.list) {
           const double cnt = scalar(p.count_type);
-          if (cnt < 0 || cnt > 1000) fail(path, e.name + " " + std::to_string(r) + ": bad list length");
+          if (!(cnt >= 0 && cnt <= 1000)) fail(path, e.name + " " + std::to_string(r) + ": bad list length");
           for (int q = 0; q < static_cast<int>(cnt); ++q) {
             const double idx = scalar(p.type);
-            if (static_cast<int>(k) == iface) poly.push_back(static_cast<int>(idx));
+            if (static_cast<int>(k) != iface) continue;
+            if (!(idx >= 0 && idx < static_cast<double>(m.vertices.size())))
+              fail(path, "face " + std::to_string(r) + " refers to vertex " + std::to_string(idx) + ", which does not exist");
+            poly.push_back(static_cast<int>(idx));
           }
         } else {
           const double x = scalar(p.type);

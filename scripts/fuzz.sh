@@ -1,32 +1,33 @@
 #!/usr/bin/env bash
 # gv fuzzing for longer than the test suite does (tests/fuzz/README.md): builds the libFuzzer
-# targets with clang, ASan and UBSan in build-asan/, runs each for RUNS executions (default
+# targets with clang, ASan and UBSan in build-asan/ (or GV_FUZZ_BUILD), runs each for RUNS executions (default
 # 300000) with its dictionary, seed corpus and regression inputs, and prints per target the
 # executions, exec/s, coverage (cov: edges, ft: features) and corpus size that libFuzzer reports.
-#   scripts/fuzz.sh [RUNS] [TARGET ...]
+#   scripts/fuzz.sh [RUNS] [TARGET ...]      (GV_FUZZ_BUILD=DIR: another build folder)
 # A crash leaves its input as build-asan/findings/crash-*; copy it into
 # tests/fuzz/regressions/<target>/ once fixed, so the suite replays it for good.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+b=${GV_FUZZ_BUILD:-build-asan}
 runs=${1:-300000}
 shift || true
 targets=("$@")
 [ ${#targets[@]} -eq 0 ] && targets=(packet sequence_header stream firmware obj ply gltf)
-CC=clang CXX=clang++ cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGV_FUZZ=ON >/dev/null
-cmake --build build-asan --target $(printf 'fuzz_%s ' "${targets[@]}")
-mkdir -p build-asan/findings
+CC=clang CXX=clang++ cmake -S . -B "$b" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGV_FUZZ=ON >/dev/null
+cmake --build "$b" --target $(printf 'fuzz_%s ' "${targets[@]}")
+mkdir -p $b/findings
 printf '%-16s %10s %8s %7s %7s %7s %8s\n' target runs exec/s cov ft corpus seconds
 for t in "${targets[@]}"; do
   dict=tests/fuzz/gv.dict
   case $t in obj|ply|gltf) dict=tests/fuzz/$t.dict ;; esac
-  work=build-asan/tests/fuzz/corpus/$t
+  work=$b/tests/fuzz/corpus/$t
   mkdir -p "$work"
   inputs=(tests/fuzz/corpus/$t)
   [ -d tests/fuzz/regressions/$t ] && inputs+=(tests/fuzz/regressions/$t)
-  log=build-asan/findings/$t.log
+  log=$b/findings/$t.log
   start=$(date +%s)
-  build-asan/tests/fuzz/fuzz_$t -runs="$runs" -max_len=16384 -timeout=10 -rss_limit_mb=2048 -dict="$dict" \
-    -print_final_stats=1 -artifact_prefix=build-asan/findings/"$t"- "$work" "${inputs[@]}" >"$log" 2>&1 || {
+  $b/tests/fuzz/fuzz_$t -runs="$runs" -max_len=16384 -timeout=10 -rss_limit_mb=2048 -dict="$dict" \
+    -print_final_stats=1 -artifact_prefix=$b/findings/"$t"- "$work" "${inputs[@]}" >"$log" 2>&1 || {
     echo "fuzz_$t: FAILED, see $log"; tail -30 "$log"; exit 1; }
   secs=$(( $(date +%s) - start ))
   done_line=$(grep -E '^#[0-9]+ +DONE' "$log" | tail -1)

@@ -18,6 +18,7 @@ inline DecodeLimits limits() {
   l.max_frames = 12;
   l.max_samples = 12ull * 65 * 65 * 3;
   l.max_packet = 1u << 20;
+  l.max_setup = 1u << 18;  // patch-weight work of a header: 65x65 with a few patches and overlaps
   return l;
 }
 

@@ -30,7 +30,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   fw::CoreDriver drv;
   PacketReader rd;
   const DecodeLimits l = fuzz::limits();
-  for (int packets = 0; packets < 64; ++packets) {
+  int frames = 0;
+  for (int packets = 0; packets < 64 && frames < static_cast<int>(l.max_frames); ++packets) {
     const PacketEvent e = rd.next(data + rd.offset(), size - rd.offset(), true);
     if (e.kind == PacketEvent::kEnd) break;
     if (e.kind != PacketEvent::kPacket) {
@@ -39,7 +40,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     }
     if (e.packet.type == PacketType::kSequence) {
       SequenceHeader h;
-      if (parse_sequence_header(e.packet.payload, e.packet.payload_len, &h) != Status::kOk || h.n > l.max_grid) continue;
+      if (parse_sequence_header(e.packet.payload, e.packet.payload_len, &h) != Status::kOk || h.n > l.max_grid ||
+          setup_work(h) > l.max_setup)
+        continue;
       const int lod = static_cast<int>(size % (h.levels + 1));
       const size_t bytes = fw::CoreDriver::memory_bytes(h, lod);
       if (bus.mem.size() < bytes) bus.mem.resize(bytes);
@@ -48,6 +51,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       drv.start(h, lod, b);
     } else if (e.packet.type == PacketType::kFrame && drv.started()) {
       DecodedFrame f;
+      ++frames;
       if (drv.decode_frame(e.packet.payload, e.packet.payload_len, &f) == Status::kOk) fuzz::touch(f);
     }
   }

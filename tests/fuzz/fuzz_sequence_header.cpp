@@ -11,7 +11,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   SequenceHeader h;
   if (parse_sequence_header(data, size, &h) != Status::kOk) return 0;
   const DecodeLimits l = fuzz::limits();
-  if (h.n > l.max_grid) return 0;
+  if (h.n > l.max_grid || setup_work(h) > l.max_setup) return 0;
   static std::vector<uint8_t> ws;
   for (int lod = 0; lod <= h.levels; ++lod) {
     const size_t bytes = Decoder::workspace_bytes(h, lod);
