@@ -20,7 +20,7 @@ uint32_t SequenceInfo::expected() const {
   uint32_t last = 0;
   for (size_t d = seen.size(); d > 0; --d)
     if (seen[d - 1]) { last = static_cast<uint32_t>(d); break; }
-  return std::max(header.frame_count, last);
+  return std::max(header.frame_count <= max_frames ? header.frame_count : 0, last);
 }
 
 std::vector<uint32_t> SequenceInfo::missing() const {
@@ -72,6 +72,7 @@ struct Session {
     s.index = static_cast<uint32_t>(report.sequences.size());
     s.offset = offset;
     s.header = h;
+    s.max_frames = limits.max_frames;
     s.header.stitch_groups = s.header.stitch_runs = nullptr;
     report.sequences.push_back(std::move(s));
     return Status::kOk;

@@ -40,7 +40,9 @@ struct SequenceInfo {
   int m = 0;                // grid side at the decoded level of detail
   uint32_t decoded = 0;
   std::vector<uint8_t> seen;  // seen[d]: display index d decoded
-  // The frames the sequence should hold: its header's frame_count, or more if more decoded.
+  uint32_t max_frames = 0;    // the limit in force: a frame_count past it is not believed
+  // The frames the sequence should hold: its header's frame_count (if within the limit), or more
+  // if more decoded.
   uint32_t expected() const;
   std::vector<uint32_t> missing() const;
 };

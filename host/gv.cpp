@@ -494,7 +494,7 @@ class DecodeOutput : public FrameConsumer {
         raw_ = std::fopen(raw_path_.c_str(), "wb");
         if (!raw_) throw std::runtime_error(name + ": cannot create: " + std::strerror(errno));
         raw_frame_ = static_cast<uint64_t>(f.n) * f.n * kChannels * 2;
-        raw_frames_ = s.header.frame_count;
+        raw_frames_ = 0;
       }
       raw_frames_ = std::max<uint64_t>(raw_frames_, uint64_t{f.display} + 1);
       std::vector<uint8_t> b;
@@ -529,7 +529,7 @@ class DecodeOutput : public FrameConsumer {
  private:
   void finish_sequence() {
     if (raw_) {
-      // Missing frames at the end are holes too: the file is frame_count frames long.
+      // The file ends with the last decoded display index (missing frames before it are holes).
       const bool ok = std::fflush(raw_) == 0 && ::ftruncate(fileno(raw_), static_cast<off_t>(raw_frames_ * raw_frame_)) == 0;
       const bool closed = std::fclose(raw_) == 0;
       raw_ = nullptr;

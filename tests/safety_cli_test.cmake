@@ -256,7 +256,11 @@ expect_absent(${WORK}/bad/f_${missing_name}.obj)
 file(STRINGS ${WORK}/bad/f_0030.obj first LIMIT_COUNT 1)
 expect_in("${first}" "frame 30,")
 run(1 ${GV} decode ${WORK}/c33bad.gv -o ${WORK}/bad.raw --keep-going --json)
-expect_size(${WORK}/bad.raw 196020)  # 30 frames x 3 x 33 x 33 x 2: the missing one a hole
+if(victim_display EQUAL 29)
+  expect_size(${WORK}/bad.raw 189486)  # 29 frames x 3 x 33 x 33 x 2
+else()
+  expect_size(${WORK}/bad.raw 196020)  # 30 frames x 3 x 33 x 33 x 2: the missing one a hole
+endif()
 string(JSON miss GET "${LAST_OUT}" sequences 0 missing 0)
 if(NOT miss EQUAL victim_display)
   message(FATAL_ERROR "--json lists missing ${miss}, expected ${victim_display}")

@@ -185,6 +185,24 @@ TEST(DecodeLimits, AHostileHeaderIsRefusedBeforeAnythingIsAllocated) {
   EXPECT_NE(r2.errors[0].text.find("overlap 64 exceeds the decoder's limit of 8 (--max-overlap)"), std::string::npos);
 }
 
+TEST(DecodeLimits, AFrameCountPastTheLimitIsNotBelieved) {
+  for (const uint32_t count : {5u, 0xFFFFFFFFu}) {
+    SequenceParams sp;
+    sp.n = 17;
+    sp.levels = 4;
+    sp.patch_grid = 1;
+    sp.overlap = 0;
+    sp.frame_count = count;
+    std::vector<uint8_t> s;
+    append_packet(s, PacketType::kSequence, write_sequence_payload(sp));
+    Trace t;
+    const DecodeReport r = decode_bytes("c.gv", s.data(), s.size(), 0, {}, t);
+    ASSERT_EQ(r.sequences.size(), 1u);
+    // Five frames promised and none sent: five missing. Four billion promised: not believed.
+    EXPECT_EQ(r.sequences[0].missing().size(), count == 5 ? 5u : 0u);
+  }
+}
+
 TEST(DecodeLimits, FramesAndSamplesStopDecoding) {
   const std::vector<uint8_t> s = synth_stream("ball", 17, 6);
   Trace t;
