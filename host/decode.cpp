@@ -1,6 +1,8 @@
 // gv host: stream decoding with bounded memory and limits (see decode.hpp).
 #include "host/decode.hpp"
 
+#include "model/bits.hpp"
+
 #include <algorithm>
 #include <cerrno>
 #include <cstdio>
@@ -195,6 +197,11 @@ DecodeReport decode_file(const std::string& path, int lod, const DecodeLimits& l
     }
   };
   fill(kChunk);
+  if (buf.size() >= kPacketHeaderBytes) {  // a sequence header longer than a chunk: all of it
+    ByteReader r(buf.data() + 6, 4);
+    const uint64_t total = uint64_t{r.u32()} + kPacketOverhead;
+    if (total <= limits.max_packet) fill(static_cast<size_t>(total));
+  }
   check_first(path, buf.data(), buf.size(), lod, progress);
   Session s{limits, out, progress, r, {}, {}, 0, 0, nullptr};
   StreamDecoder dec(lod, make_sink(s), limits.max_packet);

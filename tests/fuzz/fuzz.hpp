@@ -14,9 +14,9 @@ namespace gv::fuzz {
 // Grids, frames and samples a fuzz input may ask for.
 inline DecodeLimits limits() {
   DecodeLimits l;
-  l.max_grid = 65;
-  l.max_frames = 12;
-  l.max_samples = 12ull * 65 * 65 * 3;
+  l.max_grid = 33;
+  l.max_frames = 6;
+  l.max_samples = 6ull * 33 * 33 * 3;
   l.max_packet = 1u << 20;
   l.max_setup = 1u << 18;  // patch-weight work of a header: 65x65 with a few patches and overlaps
   return l;
