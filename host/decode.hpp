@@ -23,7 +23,7 @@ struct DecodeLimits {
   int max_overlap = kMaxOverlap;        // O
   // Work of a sequence's setup, the patch-weight derivation of §8: each of the P^2 patches visits
   // its block and the band O samples around it, P^2 * min(N, ceil(N/P) + 2 O)^2 samples.
-  uint64_t max_setup = 1ull << 25;
+  uint64_t max_setup = 1ull << 24;  // every stream gv encode makes up to 1025^2 needs at most 9.5M
   uint32_t max_frames = 1'000'000;      // frames in the stream; display indices stay below it
   uint64_t max_samples = 1ull << 34;    // decoded samples in the stream, all frames and channels
   size_t max_packet = 64u << 20;        // bytes of one packet (what the reader buffers at most)

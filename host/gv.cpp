@@ -113,7 +113,7 @@ DecodeLimits limits_from(const Args& a) {
 }
 const char* kLimitsHelp =
     "Limits on what a stream may ask for (docs/formats.md): --max-grid N (default 1025),\n"
-    "--max-patches P (16), --max-overlap O (256), --max-setup W (2^25: patch-weight work of a\n"
+    "--max-patches P (16), --max-overlap O (256), --max-setup W (2^24: patch-weight work of a\n"
     "sequence header, P^2 min(N, N/P + 2 O)^2), --max-frames F (1000000; display indices stay\n"
     "below it), --max-samples S (2^34 decoded samples), --max-packet BYTES (64 MiB). A sequence\n"
     "header past a limit is refused before anything is allocated for it.\n";

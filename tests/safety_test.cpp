@@ -174,7 +174,7 @@ TEST(DecodeLimits, AHostileHeaderIsRefusedBeforeAnythingIsAllocated) {
   const std::vector<uint8_t> w = hostile_header(1025, 10, 16, 256);
   const DecodeReport rw = decode_bytes("w.gv", w.data(), w.size(), 0, {}, t);
   ASSERT_EQ(rw.errors.size(), 1u);
-  EXPECT_NE(rw.errors[0].text.find("exceeds the decoder's limit of 33554432 (--max-setup)"), std::string::npos) << rw.errors[0].text;
+  EXPECT_NE(rw.errors[0].text.find("exceeds the decoder's limit of 16777216 (--max-setup)"), std::string::npos) << rw.errors[0].text;
   EXPECT_EQ(setup_work(hostile_header_info(257, 4, 64)), 16u * (65 + 128) * (65 + 128));
   DecodeLimits l;
   l.max_grid = 129;
