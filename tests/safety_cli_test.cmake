@@ -1,21 +1,10 @@
 # Nothing lost, nothing read out of bounds (issue #9), end to end through gv: one block per defect
-# the issue lists. Run by ctest as: cmake -DGV=... -DWORK=... -DRTL=ON|OFF -P this.
+# the issue lists. Run by ctest as: cmake -DGV=... -DWORK=... -DRTL=ON|OFF -P this; -DONLY=N runs
+# the setup and defect N alone (to run one block against another build of gv).
 file(REMOVE_RECURSE ${WORK})
 file(MAKE_DIRECTORY ${WORK})
 
-function(run expect_rc)
-  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-  set(LAST_OUT "${out}" PARENT_SCOPE)
-  set(LAST_ERR "${err}" PARENT_SCOPE)
-  if(NOT "${rc}" STREQUAL "${expect_rc}")
-    message(FATAL_ERROR "'${ARGN}' exited ${rc}, expected ${expect_rc}\nstdout: ${out}\nstderr: ${err}")
-  endif()
-endfunction()
-function(expect_in text pattern)
-  if(NOT "${text}" MATCHES "${pattern}")
-    message(FATAL_ERROR "expected '${pattern}' in: ${text}")
-  endif()
-endfunction()
+include(${CMAKE_CURRENT_LIST_DIR}/cli_common.cmake)
 function(expect_absent path)
   if(EXISTS "${path}")
     message(FATAL_ERROR "${path} should not exist")

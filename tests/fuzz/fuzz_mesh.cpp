@@ -1,4 +1,5 @@
-// Fuzz target: the .obj reader and mesh validation, through load_animation as gv reads input.
+// Fuzz targets fuzz_obj, fuzz_ply, fuzz_gltf: a mesh file of extension GV_FUZZ_EXT (".obj", ".ply",
+// ".gltf") through load_animation and validate, as gv prepare reads its input.
 #include <stdexcept>
 
 #include "host/mesh.hpp"
@@ -6,7 +7,7 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace gv;
-  const std::string path = fuzz::to_file(data, size, ".obj");
+  const std::string path = fuzz::to_file(data, size, GV_FUZZ_EXT);
   try {
     const MeshAnimation m = load_animation(path);
     validate(m);

@@ -1,0 +1,16 @@
+# Helpers of the command-line tests (cli_test.cmake, safety_cli_test.cmake): run a command and
+# check its exit status, look for a pattern in its output.
+function(run expect_rc)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  set(LAST_OUT "${out}" PARENT_SCOPE)
+  set(LAST_ERR "${err}" PARENT_SCOPE)
+  if(NOT "${rc}" STREQUAL "${expect_rc}")
+    message(FATAL_ERROR "'${ARGN}' exited ${rc}, expected ${expect_rc}\nstdout: ${out}\nstderr: ${err}")
+  endif()
+endfunction()
+
+function(expect_in text pattern)
+  if(NOT "${text}" MATCHES "${pattern}")
+    message(FATAL_ERROR "expected '${pattern}' in: ${text}")
+  endif()
+endfunction()
