@@ -252,7 +252,7 @@ int cmd_demo(const Args& a) {
         "original meshes and whether every decoded frame matched the encoder's reconstruction bit\n"
         "for bit; then decodes it again through the RTL decoder core under Verilator (gv rtl)\n"
         "and prints that it matched the model and the core's cycles per frame. Exit status 1 if\n"
-        "any frame differs.");
+        "any frame differs. An existing FILE is replaced only with --overwrite (-y).");
     return 0;
   }
   const std::string seq = a.str("sequence", "ball");
@@ -324,7 +324,8 @@ int cmd_synth(const Args& a) {
         "usage: gv synth -o FILE [--sequence ball|torus|tube] [--size N] [--frames F] [--gop G]\n"
         "                [--bframes B] [--patches P] [--predict identity|global|local]\n"
         "                [--blend global|local] [--bpv X | --lossless] [--filter NAME]\n"
-        "Encodes a synthetic geometry video (exact geometry and stitch table) to FILE.");
+        "Encodes a synthetic geometry video (exact geometry and stitch table) to FILE. An existing\n"
+        "FILE is replaced only with --overwrite (-y).");
     return a.has("help") ? 0 : 2;
   }
   const EncodeConfig c = synth_config(a, EncodeConfig{});
@@ -723,7 +724,8 @@ int cmd_encode(const Args& a) {
         "--predict auto (default) tries every predictor per frame and codes a P-frame as an\n"
         "I-frame when that is better. --quality Q: constant quality, each frame cut to the fewest\n"
         "bytes with an RMS sample error of Q quantization steps. Defaults: GOP 20, 0 B-frames,\n"
-        "4x4 patches, DD 13/7, size 257.");
+        "4x4 patches, DD 13/7, size 257. An existing FILE.gv is replaced only with --overwrite (-y);\n"
+        "FILE.gv may not be an input.");
     return a.has("help") ? 0 : 2;
   }
   EncodeConfig c;
@@ -870,7 +872,9 @@ int cmd_prepare(const Args& a) {
         "maps it to the square (cut-nodes on multiples of 2^K, default K = 2: N, (N-1)/2+1 and\n"
         "(N-1)/4+1 decimate without cracks), minimizes the L2 stretch, resamples every frame on the\n"
         "N x N grid (default 257) and writes DIR: prepare.json, stitch.txt, cut.txt, param.obj,\n"
-        "frames/NNNN.gim (docs/formats.md) and preview.png.");
+        "frames/NNNN.gim (docs/formats.md) and preview.png. DIR is written beside its place and\n"
+        "swapped in when complete; an existing DIR is replaced only with --overwrite (-y) and only\n"
+        "if gv prepare wrote it. DIR may not be INPUT or hold it.");
     return a.has("help") ? 0 : 2;
   }
   PrepareOptions opt;
