@@ -3,13 +3,15 @@
 # targets with clang, ASan and UBSan in build-asan/ (or GV_FUZZ_BUILD), runs each for RUNS executions (default
 # 300000) with its dictionary, seed corpus and regression inputs, and prints per target the
 # executions, exec/s, coverage (cov: edges, ft: features) and corpus size that libFuzzer reports.
-#   scripts/fuzz.sh [RUNS] [TARGET ...]      (GV_FUZZ_BUILD=DIR: another build folder)
+#   scripts/fuzz.sh [RUNS] [TARGET ...]      (GV_FUZZ_BUILD=DIR: another build folder;
+#                                             GV_FUZZ_MAX_LEN=BYTES: longest input, 16384)
 # A crash leaves its input as build-asan/findings/crash-*; copy it into
 # tests/fuzz/regressions/<target>/ once fixed, so the suite replays it for good.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 b=${GV_FUZZ_BUILD:-build-asan}
 runs=${1:-300000}
+max_len=${GV_FUZZ_MAX_LEN:-16384}
 shift || true
 targets=("$@")
 [ ${#targets[@]} -eq 0 ] && targets=(packet sequence_header stream firmware obj ply gltf)
@@ -26,7 +28,7 @@ for t in "${targets[@]}"; do
   [ -d tests/fuzz/regressions/$t ] && inputs+=(tests/fuzz/regressions/$t)
   log=$b/findings/$t.log
   start=$(date +%s)
-  $b/tests/fuzz/fuzz_$t -runs="$runs" -max_len=16384 -timeout=10 -rss_limit_mb=2048 -dict="$dict" \
+  $b/tests/fuzz/fuzz_$t -runs="$runs" -max_len="$max_len" -timeout=10 -rss_limit_mb=2048 -dict="$dict" \
     -print_final_stats=1 -artifact_prefix=$b/findings/"$t"- "$work" "${inputs[@]}" >"$log" 2>&1 || {
     echo "fuzz_$t: FAILED, see $log"; tail -30 "$log"; exit 1; }
   secs=$(( $(date +%s) - start ))
