@@ -32,7 +32,7 @@ for t in "${targets[@]}"; do
     -print_final_stats=1 -artifact_prefix=$b/findings/"$t"- "$work" "${inputs[@]}" >"$log" 2>&1 || {
     echo "fuzz_$t: FAILED, see $log"; tail -30 "$log"; exit 1; }
   secs=$(( $(date +%s) - start ))
-  done_line=$(grep -E '^#[0-9]+ +DONE' "$log" | tail -1)
+  done_line=$(grep -E '^#[0-9]+[[:space:]]+DONE' "$log" | tail -1)
   execs=$(grep -E 'stat::number_of_executed_units' "$log" | awk '{print $2}')
   eps=$(grep -E 'stat::average_exec_per_sec' "$log" | awk '{print $2}')
   cov=$(sed -nE 's/.* cov: ([0-9]+).*/\1/p' <<<"$done_line")
