@@ -247,10 +247,11 @@ MeshAnimation load_gltf(const std::string& path, const GltfOptions& opt) {
     fail(path, "glTF: the animation runs from " + std::to_string(t0) + " to " + std::to_string(t1) + " s: more than " +
                    std::to_string(static_cast<int>(kMaxFrames)) + " frames at " + std::to_string(opt.fps) + " frames/s");
   const int frames = anim ? static_cast<int>(std::floor(span + 1e-9)) + 1 : 1;
-  constexpr double kMaxPositions = 1 << 26;  // frames x vertices held in memory (1.5 GiB)
-  if (static_cast<double>(frames) * static_cast<double>(base.size()) > kMaxPositions)
-    fail(path, "glTF: " + std::to_string(frames) + " frames of " + std::to_string(base.size()) +
-                   " vertices exceed the reader's limit of 2^26 vertex positions");
+  // Sampling costs frames x (vertices + nodes): bounded, so a small file cannot ask for hours.
+  constexpr double kMaxWork = 1 << 25;
+  if (static_cast<double>(frames) * static_cast<double>(base.size() + model.nodes.size()) > kMaxWork)
+    fail(path, "glTF: " + std::to_string(frames) + " frames of " + std::to_string(base.size()) + " vertices and " +
+                   std::to_string(model.nodes.size()) + " nodes exceed the reader's limit of 2^25 vertex-or-node samples");
 
   MeshAnimation out;
   out.name = path;

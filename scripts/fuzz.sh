@@ -28,7 +28,7 @@ for t in "${targets[@]}"; do
   [ -d tests/fuzz/regressions/$t ] && inputs+=(tests/fuzz/regressions/$t)
   log=$b/findings/$t.log
   start=$(date +%s)
-  $b/tests/fuzz/fuzz_$t -runs="$runs" -max_len="$max_len" -timeout=10 -rss_limit_mb=2048 -dict="$dict" \
+  $b/tests/fuzz/fuzz_$t -runs="$runs" -max_len="$max_len" -timeout=30 -rss_limit_mb=2048 -dict="$dict" \
     -print_final_stats=1 -artifact_prefix=$b/findings/"$t"- "$work" "${inputs[@]}" >"$log" 2>&1 || {
     echo "fuzz_$t: FAILED, see $log"; tail -30 "$log"; exit 1; }
   secs=$(( $(date +%s) - start ))

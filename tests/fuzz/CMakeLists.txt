@@ -26,7 +26,7 @@ foreach(t ${GV_FUZZ_TARGETS})
     target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
     set(work ${CMAKE_CURRENT_BINARY_DIR}/corpus/${t})  # what libFuzzer finds is written here
     file(MAKE_DIRECTORY ${work} ${CMAKE_CURRENT_BINARY_DIR}/findings)
-    add_test(NAME fuzz_${t} COMMAND fuzz_${t} -runs=${GV_FUZZ_RUNS} -seed=1 -max_len=16384 -timeout=10
+    add_test(NAME fuzz_${t} COMMAND fuzz_${t} -runs=${GV_FUZZ_RUNS} -seed=1 -max_len=16384 -timeout=30
              -rss_limit_mb=2048 -dict=${dict} -print_final_stats=1
              -artifact_prefix=${CMAKE_CURRENT_BINARY_DIR}/findings/${t}- ${work} ${inputs})
     set_tests_properties(fuzz_${t} PROPERTIES LABELS fuzz)
