@@ -247,11 +247,10 @@ MeshAnimation load_gltf(const std::string& path, const GltfOptions& opt) {
     fail(path, "glTF: the animation runs from " + std::to_string(t0) + " to " + std::to_string(t1) + " s: more than " +
                    std::to_string(static_cast<int>(kMaxFrames)) + " frames at " + std::to_string(opt.fps) + " frames/s");
   const int frames = anim ? static_cast<int>(std::floor(span + 1e-9)) + 1 : 1;
-  // Sampling costs frames x (vertices + nodes): bounded, so a small file cannot ask for hours.
-  constexpr double kMaxWork = 1 << 25;
-  if (static_cast<double>(frames) * static_cast<double>(base.size() + model.nodes.size()) > kMaxWork)
+  if (static_cast<double>(frames) * static_cast<double>(base.size() + model.nodes.size()) > opt.max_work)
     fail(path, "glTF: " + std::to_string(frames) + " frames of " + std::to_string(base.size()) + " vertices and " +
-                   std::to_string(model.nodes.size()) + " nodes exceed the reader's limit of 2^25 vertex-or-node samples");
+                   std::to_string(model.nodes.size()) + " nodes exceed the reader's limit of " +
+                   std::to_string(static_cast<long long>(opt.max_work)) + " vertex-or-node samples");
 
   MeshAnimation out;
   out.name = path;

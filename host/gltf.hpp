@@ -12,6 +12,8 @@ namespace gv {
 struct GltfOptions {
   double fps = 30;       // frames sampled per second of the animation
   int animation = 0;     // which animation
+  // Sampling work allowed: frames x (vertices + nodes), so a small file cannot ask for hours.
+  double max_work = 1 << 25;
 };
 
 MeshAnimation load_gltf(const std::string& path, const GltfOptions& opt = {});
