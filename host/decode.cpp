@@ -41,6 +41,8 @@ std::vector<std::string> DecodeReport::messages() const {
 
 namespace {
 
+constexpr size_t kChunk = 1u << 16;  // bytes read from a file at a time
+
 // The model's sink, applying the limits and the bookkeeping.
 struct Session {
   const DecodeLimits& limits;
@@ -113,6 +115,7 @@ struct Session {
     std::string text = skipped ? "frame skipped until the next I-frame" : status_text(st);
     if (st == Status::kLimitExceeded && !refused.empty()) text = "sequence header: " + refused;
     else if (st == Status::kLimitExceeded) text = "packet longer than the decoder's limit of " + std::to_string(limits.max_packet) + " bytes (--max-packet)";
+    refused.clear();  // the reason belongs to the header just refused, not to a later packet
     report.errors.push_back({offset, st, skipped, text});
   }
 };
@@ -167,7 +170,11 @@ DecodeReport decode_bytes(const std::string& name, const uint8_t* data, size_t l
   check_first(name, data, len, lod, progress);
   Session s{limits, out, progress, r, {}, {}, 0, 0, nullptr};
   StreamDecoder dec(lod, make_sink(s), limits.max_packet);
-  dec.feed(data, len, true);
+  // In pieces as a file would arrive, so a limit or a consumer's failure stops the work at once.
+  for (size_t pos = 0; !dec.ended() && !s.failure;) {
+    const size_t give = std::min(len - pos, std::max(dec.need(), kChunk));
+    pos += dec.feed(data + pos, give, pos + give == len);
+  }
   if (s.failure) std::rethrow_exception(s.failure);
   r.summary = dec.summary();
   if (progress) progress->finish();
@@ -180,7 +187,6 @@ DecodeReport decode_file(const std::string& path, int lod, const DecodeLimits& l
   if (!f) throw std::runtime_error(path + ": cannot open: " + std::strerror(errno));
   DecodeReport r;
   r.path = path;
-  constexpr size_t kChunk = 1u << 16;
   std::vector<uint8_t> buf;  // the stream's bytes from dec.offset() on: at most a packet and a chunk
   bool eof = false;
   auto fill = [&](size_t want) {

@@ -472,7 +472,7 @@ class DecodeOutput : public FrameConsumer {
                                ") follows sequence 0; choose one with --sequence K or write each with --per-sequence "
                                "(nothing written)");
     cur_ = s.header;
-    seq_ = s.index;
+    if (pattern_) pattern_ = std::make_unique<FramePattern>(sequence_name(out_, s.index, per_seq_));
     gltf_.clear();
     if (raw_) { std::fclose(raw_); raw_ = nullptr; }
   }
@@ -486,8 +486,7 @@ class DecodeOutput : public FrameConsumer {
     if (out_.empty() || !selected) return;
     const std::string name = sequence_name(out_, s.index, per_seq_);
     if (pattern_) {
-      const FramePattern pat(name);
-      const std::string tmp = staged_.stage(pat.name(uint64_t{f.display} + 1));
+      const std::string tmp = staged_.stage(pattern_->name(uint64_t{f.display} + 1));
       write_file_atomic(tmp, mesh_file(dequantize(f, cur_), ext_, uint64_t{f.display} + 1));
     } else if (ext_ == ".raw") {
       if (!raw_) {
@@ -556,7 +555,6 @@ class DecodeOutput : public FrameConsumer {
   std::unique_ptr<FramePattern> pattern_;
   StagedFiles staged_;
   SequenceHeader cur_{};
-  uint32_t seq_ = 0;
   std::FILE* raw_ = nullptr;
   std::string raw_path_;
   uint64_t raw_frame_ = 0, raw_frames_ = 0;
