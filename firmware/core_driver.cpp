@@ -59,17 +59,9 @@ inline void put64(uint8_t* p, int64_t v) { memcpy(p, &v, 8); }
 }  // namespace
 
 const char* core_error_text(uint32_t bit) {
-  switch (bit) {
-    case kErrGrid: return "GRID: grid size or level count";
-    case kErrFormat: return "GRID: filter or bit depth";
-    case kErrFrac: return "FRAC: affine or blend precision";
-    case kErrCount: return "COUNTS/BCOUNT/STITCH_COUNT: patch or member count";
-    case kErrAlign: return "an address or stride not 8-byte aligned";
-    case kErrStride: return "PLANE/CPLANE: stride smaller than a plane";
-    case kErrBusy: return "register written while busy";
-    case kErrStitch: return "stitch member list malformed";
-    default: return "unknown error bit";
-  }
+  for (const ErrorBit& e : kErrorBits)
+    if (e.mask == bit) return e.text;
+  return "unknown error bit";
 }
 
 size_t CoreDriver::memory_bytes(const SequenceHeader& h, int lod) { return carve(h, lod).total; }
@@ -109,32 +101,37 @@ Status CoreDriver::start(const SequenceHeader& h, int lod, const CoreBus& bus) {
   if (st != Status::kOk) return st;
   weights_lod(w, h.n, lod);
 
-  // Weights: one word per sample, patches in bytes 0..3, weights 1..3 in 9-bit fields from bit
-  // 32; weight 0 is implied, 256 minus the others (§8.3: the four sum to 256).
+  // Weights: one WEIGHT word per sample (docs/registers.md); weight 0 is implied, 256 minus the
+  // others (§8.3: the four sum to 256).
   const size_t marea = static_cast<size_t>(m_) * m_;
   for (size_t i = 0; i < marea; ++i) {
     const WeightEntry* e = w + i * kWeightsPerSample;
     uint64_t v = 0;
     uint32_t sum = 0;
+    static constexpr Field kPatch[] = {field::kWeightPatch0, field::kWeightPatch1, field::kWeightPatch2,
+                                       field::kWeightPatch3};
+    static constexpr Field kWeight[] = {field::kWeightW1, field::kWeightW2, field::kWeightW3};
+    static_assert(sizeof kPatch / sizeof kPatch[0] == kWeightsPerSample);
     for (int k = 0; k < kWeightsPerSample; ++k) {
-      v |= static_cast<uint64_t>(e[k].patch) << (8 * k);
+      if (e[k].patch > kPatch[k].max() || (k > 0 && e[k].weight > kWeight[k - 1].max())) return Status::kBadWeightTable;
+      v |= kPatch[k].put(e[k].patch);
       sum += e[k].weight;
-      if (k > 0) v |= static_cast<uint64_t>(e[k].weight) << (32 + 9 * (k - 1));
+      if (k > 0) v |= kWeight[k - 1].put(e[k].weight);
     }
     if (sum != kWeightOne) return Status::kBadWeightTable;
     put64(mem + weights_ + 8 * i, static_cast<int64_t>(v));
   }
 
-  // Stitch member list: a 32-bit entry per member, the sample index in bits 0..19; the last
-  // member of a group carries bit 31 and the group's size in bits 20..24.
+  // Stitch member list: a MEMBER entry per member, the sample index; the last member of a group
+  // carries LAST and the group's SIZE.
   uint32_t* list = words(list_);
   uint32_t count = 0;
   for (uint32_t g = 0; g < plan.groups; ++g) {
     const uint32_t b = plan.start[g], e = plan.start[g + 1];
     for (uint32_t k = b; k < e; ++k) {
-      uint32_t entry = plan.member[k];
-      if (k + 1 == e) entry |= (1u << 31) | ((e - b) << 20);
-      list[count++] = entry;
+      uint64_t entry = field::kMemberIndex.put(plan.member[k]);
+      if (k + 1 == e) entry |= field::kMemberLast.put(1) | field::kMemberSize.put(e - b);
+      list[count++] = static_cast<uint32_t>(entry);
     }
   }
   list[count] = 0;  // the odd half of the last word
@@ -181,8 +178,8 @@ Status CoreDriver::decode_frame(const uint8_t* payload, size_t len, DecodedFrame
   // Buffers: the reconstruction goes to the store that is not a reference (§13).
   const int dst = refs_.free_store();
   const uint32_t pred = frame_addr(3), p1 = frame_addr(4);
-  uint32_t ops = 0, src[2] = {0, 0};
-  uint32_t counts = 0;
+  uint64_t ops = 0, counts = 0;
+  uint32_t src[2] = {0, 0};
   for (int r = 0; r < nrefs; ++r) {
     const uint32_t ref_addr = frame_addr(ref[r]);
     src[r] = ref_addr;
@@ -192,8 +189,9 @@ Status CoreDriver::decode_frame(const uint8_t* payload, size_t len, DecodedFrame
     affine_centers(planes, h_.n, lod_, h_.patch_grid, count, centers_[r]);
     const AffineParams ap{affine_[r], centers_[r], count, fh.affine_frac, fh.translation_frac};
     write_affine_table(aff_[r], ap);
-    ops |= (1u | (count > 1 ? 2u : 0u)) << (2 * r);
-    counts |= static_cast<uint32_t>(count) << (16 * r);
+    ops |= r == 0 ? field::kOpsAff0.put(1) | field::kOpsAff0Local.put(count > 1)
+                  : field::kOpsAff1.put(1) | field::kOpsAff1Local.put(count > 1);
+    counts |= (r == 0 ? field::kCountsAff0 : field::kCountsAff1).put(static_cast<uint32_t>(count));
     bus_.write(bus_.ctx, r == 0 ? kAff0Src : kAff1Src, ref_addr);
     bus_.write(bus_.ctx, r == 0 ? kAff0Dst : kAff1Dst, r == 0 ? pred : p1);
     bus_.write(bus_.ctx, r == 0 ? kAff0Tab : kAff1Tab, aff_[r]);
@@ -204,24 +202,28 @@ Status CoreDriver::decode_frame(const uint8_t* payload, size_t len, DecodedFrame
     const int count = blend_count(h_, fh.bmode);
     uint8_t* p = bus_.mem + blend_;
     for (int i = 0; i < count * kBlendCoefs; ++i, p += 8) put64(p, blendc_[i]);
-    ops |= 0x10u | (count > 1 ? 0x20u : 0u);
-    bus_.write(bus_.ctx, kBcount, static_cast<uint32_t>(count));
+    ops |= field::kOpsBlend.put(1) | field::kOpsBlendLocal.put(count > 1);
+    bus_.write(bus_.ctx, kBcount, static_cast<uint32_t>(field::kBcountCount.put(static_cast<uint32_t>(count))));
     bus_.write(bus_.ctx, kBlendSrc0, src[0]);
     bus_.write(bus_.ctx, kBlendSrc1, src[1]);
     bus_.write(bus_.ctx, kBlendDst, pred);
     bus_.write(bus_.ctx, kBlendTab, blend_);
     recon_from = pred;
   }
-  if (nrefs > 0) ops |= 0x40u;
+  if (nrefs > 0) ops |= field::kOpsReconPred.put(1);
   pred_from_ = recon_from;
 
   const uint32_t levels = static_cast<uint32_t>(h_.levels - lod_);
-  bus_.write(bus_.ctx, kGrid, static_cast<uint32_t>(m_) | (levels << 16) | (static_cast<uint32_t>(h_.filter) << 20) |
-                                  (static_cast<uint32_t>(h_.bit_depth) << 24));
-  bus_.write(bus_.ctx, kOps, ops);
-  bus_.write(bus_.ctx, kFrac, static_cast<uint32_t>(fh.affine_frac) | (static_cast<uint32_t>(fh.blend_frac) << 8) |
-                                  (static_cast<uint32_t>(fh.blend_frac - fh.gamma_frac) << 16));
-  bus_.write(bus_.ctx, kCounts, counts);
+  bus_.write(bus_.ctx, kGrid,
+             static_cast<uint32_t>(field::kGridM.put(static_cast<uint32_t>(m_)) | field::kGridLevels.put(levels) |
+                                   field::kGridFilter.put(static_cast<uint32_t>(h_.filter)) |
+                                   field::kGridBitDepth.put(static_cast<uint32_t>(h_.bit_depth))));
+  bus_.write(bus_.ctx, kOps, static_cast<uint32_t>(ops));
+  bus_.write(bus_.ctx, kFrac,
+             static_cast<uint32_t>(field::kFracAffine.put(static_cast<uint32_t>(fh.affine_frac)) |
+                                   field::kFracBlend.put(static_cast<uint32_t>(fh.blend_frac)) |
+                                   field::kFracGshift.put(static_cast<uint32_t>(fh.blend_frac - fh.gamma_frac))));
+  bus_.write(bus_.ctx, kCounts, static_cast<uint32_t>(counts));
   bus_.write(bus_.ctx, kPlane, plane_);
   bus_.write(bus_.ctx, kCplane, cplane_);
   bus_.write(bus_.ctx, kWeights, weights_);
@@ -234,7 +236,7 @@ Status CoreDriver::decode_frame(const uint8_t* payload, size_t len, DecodedFrame
   const bool finished = bus_.wait(bus_.ctx);
   const uint32_t status = bus_.read(bus_.ctx, kStatus);
   error_ = bus_.read(bus_.ctx, kError);
-  if (!finished || (status & 1u) || (status & 4u)) return Status::kHardwareFault;
+  if (!finished || field::kStatusBusy.get(status) || field::kStatusError.get(status)) return Status::kHardwareFault;
   cycles_ = CoreCycles{bus_.read(bus_.ctx, kCycles), bus_.read(bus_.ctx, kCycPred), bus_.read(bus_.ctx, kCycIdwt),
                        bus_.read(bus_.ctx, kCycStitch)};
 

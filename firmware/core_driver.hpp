@@ -5,6 +5,7 @@
 // waits for the core. No heap, no exceptions: it builds with the model's freestanding flags.
 #pragma once
 
+#include "firmware/core_regs.hpp"
 #include "model/common.hpp"
 #include "model/affine.hpp"
 #include "model/decoder.hpp"
@@ -14,19 +15,8 @@
 
 namespace gv::fw {
 
-// Register byte offsets (docs/registers.md; rtl/gv_core.sv R_*).
-enum Reg : uint32_t {
-  kCtrl = 0x00, kStatus = 0x04, kGrid = 0x08, kOps = 0x0C, kFrac = 0x10, kCounts = 0x14,
-  kBcount = 0x18, kPlane = 0x1C, kCplane = 0x20, kAff0Src = 0x24, kAff0Dst = 0x28,
-  kAff0Tab = 0x2C, kAff1Src = 0x30, kAff1Dst = 0x34, kAff1Tab = 0x38, kBlendSrc0 = 0x3C,
-  kBlendSrc1 = 0x40, kBlendDst = 0x44, kBlendTab = 0x48, kWeights = 0x4C, kCoef = 0x50,
-  kPred = 0x54, kRec = 0x58, kStitchList = 0x5C, kStitchCount = 0x60, kCycles = 0x64,
-  kCycPred = 0x68, kCycIdwt = 0x6C, kCycStitch = 0x70, kError = 0x74, kId = 0x78,
-};
-inline constexpr uint32_t kCoreId = 0x67760001;  // "gv", register map version 1
-// ERROR bits.
-inline constexpr uint32_t kErrGrid = 1, kErrFormat = 2, kErrFrac = 4, kErrCount = 8, kErrAlign = 16,
-                          kErrStride = 32, kErrBusy = 64, kErrStitch = 128;
+// The register contract (offsets, fields, ERROR bits, formats) is firmware/core_regs.hpp,
+// generated from rtl/gv_core_regs.json by scripts/regtool.py.
 // Names of the ERROR bits, for messages: "grid size/levels", ...
 const char* core_error_text(uint32_t bit);
 

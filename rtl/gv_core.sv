@@ -18,8 +18,8 @@
 // queue and credit, so a slow stream (the prediction read by the last idwt pass, the member list)
 // never blocks the other.
 module gv_core #(
-  parameter int unsigned MaxGrid = 1023,  // largest grid side M (sample indices have 20 bits)
-  parameter int unsigned PatchBits = 8,   // up to 2^PatchBits patches
+  parameter int unsigned MaxGrid = gv_reg_pkg::MaxGridDefault,  // largest grid side M (sample indices have 20 bits)
+  parameter int unsigned PatchBits = gv_reg_pkg::PatchBitsDefault,  // up to 2^PatchBits patches
   parameter int unsigned RspDepth = 8     // responses queued per read stream: full rate up to a latency of RspDepth / 2
 ) (
   input  logic        clk_i,
@@ -46,37 +46,26 @@ module gv_core #(
 
   localparam int unsigned SampleWidth = 16;   // B <= 16
   localparam int unsigned CoefWidth = 24;     // B + 8, the idwt datapath (§5.3)
-  localparam int unsigned LenBits = 13;
-  localparam int unsigned IdxBits = 20;       // sample index within a plane: grids up to 1023^2
+  localparam int unsigned LenBits = gv_reg_pkg::GRID_M_W;
+  localparam int unsigned IdxBits = gv_reg_pkg::MEMBER_INDEX_W;  // sample index within a plane: grids up to 1023^2
   localparam int unsigned CntBits = $clog2(RspDepth) + 2;
-  localparam logic [31:0] CORE_ID = 32'h6776_0001;  // "gv", register map version 1
 
   // ------------------------------------------------------------------------------------------
-  // Registers (docs/registers.md).
-  localparam int unsigned R_CTRL = 0, R_STATUS = 1, R_GRID = 2, R_OPS = 3, R_FRAC = 4,
-                          R_COUNTS = 5, R_BCOUNT = 6, R_PLANE = 7, R_CPLANE = 8,
-                          R_AFF0_SRC = 9, R_AFF0_DST = 10, R_AFF0_TAB = 11,
-                          R_AFF1_SRC = 12, R_AFF1_DST = 13, R_AFF1_TAB = 14,
-                          R_BLEND_SRC0 = 15, R_BLEND_SRC1 = 16, R_BLEND_DST = 17, R_BLEND_TAB = 18,
-                          R_WEIGHTS = 19, R_COEF = 20, R_PRED = 21, R_REC = 22,
-                          R_STITCH_LIST = 23, R_STITCH_COUNT = 24,
-                          R_CYCLES = 25, R_CYC_PRED = 26, R_CYC_IDWT = 27, R_CYC_STITCH = 28,
-                          R_ERROR = 29, R_ID = 30;
-  localparam int unsigned NumRegs = 32;
+  // Registers: offsets, fields, ERROR bits and steps come from gv_reg_pkg, generated from
+  // rtl/gv_core_regs.json (docs/registers.md).
 
-  // ERROR bits.
-  localparam int unsigned E_GRID = 0, E_FORMAT = 1, E_FRAC = 2, E_COUNT = 3, E_ALIGN = 4,
-                          E_STRIDE = 5, E_BUSY = 6, E_STITCH = 7;
+  // The steps of a frame (STATUS.STEP), named locally.
+  typedef gv_reg_pkg::step_e step_e;
+  localparam step_e S_IDLE = gv_reg_pkg::STEP_IDLE, S_LOAD0 = gv_reg_pkg::STEP_LOAD0,
+                    S_AFF0 = gv_reg_pkg::STEP_AFF0, S_LOAD1 = gv_reg_pkg::STEP_LOAD1,
+                    S_AFF1 = gv_reg_pkg::STEP_AFF1, S_LOADB = gv_reg_pkg::STEP_LOADB,
+                    S_BLEND = gv_reg_pkg::STEP_BLEND, S_IDWT = gv_reg_pkg::STEP_IDWT,
+                    S_STITCH = gv_reg_pkg::STEP_STITCH, S_ABORT = gv_reg_pkg::STEP_ABORT;
 
-  // Steps of a frame.
-  localparam logic [3:0] S_IDLE = 4'd0, S_LOAD0 = 4'd1, S_AFF0 = 4'd2, S_LOAD1 = 4'd3,
-                         S_AFF1 = 4'd4, S_LOADB = 4'd5, S_BLEND = 4'd6, S_IDWT = 4'd7,
-                         S_STITCH = 4'd8, S_ABORT = 4'd9;
-
-  logic [31:0] cfg_q [NumRegs];
-  logic [3:0]  step_q;
+  logic [31:0] cfg_q [gv_reg_pkg::NumRegs];
+  step_e       step_q;
   logic        busy, done_q;
-  logic [7:0]  err_q;
+  logic [gv_reg_pkg::NumErrors-1:0] err_q;
   logic [31:0] cyc_q, cyc_pred_q, cyc_idwt_q, cyc_stitch_q;
 
   // Configuration fields.
@@ -89,79 +78,85 @@ module gv_core #(
   logic [8:0]         count0, count1, bcount;
   logic [31:0]        plane, cplane;
   logic [IdxBits-1:0] stitch_count;
-  assign m            = cfg_q[R_GRID][LenBits-1:0];
-  assign levels       = cfg_q[R_GRID][19:16];
-  assign filter       = cfg_q[R_GRID][21:20];
-  assign bit_depth    = cfg_q[R_GRID][28:24];
-  assign aff0_en      = cfg_q[R_OPS][0];
-  assign aff0_local   = cfg_q[R_OPS][1];
-  assign aff1_en      = cfg_q[R_OPS][2];
-  assign aff1_local   = cfg_q[R_OPS][3];
-  assign blend_en     = cfg_q[R_OPS][4];
-  assign blend_local  = cfg_q[R_OPS][5];
-  assign recon_pred   = cfg_q[R_OPS][6];
-  assign afrac        = cfg_q[R_FRAC][4:0];
-  assign bfrac        = cfg_q[R_FRAC][12:8];
-  assign gshift       = cfg_q[R_FRAC][20:16];
-  assign count0       = cfg_q[R_COUNTS][8:0];
-  assign count1       = cfg_q[R_COUNTS][24:16];
-  assign bcount       = cfg_q[R_BCOUNT][8:0];
-  assign plane        = cfg_q[R_PLANE];
-  assign cplane       = cfg_q[R_CPLANE];
-  assign stitch_count = cfg_q[R_STITCH_COUNT][IdxBits-1:0];
+  assign m            = cfg_q[gv_reg_pkg::R_GRID][gv_reg_pkg::GRID_M_LSB +: gv_reg_pkg::GRID_M_W];
+  assign levels       = cfg_q[gv_reg_pkg::R_GRID][gv_reg_pkg::GRID_LEVELS_LSB +: gv_reg_pkg::GRID_LEVELS_W];
+  assign filter       = cfg_q[gv_reg_pkg::R_GRID][gv_reg_pkg::GRID_FILTER_LSB +: gv_reg_pkg::GRID_FILTER_W];
+  assign bit_depth    = cfg_q[gv_reg_pkg::R_GRID][gv_reg_pkg::GRID_BIT_DEPTH_LSB +: gv_reg_pkg::GRID_BIT_DEPTH_W];
+  assign aff0_en      = cfg_q[gv_reg_pkg::R_OPS][gv_reg_pkg::OPS_AFF0_LSB];
+  assign aff0_local   = cfg_q[gv_reg_pkg::R_OPS][gv_reg_pkg::OPS_AFF0_LOCAL_LSB];
+  assign aff1_en      = cfg_q[gv_reg_pkg::R_OPS][gv_reg_pkg::OPS_AFF1_LSB];
+  assign aff1_local   = cfg_q[gv_reg_pkg::R_OPS][gv_reg_pkg::OPS_AFF1_LOCAL_LSB];
+  assign blend_en     = cfg_q[gv_reg_pkg::R_OPS][gv_reg_pkg::OPS_BLEND_LSB];
+  assign blend_local  = cfg_q[gv_reg_pkg::R_OPS][gv_reg_pkg::OPS_BLEND_LOCAL_LSB];
+  assign recon_pred   = cfg_q[gv_reg_pkg::R_OPS][gv_reg_pkg::OPS_RECON_PRED_LSB];
+  assign afrac        = cfg_q[gv_reg_pkg::R_FRAC][gv_reg_pkg::FRAC_AFFINE_LSB +: gv_reg_pkg::FRAC_AFFINE_W];
+  assign bfrac        = cfg_q[gv_reg_pkg::R_FRAC][gv_reg_pkg::FRAC_BLEND_LSB +: gv_reg_pkg::FRAC_BLEND_W];
+  assign gshift       = cfg_q[gv_reg_pkg::R_FRAC][gv_reg_pkg::FRAC_GSHIFT_LSB +: gv_reg_pkg::FRAC_GSHIFT_W];
+  assign count0       = cfg_q[gv_reg_pkg::R_COUNTS][gv_reg_pkg::COUNTS_AFF0_LSB +: gv_reg_pkg::COUNTS_AFF0_W];
+  assign count1       = cfg_q[gv_reg_pkg::R_COUNTS][gv_reg_pkg::COUNTS_AFF1_LSB +: gv_reg_pkg::COUNTS_AFF1_W];
+  assign bcount       = cfg_q[gv_reg_pkg::R_BCOUNT][gv_reg_pkg::BCOUNT_COUNT_LSB +: gv_reg_pkg::BCOUNT_COUNT_W];
+  assign plane        = cfg_q[gv_reg_pkg::R_PLANE];
+  assign cplane       = cfg_q[gv_reg_pkg::R_CPLANE];
+  assign stitch_count = cfg_q[gv_reg_pkg::R_STITCH_COUNT][IdxBits-1:0];
 
   logic [2*LenBits-1:0] area;  // m^2 samples per plane
   assign area = m * m;
 
   // Validation at START: one ERROR bit per rule.
-  logic [7:0] check;
+  logic [gv_reg_pkg::NumErrors-1:0] check;
   always_comb begin
     logic [LenBits-1:0] mm1, low;
     logic [31:0] addr_or;
     mm1 = m - 1'b1;
     low = (LenBits'(1) << levels) - 1'b1;
     check = '0;
-    if (m < LenBits'(2) || m > LenBits'(MaxGrid) || cfg_q[R_GRID][15:LenBits] != '0 || levels > 4'd12 ||
+    if (m < LenBits'(2) || m > LenBits'(MaxGrid) || cfg_q[gv_reg_pkg::R_GRID][15:LenBits] != '0 || levels > 4'd12 ||
         (levels != 4'd0 && ((mm1 & low) != '0 || (mm1 >> levels) == '0)))
-      check[E_GRID] = 1'b1;
-    if (filter == 2'd3 || bit_depth < 5'd8 || bit_depth > 5'd16) check[E_FORMAT] = 1'b1;
+      check[gv_reg_pkg::E_GRID] = 1'b1;
+    if (filter == 2'd3 || bit_depth < 5'd8 || bit_depth > 5'd16) check[gv_reg_pkg::E_FORMAT] = 1'b1;
     if (((aff0_en || aff1_en) && (afrac < 5'd8 || afrac > 5'd24)) ||
         (blend_en && (bfrac < 5'd6 || bfrac > 5'd16 || gshift > bfrac)))
-      check[E_FRAC] = 1'b1;
+      check[gv_reg_pkg::E_FRAC] = 1'b1;
     if ((aff0_en && (count0 == '0 || count0 > 9'((1 << PatchBits)))) ||
         (aff1_en && (count1 == '0 || count1 > 9'((1 << PatchBits)))) ||
         (blend_en && (bcount == '0 || bcount > 9'((1 << PatchBits)))) ||
-        cfg_q[R_STITCH_COUNT][31:IdxBits] != '0)
-      check[E_COUNT] = 1'b1;
+        cfg_q[gv_reg_pkg::R_STITCH_COUNT][31:IdxBits] != '0)
+      check[gv_reg_pkg::E_COUNT] = 1'b1;
     addr_or = '0;
-    for (int r = R_PLANE; r <= R_STITCH_LIST; r++) addr_or = addr_or | cfg_q[r];
-    if (addr_or[2:0] != 3'd0) check[E_ALIGN] = 1'b1;
-    if (plane < 32'(area) * 2 || cplane < 32'(area) * 4) check[E_STRIDE] = 1'b1;
+    for (int r = 0; r < gv_reg_pkg::NumRegs; r++) if (gv_reg_pkg::AddrRegs[r]) addr_or = addr_or | cfg_q[r];
+    if (addr_or[2:0] != 3'd0) check[gv_reg_pkg::E_ALIGN] = 1'b1;
+    if (plane < 32'(area) * 2 || cplane < 32'(area) * 4) check[gv_reg_pkg::E_STRIDE] = 1'b1;
   end
 
-  logic start;
-  assign start = reg_we_i && reg_addr_i[7:2] == 6'(R_CTRL) && reg_wdata_i[0];
+  logic start, reg_cfg;  // reg_cfg: the port addresses a configuration register
+  assign reg_cfg = reg_addr_i[7] == 1'b0 && gv_reg_pkg::CfgRegs[reg_addr_i[6:2]];
+  assign start = reg_we_i && reg_addr_i[7:2] == 6'(gv_reg_pkg::R_CTRL) && reg_wdata_i[0];
   assign busy  = step_q != S_IDLE;
 
   always_ff @(posedge clk_i or negedge rst_ni) begin
     if (!rst_ni) begin
-      for (int r = 0; r < NumRegs; r++) cfg_q[r] <= '0;
-    end else if (reg_we_i && !busy && reg_addr_i[7:2] >= 6'(R_GRID) && reg_addr_i[7:2] <= 6'(R_STITCH_COUNT)) begin
+      for (int r = 0; r < gv_reg_pkg::NumRegs; r++) cfg_q[r] <= '0;
+    end else if (reg_we_i && !busy && reg_cfg) begin
       cfg_q[reg_addr_i[6:2]] <= reg_wdata_i;
     end
   end
 
   always_comb begin
     unique case (reg_addr_i[7:2])
-      6'(R_STATUS):     reg_rdata_o = {29'd0, err_q != '0, done_q, busy};
-      6'(R_CYCLES):     reg_rdata_o = cyc_q;
-      6'(R_CYC_PRED):   reg_rdata_o = cyc_pred_q;
-      6'(R_CYC_IDWT):   reg_rdata_o = cyc_idwt_q;
-      6'(R_CYC_STITCH): reg_rdata_o = cyc_stitch_q;
-      6'(R_ERROR):      reg_rdata_o = {24'd0, err_q};
-      6'(R_ID):         reg_rdata_o = CORE_ID;
-      default:          reg_rdata_o = (reg_addr_i[7:2] >= 6'(R_GRID) && reg_addr_i[7:2] <= 6'(R_STITCH_COUNT))
-                                      ? cfg_q[reg_addr_i[6:2]] : 32'd0;
+      6'(gv_reg_pkg::R_STATUS): begin
+        reg_rdata_o = '0;
+        reg_rdata_o[gv_reg_pkg::STATUS_BUSY_LSB]  = busy;
+        reg_rdata_o[gv_reg_pkg::STATUS_DONE_LSB]  = done_q;
+        reg_rdata_o[gv_reg_pkg::STATUS_ERROR_LSB] = err_q != '0;
+        reg_rdata_o[gv_reg_pkg::STATUS_STEP_LSB +: gv_reg_pkg::STATUS_STEP_W] = step_q;
+      end
+      6'(gv_reg_pkg::R_CYCLES):     reg_rdata_o = cyc_q;
+      6'(gv_reg_pkg::R_CYC_PRED):   reg_rdata_o = cyc_pred_q;
+      6'(gv_reg_pkg::R_CYC_IDWT):   reg_rdata_o = cyc_idwt_q;
+      6'(gv_reg_pkg::R_CYC_STITCH): reg_rdata_o = cyc_stitch_q;
+      6'(gv_reg_pkg::R_ERROR):      reg_rdata_o = 32'(err_q);
+      6'(gv_reg_pkg::R_ID):         reg_rdata_o = gv_reg_pkg::CORE_ID;
+      default:          reg_rdata_o = reg_cfg ? cfg_q[reg_addr_i[6:2]] : 32'd0;
     endcase
   end
   assign irq_o = done_q;
@@ -208,11 +203,13 @@ module gv_core #(
     plane_off = c == 2'd0 ? 32'd0 : (c == 2'd1 ? stride : stride << 1);
   endfunction
   logic [31:0] coef_base, pred_base, rec_base, tab_base, dst_base;
-  assign coef_base = cfg_q[R_COEF] + plane_off(chan_q, cplane);
-  assign pred_base = cfg_q[R_PRED] + plane_off(chan_q, plane);
-  assign rec_base  = cfg_q[R_REC] + plane_off(chan_q, plane);
-  assign tab_base  = step_q == S_LOAD0 ? cfg_q[R_AFF0_TAB] : (step_q == S_LOAD1 ? cfg_q[R_AFF1_TAB] : cfg_q[R_BLEND_TAB]);
-  assign dst_base  = step_q == S_AFF0 ? cfg_q[R_AFF0_DST] : (step_q == S_AFF1 ? cfg_q[R_AFF1_DST] : cfg_q[R_BLEND_DST]);
+  assign coef_base = cfg_q[gv_reg_pkg::R_COEF] + plane_off(chan_q, cplane);
+  assign pred_base = cfg_q[gv_reg_pkg::R_PRED] + plane_off(chan_q, plane);
+  assign rec_base  = cfg_q[gv_reg_pkg::R_REC] + plane_off(chan_q, plane);
+  assign tab_base  = step_q == S_LOAD0 ? cfg_q[gv_reg_pkg::R_AFF0_TAB]
+                   : (step_q == S_LOAD1 ? cfg_q[gv_reg_pkg::R_AFF1_TAB] : cfg_q[gv_reg_pkg::R_BLEND_TAB]);
+  assign dst_base  = step_q == S_AFF0 ? cfg_q[gv_reg_pkg::R_AFF0_DST]
+                   : (step_q == S_AFF1 ? cfg_q[gv_reg_pkg::R_AFF1_DST] : cfg_q[gv_reg_pkg::R_BLEND_DST]);
 
   logic is_load, is_map, is_blend;
   assign is_load  = step_q == S_LOAD0 || step_q == S_LOAD1 || step_q == S_LOADB;
@@ -257,7 +254,8 @@ module gv_core #(
   fifo_sync #(.Width(9), .Depth(2 * RspDepth)) u_pending (
     .clk_i, .rst_ni, .clr_i(flush_q),
     .push_i(rd_fire), .data_i({b_go, a_req_tag}),
-    .pop_i(rd_rsp_valid_i), .data_o(pend_head), .empty_o(unused_pend_empty), .full_o(unused_pend_full), .count_o(unused_pend_count)
+    .pop_i(rd_rsp_valid_i), .data_o(pend_head), .empty_o(unused_pend_empty), .full_o(unused_pend_full),
+    .count_o(unused_pend_count)
   );
 
   logic [71:0] a_head;
@@ -291,7 +289,7 @@ module gv_core #(
 
   // ------------------------------------------------------------------------------------------
   // Kernels.
-  localparam int unsigned WeightBits = 9;
+  localparam int unsigned WeightBits = gv_reg_pkg::WEIGHT_W1_W;
 
   // Sample records of the sample-major passes: up to six samples (affine: x0..x2 of the
   // source; blend: three of each source) and the packed weights, held for three channel beats.
@@ -304,10 +302,11 @@ module gv_core #(
   logic [4*WeightBits-1:0] rec_weight;
   always_comb begin
     logic [WeightBits-1:0] w1, w2, w3;
-    w1 = rec_w_q[32 +: WeightBits];
-    w2 = rec_w_q[41 +: WeightBits];
-    w3 = rec_w_q[50 +: WeightBits];
-    for (int k = 0; k < 4; k++) rec_patch[k*PatchBits +: PatchBits] = rec_w_q[8*k +: PatchBits];
+    w1 = rec_w_q[gv_reg_pkg::WEIGHT_W1_LSB +: WeightBits];
+    w2 = rec_w_q[gv_reg_pkg::WEIGHT_W2_LSB +: WeightBits];
+    w3 = rec_w_q[gv_reg_pkg::WEIGHT_W3_LSB +: WeightBits];
+    for (int k = 0; k < 4; k++)
+      rec_patch[k*PatchBits +: PatchBits] = rec_w_q[gv_reg_pkg::WEIGHT_PATCH0_LSB + gv_reg_pkg::WEIGHT_PATCH0_W*k +: PatchBits];
     rec_weight = {w3, w2, w1, WeightBits'(256) - w1 - w2 - w3};  // the four weights sum to 256 (§8.3)
   end
 
@@ -389,11 +388,19 @@ module gv_core #(
   logic [IdxBits-1:0] mem_head;
   logic        mem_full, mem_empty, mem_pop;
   assign entry = half_q ? b_head[63:32] : b_head[31:0];
+  // The entry's fields (MEMBER, docs/registers.md).
+  localparam int unsigned SizeAt = gv_reg_pkg::MEMBER_SIZE_LSB, SizeW = gv_reg_pkg::MEMBER_SIZE_W;
+  logic [IdxBits-1:0] entry_index;
+  logic [SizeW-1:0]   entry_size;
+  logic               entry_last;
+  assign entry_index = entry[gv_reg_pkg::MEMBER_INDEX_LSB +: IdxBits];
+  assign entry_size  = entry[SizeAt +: SizeW];
+  assign entry_last  = entry[gv_reg_pkg::MEMBER_LAST_LSB];
   logic unused_bits;  // byte offsets within a register, reserved entry bits
-  assign unused_bits = ^{reg_addr_i[1:0], entry[30:25]};
+  assign unused_bits = ^{reg_addr_i[1:0], entry[gv_reg_pkg::MEMBER_LAST_LSB-1:SizeAt+SizeW]};
   fifo_sync #(.Width(IdxBits), .Depth(32)) u_members (
     .clk_i, .rst_ni, .clr_i(flush_q),
-    .push_i(step_q == S_STITCH && a_fire), .data_i(entry[IdxBits-1:0]),
+    .push_i(step_q == S_STITCH && a_fire), .data_i(entry_index),
     .pop_i(mem_pop), .data_o(mem_head), .empty_o(mem_empty), .full_o(mem_full), .count_o(unused_mem_count)
   );
 
@@ -418,8 +425,8 @@ module gv_core #(
     a_req_tag   = '0;
     entry_valid = step_q == S_STITCH && !b_empty && !ga_done_q && !init_q;
     c = ga_j_q >= 3'd3 ? 2'(ga_j_q - 3'd3) : ga_j_q[1:0];
-    if (is_blend) src = ga_j_q >= 3'd3 ? cfg_q[R_BLEND_SRC1] : cfg_q[R_BLEND_SRC0];
-    else src = step_q == S_AFF0 ? cfg_q[R_AFF0_SRC] : cfg_q[R_AFF1_SRC];
+    if (is_blend) src = ga_j_q >= 3'd3 ? cfg_q[gv_reg_pkg::R_BLEND_SRC1] : cfg_q[gv_reg_pkg::R_BLEND_SRC0];
+    else src = step_q == S_AFF0 ? cfg_q[gv_reg_pkg::R_AFF0_SRC] : cfg_q[gv_reg_pkg::R_AFF1_SRC];
     if (!init_q && !ga_done_q) begin
       if (is_load) begin
         a_req_valid = 1'b1;
@@ -427,7 +434,7 @@ module gv_core #(
       end else if (is_map) begin
         a_req_valid = 1'b1;
         if (ga_j_q == 3'd7) begin
-          a_req_addr = cfg_q[R_WEIGHTS] + 32'({ga_i_q, 3'b000});
+          a_req_addr = cfg_q[gv_reg_pkg::R_WEIGHTS] + 32'({ga_i_q, 3'b000});
           a_req_tag  = 8'd7;
         end else begin
           a_req_addr = src + plane_off(c, plane) + 32'({ga_i_q[IdxBits-1:2], 3'b000});
@@ -444,8 +451,8 @@ module gv_core #(
         end
       end else if (step_q == S_STITCH) begin
         a_req_valid = entry_valid && !mem_full;
-        a_req_addr  = rec_base + 32'({entry[IdxBits-1:2], 3'b000});
-        a_req_tag   = {entry[31], entry[24:20], entry[1:0]};
+        a_req_addr  = rec_base + 32'({entry_index[IdxBits-1:2], 3'b000});
+        a_req_tag   = {entry_last, entry_size, entry_index[1:0]};
       end
     end
   end
@@ -459,7 +466,7 @@ module gv_core #(
         b_req_addr  = pred_base + 32'({gb_w_q, 3'b000});
       end else if (step_q == S_STITCH) begin
         b_req_valid = 1'b1;
-        b_req_addr  = cfg_q[R_STITCH_LIST] + 32'({gb_w_q, 3'b000});
+        b_req_addr  = cfg_q[gv_reg_pkg::R_STITCH_LIST] + 32'({gb_w_q, 3'b000});
       end
     end
   end
@@ -471,7 +478,7 @@ module gv_core #(
   always_comb begin
     list_bad = 1'b0;
     if (step_q == S_STITCH && a_fire) begin
-      if (entry[31]) list_bad = entry[24:20] != grp_q + 5'd1 || entry[24:20] < 5'd2;
+      if (entry_last) list_bad = entry_size != grp_q + 5'd1 || entry_size < 5'd2;
       else list_bad = grp_q == 5'd15 || se_q == stitch_count - 1'b1;
     end
   end
@@ -599,16 +606,16 @@ module gv_core #(
   assign step_done = !init_q && (is_load ? ca_i_q == table_words : w_done_q && !wr_valid_q);
 
   // The step after s (S_IDLE: the first after AFF0's), skipping disabled ones.
-  function automatic logic [3:0] after(input logic [3:0] s, input logic a1, input logic b, input logic s_en);
+  function automatic step_e after(input step_e s, input logic a1, input logic b, input logic s_en);
     unique case (s)
-      S_LOAD0:                 after = S_AFF0;
-      S_IDLE, S_AFF0:          after = a1 ? S_LOAD1 : (b ? S_LOADB : S_IDWT);
-      S_LOAD1:                 after = S_AFF1;
-      S_AFF1:                  after = b ? S_LOADB : S_IDWT;
-      S_LOADB:                 after = S_BLEND;
-      S_BLEND:                 after = S_IDWT;
-      S_IDWT:                  after = s_en ? S_STITCH : S_IDLE;
-      default:                 after = S_IDLE;  // S_STITCH, S_ABORT
+      S_LOAD0:            after = S_AFF0;
+      S_IDLE, S_AFF0:  after = a1 ? S_LOAD1 : (b ? S_LOADB : S_IDWT);
+      S_LOAD1:            after = S_AFF1;
+      S_AFF1:             after = b ? S_LOADB : S_IDWT;
+      S_LOADB:            after = S_BLEND;
+      S_BLEND:            after = S_IDWT;
+      S_IDWT:             after = s_en ? S_STITCH : S_IDLE;
+      default:               after = S_IDLE;  // S_STITCH, S_ABORT
     endcase
   endfunction
 
@@ -635,7 +642,7 @@ module gv_core #(
         else if (step_q == S_STITCH) cyc_stitch_q <= cyc_stitch_q + 1'b1;
         else if (step_q != S_ABORT) cyc_pred_q <= cyc_pred_q + 1'b1;
       end
-      if (reg_we_i && busy) err_q[E_BUSY] <= 1'b1;  // refused: the frame's configuration is in use
+      if (reg_we_i && busy) err_q[gv_reg_pkg::E_BUSY] <= 1'b1;  // refused: the frame's configuration is in use
       if (start && !busy) begin
         err_q  <= check;
         done_q <= 1'b0;
@@ -651,7 +658,7 @@ module gv_core #(
           cyc_stitch_q <= '0;
         end
       end else if (list_bad) begin
-        err_q[E_STITCH] <= 1'b1;
+        err_q[gv_reg_pkg::E_STITCH] <= 1'b1;
         step_q <= S_ABORT;
       end else if (step_q == S_ABORT) begin
         // Wait for the outstanding reads and the write in flight, then clear the datapath.
@@ -720,7 +727,7 @@ module gv_core #(
         end else if (step_q == S_STITCH) begin
           se_q   <= se_q + 1'b1;
           half_q <= !half_q;
-          grp_q  <= entry[31] ? 5'd0 : grp_q + 5'd1;
+          grp_q  <= entry_last ? 5'd0 : grp_q + 5'd1;
           if (se_q == stitch_count - 1'b1) ga_done_q <= 1'b1;
         end
       end

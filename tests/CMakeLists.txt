@@ -77,6 +77,12 @@ gv_cosim(blend patch_mix)
 gv_cosim(stitch)
 
 # The decoder core: lockstep with the model through the firmware and the memory model (rtl/sim).
+# The register contract: rtl/gv_reg_pkg.sv, firmware/core_regs.hpp and the tables of
+# docs/registers.md must be what scripts/regtool.py makes of rtl/gv_core_regs.json.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME regtool_check COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/scripts/regtool.py --check)
+set_tests_properties(regtool_check PROPERTIES LABELS lint)
+
 if(GV_BUILD_RTL)
   add_executable(core_cosim_test cosim/core_cosim_test.cpp)
   target_link_libraries(core_cosim_test PRIVATE gv_core_sim GTest::gtest_main)

@@ -152,38 +152,52 @@ TEST(CoreCosim, BadRegisterWritesAreRefused) {
     s.write_reg(fw::kStitchList, 0x8000);
     s.write_reg(fw::kStitchCount, 0);
   };
-  const uint32_t good = 17u | (3u << 16) | (2u << 20) | (16u << 24);
+  namespace f = fw::field;
+  auto grid = [&](uint32_t m, uint32_t levels, uint32_t filter, uint32_t depth) {
+    return static_cast<uint32_t>(f::kGridM.put(m) | f::kGridLevels.put(levels) | f::kGridFilter.put(filter) |
+                                 f::kGridBitDepth.put(depth));
+  };
+  const uint32_t good = grid(17, 3, 2, 16);
   struct Bad {
     uint32_t reg, value, bit;
   } bad[] = {
-      {fw::kGrid, 18u | (3u << 16) | (16u << 24), fw::kErrGrid},   // 18 - 1 is not a multiple of 2^3
-      {fw::kGrid, 17u | (5u << 16) | (16u << 24), fw::kErrGrid},   // (17-1) >> 5 == 0
-      {fw::kGrid, 17u | (3u << 16) | (3u << 20) | (16u << 24), fw::kErrFormat},
-      {fw::kGrid, 17u | (3u << 16) | (17u << 24), fw::kErrFormat},
+      {fw::kGrid, grid(18, 3, 0, 16), fw::kErrGrid},  // 18 - 1 is not a multiple of 2^3
+      {fw::kGrid, grid(17, 5, 0, 16), fw::kErrGrid},  // (17-1) >> 5 == 0
+      {fw::kGrid, grid(17, 3, 3, 16), fw::kErrFormat},
+      {fw::kGrid, grid(17, 3, 0, 17), fw::kErrFormat},
+      {fw::kGrid, good | (1u << 13), fw::kErrGrid},  // a bit between the fields
       {fw::kCoef, 0x104, fw::kErrAlign},
       {fw::kPlane, 96, fw::kErrStride},
-      {fw::kStitchCount, 1u << 20, fw::kErrCount},
+      {fw::kStitchCount, 1u << fw::kStitchCountBits, fw::kErrCount},
   };
   for (const Bad& b : bad) {
     program(good);
     s.write_reg(b.reg, b.value);
     s.write_reg(fw::kCtrl, 1);
     for (int i = 0; i < 4; ++i) s.tick();
-    EXPECT_EQ(s.read_reg(fw::kStatus) & 1u, 0u) << "reg " << b.reg;
+    EXPECT_EQ(f::kStatusBusy.get(s.read_reg(fw::kStatus)), 0u) << "reg " << b.reg;
     EXPECT_EQ(s.read_reg(fw::kError), b.bit) << "reg 0x" << std::hex << b.reg << " = 0x" << b.value;
   }
   // A good configuration runs; writes while it runs are refused and flagged.
   program(good);
+  // Offsets beyond the map do not alias onto it: 0x80 + 0x08 is not GRID.
+  for (uint32_t off : {0x7Cu, 0x88u, 0xFCu}) s.write_reg(off, 0xFFFFFFFFu);
+  EXPECT_EQ(s.read_reg(fw::kGrid), good);
+  EXPECT_EQ(s.read_reg(0x88), 0u);
+  EXPECT_EQ(f::kStatusStep.get(s.read_reg(fw::kStatus)), static_cast<uint32_t>(fw::Step::kIdle));
   s.write_reg(fw::kCtrl, 1);
-  EXPECT_EQ(s.read_reg(fw::kStatus) & 1u, 1u);
+  const uint32_t st = s.read_reg(fw::kStatus);
+  EXPECT_EQ(f::kStatusBusy.get(st), 1u);
+  EXPECT_EQ(f::kStatusStep.get(st), static_cast<uint32_t>(fw::Step::kIdwt)) << "an I-frame starts with idwt";
   s.write_reg(fw::kGrid, 33);
   ASSERT_TRUE(s.wait_idle());
   EXPECT_EQ(s.read_reg(fw::kGrid), good) << "a write while busy must not land";
   EXPECT_EQ(s.read_reg(fw::kError), fw::kErrBusy);
-  EXPECT_EQ(s.read_reg(fw::kStatus) & 2u, 2u);
+  EXPECT_EQ(f::kStatusDone.get(s.read_reg(fw::kStatus)), 1u);
   // A member list whose group never closes, and one whose count disagrees: aborted, no hang.
   uint32_t* list = reinterpret_cast<uint32_t*>(s.mem() + 0x8000);
-  const uint32_t lists[2][3] = {{1, 2, 3}, {1, 2, (1u << 31) | (5u << 20) | 3}};
+  const uint32_t lists[2][3] = {
+      {1, 2, 3}, {1, 2, static_cast<uint32_t>(f::kMemberLast.put(1) | f::kMemberSize.put(5) | f::kMemberIndex.put(3))}};
   for (const auto& l : lists) {
     for (int k = 0; k < 3; ++k) list[k] = l[k];
     program(good);
