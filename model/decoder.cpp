@@ -126,6 +126,7 @@ Status Decoder::predict(const FrameHeader& fh, const Sample* const** pred) {
     const AffineParams ap{affine_[r], centers_[r], count, fh.affine_frac, fh.translation_frac};
     affine(src, dst, m_, bd, ap, weights_);
     for (int c = 0; c < kChannels; ++c) predp_[r][c] = dst[c];
+    if (observer_.seen) observer_.seen(observer_.ctx, r == 0 ? Stage::kAffine0 : Stage::kAffine1, dst, m_);
   }
   if (nrefs == 1) *pred = predp_[0];
   if (nrefs == 2) {
@@ -168,6 +169,7 @@ Status Decoder::decode_frame(const uint8_t* payload, size_t len, DecodedFrame* o
       for (size_t i = 0; i < marea; ++i) o[i] = static_cast<Sample>(clamp32(coef_[i], lo, hi));
     }
   }
+  if (observer_.seen) observer_.seen(observer_.ctx, Stage::kReconstruction, rec, m_);
   stitch(rec, plan_);
 
   if (fh.type != FrameType::kB) refs_.push(dst, fh.display);

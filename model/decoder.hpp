@@ -38,6 +38,15 @@ struct RefBuffer {
   void reset() { slot[0] = slot[1] = -1; }
 };
 
+// The intermediate results of decode_frame an observer may see, for diagnosis (the RTL lockstep
+// names the kernel whose output differs first): each reference's `affine` output, and the
+// reconstruction before `stitch`. Decoding needs none of it.
+enum class Stage { kAffine0, kAffine1, kReconstruction };
+struct StageObserver {
+  void* ctx = nullptr;
+  void (*seen)(void* ctx, Stage s, const Sample* const* planes, int m) = nullptr;
+};
+
 struct DecodedFrame {
   uint32_t display;
   FrameType type;
@@ -63,6 +72,8 @@ class Decoder {
   // reconstruction used it. Valid until the next predict/decode_frame call.
   const Sample* const* prediction() const { return last_pred_; }
   void reset_references() { refs_.reset(); }
+  // Calls `o` at each Stage of every later frame (the planes are valid during the call only).
+  void observe(const StageObserver& o) { observer_ = o; }
   // Ends the sequence: frames are refused until the next start().
   void stop() { started_ = false; }
   // The reference buffer's state, to undo a trial decode (encoder rate-distortion search): a
@@ -92,6 +103,7 @@ class Decoder {
   int32_t centers_[2][kMaxPatchGrid * kMaxPatchGrid * kChannels] = {};
   RefBuffer refs_;
   const Sample* const* last_pred_ = nullptr;
+  StageObserver observer_{};
 };
 
 // Receives the stream decoder's output, in decode order.

@@ -5,7 +5,7 @@ set(GV_CORE_SV gv_reg_pkg.sv gv_core.sv fifo_sync.sv affine.sv blend.sv patch_mi
 list(TRANSFORM GV_CORE_SV PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
 set(GV_CORE_SV ${GV_CORE_SV} PARENT_SCOPE)
 
-add_library(gv_core_sim STATIC sim/core_sim.cpp)
+add_library(gv_core_sim STATIC sim/core_sim.cpp sim/stimulus.cpp)
 verilate(gv_core_sim SOURCES ${GV_CORE_SV} TOP_MODULE gv_core PREFIX Vgv_core
          VERILATOR_ARGS -Wall --assert -x-assign unique -x-initial unique)
 target_link_libraries(gv_core_sim PUBLIC gv_firmware gv_host)

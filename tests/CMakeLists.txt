@@ -90,6 +90,57 @@ if(GV_BUILD_RTL)
   gtest_discover_tests(core_cosim_test PROPERTIES LABELS cosim DISCOVERY_TIMEOUT 60)
   add_test(NAME gv_core_lint COMMAND verilator --lint-only -Wall --top-module gv_core ${GV_CORE_SV})
   set_tests_properties(gv_core_lint PROPERTIES LABELS lint)
+  # The mutation check: each fault of tests/mutation/mutants.json planted in a copy of the RTL
+  # (scripts/mutate.py), verilated into its own core, and caught by the co-simulation streams.
+  option(GV_MUTATION "build and run the RTL mutants (ctest -L mutation)" ON)
+  if(GV_MUTATION)
+    set(mutate ${PROJECT_SOURCE_DIR}/scripts/mutate.py)
+    set(mutants_json ${CMAKE_CURRENT_SOURCE_DIR}/mutation/mutants.json)
+    set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${mutants_json} ${mutate} ${GV_CORE_SV})
+    execute_process(COMMAND ${Python3_EXECUTABLE} ${mutate} --list OUTPUT_VARIABLE mutant_lines
+                    RESULT_VARIABLE mutate_rc)
+    if(NOT mutate_rc EQUAL 0)
+      message(FATAL_ERROR "scripts/mutate.py --list failed")
+    endif()
+    string(REPLACE "\n" ";" mutant_lines "${mutant_lines}")
+    function(gv_mutant_runner target core_lib expect)
+      add_executable(${target} mutation/mutant_run.cpp)
+      target_link_libraries(${target} PRIVATE ${core_lib})
+      target_compile_definitions(${target} PRIVATE GV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+      add_test(NAME ${target} COMMAND ${target} --expect ${expect})
+      set_tests_properties(${target} PROPERTIES LABELS mutation TIMEOUT 600)
+    endfunction()
+    gv_mutant_runner(mutant_control gv_core_sim none)  # the real core: every stream matches
+    foreach(line IN LISTS mutant_lines)
+      if(line STREQUAL "")
+        continue()
+      endif()
+      string(REPLACE ":" ";" line "${line}")  # name:kernel
+      list(GET line 0 name)
+      list(GET line 1 expect)
+      set(dir ${CMAKE_CURRENT_BINARY_DIR}/mutants/${name})
+      set(outs)
+      foreach(f IN LISTS GV_CORE_SV)
+        get_filename_component(base ${f} NAME)
+        list(APPEND outs ${dir}/${base})
+      endforeach()
+      # Planted at configure time (verilate() reads its sources then); an edit of the RTL or of
+      # the mutants reconfigures, which replants.
+      execute_process(COMMAND ${Python3_EXECUTABLE} ${mutate} ${name} --out ${dir} ${GV_CORE_SV}
+                      RESULT_VARIABLE mutate_rc)
+      if(NOT mutate_rc EQUAL 0)
+        message(FATAL_ERROR "scripts/mutate.py could not plant ${name}")
+      endif()
+      add_library(gv_core_sim_${name} STATIC ${PROJECT_SOURCE_DIR}/rtl/sim/core_sim.cpp
+                  ${PROJECT_SOURCE_DIR}/rtl/sim/stimulus.cpp)
+      verilate(gv_core_sim_${name} SOURCES ${outs} TOP_MODULE gv_core PREFIX Vgv_core
+               VERILATOR_ARGS --assert -x-assign unique -x-initial unique -Wno-fatal -Wno-lint -Wno-style)
+      target_link_libraries(gv_core_sim_${name} PUBLIC gv_firmware gv_host)
+      target_include_directories(gv_core_sim_${name} PUBLIC ${PROJECT_SOURCE_DIR})
+      target_compile_options(gv_core_sim_${name} PRIVATE -Wno-unused-parameter -Wno-format -Wno-pedantic)
+      gv_mutant_runner(mutant_${name} gv_core_sim_${name} ${expect})
+    endforeach()
+  endif()
   # The place-and-route harnesses of scripts/hardware.sh.
   foreach(k idwt stitch)
     add_test(NAME ${k}_pnr_lint COMMAND verilator --lint-only -Wall --top-module ${k}_pnr

@@ -98,11 +98,15 @@ uint32_t CoreSim::read_reg(uint32_t addr) {
 
 bool CoreSim::wait_idle() {
   const uint64_t limit = cycles_ + opt_.frame_limit;
-  while (read_reg(fw::kStatus) & 1u) {
+  for (;;) {
+    const uint32_t status = read_reg(fw::kStatus);
+    const uint32_t step = static_cast<uint32_t>(fw::field::kStatusStep.get(status));
+    if (step != step_ && on_step_) on_step_(static_cast<fw::Step>(step));
+    step_ = step;
+    if (!fw::field::kStatusBusy.get(status)) return true;
     if (cycles_ >= limit) return false;
     tick();
   }
-  return true;
 }
 
 fw::CoreBus CoreSim::bus() {
@@ -178,6 +182,21 @@ std::string describe(const CycleSummary& s) {
 
 namespace {
 
+// A copy of a frame's three planes at one stage.
+struct Snapshot {
+  bool seen = false;
+  std::vector<Sample> c[kChannels];
+  const Sample* ptrs[kChannels] = {};
+  void take(const Sample* const* planes, int m) {
+    const size_t area = static_cast<size_t>(m) * m;
+    for (int k = 0; k < kChannels; ++k) {
+      c[k].assign(planes[k], planes[k] + area);
+      ptrs[k] = c[k].data();
+    }
+    seen = true;
+  }
+};
+
 // What the model's own stream decoder does with a stream: its frames (display and MD5) and its
 // events, in the form run_lockstep records them.
 struct ModelRun {
@@ -216,7 +235,16 @@ Lockstep run_lockstep(const std::vector<uint8_t>& stream, int lod, const MemoryO
   std::vector<uint8_t> ws;
   std::vector<uint32_t> plan_start, plan_member;
   StitchPlan plan{};
-  std::vector<uint8_t> is_member;
+  // The stages of the frame being compared (Stage: affine 0, affine 1, reconstruction before
+  // stitch), as the model and as the core left them.
+  Snapshot model_stage[3], core_stage[3];
+  StageObserver watch;
+  watch.ctx = model_stage;
+  watch.seen = [](void* c, Stage s, const Sample* const* planes, int m) {
+    static_cast<Snapshot*>(c)[static_cast<int>(s)].take(planes, m);
+  };
+  model.observe(watch);
+  fw::Step prev_step = fw::Step::kIdle;
   SequenceHeader h{};
   uint32_t index = 0;
   char buf[512];
@@ -253,7 +281,26 @@ Lockstep run_lockstep(const std::vector<uint8_t>& stream, int lod, const MemoryO
         continue;
       }
       const size_t mem = fw::CoreDriver::memory_bytes(h, lod);
-      if (!sim || sim->mem_len() < mem) sim = std::make_unique<CoreSim>(mem, opt);  // a larger sequence: a larger memory
+      if (!sim || sim->mem_len() < mem) {  // a larger sequence: a larger memory
+        sim = std::make_unique<CoreSim>(mem, opt);
+        // The core's stages: an affine pass's output once the pass is over, the reconstruction
+        // as the stitch passes begin.
+        sim->on_step([&, s = sim.get()](fw::Step step) {
+          const int m = static_cast<int>(fw::field::kGridM.get(s->read_reg(fw::kGrid)));
+          const uint32_t plane = s->read_reg(fw::kPlane);
+          auto take = [&](Snapshot& snap, uint32_t reg) {
+            const uint32_t base = s->read_reg(reg);
+            const Sample* p[kChannels];
+            for (int c = 0; c < kChannels; ++c)
+              p[c] = reinterpret_cast<const Sample*>(s->mem() + base + static_cast<uint32_t>(c) * plane);
+            snap.take(p, m);
+          };
+          if (prev_step == fw::Step::kAff0) take(core_stage[0], fw::kAff0Dst);
+          if (prev_step == fw::Step::kAff1) take(core_stage[1], fw::kAff1Dst);
+          if (step == fw::Step::kStitch) take(core_stage[2], fw::kRec);
+          prev_step = step;
+        });
+      }
       st = drv.start(h, lod, sim->bus());
       if (st != Status::kOk) {
         std::snprintf(buf, sizeof buf, "sequence header at byte %zu: the firmware refused it: %s", pos, status_text(st));
@@ -264,9 +311,6 @@ Lockstep run_lockstep(const std::vector<uint8_t>& stream, int lod, const MemoryO
       plan_start.assign(stitch_plan_words(h.n), 0);
       plan_member.assign(stitch_plan_words(h.n), 0);
       plan = build_stitch_plan(h, lod, plan_start.data(), plan_member.data());
-      const int m = lod_size(h.n, lod);
-      is_member.assign(static_cast<size_t>(m) * m, 0);
-      for (uint32_t k = 0; k < plan.start[plan.groups]; ++k) is_member[plan.member[k]] = 1;
       h.stitch_groups = h.stitch_runs = nullptr;
     } else if (pk.type == PacketType::kIndex) {
       uint32_t count;
@@ -286,6 +330,8 @@ Lockstep run_lockstep(const std::vector<uint8_t>& stream, int lod, const MemoryO
       const int m = lod_size(h.n, lod);
       const size_t area = static_cast<size_t>(m) * m;
       DecodedFrame mf{}, cf{};
+      for (Snapshot& s : model_stage) s.seen = false;
+      for (Snapshot& s : core_stage) s.seen = false;
       if (st == Status::kOk) st = model.decode_frame(pk.payload, pk.payload_len, &mf);
       const Sample* const* mp = st == Status::kOk ? model.prediction() : nullptr;
       if (st != Status::kOk) {
@@ -309,38 +355,51 @@ Lockstep run_lockstep(const std::vector<uint8_t>& stream, int lod, const MemoryO
         r.error = "frame " + std::to_string(index) + ": memory model: " + sim->fault();
         break;
       }
-      // Compare: the prediction, then the reconstruction.
-      auto first_diff = [&](const Sample* const* a, const Sample* const* b, int* ch, size_t* at) {
-        for (int c = 0; c < kChannels; ++c)
-          for (size_t i = 0; i < area; ++i)
-            if (a[c][i] != b[c][i]) {
-              *ch = c;
-              *at = i;
-              return true;
-            }
-        return false;
-      };
+      // Compare stage by stage, so the report names the kernel whose output differs first:
+      // each affine output, the prediction (blend for B-frames), the reconstruction before
+      // stitch (idwt), the frame (stitch).
+      const char* kernel = nullptr;
+      const char* stage = nullptr;
+      const Sample* want_planes[kChannels] = {};
+      const Sample* got_planes[kChannels] = {};
       int ch = 0;
       size_t at = 0;
-      const char* kernel = nullptr;
-      const Sample* want_planes[kChannels] = {mf.plane[0], mf.plane[1], mf.plane[2]};
-      const Sample* got_planes[kChannels] = {cf.plane[0], cf.plane[1], cf.plane[2]};
+      auto differ = [&](const Sample* const* want, const Sample* const* got, const char* k, const char* s) {
+        if (kernel) return;
+        for (int c = 0; c < kChannels; ++c)
+          for (size_t i = 0; i < area; ++i)
+            if (want[c][i] != got[c][i]) {
+              kernel = k;
+              stage = s;
+              ch = c;
+              at = i;
+              for (int j = 0; j < kChannels; ++j) {
+                want_planes[j] = want[j];
+                got_planes[j] = got[j];
+              }
+              return;
+            }
+      };
+      static const char* const kAffineStage[2] = {"affine output of reference 0", "affine output of reference 1"};
+      for (int s = 0; s < 2; ++s)
+        if (model_stage[s].seen && core_stage[s].seen)
+          differ(model_stage[s].ptrs, core_stage[s].ptrs, "affine", kAffineStage[s]);
       if (mp) {
-        const Sample* mpp[kChannels] = {mp[0], mp[1], mp[2]};
         const Sample* cpp[kChannels] = {drv.prediction(0), drv.prediction(1), drv.prediction(2)};
-        if (first_diff(mpp, cpp, &ch, &at)) {
-          kernel = fh.type == FrameType::kB ? "blend" : "affine";
-          for (int c = 0; c < kChannels; ++c) {
-            want_planes[c] = mpp[c];
-            got_planes[c] = cpp[c];
-          }
-        }
+        differ(mp, cpp, fh.type == FrameType::kB ? "blend" : "affine", "prediction");
       }
-      if (!kernel && first_diff(want_planes, got_planes, &ch, &at)) kernel = is_member[at] ? "stitch" : "idwt";
+      const Snapshot& mr = model_stage[2];
+      const Snapshot& cr = core_stage[2];
+      if (mr.seen && cr.seen) differ(mr.ptrs, cr.ptrs, "idwt", "reconstruction before stitch");
+      const Sample* mfp[kChannels] = {mf.plane[0], mf.plane[1], mf.plane[2]};
+      const Sample* cfp[kChannels] = {cf.plane[0], cf.plane[1], cf.plane[2]};
+      // Without a stitch pass the core's reconstruction is the frame.
+      differ(mfp, cfp, cr.seen ? "stitch" : "idwt", "frame");
       if (kernel) {
         std::snprintf(buf, sizeof buf,
-                      "kernel %s: frame %u (display %u, %s), channel %d, sample %zu (row %zu, col %zu): model %d, RTL %d",
-                      kernel, index, fh.display, type_name(fh.type), ch, at, at / m, at % m, want_planes[ch][at],
+                      "kernel %s: frame %u (display %u, %s), %s, channel %d, sample %zu (row %zu, col %zu): model %d, "
+                      "RTL %d",
+                      kernel, index, fh.display, type_name(fh.type), stage, ch, at, at / m, at % m, want_planes[ch][at],
                       got_planes[ch][at]);
         r.mismatch = buf;
         break;

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <random>
 #include <string>
@@ -36,8 +37,11 @@ class CoreSim {
   size_t mem_len() const { return mem_len_; }
   void write_reg(uint32_t addr, uint32_t value);
   uint32_t read_reg(uint32_t addr);
-  // Clocks until STATUS.BUSY clears; false after `frame_limit` clocks.
+  // Clocks until STATUS.BUSY clears; false after `frame_limit` clocks. Calls the step observer
+  // (if any) each time STATUS.STEP changes, before the step's first clock: the memory then
+  // holds everything the steps before it wrote.
   bool wait_idle();
+  void on_step(std::function<void(fw::Step)> f) { on_step_ = std::move(f); }
   void tick();
   uint64_t cycles() const { return cycles_; }
   // The first out-of-bounds access the core made ("" if none): address and port.
@@ -61,6 +65,8 @@ class CoreSim {
   size_t queue_head_ = 0;
   uint64_t cycles_ = 0;
   std::string fault_;
+  std::function<void(fw::Step)> on_step_;
+  uint32_t step_ = 0;
 };
 
 // One frame decoded through the core beside the model.

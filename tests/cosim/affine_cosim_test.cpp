@@ -10,6 +10,7 @@
 #include <random>
 #include <vector>
 
+#include "tests/cosim/seed.hpp"
 #include "Vaffine.h"
 #include "model/affine.hpp"
 #include "model/weights.hpp"
@@ -26,7 +27,8 @@ struct Case {
 };
 
 void run_case(const Case& c, uint32_t seed, int bd = 16) {
-  std::mt19937 rng(seed);
+  GV_SEEDED(seeded, seed);
+  std::mt19937 rng(seeded);
   const int n = c.n, count = c.patches, area = n * n;
   std::vector<Sample> x[3], out[3];
   for (int ch = 0; ch < 3; ++ch) {

@@ -9,6 +9,7 @@
 #include <random>
 #include <vector>
 
+#include "tests/cosim/seed.hpp"
 #include "Vblend.h"
 #include "model/blend.hpp"
 #include "model/weights.hpp"
@@ -27,7 +28,8 @@ struct Case {
 };
 
 void run_case(const Case& c, uint32_t seed, int bd = 16) {
-  std::mt19937 rng(seed);
+  GV_SEEDED(seeded, seed);
+  std::mt19937 rng(seeded);
   const int n = c.n, count = c.patches, area = n * n;
   std::vector<Sample> p0[3], p1[3], out[3];
   for (int ch = 0; ch < 3; ++ch) {

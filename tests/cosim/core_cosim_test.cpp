@@ -11,12 +11,15 @@
 #include <fstream>
 #include <sstream>
 
+#include "tests/cosim/seed.hpp"
 #include "host/encoder.hpp"
 #include "host/export.hpp"
 #include "host/mesh.hpp"
 #include "host/prepare.hpp"
 #include "host/synth.hpp"
 #include "rtl/sim/core_sim.hpp"
+#include "rtl/sim/stimulus.hpp"
+#include "tests/cosim/seed.hpp"
 
 namespace gv {
 namespace {
@@ -79,7 +82,9 @@ TEST(CoreCosim, MemoryStallsAndLatencyChangeNothing) {
       {"p_torus33_local_dd137", {1, 0.8, 0.3, 12}},
       {"gop_ball65_global_dd137", {2, 0.3, 0.9, 13}},
   };
-  for (const auto& c : cases) {
+  GV_SEEDED(seed, 0);
+  for (auto c : cases) {
+    c.opt.seed += seed;
     const fs::path p = kVectors / (std::string(c.vector) + ".gv");
     const sim::Lockstep r = sim::run_lockstep(read_file(p.string()), 0, c.opt);
     expect_clean(r, c.vector);
@@ -89,6 +94,27 @@ TEST(CoreCosim, MemoryStallsAndLatencyChangeNothing) {
                   c.opt.write_ready);
     report(what, r);
   }
+}
+
+// Streams no encoder makes (rtl/sim/stimulus.hpp): random coefficients up to the datapath
+// range, so the idwt clamps, the reconstruction and the predictions saturate at both bounds and
+// stitch averages extreme values; every filter, two sizes, with memory stalls. The model decodes
+// each without an event (the streams are valid), and the core matches it frame by frame.
+TEST(CoreCosim, StressStreamsReachTheClampsAndSaturations) {
+  GV_SEEDED(seed, 100);
+  int k = 0;
+  for (const Filter f : {Filter::kLeGall53, Filter::kDD97, Filter::kDD137})
+    for (const int n : {33, 65}) {
+      const uint32_t s = seed + static_cast<uint32_t>(k++);
+      const std::vector<uint8_t> stream = sim::stress_stream(n, f, s);
+      const sim::MemoryOptions opt{1 + static_cast<int>(s % 7), 0.7, 0.8, s};
+      const sim::Lockstep r = sim::run_lockstep(stream, 0, opt);
+      const std::string name = "stress n=" + std::to_string(n) + " filter " + std::to_string(static_cast<int>(f)) +
+                               " stream seed " + std::to_string(s);
+      expect_clean(r, name);
+      EXPECT_TRUE(r.events.empty()) << name << ": " << (r.events.empty() ? "" : r.events[0]);
+      EXPECT_EQ(r.frames.size(), 7u) << name;
+    }
 }
 
 // I, P and B frames of the synthetic ball with local transforms and blends: the core's cycles

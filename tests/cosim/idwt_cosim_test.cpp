@@ -12,6 +12,7 @@
 #include <random>
 #include <vector>
 
+#include "tests/cosim/seed.hpp"
 #include "Vidwt.h"
 #include "host/prepare.hpp"
 #include "host/frame.hpp"
@@ -83,7 +84,8 @@ void rtl_idwt(Rtl& r, std::vector<Coef>& data, int n, int levels, std::mt19937& 
 
 void compare(const std::vector<Coef>& coefs, int n, int levels, Filter f, int bit_depth, double ready, uint32_t seed,
              const char* what) {
-  std::mt19937 rng(seed);
+  GV_SEEDED(seeded, seed);
+  std::mt19937 rng(seeded);
   std::vector<Coef> model = coefs, rtl = coefs, tmp(static_cast<size_t>(n) * n);
   idwt(model.data(), n, levels, f, bit_depth, tmp.data());
   Rtl r;
@@ -111,7 +113,8 @@ void compare(const std::vector<Coef>& coefs, int n, int levels, Filter f, int bi
 }
 
 TEST(IdwtCosim, RandomCoefficientsEveryFilterAndSize) {
-  std::mt19937 rng(1);
+  GV_SEEDED(seeded, 1);
+  std::mt19937 rng(seeded);
   for (Filter f : {Filter::kLeGall53, Filter::kDD97, Filter::kDD137})
     for (auto [n, levels] : {std::pair{9, 3}, std::pair{33, 5}, std::pair{65, 6}, std::pair{49, 4}}) {
       std::vector<Coef> c(static_cast<size_t>(n) * n);
@@ -122,7 +125,8 @@ TEST(IdwtCosim, RandomCoefficientsEveryFilterAndSize) {
 }
 
 TEST(IdwtCosim, FullSizeGrids) {
-  std::mt19937 rng(9);
+  GV_SEEDED(seeded, 9);
+  std::mt19937 rng(seeded);
   for (auto [n, levels] : {std::pair{129, 7}, std::pair{257, 8}}) {
     std::vector<Coef> c(static_cast<size_t>(n) * n);
     std::normal_distribution<double> nd(0, 2000);
@@ -132,7 +136,8 @@ TEST(IdwtCosim, FullSizeGrids) {
 }
 
 TEST(IdwtCosim, DatapathClampAndBackPressure) {
-  std::mt19937 rng(3);
+  GV_SEEDED(seeded, 3);
+  std::mt19937 rng(seeded);
   const int n = 33;
   const Coef lim = 1 << 23;
   std::vector<Coef> c(static_cast<size_t>(n) * n);

@@ -9,6 +9,7 @@
 #include <random>
 #include <vector>
 
+#include "tests/cosim/seed.hpp"
 #include "Vstitch.h"
 #include "model/stitch.hpp"
 #include "tests/cosim/harness.hpp"
@@ -18,7 +19,8 @@ namespace gv {
 namespace {
 
 void run_case(int groups, double nonpair, bool extremes, double ready_prob, uint32_t seed) {
-  std::mt19937 rng(seed);
+  GV_SEEDED(seeded, seed);
+  std::mt19937 rng(seeded);
   // Groups over distinct samples of a plane, sizes 2..16 (pairs most often, as in real tables).
   const int n = 129, area = n * n;
   std::vector<uint32_t> perm(area);
