@@ -6,7 +6,7 @@ list(TRANSFORM GV_CORE_SV PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
 set(GV_CORE_SV ${GV_CORE_SV} PARENT_SCOPE)
 
 add_library(gv_core_sim STATIC sim/core_sim.cpp sim/stimulus.cpp)
-verilate(gv_core_sim SOURCES ${GV_CORE_SV} TOP_MODULE gv_core PREFIX Vgv_core
+verilate(gv_core_sim SOURCES ${GV_CORE_SV} TOP_MODULE gv_core PREFIX Vgv_core INCLUDE_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
          VERILATOR_ARGS -Wall --assert -x-assign unique -x-initial unique)
 target_link_libraries(gv_core_sim PUBLIC gv_firmware gv_host)
 target_include_directories(gv_core_sim PUBLIC ${PROJECT_SOURCE_DIR})

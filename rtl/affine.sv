@@ -7,6 +7,8 @@
 //
 // Stream: in_* carries one sample's three channels, the channel to produce and its four
 // (patch, weight) entries; out_* one result. The pipe stalls while out_valid_o is held.
+`include "gv_assert.svh"
+
 module affine #(
   parameter int unsigned SampleWidth = 16,  // B
   parameter int unsigned PatchBits = 8,
@@ -97,5 +99,10 @@ module affine #(
     .valid_o  (out_valid_o),
     .data_o   (out_data_o)
   );
+
+  // Port protocol (gv_assert.svh): a result is held, unchanged, until it is taken; the caller
+  // holds its input likewise.
+  `GV_HANDSHAKE(Out, out_valid_o, out_ready_i, out_data_o)
+  `GV_HANDSHAKE(In, in_valid_i, in_ready_o, {in_chan_i, in_x0_i, in_x1_i, in_x2_i, in_patch_i, in_weight_i})
 
 endmodule

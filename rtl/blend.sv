@@ -5,6 +5,8 @@
 //
 // Stream: in_* carries one channel-sample with its four (patch, weight) entries; out_* one
 // result. The whole pipe stalls while out_valid_o is held without out_ready_i.
+`include "gv_assert.svh"
+
 module blend #(
   parameter int unsigned SampleWidth = 16,  // B
   parameter int unsigned PatchBits = 8,     // up to 2^PatchBits patches
@@ -105,5 +107,10 @@ module blend #(
     .valid_o  (out_valid_o),
     .data_o   (out_data_o)
   );
+
+  // Port protocol (gv_assert.svh): a result is held, unchanged, until it is taken; the caller
+  // holds its input likewise.
+  `GV_HANDSHAKE(Out, out_valid_o, out_ready_i, out_data_o)
+  `GV_HANDSHAKE(In, in_valid_i, in_ready_o, {in_chan_i, in_p0_i, in_p1_i, in_patch_i, in_weight_i})
 
 endmodule

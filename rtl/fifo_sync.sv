@@ -1,6 +1,9 @@
 // A synchronous first-word-fall-through FIFO: the decoder core's read-response and stitch-member
-// queues (gv_core.sv). Depth is a power of two. Pushing when full or popping when empty is the
-// caller's bug; the core never does either (its read credits count outstanding responses).
+// queues (gv_core.sv). Depth is a power of two. Pushing when full (without a pop) or popping when
+// empty is the caller's bug, asserted here; the core never does either (its read credits count
+// outstanding responses). rtl/formal/fifo_sync_fv.sv proves the queue's invariants.
+`include "gv_assert.svh"
+
 module fifo_sync #(
   parameter int unsigned Width = 8,
   parameter int unsigned Depth = 8
@@ -48,5 +51,12 @@ module fifo_sync #(
   always_ff @(posedge clk_i) begin
     if (push_i) mem_q[wr_q] <= data_i;
   end
+
+  // The caller's side of the contract.
+  `GV_ASSERT(NoPushWhenFull, clr_i || !(push_i && full_o && !pop_i))
+  `GV_ASSERT(NoPopWhenEmpty, clr_i || !(pop_i && empty_o))
+  // The queue's own invariants.
+  `GV_ASSERT(CountInRange, cnt_q <= (PtrWidth+1)'(Depth))
+  `GV_ASSERT(PointersAgree, wr_q - rd_q == cnt_q[PtrWidth-1:0])
 
 endmodule

@@ -17,6 +17,8 @@
 // formats of every buffer. Two read streams share the read port, each with its own response
 // queue and credit, so a slow stream (the prediction read by the last idwt pass, the member list)
 // never blocks the other.
+`include "gv_assert.svh"
+
 module gv_core #(
   parameter int unsigned MaxGrid = gv_reg_pkg::MaxGridDefault,  // largest grid side M (sample indices have 20 bits)
   parameter int unsigned PatchBits = gv_reg_pkg::PatchBitsDefault,  // up to 2^PatchBits patches
@@ -237,7 +239,10 @@ module gv_core #(
   logic              a_credit, b_credit, a_go, b_go, rd_fire, a_fire, b_fire;
   assign a_credit = a_inflight_q + CntBits'(a_count) < CntBits'(RspDepth);
   assign b_credit = b_inflight_q + CntBits'(b_count) < CntBits'(RspDepth);
-  assign b_go = b_req_valid && b_credit;
+  // Stream B has priority, except over a request of stream A already on the port and not yet
+  // taken: a request stays, unchanged, until the port takes it (ReadReq assertions below).
+  logic a_hold_q;
+  assign b_go = b_req_valid && b_credit && !a_hold_q;
   assign a_go = a_req_valid && a_credit && !b_go;
   assign rd_req_valid_o = a_go || b_go;
   assign rd_req_addr_o  = b_go ? b_req_addr : a_req_addr;
@@ -250,11 +255,11 @@ module gv_core #(
   logic [5:0] unused_mem_count;
   logic       flush_q;  // clears the queues and kernels after an aborted frame
   logic [8:0] pend_head;
-  logic       unused_pend_empty;
+  logic       pend_empty;
   fifo_sync #(.Width(9), .Depth(2 * RspDepth)) u_pending (
     .clk_i, .rst_ni, .clr_i(flush_q),
     .push_i(rd_fire), .data_i({b_go, a_req_tag}),
-    .pop_i(rd_rsp_valid_i), .data_o(pend_head), .empty_o(unused_pend_empty), .full_o(unused_pend_full),
+    .pop_i(rd_rsp_valid_i), .data_o(pend_head), .empty_o(pend_empty), .full_o(unused_pend_full),
     .count_o(unused_pend_count)
   );
 
@@ -276,7 +281,9 @@ module gv_core #(
     if (!rst_ni) begin
       a_inflight_q <= '0;
       b_inflight_q <= '0;
+      a_hold_q     <= 1'b0;
     end else begin
+      a_hold_q     <= a_go && !rd_req_ready_i;
       a_inflight_q <= a_inflight_q + CntBits'(a_fire) - CntBits'(rd_rsp_valid_i && !pend_head[8]);
       b_inflight_q <= b_inflight_q + CntBits'(b_fire) - CntBits'(rd_rsp_valid_i && pend_head[8]);
     end
@@ -808,5 +815,17 @@ module gv_core #(
     end
   end
   assign wr_valid_o = wr_valid_q;
+
+  // ------------------------------------------------------------------------------------------
+  // Assertions (gv_assert.svh), checked in every co-simulation.
+  // Memory ports: a request or a write is held, unchanged, until the port takes it.
+  `GV_HANDSHAKE(ReadReq, rd_req_valid_o, rd_req_ready_i, rd_req_addr_o)
+  `GV_HANDSHAKE(Write, wr_valid_o, wr_ready_i, {wr_addr_o, wr_data_o, wr_strb_o})
+  // A response always has a stream to go to: never more outstanding than the queues hold.
+  `GV_ASSERT(ResponseExpected, !rd_rsp_valid_i || !pend_empty)
+  `GV_ASSERT(CreditsA, a_inflight_q + CntBits'(a_count) <= CntBits'(RspDepth))
+  `GV_ASSERT(CreditsB, b_inflight_q + CntBits'(b_count) <= CntBits'(RspDepth))
+  // A step is one of the enumerated ones.
+  `GV_ASSERT(StepKnown, step_q <= S_ABORT)
 
 endmodule

@@ -13,6 +13,8 @@
 // d'[i] as soon as s'[i+2] exists). The extension at a line's ends reads mirrored positions,
 // which lie inside the rings. Two lines may be in flight, so a line's tail drains while the next
 // line loads.
+`include "gv_assert.svh"
+
 module idwt #(
   parameter int unsigned DataWidth = 24,  // B + 8: the datapath of §5.3
   parameter int unsigned LenBits = 13     // lines up to 2^LenBits - 1 samples
@@ -438,5 +440,10 @@ module idwt #(
       if (o4_valid_q) oq_q[oq_wr_q] <= o4_odd_q ? fit(o4_v_q, lim_lo, lim_hi) : o4_s_q;
     end
   end
+
+  // Port protocol (gv_assert.svh): a result is held, unchanged, until it is taken; the caller
+  // holds its input likewise.
+  `GV_HANDSHAKE(Out, out_valid_o, out_ready_i, out_data_o)
+  `GV_HANDSHAKE(In, in_valid_i, in_ready_o, in_data_i)
 
 endmodule

@@ -8,6 +8,8 @@
 //
 // Stream in: member values; in_last_i marks a group's last member, with in_count_i = n.
 // Stream out: the group's average and n (the write-back unit stores it at every member).
+`include "gv_assert.svh"
+
 module stitch #(
   parameter int unsigned SampleWidth = 16,
   // Quotient bits per clock of the divider, 1..4: 1 closes 24 MHz on the iCE40 UP5K with room
@@ -113,5 +115,12 @@ module stitch #(
       end
     end
   end
+
+  // Port protocol (gv_assert.svh): a result is held, unchanged, until it is taken; the caller
+  // holds its input likewise.
+  `GV_HANDSHAKE(Out, out_valid_o, out_ready_i, {out_data_o, out_count_o})
+  `GV_HANDSHAKE(In, in_valid_i, in_ready_o, {in_data_i, in_last_i, in_count_i})
+  // The divider owns the kernel while it runs: no member is taken then.
+  `GV_ASSERT(NoMemberWhileDividing, !(busy_q && in_valid_i && in_ready_o))
 
 endmodule

@@ -60,7 +60,7 @@ function(gv_cosim kernel)
     list(APPEND srcs ${PROJECT_SOURCE_DIR}/rtl/${h}.sv)
   endforeach()
   add_executable(${kernel}_cosim_test cosim/${kernel}_cosim_test.cpp)
-  verilate(${kernel}_cosim_test SOURCES ${srcs} TOP_MODULE ${kernel}
+  verilate(${kernel}_cosim_test SOURCES ${srcs} TOP_MODULE ${kernel} INCLUDE_DIRS ${PROJECT_SOURCE_DIR}/rtl
            PREFIX V${kernel} VERILATOR_ARGS -Wall --assert -x-assign unique -x-initial unique)
   target_link_libraries(${kernel}_cosim_test PRIVATE gv_host GTest::gtest_main)
   target_compile_definitions(${kernel}_cosim_test PRIVATE GV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -68,7 +68,7 @@ function(gv_cosim kernel)
   target_compile_options(${kernel}_cosim_test PRIVATE -Wno-unused-parameter -Wno-format -Wno-pedantic)
   target_include_directories(${kernel}_cosim_test PRIVATE ${PROJECT_SOURCE_DIR})
   gtest_discover_tests(${kernel}_cosim_test PROPERTIES LABELS cosim DISCOVERY_TIMEOUT 60)
-  add_test(NAME ${kernel}_lint COMMAND verilator --lint-only -Wall --top-module ${kernel} ${srcs})
+  add_test(NAME ${kernel}_lint COMMAND verilator --lint-only -Wall -I${PROJECT_SOURCE_DIR}/rtl --top-module ${kernel} ${srcs})
   set_tests_properties(${kernel}_lint PROPERTIES LABELS lint)
 endfunction()
 gv_cosim(affine patch_mix)
@@ -88,7 +88,7 @@ if(GV_BUILD_RTL)
   target_link_libraries(core_cosim_test PRIVATE gv_core_sim GTest::gtest_main)
   target_compile_definitions(core_cosim_test PRIVATE GV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(core_cosim_test PROPERTIES LABELS cosim DISCOVERY_TIMEOUT 60)
-  add_test(NAME gv_core_lint COMMAND verilator --lint-only -Wall --top-module gv_core ${GV_CORE_SV})
+  add_test(NAME gv_core_lint COMMAND verilator --lint-only -Wall -I${PROJECT_SOURCE_DIR}/rtl --top-module gv_core ${GV_CORE_SV})
   set_tests_properties(gv_core_lint PROPERTIES LABELS lint)
   # The mutation check: each fault of tests/mutation/mutants.json planted in a copy of the RTL
   # (scripts/mutate.py), verilated into its own core, and caught by the co-simulation streams.
@@ -134,6 +134,7 @@ if(GV_BUILD_RTL)
       add_library(gv_core_sim_${name} STATIC ${PROJECT_SOURCE_DIR}/rtl/sim/core_sim.cpp
                   ${PROJECT_SOURCE_DIR}/rtl/sim/stimulus.cpp)
       verilate(gv_core_sim_${name} SOURCES ${outs} TOP_MODULE gv_core PREFIX Vgv_core
+               INCLUDE_DIRS ${PROJECT_SOURCE_DIR}/rtl
                VERILATOR_ARGS --assert -x-assign unique -x-initial unique -Wno-fatal -Wno-lint -Wno-style)
       target_link_libraries(gv_core_sim_${name} PUBLIC gv_firmware gv_host)
       target_include_directories(gv_core_sim_${name} PUBLIC ${PROJECT_SOURCE_DIR})
@@ -143,7 +144,7 @@ if(GV_BUILD_RTL)
   endif()
   # The place-and-route harnesses of scripts/hardware.sh.
   foreach(k idwt stitch)
-    add_test(NAME ${k}_pnr_lint COMMAND verilator --lint-only -Wall --top-module ${k}_pnr
+    add_test(NAME ${k}_pnr_lint COMMAND verilator --lint-only -Wall -I${PROJECT_SOURCE_DIR}/rtl --top-module ${k}_pnr
              ${PROJECT_SOURCE_DIR}/rtl/pnr/${k}_pnr.sv ${PROJECT_SOURCE_DIR}/rtl/${k}.sv)
     set_tests_properties(${k}_pnr_lint PROPERTIES LABELS lint)
   endforeach()

@@ -19,6 +19,7 @@ CoreSim::CoreSim(size_t mem_bytes, const MemoryOptions& opt)
       wr_rdy_(opt.write_ready) {
   if (opt_.latency < 1) opt_.latency = 1;
   ctx_->randReset(2);  // random initial state flushes out reset bugs
+  ctx_->fatalOnError(false);  // a failed assertion becomes fault(), reported with the frame
   dut_.reset(new Vgv_core(ctx_.get()));
   dut_->reg_we_i = 0;
   dut_->reg_addr_i = 0;
@@ -68,6 +69,8 @@ void CoreSim::tick() {
     }
     return false;
   };
+  if (ctx_->gotError() && fault_.empty())
+    fault_ = "an RTL assertion failed at cycle " + std::to_string(cycles_) + " (Verilator's message above names it)";
   if (rsp) ++queue_head_;
   if (wr && check(waddr, "write")) {
     uint64_t& w = mem_[waddr / 8];
@@ -104,7 +107,7 @@ bool CoreSim::wait_idle() {
     if (step != step_ && on_step_) on_step_(static_cast<fw::Step>(step));
     step_ = step;
     if (!fw::field::kStatusBusy.get(status)) return true;
-    if (cycles_ >= limit) return false;
+    if (cycles_ >= limit || !fault_.empty()) return false;
     tick();
   }
 }
@@ -345,14 +348,14 @@ Lockstep run_lockstep(const std::vector<uint8_t>& stream, int lod, const MemoryO
         std::string why = status_text(st);
         for (uint32_t b = 1; b <= fw::kErrStitch; b <<= 1)
           if (drv.core_error() & b) why += std::string("; core ERROR: ") + fw::core_error_text(b);
-        if (!sim->fault().empty()) why += "; memory model: " + sim->fault();
+        if (!sim->fault().empty()) why += "; simulation: " + sim->fault();
         std::snprintf(buf, sizeof buf, "frame %u (display %u, %s) through the core: %s", index, fh.display,
                       type_name(fh.type), why.c_str());
         r.error = buf;
         break;
       }
       if (!sim->fault().empty()) {
-        r.error = "frame " + std::to_string(index) + ": memory model: " + sim->fault();
+        r.error = "frame " + std::to_string(index) + ": simulation: " + sim->fault();
         break;
       }
       // Compare stage by stage, so the report names the kernel whose output differs first:

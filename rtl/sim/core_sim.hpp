@@ -44,7 +44,8 @@ class CoreSim {
   void on_step(std::function<void(fw::Step)> f) { on_step_ = std::move(f); }
   void tick();
   uint64_t cycles() const { return cycles_; }
-  // The first out-of-bounds access the core made ("" if none): address and port.
+  // The first fault ("" if none): an out-of-bounds access (address and port) or a failed RTL
+  // assertion (Verilator prints which). wait_idle() stops at it.
   const std::string& fault() const { return fault_; }
   fw::CoreBus bus();
 

@@ -93,9 +93,15 @@ void run_case(int groups, double nonpair, bool extremes, double ready_prob, uint
   const double mpc = static_cast<double>(beats.size()) / static_cast<double>(cycles - t0);
   std::printf("stitch %d groups (%.0f%% larger than pairs), %zu members, ready %.2f: %.3f members/clock\n", groups,
               100 * nonpair, beats.size(), ready_prob, mpc);
-  // Real stitch tables are nearly all pairs (cowheavy at 257^2: 7 cut-node groups beside 15 runs
-  // of pairs, about 700 pairs); larger groups cost a 26-cycle division each.
-  if (ready_prob == 1.0 && nonpair <= 0.01) { EXPECT_GE(mpc, 0.9); }
+  // Pairs stream at one member per clock; a larger group costs its 26-clock division on top
+  // (real tables are nearly all pairs: cowheavy at 257^2 has 7 cut-node groups beside about 700
+  // pairs). At full rate the kernel needs no more than that, plus its pipeline's fill.
+  if (ready_prob == 1.0) {
+    uint64_t larger = 0;
+    for (uint32_t g = 0; g < plan.groups; ++g) larger += plan.start[g + 1] - plan.start[g] > 2;
+    const uint64_t bound = beats.size() + 3 * 26 * larger + 8;
+    EXPECT_LE(cycles - t0, bound) << larger << " groups larger than a pair in each of 3 channels";
+  }
 }
 
 TEST(StitchCosim, RealisticTableAtFullRate) { run_case(2000, 0.01, false, 1.0, 1); }
