@@ -142,6 +142,39 @@ if(GV_BUILD_RTL)
       gv_mutant_runner(mutant_${name} gv_core_sim_${name} ${expect})
     endforeach()
   endif()
+  # Bounded formal checks of the harnesses in rtl/formal/ (yosys-smtbmc with z3): the FIFO's
+  # invariants and order, and each kernel's port protocol; each with a cover run showing the
+  # proof's depth reaches a stalled result being taken.
+  find_program(GV_YOSYS yosys REQUIRED)
+  find_program(GV_SMTBMC yosys-smtbmc REQUIRED)
+  find_program(GV_Z3 z3 REQUIRED)
+  function(gv_formal top depth cover_depth)
+    set(srcs)
+    foreach(f ${ARGN})
+      list(APPEND srcs ${PROJECT_SOURCE_DIR}/rtl/${f})
+    endforeach()
+    list(APPEND srcs ${PROJECT_SOURCE_DIR}/rtl/formal/${top}.sv)
+    foreach(mode prove cover)
+      set(d ${depth})
+      if(mode STREQUAL "cover")
+        set(d ${cover_depth})
+      endif()
+      if(d EQUAL 0)
+        continue()
+      endif()
+      add_test(NAME formal_${top}_${mode} COMMAND ${CMAKE_COMMAND} -DTOP=${top} "-DSOURCES=${srcs}"
+               "-DINCLUDES=${PROJECT_SOURCE_DIR}/rtl;${PROJECT_SOURCE_DIR}/rtl/formal" -DDEPTH=${d} -DMODE=${mode}
+               -DOUT=${CMAKE_CURRENT_BINARY_DIR}/formal/${mode} -DYOSYS=${GV_YOSYS} -DSMTBMC=${GV_SMTBMC}
+               -P ${CMAKE_CURRENT_SOURCE_DIR}/formal.cmake)
+      set_tests_properties(formal_${top}_${mode} PROPERTIES LABELS formal TIMEOUT 900)
+    endforeach()
+  endfunction()
+  gv_formal(fifo_sync_fv 16 0 fifo_sync.sv)
+  gv_formal(stitch_fv 32 32 stitch.sv)
+  gv_formal(affine_fv 8 8 affine.sv patch_mix.sv)
+  gv_formal(blend_fv 10 10 blend.sv patch_mix.sv)
+  gv_formal(idwt_fv 22 22 idwt.sv)
+
   # The place-and-route harnesses of scripts/hardware.sh.
   foreach(k idwt stitch)
     add_test(NAME ${k}_pnr_lint COMMAND verilator --lint-only -Wall -I${PROJECT_SOURCE_DIR}/rtl --top-module ${k}_pnr

@@ -1,0 +1,35 @@
+// Formal harness of `affine` (yosys-smtbmc): any coefficient loads, any sample stream the caller
+// may present with any patches and weights, any back-pressure, under a configuration held
+// while it runs; the kernel's port assertions must hold.
+`include "kernel_fv.svh"
+
+module affine_fv (
+  input logic               clk_i,
+  input logic               rst_ni,
+  input logic [4:0]         frac_i,
+  input logic [4:0]         bit_depth_i,
+  input logic               global_i,
+  input logic               coef_we_i,
+  input logic [1:0]         coef_patch_i,
+  input logic [1:0]         coef_chan_i,
+  input logic [1:0]         coef_sel_i,
+  input logic signed [63:0] coef_data_i,
+  input logic               in_valid_i,
+  input logic [1:0]         in_chan_i,
+  input logic signed [7:0]  in_x0_i,
+  input logic signed [7:0]  in_x1_i,
+  input logic signed [7:0]  in_x2_i,
+  input logic [7:0]         in_patch_i,
+  input logic [35:0]        in_weight_i,
+  input logic               out_ready_i
+);
+  logic              in_ready_o, out_valid_o;
+  logic signed [7:0] out_data_o;
+  affine #(.SampleWidth(8), .PatchBits(2)) dut (.*);
+
+  `FV_RESET
+  `FV_COVER_STALL(out_valid_o, out_ready_i)
+  `FV_INPUT(in_valid_i, in_ready_o, {in_chan_i, in_x0_i, in_x1_i, in_x2_i, in_patch_i, in_weight_i})
+  `FV_STABLE({frac_i, bit_depth_i, global_i})
+  always @(posedge clk_i) assume (frac_i >= 5'd8 && frac_i <= 5'd24 && bit_depth_i == 5'd8 && in_chan_i != 2'd3);
+endmodule
