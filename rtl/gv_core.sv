@@ -53,8 +53,8 @@ module gv_core #(
   localparam int unsigned CntBits = $clog2(RspDepth) + 2;
 
   // ------------------------------------------------------------------------------------------
-  // Registers: offsets, fields, ERROR bits and steps come from gv_reg_pkg, generated from
-  // rtl/gv_core_regs.json (docs/registers.md).
+  // Registers (gv_core_regs.sv): offsets, fields, ERROR bits and steps come from gv_reg_pkg,
+  // generated from rtl/gv_core_regs.json (docs/registers.md).
 
   // The steps of a frame (STATUS.STEP), named locally.
   typedef gv_reg_pkg::step_e step_e;
@@ -64,7 +64,10 @@ module gv_core #(
                     S_BLEND = gv_reg_pkg::STEP_BLEND, S_IDWT = gv_reg_pkg::STEP_IDWT,
                     S_STITCH = gv_reg_pkg::STEP_STITCH, S_ABORT = gv_reg_pkg::STEP_ABORT;
 
-  logic [31:0] cfg_q [gv_reg_pkg::NumRegs];
+  gv_reg_pkg::cfg_t                 cfg;     // the configuration registers (gv_core_regs)
+  logic [2*LenBits-1:0]             area;    // m^2 samples per plane
+  logic [gv_reg_pkg::NumErrors-1:0] check;   // what START finds wrong with the configuration
+  logic                             start, busy_write;
   step_e       step_q;
   logic        busy, done_q;
   logic [gv_reg_pkg::NumErrors-1:0] err_q;
@@ -80,87 +83,34 @@ module gv_core #(
   logic [8:0]         count0, count1, bcount;
   logic [31:0]        plane, cplane;
   logic [IdxBits-1:0] stitch_count;
-  assign m            = cfg_q[gv_reg_pkg::R_GRID][gv_reg_pkg::GRID_M_LSB +: gv_reg_pkg::GRID_M_W];
-  assign levels       = cfg_q[gv_reg_pkg::R_GRID][gv_reg_pkg::GRID_LEVELS_LSB +: gv_reg_pkg::GRID_LEVELS_W];
-  assign filter       = cfg_q[gv_reg_pkg::R_GRID][gv_reg_pkg::GRID_FILTER_LSB +: gv_reg_pkg::GRID_FILTER_W];
-  assign bit_depth    = cfg_q[gv_reg_pkg::R_GRID][gv_reg_pkg::GRID_BIT_DEPTH_LSB +: gv_reg_pkg::GRID_BIT_DEPTH_W];
-  assign aff0_en      = cfg_q[gv_reg_pkg::R_OPS][gv_reg_pkg::OPS_AFF0_LSB];
-  assign aff0_local   = cfg_q[gv_reg_pkg::R_OPS][gv_reg_pkg::OPS_AFF0_LOCAL_LSB];
-  assign aff1_en      = cfg_q[gv_reg_pkg::R_OPS][gv_reg_pkg::OPS_AFF1_LSB];
-  assign aff1_local   = cfg_q[gv_reg_pkg::R_OPS][gv_reg_pkg::OPS_AFF1_LOCAL_LSB];
-  assign blend_en     = cfg_q[gv_reg_pkg::R_OPS][gv_reg_pkg::OPS_BLEND_LSB];
-  assign blend_local  = cfg_q[gv_reg_pkg::R_OPS][gv_reg_pkg::OPS_BLEND_LOCAL_LSB];
-  assign recon_pred   = cfg_q[gv_reg_pkg::R_OPS][gv_reg_pkg::OPS_RECON_PRED_LSB];
-  assign afrac        = cfg_q[gv_reg_pkg::R_FRAC][gv_reg_pkg::FRAC_AFFINE_LSB +: gv_reg_pkg::FRAC_AFFINE_W];
-  assign bfrac        = cfg_q[gv_reg_pkg::R_FRAC][gv_reg_pkg::FRAC_BLEND_LSB +: gv_reg_pkg::FRAC_BLEND_W];
-  assign gshift       = cfg_q[gv_reg_pkg::R_FRAC][gv_reg_pkg::FRAC_GSHIFT_LSB +: gv_reg_pkg::FRAC_GSHIFT_W];
-  assign count0       = cfg_q[gv_reg_pkg::R_COUNTS][gv_reg_pkg::COUNTS_AFF0_LSB +: gv_reg_pkg::COUNTS_AFF0_W];
-  assign count1       = cfg_q[gv_reg_pkg::R_COUNTS][gv_reg_pkg::COUNTS_AFF1_LSB +: gv_reg_pkg::COUNTS_AFF1_W];
-  assign bcount       = cfg_q[gv_reg_pkg::R_BCOUNT][gv_reg_pkg::BCOUNT_COUNT_LSB +: gv_reg_pkg::BCOUNT_COUNT_W];
-  assign plane        = cfg_q[gv_reg_pkg::R_PLANE];
-  assign cplane       = cfg_q[gv_reg_pkg::R_CPLANE];
-  assign stitch_count = cfg_q[gv_reg_pkg::R_STITCH_COUNT][IdxBits-1:0];
+  assign m            = cfg.grid.m;
+  assign levels       = cfg.grid.levels;
+  assign filter       = cfg.grid.filter;
+  assign bit_depth    = cfg.grid.bit_depth;
+  assign aff0_en      = cfg.ops.aff0;
+  assign aff0_local   = cfg.ops.aff0_local;
+  assign aff1_en      = cfg.ops.aff1;
+  assign aff1_local   = cfg.ops.aff1_local;
+  assign blend_en     = cfg.ops.blend;
+  assign blend_local  = cfg.ops.blend_local;
+  assign recon_pred   = cfg.ops.recon_pred;
+  assign afrac        = cfg.frac.affine;
+  assign bfrac        = cfg.frac.blend;
+  assign gshift       = cfg.frac.gshift;
+  assign count0       = cfg.counts.aff0;
+  assign count1       = cfg.counts.aff1;
+  assign bcount       = cfg.bcount.count;
+  assign plane        = cfg.plane;
+  assign cplane       = cfg.cplane;
+  assign stitch_count = cfg.stitch_count[IdxBits-1:0];
 
-  logic [2*LenBits-1:0] area;  // m^2 samples per plane
-  assign area = m * m;
-
-  // Validation at START: one ERROR bit per rule.
-  logic [gv_reg_pkg::NumErrors-1:0] check;
-  always_comb begin
-    logic [LenBits-1:0] mm1, low;
-    logic [31:0] addr_or;
-    mm1 = m - 1'b1;
-    low = (LenBits'(1) << levels) - 1'b1;
-    check = '0;
-    if (m < LenBits'(2) || m > LenBits'(MaxGrid) || cfg_q[gv_reg_pkg::R_GRID][15:LenBits] != '0 || levels > 4'd12 ||
-        (levels != 4'd0 && ((mm1 & low) != '0 || (mm1 >> levels) == '0)))
-      check[gv_reg_pkg::E_GRID] = 1'b1;
-    if (filter == 2'd3 || bit_depth < 5'd8 || bit_depth > 5'd16) check[gv_reg_pkg::E_FORMAT] = 1'b1;
-    if (((aff0_en || aff1_en) && (afrac < 5'd8 || afrac > 5'd24)) ||
-        (blend_en && (bfrac < 5'd6 || bfrac > 5'd16 || gshift > bfrac)))
-      check[gv_reg_pkg::E_FRAC] = 1'b1;
-    if ((aff0_en && (count0 == '0 || count0 > 9'((1 << PatchBits)))) ||
-        (aff1_en && (count1 == '0 || count1 > 9'((1 << PatchBits)))) ||
-        (blend_en && (bcount == '0 || bcount > 9'((1 << PatchBits)))) ||
-        cfg_q[gv_reg_pkg::R_STITCH_COUNT][31:IdxBits] != '0)
-      check[gv_reg_pkg::E_COUNT] = 1'b1;
-    addr_or = '0;
-    for (int r = 0; r < gv_reg_pkg::NumRegs; r++) if (gv_reg_pkg::AddrRegs[r]) addr_or = addr_or | cfg_q[r];
-    if (addr_or[2:0] != 3'd0) check[gv_reg_pkg::E_ALIGN] = 1'b1;
-    if (plane < 32'(area) * 2 || cplane < 32'(area) * 4) check[gv_reg_pkg::E_STRIDE] = 1'b1;
-  end
-
-  logic start, reg_cfg;  // reg_cfg: the port addresses a configuration register
-  assign reg_cfg = reg_addr_i[7] == 1'b0 && gv_reg_pkg::CfgRegs[reg_addr_i[6:2]];
-  assign start = reg_we_i && reg_addr_i[7:2] == 6'(gv_reg_pkg::R_CTRL) && reg_wdata_i[0];
-  assign busy  = step_q != S_IDLE;
-
-  always_ff @(posedge clk_i or negedge rst_ni) begin
-    if (!rst_ni) begin
-      for (int r = 0; r < gv_reg_pkg::NumRegs; r++) cfg_q[r] <= '0;
-    end else if (reg_we_i && !busy && reg_cfg) begin
-      cfg_q[reg_addr_i[6:2]] <= reg_wdata_i;
-    end
-  end
-
-  always_comb begin
-    unique case (reg_addr_i[7:2])
-      6'(gv_reg_pkg::R_STATUS): begin
-        reg_rdata_o = '0;
-        reg_rdata_o[gv_reg_pkg::STATUS_BUSY_LSB]  = busy;
-        reg_rdata_o[gv_reg_pkg::STATUS_DONE_LSB]  = done_q;
-        reg_rdata_o[gv_reg_pkg::STATUS_ERROR_LSB] = err_q != '0;
-        reg_rdata_o[gv_reg_pkg::STATUS_STEP_LSB +: gv_reg_pkg::STATUS_STEP_W] = step_q;
-      end
-      6'(gv_reg_pkg::R_CYCLES):     reg_rdata_o = cyc_q;
-      6'(gv_reg_pkg::R_CYC_PRED):   reg_rdata_o = cyc_pred_q;
-      6'(gv_reg_pkg::R_CYC_IDWT):   reg_rdata_o = cyc_idwt_q;
-      6'(gv_reg_pkg::R_CYC_STITCH): reg_rdata_o = cyc_stitch_q;
-      6'(gv_reg_pkg::R_ERROR):      reg_rdata_o = 32'(err_q);
-      6'(gv_reg_pkg::R_ID):         reg_rdata_o = gv_reg_pkg::CORE_ID;
-      default:          reg_rdata_o = reg_cfg ? cfg_q[reg_addr_i[6:2]] : 32'd0;
-    endcase
-  end
+  assign busy = step_q != S_IDLE;
+  gv_core_regs #(.MaxGrid(MaxGrid), .PatchBits(PatchBits)) u_regs (
+    .clk_i, .rst_ni, .reg_we_i, .reg_addr_i, .reg_wdata_i, .reg_rdata_o,
+    .busy_i(busy), .done_i(done_q), .err_i(err_q), .step_i(step_q),
+    .cyc_i(cyc_q), .cyc_pred_i(cyc_pred_q), .cyc_idwt_i(cyc_idwt_q), .cyc_stitch_i(cyc_stitch_q),
+    .cfg_o(cfg), .area_o(area), .check_o(check), .start_o(start), .busy_write_o(busy_write)
+  );
   assign irq_o = done_q;
 
   // ------------------------------------------------------------------------------------------
@@ -205,13 +155,13 @@ module gv_core #(
     plane_off = c == 2'd0 ? 32'd0 : (c == 2'd1 ? stride : stride << 1);
   endfunction
   logic [31:0] coef_base, pred_base, rec_base, tab_base, dst_base;
-  assign coef_base = cfg_q[gv_reg_pkg::R_COEF] + plane_off(chan_q, cplane);
-  assign pred_base = cfg_q[gv_reg_pkg::R_PRED] + plane_off(chan_q, plane);
-  assign rec_base  = cfg_q[gv_reg_pkg::R_REC] + plane_off(chan_q, plane);
-  assign tab_base  = step_q == S_LOAD0 ? cfg_q[gv_reg_pkg::R_AFF0_TAB]
-                   : (step_q == S_LOAD1 ? cfg_q[gv_reg_pkg::R_AFF1_TAB] : cfg_q[gv_reg_pkg::R_BLEND_TAB]);
-  assign dst_base  = step_q == S_AFF0 ? cfg_q[gv_reg_pkg::R_AFF0_DST]
-                   : (step_q == S_AFF1 ? cfg_q[gv_reg_pkg::R_AFF1_DST] : cfg_q[gv_reg_pkg::R_BLEND_DST]);
+  assign coef_base = cfg.coef + plane_off(chan_q, cplane);
+  assign pred_base = cfg.pred + plane_off(chan_q, plane);
+  assign rec_base  = cfg.rec + plane_off(chan_q, plane);
+  assign tab_base  = step_q == S_LOAD0 ? cfg.aff0_tab
+                   : (step_q == S_LOAD1 ? cfg.aff1_tab : cfg.blend_tab);
+  assign dst_base  = step_q == S_AFF0 ? cfg.aff0_dst
+                   : (step_q == S_AFF1 ? cfg.aff1_dst : cfg.blend_dst);
 
   logic is_load, is_map, is_blend;
   assign is_load  = step_q == S_LOAD0 || step_q == S_LOAD1 || step_q == S_LOADB;
@@ -403,8 +353,8 @@ module gv_core #(
   assign entry_index = entry[gv_reg_pkg::MEMBER_INDEX_LSB +: IdxBits];
   assign entry_size  = entry[SizeAt +: SizeW];
   assign entry_last  = entry[gv_reg_pkg::MEMBER_LAST_LSB];
-  logic unused_bits;  // byte offsets within a register, reserved entry bits
-  assign unused_bits = ^{reg_addr_i[1:0], entry[gv_reg_pkg::MEMBER_LAST_LSB-1:SizeAt+SizeW]};
+  logic unused_bits;  // reserved entry bits, area bits beyond a sample index
+  assign unused_bits = ^{entry[gv_reg_pkg::MEMBER_LAST_LSB-1:SizeAt+SizeW], area[2*LenBits-1:IdxBits+1]};
   fifo_sync #(.Width(IdxBits), .Depth(32)) u_members (
     .clk_i, .rst_ni, .clr_i(flush_q),
     .push_i(step_q == S_STITCH && a_fire), .data_i(entry_index),
@@ -432,8 +382,8 @@ module gv_core #(
     a_req_tag   = '0;
     entry_valid = step_q == S_STITCH && !b_empty && !ga_done_q && !init_q;
     c = ga_j_q >= 3'd3 ? 2'(ga_j_q - 3'd3) : ga_j_q[1:0];
-    if (is_blend) src = ga_j_q >= 3'd3 ? cfg_q[gv_reg_pkg::R_BLEND_SRC1] : cfg_q[gv_reg_pkg::R_BLEND_SRC0];
-    else src = step_q == S_AFF0 ? cfg_q[gv_reg_pkg::R_AFF0_SRC] : cfg_q[gv_reg_pkg::R_AFF1_SRC];
+    if (is_blend) src = ga_j_q >= 3'd3 ? cfg.blend_src1 : cfg.blend_src0;
+    else src = step_q == S_AFF0 ? cfg.aff0_src : cfg.aff1_src;
     if (!init_q && !ga_done_q) begin
       if (is_load) begin
         a_req_valid = 1'b1;
@@ -441,7 +391,7 @@ module gv_core #(
       end else if (is_map) begin
         a_req_valid = 1'b1;
         if (ga_j_q == 3'd7) begin
-          a_req_addr = cfg_q[gv_reg_pkg::R_WEIGHTS] + 32'({ga_i_q, 3'b000});
+          a_req_addr = cfg.weights + 32'({ga_i_q, 3'b000});
           a_req_tag  = 8'd7;
         end else begin
           a_req_addr = src + plane_off(c, plane) + 32'({ga_i_q[IdxBits-1:2], 3'b000});
@@ -473,7 +423,7 @@ module gv_core #(
         b_req_addr  = pred_base + 32'({gb_w_q, 3'b000});
       end else if (step_q == S_STITCH) begin
         b_req_valid = 1'b1;
-        b_req_addr  = cfg_q[gv_reg_pkg::R_STITCH_LIST] + 32'({gb_w_q, 3'b000});
+        b_req_addr  = cfg.stitch_list + 32'({gb_w_q, 3'b000});
       end
     end
   end
@@ -649,7 +599,7 @@ module gv_core #(
         else if (step_q == S_STITCH) cyc_stitch_q <= cyc_stitch_q + 1'b1;
         else if (step_q != S_ABORT) cyc_pred_q <= cyc_pred_q + 1'b1;
       end
-      if (reg_we_i && busy) err_q[gv_reg_pkg::E_BUSY] <= 1'b1;  // refused: the frame's configuration is in use
+      if (busy_write) err_q[gv_reg_pkg::E_BUSY] <= 1'b1;  // refused: the frame's configuration is in use
       if (start && !busy) begin
         err_q  <= check;
         done_q <= 1'b0;

@@ -99,6 +99,72 @@ package gv_reg_pkg;
     STEP_ABORT = 4'd9  // draining after an aborted frame
   } step_e;
 
+  // The configuration registers, CFG_FIRST .. CFG_LAST by word index, as one packed struct:
+  // cfg_t'(words[32 * (CFG_LAST + 1) - 1 : 32 * CFG_FIRST]).
+  localparam int unsigned CFG_FIRST = 2, CFG_LAST = 24;
+  typedef struct packed {
+    logic [2:0] rsvd_31_29;
+    logic [4:0] bit_depth;
+    logic [1:0] rsvd_23_22;
+    logic [1:0] filter;
+    logic [3:0] levels;
+    logic [2:0] rsvd_15_13;
+    logic [12:0] m;
+  } grid_t;
+  typedef struct packed {
+    logic [24:0] rsvd_31_7;
+    logic recon_pred;
+    logic blend_local;
+    logic blend;
+    logic aff1_local;
+    logic aff1;
+    logic aff0_local;
+    logic aff0;
+  } ops_t;
+  typedef struct packed {
+    logic [10:0] rsvd_31_21;
+    logic [4:0] gshift;
+    logic [2:0] rsvd_15_13;
+    logic [4:0] blend;
+    logic [2:0] rsvd_7_5;
+    logic [4:0] affine;
+  } frac_t;
+  typedef struct packed {
+    logic [6:0] rsvd_31_25;
+    logic [8:0] aff1;
+    logic [6:0] rsvd_15_9;
+    logic [8:0] aff0;
+  } counts_t;
+  typedef struct packed {
+    logic [22:0] rsvd_31_9;
+    logic [8:0] count;
+  } bcount_t;
+  typedef struct packed {
+    logic [31:0] stitch_count;
+    logic [31:0] stitch_list;
+    logic [31:0] rec;
+    logic [31:0] pred;
+    logic [31:0] coef;
+    logic [31:0] weights;
+    logic [31:0] blend_tab;
+    logic [31:0] blend_dst;
+    logic [31:0] blend_src1;
+    logic [31:0] blend_src0;
+    logic [31:0] aff1_tab;
+    logic [31:0] aff1_dst;
+    logic [31:0] aff1_src;
+    logic [31:0] aff0_tab;
+    logic [31:0] aff0_dst;
+    logic [31:0] aff0_src;
+    logic [31:0] cplane;
+    logic [31:0] plane;
+    bcount_t bcount;
+    counts_t counts;
+    frac_t frac;
+    ops_t ops;
+    grid_t grid;
+  } cfg_t;
+
   // Buffer word formats: <FORMAT>_<FIELD> at bits [_LSB +: _W].
   localparam int unsigned WEIGHT_BITS = 64;  // weight table
   localparam int unsigned WEIGHT_PATCH0_LSB = 0, WEIGHT_PATCH0_W = 8;

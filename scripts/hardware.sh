@@ -68,9 +68,9 @@ for k in idwt affine blend stitch gv_core core; do
   case $k in
     blend|affine) F="read_verilog -sv rtl/$k.sv rtl/patch_mix.sv"; P="chparam -set PatchBits 4 $k;" ;;
     idwt) F="read_verilog -sv rtl/$k.sv"; P="chparam -set LenBits 13 $k;" ;;
-    gv_core) F="read_verilog -sv rtl/gv_reg_pkg.sv rtl/gv_core.sv rtl/fifo_sync.sv; read_verilog -sv -lib rtl/affine.sv rtl/blend.sv rtl/idwt.sv rtl/stitch.sv"
+    gv_core) F="read_verilog -sv -Irtl rtl/gv_reg_pkg.sv rtl/gv_core.sv rtl/gv_core_regs.sv rtl/fifo_sync.sv; read_verilog -sv -lib rtl/affine.sv rtl/blend.sv rtl/idwt.sv rtl/stitch.sv"
              P="chparam -set PatchBits 4 $k;" ;;
-    core) F="read_verilog -sv rtl/gv_reg_pkg.sv rtl/gv_core.sv rtl/fifo_sync.sv rtl/affine.sv rtl/blend.sv rtl/patch_mix.sv rtl/idwt.sv rtl/stitch.sv"
+    core) F="read_verilog -sv -Irtl rtl/gv_reg_pkg.sv rtl/gv_core.sv rtl/gv_core_regs.sv rtl/fifo_sync.sv rtl/affine.sv rtl/blend.sv rtl/patch_mix.sv rtl/idwt.sv rtl/stitch.sv"
           P="chparam -set PatchBits 4 gv_core;" ;;
     *) F="read_verilog -sv rtl/$k.sv"; P="" ;;
   esac

@@ -84,6 +84,9 @@ def load(path):
             if used & mask:
                 raise DescriptionError(f"{path.name}: format {fm['name']}.{f['name']} overlaps another field")
             used |= mask
+    cfg_idx = sorted(r["index"] for r in d["registers"] if r.get("config"))
+    if cfg_idx != list(range(cfg_idx[0], cfg_idx[-1] + 1)):
+        raise DescriptionError(f"{path.name}: the configuration registers are not at consecutive offsets")
     last = max(r["index"] for r in d["registers"])
     d["num_regs"] = 1 << last.bit_length()
     return d
@@ -135,6 +138,33 @@ def gen_sv(d):
             out.append(f"    {name.upper()}_{v['name']} = {w}'d{v['value']}{comma}  // {v['text']}")
         out.append(f"  }} {name}_e;")
         out.append("")
+    # The configuration registers as one packed struct (the view gv_core_regs hands the core):
+    # a struct of fields per register that has fields, reserved gaps named rsvd_<msb>_<lsb>.
+    cfg = sorted((r for r in d["registers"] if r.get("config")), key=lambda r: r["index"])
+    out.append("  // The configuration registers, CFG_FIRST .. CFG_LAST by word index, as one packed struct:")
+    out.append("  // cfg_t'(words[32 * (CFG_LAST + 1) - 1 : 32 * CFG_FIRST]).")
+    out.append(f"  localparam int unsigned CFG_FIRST = {cfg[0]['index']}, CFG_LAST = {cfg[-1]['index']};")
+    for r in cfg:
+        if not r.get("fields"):
+            continue
+        out.append("  typedef struct packed {")
+        bit = d["width"] - 1
+        for f in sorted(r["fields"], key=lambda f: -f["lsb"]):
+            msb = f["lsb"] + f["width"] - 1
+            if bit > msb:
+                out.append(f"    logic [{bit - msb - 1}:0] rsvd_{bit}_{msb + 1};")
+            width = "" if f["width"] == 1 else f" [{f['width'] - 1}:0]"
+            out.append(f"    logic{width} {f['name'].lower()};")
+            bit = f["lsb"] - 1
+        if bit >= 0:
+            out.append(f"    logic [{bit}:0] rsvd_{bit}_0;")
+        out.append(f"  }} {r['name'].lower()}_t;")
+    out.append("  typedef struct packed {")
+    for r in reversed(cfg):
+        ty = f"{r['name'].lower()}_t" if r.get("fields") else "logic [31:0]"
+        out.append(f"    {ty} {r['name'].lower()};")
+    out.append("  } cfg_t;")
+    out.append("")
     out.append("  // Buffer word formats: <FORMAT>_<FIELD> at bits [_LSB +: _W].")
     for fm in d["formats"]:
         out.append(f"  localparam int unsigned {fm['name']}_BITS = {fm['width']};  // {fm['buffer']}")

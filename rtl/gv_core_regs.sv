@@ -1,0 +1,119 @@
+// The decoder core's register file and validation (docs/registers.md; names, offsets, fields and
+// the cfg_t view from gv_reg_pkg, generated from rtl/gv_core_regs.json): the configuration
+// registers, written only while the core is idle; the read mux over them and over the status the
+// sequencer reports; and, combinationally, the check START applies, one ERROR bit per rule.
+`include "gv_assert.svh"
+
+module gv_core_regs #(
+  parameter int unsigned MaxGrid = gv_reg_pkg::MaxGridDefault,
+  parameter int unsigned PatchBits = gv_reg_pkg::PatchBitsDefault,
+  localparam int unsigned NumErrors = gv_reg_pkg::NumErrors,
+  localparam int unsigned LenBits = gv_reg_pkg::GRID_M_W
+) (
+  input  logic                 clk_i,
+  input  logic                 rst_ni,
+  // The register port: writes at the clock edge, reads combinational.
+  input  logic                 reg_we_i,
+  input  logic [7:0]           reg_addr_i,
+  input  logic [31:0]          reg_wdata_i,
+  output logic [31:0]          reg_rdata_o,
+  // From the sequencer.
+  input  logic                 busy_i,
+  input  logic                 done_i,
+  input  logic [NumErrors-1:0] err_i,
+  input  gv_reg_pkg::step_e    step_i,
+  input  logic [31:0]          cyc_i,
+  input  logic [31:0]          cyc_pred_i,
+  input  logic [31:0]          cyc_idwt_i,
+  input  logic [31:0]          cyc_stitch_i,
+  // To the sequencer.
+  output gv_reg_pkg::cfg_t     cfg_o,         // the configuration registers, by name and field
+  output logic [2*LenBits-1:0] area_o,        // M^2
+  output logic [NumErrors-1:0] check_o,       // what START would find wrong
+  output logic                 start_o,       // CTRL.START written
+  output logic                 busy_write_o   // a register written while busy (refused)
+);
+
+  localparam int unsigned First = gv_reg_pkg::CFG_FIRST, Last = gv_reg_pkg::CFG_LAST;
+  localparam int unsigned CfgBits = 32 * (Last - First + 1);
+
+  // The configuration registers, word First at the bottom.
+  logic [CfgBits-1:0] cfg_q;
+  assign cfg_o = cfg_q;  // the struct's layout is the words', word First lowest
+
+  logic [5:0] word;
+  logic       reg_cfg;  // the port addresses a configuration register (bit 7: beyond the map)
+  assign word         = reg_addr_i[7:2];
+  assign reg_cfg      = reg_addr_i[7] == 1'b0 && gv_reg_pkg::CfgRegs[reg_addr_i[6:2]];
+  assign start_o      = reg_we_i && word == 6'(gv_reg_pkg::R_CTRL) && reg_wdata_i[gv_reg_pkg::CTRL_START_LSB];
+  assign busy_write_o = reg_we_i && busy_i;
+
+  logic [5:0] slot;  // the configuration word addressed, from 0
+  assign slot = word - 6'(First);
+
+  always_ff @(posedge clk_i or negedge rst_ni) begin
+    if (!rst_ni) begin
+      cfg_q <= '0;
+    end else if (reg_we_i && !busy_i && reg_cfg) begin
+      cfg_q[32*slot +: 32] <= reg_wdata_i;
+    end
+  end
+
+  always_comb begin
+    unique case (word)
+      6'(gv_reg_pkg::R_STATUS): begin
+        reg_rdata_o = '0;
+        reg_rdata_o[gv_reg_pkg::STATUS_BUSY_LSB]  = busy_i;
+        reg_rdata_o[gv_reg_pkg::STATUS_DONE_LSB]  = done_i;
+        reg_rdata_o[gv_reg_pkg::STATUS_ERROR_LSB] = err_i != '0;
+        reg_rdata_o[gv_reg_pkg::STATUS_STEP_LSB +: gv_reg_pkg::STATUS_STEP_W] = step_i;
+      end
+      6'(gv_reg_pkg::R_CYCLES):     reg_rdata_o = cyc_i;
+      6'(gv_reg_pkg::R_CYC_PRED):   reg_rdata_o = cyc_pred_i;
+      6'(gv_reg_pkg::R_CYC_IDWT):   reg_rdata_o = cyc_idwt_i;
+      6'(gv_reg_pkg::R_CYC_STITCH): reg_rdata_o = cyc_stitch_i;
+      6'(gv_reg_pkg::R_ERROR):      reg_rdata_o = 32'(err_i);
+      6'(gv_reg_pkg::R_ID):         reg_rdata_o = gv_reg_pkg::CORE_ID;
+      default:                      reg_rdata_o = reg_cfg ? cfg_q[32*slot +: 32] : 32'd0;
+    endcase
+  end
+
+  // One ERROR bit per rule (docs/registers.md, "ERROR bits").
+  gv_reg_pkg::cfg_t c;
+  logic [LenBits-1:0] mm1, low;
+  logic aff_en;
+  assign c      = cfg_o;
+  assign mm1    = c.grid.m - 1'b1;
+  assign low    = (LenBits'(1) << c.grid.levels) - 1'b1;
+  assign area_o = c.grid.m * c.grid.m;
+  assign aff_en = c.ops.aff0 || c.ops.aff1;
+  always_comb begin
+    logic [31:0] addr_or;
+    check_o = '0;
+    if (c.grid.m < LenBits'(2) || c.grid.m > LenBits'(MaxGrid) || c.grid.rsvd_15_13 != '0 ||
+        c.grid.levels > 4'(gv_reg_pkg::MaxLevels) ||
+        (c.grid.levels != 4'd0 && ((mm1 & low) != '0 || (mm1 >> c.grid.levels) == '0)))
+      check_o[gv_reg_pkg::E_GRID] = 1'b1;
+    if (c.grid.filter == 2'd3 || c.grid.bit_depth < 5'd8 || c.grid.bit_depth > 5'd16)
+      check_o[gv_reg_pkg::E_FORMAT] = 1'b1;
+    if ((aff_en && (c.frac.affine < 5'd8 || c.frac.affine > 5'd24)) ||
+        (c.ops.blend && (c.frac.blend < 5'd6 || c.frac.blend > 5'd16 || c.frac.gshift > c.frac.blend)))
+      check_o[gv_reg_pkg::E_FRAC] = 1'b1;
+    if ((c.ops.aff0 && (c.counts.aff0 == '0 || c.counts.aff0 > 9'((1 << PatchBits)))) ||
+        (c.ops.aff1 && (c.counts.aff1 == '0 || c.counts.aff1 > 9'((1 << PatchBits)))) ||
+        (c.ops.blend && (c.bcount.count == '0 || c.bcount.count > 9'((1 << PatchBits)))) ||
+        c.stitch_count[31:gv_reg_pkg::StitchCountBits] != '0)
+      check_o[gv_reg_pkg::E_COUNT] = 1'b1;
+    addr_or = '0;
+    for (int r = First; r <= Last; r++) if (gv_reg_pkg::AddrRegs[r]) addr_or = addr_or | cfg_q[32*(r-First) +: 32];
+    if (addr_or[2:0] != 3'd0) check_o[gv_reg_pkg::E_ALIGN] = 1'b1;
+    if (c.plane < 32'(area_o) * 2 || c.cplane < 32'(area_o) * 4) check_o[gv_reg_pkg::E_STRIDE] = 1'b1;
+  end
+
+  logic unused_bits;  // byte offsets within a register; the address registers are checked as words
+  assign unused_bits = ^{reg_addr_i[1:0], c};
+
+  // The configuration is what was written, and holds while a frame runs.
+  `GV_ASSERT_NEXT(ConfigHeldWhileBusy, busy_i, cfg_q == $past(cfg_q))
+
+endmodule
