@@ -48,8 +48,12 @@ module gv_core #(
 
   localparam int unsigned SampleWidth = 16;   // B <= 16
   localparam int unsigned CoefWidth = 24;     // B + 8, the idwt datapath (§5.3)
-  localparam int unsigned LenBits = gv_reg_pkg::GRID_M_W;
-  localparam int unsigned IdxBits = gv_reg_pkg::MEMBER_INDEX_W;  // sample index within a plane: grids up to 1023^2
+  // Widths from the parameters: a grid side, and an index that holds a sample of the largest
+  // plane and a word of the largest coefficient table (12 words per patch).
+  localparam int unsigned LenBits = $clog2(MaxGrid + 1);
+  localparam int unsigned SampleIdxBits = $clog2(MaxGrid * MaxGrid + 1);
+  localparam int unsigned TableIdxBits = $clog2(gv_reg_pkg::AffineWordsPerPatch * (1 << PatchBits) + 1);
+  localparam int unsigned IdxBits = SampleIdxBits > TableIdxBits ? SampleIdxBits : TableIdxBits;
   localparam int unsigned CntBits = $clog2(RspDepth) + 2;
 
   // ------------------------------------------------------------------------------------------
@@ -65,7 +69,9 @@ module gv_core #(
                     S_STITCH = gv_reg_pkg::STEP_STITCH, S_ABORT = gv_reg_pkg::STEP_ABORT;
 
   gv_reg_pkg::cfg_t                 cfg;     // the configuration registers (gv_core_regs)
-  logic [2*LenBits-1:0]             area;    // m^2 samples per plane
+  logic [2*gv_reg_pkg::GRID_M_W-1:0] area_all;  // m^2 samples per plane
+  logic [IdxBits-1:0]               area;      // the same (START checked m <= MaxGrid)
+  assign area = area_all[IdxBits-1:0];
   logic [gv_reg_pkg::NumErrors-1:0] check;   // what START finds wrong with the configuration
   logic                             start, busy_write;
   step_e       step_q;
@@ -83,7 +89,7 @@ module gv_core #(
   logic [8:0]         count0, count1, bcount;
   logic [31:0]        plane, cplane;
   logic [IdxBits-1:0] stitch_count;
-  assign m            = cfg.grid.m;
+  assign m            = cfg.grid.m[LenBits-1:0];  // START checked m <= MaxGrid
   assign levels       = cfg.grid.levels;
   assign filter       = cfg.grid.filter;
   assign bit_depth    = cfg.grid.bit_depth;
@@ -109,7 +115,7 @@ module gv_core #(
     .clk_i, .rst_ni, .reg_we_i, .reg_addr_i, .reg_wdata_i, .reg_rdata_o,
     .busy_i(busy), .done_i(done_q), .err_i(err_q), .step_i(step_q),
     .cyc_i(cyc_q), .cyc_pred_i(cyc_pred_q), .cyc_idwt_i(cyc_idwt_q), .cyc_stitch_i(cyc_stitch_q),
-    .cfg_o(cfg), .area_o(area), .check_o(check), .start_o(start), .busy_write_o(busy_write)
+    .cfg_o(cfg), .area_o(area_all), .check_o(check), .start_o(start), .busy_write_o(busy_write)
   );
   assign irq_o = done_q;
 
@@ -354,7 +360,8 @@ module gv_core #(
   assign entry_size  = entry[SizeAt +: SizeW];
   assign entry_last  = entry[gv_reg_pkg::MEMBER_LAST_LSB];
   logic unused_bits;  // reserved entry bits, area bits beyond a sample index
-  assign unused_bits = ^{entry[gv_reg_pkg::MEMBER_LAST_LSB-1:SizeAt+SizeW], area[2*LenBits-1:IdxBits+1]};
+  assign unused_bits = ^{entry[gv_reg_pkg::MEMBER_LAST_LSB-1:SizeAt+SizeW], area_all[2*gv_reg_pkg::GRID_M_W-1:IdxBits],
+                         cfg.grid.m[gv_reg_pkg::GRID_M_W-1:LenBits], cfg.stitch_count[31:IdxBits]};
   fifo_sync #(.Width(IdxBits), .Depth(32)) u_members (
     .clk_i, .rst_ni, .clr_i(flush_q),
     .push_i(step_q == S_STITCH && a_fire), .data_i(entry_index),
@@ -401,7 +408,7 @@ module gv_core #(
         a_req_valid = 1'b1;
         if (final_pass) begin  // whole words of the plane, in raster order
           a_req_addr = coef_base + 32'({ga_i_q, 3'b000});
-          a_req_tag  = {6'd0, {ga_i_q, 1'b1} < (IdxBits+1)'(area), 1'b0};
+          a_req_tag  = {6'd0, {ga_i_q, 1'b1} < {1'b0, area}, 1'b0};
         end else begin
           a_req_addr = coef_base + 32'({ga_pos[IdxBits-1:1], 3'b000});
           a_req_tag  = {7'd0, ga_pos[0]};
@@ -437,6 +444,8 @@ module gv_core #(
     if (step_q == S_STITCH && a_fire) begin
       if (entry_last) list_bad = entry_size != grp_q + 5'd1 || entry_size < 5'd2;
       else list_bad = grp_q == 5'd15 || se_q == stitch_count - 1'b1;
+      if (entry[gv_reg_pkg::MEMBER_INDEX_LSB +: gv_reg_pkg::MEMBER_INDEX_W] >= gv_reg_pkg::MEMBER_INDEX_W'(area))
+        list_bad = 1'b1;  // a member outside the plane
     end
   end
 

@@ -102,7 +102,7 @@ module gv_core_regs #(
     if ((c.ops.aff0 && (c.counts.aff0 == '0 || c.counts.aff0 > 9'((1 << PatchBits)))) ||
         (c.ops.aff1 && (c.counts.aff1 == '0 || c.counts.aff1 > 9'((1 << PatchBits)))) ||
         (c.ops.blend && (c.bcount.count == '0 || c.bcount.count > 9'((1 << PatchBits)))) ||
-        c.stitch_count[31:gv_reg_pkg::StitchCountBits] != '0)
+        c.stitch_count[31:gv_reg_pkg::StitchCountBits] != '0 || c.stitch_count > 32'(area_o))
       check_o[gv_reg_pkg::E_COUNT] = 1'b1;
     addr_or = '0;
     for (int r = First; r <= Last; r++) if (gv_reg_pkg::AddrRegs[r]) addr_or = addr_or | cfg_q[32*(r-First) +: 32];

@@ -111,6 +111,17 @@ if(GV_BUILD_RTL)
       set_tests_properties(${target} PROPERTIES LABELS mutation TIMEOUT 600)
     endfunction()
     gv_mutant_runner(mutant_control gv_core_sim none)  # the real core: every stream matches
+    # The core configured for grids up to 65 (the UP5K's): derived widths, the same streams.
+    add_library(gv_core_sim_grid65 STATIC ${PROJECT_SOURCE_DIR}/rtl/sim/core_sim.cpp
+                ${PROJECT_SOURCE_DIR}/rtl/sim/stimulus.cpp)
+    verilate(gv_core_sim_grid65 SOURCES ${GV_CORE_SV} TOP_MODULE gv_core PREFIX Vgv_core
+             INCLUDE_DIRS ${PROJECT_SOURCE_DIR}/rtl
+             VERILATOR_ARGS -Wall --assert -x-assign unique -x-initial unique -GMaxGrid=65)
+    target_link_libraries(gv_core_sim_grid65 PUBLIC gv_firmware gv_host)
+    target_include_directories(gv_core_sim_grid65 PUBLIC ${PROJECT_SOURCE_DIR})
+    target_compile_options(gv_core_sim_grid65 PRIVATE -Wno-unused-parameter -Wno-format -Wno-pedantic)
+    gv_mutant_runner(core_grid65 gv_core_sim_grid65 none)
+    set_tests_properties(core_grid65 PROPERTIES LABELS cosim)
     foreach(line IN LISTS mutant_lines)
       if(line STREQUAL "")
         continue()

@@ -195,6 +195,7 @@ TEST(CoreCosim, BadRegisterWritesAreRefused) {
       {fw::kCoef, 0x104, fw::kErrAlign},
       {fw::kPlane, 96, fw::kErrStride},
       {fw::kStitchCount, 1u << fw::kStitchCountBits, fw::kErrCount},
+      {fw::kStitchCount, 17 * 17 + 1, fw::kErrCount},  // more members than samples
   };
   for (const Bad& b : bad) {
     program(good);
@@ -220,10 +221,13 @@ TEST(CoreCosim, BadRegisterWritesAreRefused) {
   EXPECT_EQ(s.read_reg(fw::kGrid), good) << "a write while busy must not land";
   EXPECT_EQ(s.read_reg(fw::kError), fw::kErrBusy);
   EXPECT_EQ(f::kStatusDone.get(s.read_reg(fw::kStatus)), 1u);
-  // A member list whose group never closes, and one whose count disagrees: aborted, no hang.
+  // Malformed member lists: the frame is aborted, without a hang.
   uint32_t* list = reinterpret_cast<uint32_t*>(s.mem() + 0x8000);
-  const uint32_t lists[2][3] = {
-      {1, 2, 3}, {1, 2, static_cast<uint32_t>(f::kMemberLast.put(1) | f::kMemberSize.put(5) | f::kMemberIndex.put(3))}};
+  auto last = [&](uint32_t size, uint32_t index) {
+    return static_cast<uint32_t>(f::kMemberLast.put(1) | f::kMemberSize.put(size) | f::kMemberIndex.put(index));
+  };
+  // A group that never closes, one whose size disagrees, one with a member beyond the 17x17 plane.
+  const uint32_t lists[3][3] = {{1, 2, 3}, {1, 2, last(5, 3)}, {1, 2, last(3, 17 * 17)}};
   for (const auto& l : lists) {
     for (int k = 0; k < 3; ++k) list[k] = l[k];
     program(good);

@@ -1,6 +1,6 @@
 // The mutation check's runner: decodes the co-simulation streams through the core it is linked
-// with (a mutant of rtl/, planted by scripts/mutate.py, or the real core as the control) in
-// lockstep with the model, until the first mismatch.
+// with (a mutant of rtl/, planted by scripts/mutate.py; the real core as the control; the core in
+// another configuration) in lockstep with the model, until the first mismatch.
 //
 //   mutant_run --expect KERNEL [--streams vectors|stress|all]
 //
@@ -60,11 +60,13 @@ int main(int argc, char** argv) {
   }
   if (streams != "vectors") {
     uint32_t k = 0;
-    for (const Filter f : {Filter::kLeGall53, Filter::kDD97, Filter::kDD137}) {
-      const uint32_t seed = 100 + offset + k++;
-      all.push_back({"stress filter " + std::to_string(static_cast<int>(f)) + " seed " + std::to_string(seed),
-                     sim::stress_stream(33, f, seed), {2, 0.7, 0.8, seed}});
-    }
+    for (const int n : {33, 65})
+      for (const Filter f : {Filter::kLeGall53, Filter::kDD97, Filter::kDD137}) {
+        const uint32_t seed = 100 + offset + k++;
+        all.push_back({"stress " + std::to_string(n) + "x" + std::to_string(n) + " filter " +
+                           std::to_string(static_cast<int>(f)) + " seed " + std::to_string(seed),
+                       sim::stress_stream(n, f, seed), {2, 0.7, 0.8, seed}});
+      }
   }
 
   for (const Stream& s : all) {
