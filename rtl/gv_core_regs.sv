@@ -51,12 +51,21 @@ module gv_core_regs #(
   logic [5:0] slot;  // the configuration word addressed, from 0
   assign slot = word - 6'(First);
 
-  always_ff @(posedge clk_i or negedge rst_ni) begin
-    if (!rst_ni) begin
-      cfg_q <= '0;
-    end else if (reg_we_i && !busy_i && reg_cfg) begin
-      cfg_q[32*slot +: 32] <= reg_wdata_i;
+  // One enable per word (a decoder, not a shifter over all of cfg_q).
+  for (genvar r = 0; r < Last - First + 1; r++) begin : g_word
+    always_ff @(posedge clk_i or negedge rst_ni) begin
+      if (!rst_ni) begin
+        cfg_q[32*r +: 32] <= '0;
+      end else if (reg_we_i && !busy_i && reg_cfg && slot == 6'(r)) begin
+        cfg_q[32*r +: 32] <= reg_wdata_i;
+      end
     end
+  end
+
+  logic [31:0] cfg_word;  // the configuration word addressed, for reads
+  always_comb begin
+    cfg_word = '0;
+    for (int r = 0; r < Last - First + 1; r++) if (slot == 6'(r)) cfg_word = cfg_q[32*r +: 32];
   end
 
   always_comb begin
@@ -74,7 +83,7 @@ module gv_core_regs #(
       6'(gv_reg_pkg::R_CYC_STITCH): reg_rdata_o = cyc_stitch_i;
       6'(gv_reg_pkg::R_ERROR):      reg_rdata_o = 32'(err_i);
       6'(gv_reg_pkg::R_ID):         reg_rdata_o = gv_reg_pkg::CORE_ID;
-      default:                      reg_rdata_o = reg_cfg ? cfg_q[32*slot +: 32] : 32'd0;
+      default:                      reg_rdata_o = reg_cfg ? cfg_word : 32'd0;
     endcase
   end
 
