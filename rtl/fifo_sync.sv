@@ -6,7 +6,11 @@
 
 module fifo_sync #(
   parameter int unsigned Width = 8,
-  parameter int unsigned Depth = 8
+  parameter int unsigned Depth = 8,
+  // 0: the entries in flip-flops, read combinationally. 1: in a memory read synchronously, which
+  // Yosys maps to iCE40 EBR: the head is read one clock ahead (the entry after a pop), and a
+  // push into the slot being read is forwarded. Same ports, same behaviour.
+  parameter bit Ram = 1'b0
 ) (
   input  logic                   clk_i,
   input  logic                   rst_ni,
@@ -26,7 +30,6 @@ module fifo_sync #(
   logic [PtrWidth-1:0] rd_q, wr_q;
   logic [PtrWidth:0]   cnt_q;
 
-  assign data_o  = mem_q[rd_q];
   assign empty_o = cnt_q == '0;
   assign full_o  = cnt_q == (PtrWidth+1)'(Depth);
   assign count_o = cnt_q;
@@ -50,6 +53,22 @@ module fifo_sync #(
 
   always_ff @(posedge clk_i) begin
     if (push_i) mem_q[wr_q] <= data_i;
+  end
+
+  if (Ram) begin : g_ram
+    logic [PtrWidth-1:0] next_rd;   // the head's slot after this clock
+    logic [Width-1:0]    head_q;    // mem_q[next_rd] as the clock edge found it
+    logic [Width-1:0]    fwd_q;     // data_i, when it was pushed into that slot
+    logic                fwd_sel_q;
+    assign next_rd = rd_q + PtrWidth'(pop_i && !clr_i);
+    always_ff @(posedge clk_i) begin
+      head_q    <= mem_q[clr_i ? '0 : next_rd];
+      fwd_q     <= data_i;
+      fwd_sel_q <= push_i && wr_q == (clr_i ? '0 : next_rd);
+    end
+    assign data_o = fwd_sel_q ? fwd_q : head_q;
+  end else begin : g_regs
+    assign data_o = mem_q[rd_q];
   end
 
   // The caller's side of the contract.

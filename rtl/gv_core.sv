@@ -362,7 +362,7 @@ module gv_core #(
   logic unused_bits;  // reserved entry bits, area bits beyond a sample index
   assign unused_bits = ^{entry[gv_reg_pkg::MEMBER_LAST_LSB-1:SizeAt+SizeW], area_all[2*gv_reg_pkg::GRID_M_W-1:IdxBits],
                          cfg.grid.m[gv_reg_pkg::GRID_M_W-1:LenBits], cfg.stitch_count[31:IdxBits]};
-  fifo_sync #(.Width(IdxBits), .Depth(32)) u_members (
+  fifo_sync #(.Width(IdxBits), .Depth(32), .Ram(1'b1)) u_members (
     .clk_i, .rst_ni, .clr_i(flush_q),
     .push_i(step_q == S_STITCH && a_fire), .data_i(entry_index),
     .pop_i(mem_pop), .data_o(mem_head), .empty_o(mem_empty), .full_o(mem_full), .count_o(unused_mem_count)

@@ -159,7 +159,13 @@ if(GV_BUILD_RTL)
   find_program(GV_YOSYS yosys REQUIRED)
   find_program(GV_SMTBMC yosys-smtbmc REQUIRED)
   find_program(GV_Z3 z3 REQUIRED)
+  # gv_formal(top depth cover_depth file.sv ...): the harness rtl/formal/<top>.sv over those
+  # files; GV_FORMAL_PARAMS (Name=value;...) and GV_FORMAL_TAG set parameters and name the test.
   function(gv_formal top depth cover_depth)
+    set(tag ${top})
+    if(GV_FORMAL_TAG)
+      set(tag ${GV_FORMAL_TAG})
+    endif()
     set(srcs)
     foreach(f ${ARGN})
       list(APPEND srcs ${PROJECT_SOURCE_DIR}/rtl/${f})
@@ -173,14 +179,20 @@ if(GV_BUILD_RTL)
       if(d EQUAL 0)
         continue()
       endif()
-      add_test(NAME formal_${top}_${mode} COMMAND ${CMAKE_COMMAND} -DTOP=${top} "-DSOURCES=${srcs}"
+      add_test(NAME formal_${tag}_${mode} COMMAND ${CMAKE_COMMAND} -DTOP=${top} -DTAG=${tag} "-DSOURCES=${srcs}"
+               "-DPARAMS=${GV_FORMAL_PARAMS}"
                "-DINCLUDES=${PROJECT_SOURCE_DIR}/rtl;${PROJECT_SOURCE_DIR}/rtl/formal" -DDEPTH=${d} -DMODE=${mode}
                -DOUT=${CMAKE_CURRENT_BINARY_DIR}/formal/${mode} -DYOSYS=${GV_YOSYS} -DSMTBMC=${GV_SMTBMC}
                -P ${CMAKE_CURRENT_SOURCE_DIR}/formal.cmake)
-      set_tests_properties(formal_${top}_${mode} PROPERTIES LABELS formal TIMEOUT 900)
+      set_tests_properties(formal_${tag}_${mode} PROPERTIES LABELS formal TIMEOUT 900)
     endforeach()
   endfunction()
   gv_formal(fifo_sync_fv 16 0 fifo_sync.sv)
+  set(GV_FORMAL_PARAMS Ram=1)
+  set(GV_FORMAL_TAG fifo_sync_ram_fv)
+  gv_formal(fifo_sync_fv 16 0 fifo_sync.sv)
+  unset(GV_FORMAL_PARAMS)
+  unset(GV_FORMAL_TAG)
   gv_formal(stitch_fv 32 32 stitch.sv)
   gv_formal(affine_fv 8 8 affine.sv patch_mix.sv)
   gv_formal(blend_fv 10 10 blend.sv patch_mix.sv)

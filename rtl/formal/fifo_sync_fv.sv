@@ -1,4 +1,4 @@
-// Formal harness of fifo_sync (yosys-smtbmc, tests/formal.cmake): the environment keeps the
+// Formal harness of fifo_sync, either storage (Ram; yosys-smtbmc, tests/formal.cmake): the environment keeps the
 // caller's side of the contract (no push when full without a pop, no pop when empty); the
 // queue's assertions (count, pointers) must then hold, and every value comes out in the order it
 // went in: for any one push (an arbitrary index, anyconst), the pop of the same index returns
@@ -7,7 +7,8 @@
 
 module fifo_sync_fv #(
   parameter int unsigned Width = 4,
-  parameter int unsigned Depth = 4
+  parameter int unsigned Depth = 4,
+  parameter bit Ram = 1'b0
 ) (
   input logic             clk_i,
   input logic             rst_ni,
@@ -20,7 +21,7 @@ module fifo_sync_fv #(
   logic [Width-1:0]       data_o;
   logic                   empty_o, full_o;
   logic [$clog2(Depth):0] count_o;
-  fifo_sync #(.Width(Width), .Depth(Depth)) dut (.*);
+  fifo_sync #(.Width(Width), .Depth(Depth), .Ram(Ram)) dut (.*);
 
   initial assume (!rst_ni);
   always @(posedge clk_i) begin
