@@ -32,8 +32,10 @@ def main():
         for name, m in mutants.items():
             print(f"{name}:{m['kernel']}")
         return 0
-    if a.name not in mutants or not a.out or not a.files:
+    if not a.name or not a.out or not a.files:
         ap.error("give a mutant name (--list), --out DIR and the RTL files")
+    if a.name not in mutants:
+        ap.error(f"no mutant '{a.name}' in {MUTANTS.relative_to(ROOT)} (--list names them)")
     m = mutants[a.name]
     target = (ROOT / m["file"]).resolve()
     out = Path(a.out)
