@@ -16,8 +16,8 @@ PACKAGES=(
   clang libclang-rt-14-dev        # libFuzzer targets and the sanitizer build (tests/fuzz)
   draco                           # the per-frame baseline of scripts/results.sh
   python3                         # scripts/regtool.py (register contract), yosys-smtbmc
-  yosys nextpnr-ice40 fpga-icestorm  # synthesis, place and route, bitstreams (scripts/hardware.sh)
-  boolector z3                    # SMT solvers of the formal checks (yosys-smtbmc)
+  yosys nextpnr-ice40             # synthesis figures, place and route (scripts/hardware.sh)
+  z3                              # the SMT solver of the formal checks (yosys-smtbmc)
   verilator libsystemc-dev        # RTL and HLS co-simulation
   libusb-1.0-0-dev                # device transport
   time                            # peak memory in scripts/memory.sh
