@@ -69,9 +69,9 @@ for k in idwt affine blend stitch gv_core core; do
     blend|affine) F="read_verilog -sv rtl/$k.sv rtl/patch_mix.sv"; P="chparam -set PatchBits 4 $k;" ;;
     idwt) F="read_verilog -sv rtl/$k.sv"; P="chparam -set LenBits 13 $k;" ;;
     gv_core) F="read_verilog -sv -Irtl rtl/gv_reg_pkg.sv rtl/gv_core.sv rtl/gv_core_regs.sv rtl/fifo_sync.sv; read_verilog -sv -lib rtl/affine.sv rtl/blend.sv rtl/idwt.sv rtl/stitch.sv"
-             P="chparam -set PatchBits 4 $k;" ;;
+             P="chparam -set PatchBits 4 -set MaxGrid 65 $k;" ;;
     core) F="read_verilog -sv -Irtl rtl/gv_reg_pkg.sv rtl/gv_core.sv rtl/gv_core_regs.sv rtl/fifo_sync.sv rtl/affine.sv rtl/blend.sv rtl/patch_mix.sv rtl/idwt.sv rtl/stitch.sv"
-          P="chparam -set PatchBits 4 gv_core;" ;;
+          P="chparam -set PatchBits 4 -set MaxGrid 65 gv_core;" ;;
     *) F="read_verilog -sv rtl/$k.sv"; P="" ;;
   esac
   echo "hardware: synthesizing $k" >&2
@@ -140,10 +140,11 @@ the UP5K:
   24 MHz allows 800 000 clocks per frame, about ten times the measured B-frame above, so a UP5K
   variant can take 12–16 clocks per channel sample through one SB_MAC16 with its table in EBR
   (a 65² B-frame would then cost about 590 000 clocks).
-- **The sequencer** (registers, read queues, address arithmetic, 64-bit ports) is about 6 100
-  LUT4 and 4 000 flip-flops by itself: its queues and configuration live in flip-flops and every
+- **The sequencer** (registers, read queues, address arithmetic, 64-bit ports) is about 5 100
+  LUT4 and 3 000 flip-flops by itself at 65² (the table above): its configuration and its
+  72- and 64-bit read-response queues live in flip-flops (the member queue is in EBR) and every
   address is 32 bits wide. A UP5K sequencer would use 17-bit addresses into the SPRAM, a 16-bit
-  memory port and queues in EBR.
+  memory port and its remaining queues in EBR.
 - **Memory.** 128 KiB of SPRAM does not hold today's buffer plan at 65² (five frame buffers of
   25 350 B, three 16 900 B coefficient planes, a 33 800 B weight table: about 216 KB). Three frame
   buffers (two references and the output: 76 050 B), one coefficient plane at a time (16 900 B,
