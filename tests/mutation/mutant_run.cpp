@@ -39,8 +39,18 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "mutant_run: --expect KERNEL is required; --streams is vectors, stress or all\n");
     return 2;
   }
+  // GV_SEED as the cosim tests read it (tests/cosim/seed.hpp): a 32-bit decimal, or unset.
   const char* env = std::getenv("GV_SEED");
-  const uint32_t offset = env && *env ? static_cast<uint32_t>(std::strtoul(env, nullptr, 10)) : 0;
+  uint32_t offset = 0;
+  if (env && *env) {
+    char* end = nullptr;
+    const unsigned long v = std::strtoul(env, &end, 10);
+    if (*end || v > UINT32_MAX) {
+      std::fprintf(stderr, "mutant_run: GV_SEED='%s' is not a 32-bit decimal\n", env);
+      return 2;
+    }
+    offset = static_cast<uint32_t>(v);
+  }
 
   struct Stream {
     std::string name;
