@@ -5,12 +5,17 @@
 //
 // Stream: in_* carries one channel-sample with its four (patch, weight) entries; out_* one
 // result. The whole pipe stalls while out_valid_o is held without out_ready_i.
+//
+// Serial = 0: one channel-sample per clock, eight products in parallel, the table in flip-flops.
+// Serial = 1: the low-area form (patch_serial.sv): 3 clocks per weight entry used (3 for a
+// global beat), three 16x16 multipliers, the table in one memory of 32-bit rows.
 `include "gv_assert.svh"
 
 module blend #(
   parameter int unsigned SampleWidth = 16,  // B
   parameter int unsigned PatchBits = 8,     // up to 2^PatchBits patches
-  parameter int unsigned WeightBits = 9     // Q0.8 weights, 0..256
+  parameter int unsigned WeightBits = 9,    // Q0.8 weights, 0..256
+  parameter bit          Serial = 1'b0
 ) (
   input  logic                          clk_i,
   input  logic                          rst_ni,
@@ -39,74 +44,108 @@ module blend #(
   output logic signed [SampleWidth-1:0] out_data_o
 );
 
-  localparam int unsigned NumPatches = 1 << PatchBits;
-  localparam int unsigned ProdWidth = SampleWidth + 20;  // |alpha|, |beta| < 2^18: 19 bits + sign
   localparam int unsigned AccWidth = SampleWidth + 24;   // the sum of two products, gamma, rounding
 
-  // Coefficients: alpha, beta, gamma per channel and patch.
-  logic signed [31:0] alpha_q [NumPatches][3];
-  logic signed [31:0] beta_q  [NumPatches][3];
-  logic signed [31:0] gamma_q [NumPatches][3];
+  if (Serial) begin : g_serial
+    patch_serial #(
+      .SampleWidth(SampleWidth),
+      .PatchBits  (PatchBits),
+      .WeightBits (WeightBits),
+      .Terms      (2),
+      .CoefWidth  (32),
+      .AccWidth   (AccWidth)
+    ) u_serial (
+      .clk_i,
+      .rst_ni,
+      .frac_i,
+      .bit_depth_i,
+      .bias_shift_i(gshift_i),
+      .bias_round_i(AccWidth'(1) <<< (frac_i - 5'd1)),
+      .global_i,
+      .coef_we_i,
+      .coef_patch_i,
+      .coef_chan_i,
+      .coef_sel_i,
+      .coef_data_i,
+      .in_valid_i,
+      .in_ready_o,
+      .in_chan_i,
+      .in_x_i      ({in_p1_i, in_p0_i}),
+      .in_patch_i,
+      .in_weight_i,
+      .out_valid_o,
+      .out_ready_i,
+      .out_data_o
+    );
+  end else begin : g_fast
+    localparam int unsigned NumPatches = 1 << PatchBits;
+    localparam int unsigned ProdWidth = SampleWidth + 20;  // |alpha|, |beta| < 2^18: 19 bits + sign
 
-  always_ff @(posedge clk_i) begin
-    if (coef_we_i && coef_chan_i != 2'd3) begin
-      unique case (coef_sel_i)
-        2'd0:    alpha_q[coef_patch_i][coef_chan_i] <= coef_data_i;
-        2'd1:    beta_q[coef_patch_i][coef_chan_i]  <= coef_data_i;
-        2'd2:    gamma_q[coef_patch_i][coef_chan_i] <= coef_data_i;
-        default: ;
-      endcase
-    end
-  end
+    // Coefficients: alpha, beta, gamma per channel and patch.
+    logic signed [31:0] alpha_q [NumPatches][3];
+    logic signed [31:0] beta_q  [NumPatches][3];
+    logic signed [31:0] gamma_q [NumPatches][3];
 
-  // One global stall: every stage advances when the output register can take a result.
-  logic advance;
-  assign advance    = !out_valid_o || out_ready_i;
-  assign in_ready_o = advance;
-
-  // Stage 1: products alpha * p0 and beta * p1 for the four entries.
-  logic signed [ProdWidth-1:0]   s1_a_q [4];
-  logic signed [ProdWidth-1:0]   s1_b_q [4];
-  logic signed [AccWidth-1:0]    s1_g_q [4];
-
-  always_ff @(posedge clk_i) begin
-    if (advance && in_valid_i) begin
-      for (int k = 0; k < 4; k++) begin
-        logic [PatchBits-1:0] p;
-        p = global_i ? '0 : in_patch_i[k*PatchBits +: PatchBits];
-        s1_a_q[k] <= ProdWidth'(alpha_q[p][in_chan_i]) * ProdWidth'(in_p0_i);
-        s1_b_q[k] <= ProdWidth'(beta_q[p][in_chan_i]) * ProdWidth'(in_p1_i);
-        s1_g_q[k] <= AccWidth'(gamma_q[p][in_chan_i]) <<< gshift_i;
+    always_ff @(posedge clk_i) begin
+      if (coef_we_i && coef_chan_i != 2'd3) begin
+        unique case (coef_sel_i)
+          2'd0:    alpha_q[coef_patch_i][coef_chan_i] <= coef_data_i;
+          2'd1:    beta_q[coef_patch_i][coef_chan_i]  <= coef_data_i;
+          2'd2:    gamma_q[coef_patch_i][coef_chan_i] <= coef_data_i;
+          default: ;
+        endcase
       end
     end
-  end
 
-  // Per entry the accumulator, then the mix of the patches (patch_mix.sv, which carries the
-  // beat's weights alongside stage 1).
-  logic [4*AccWidth-1:0]   acc;
-  always_comb begin
-    for (int k = 0; k < 4; k++) begin
-      acc[k*AccWidth +: AccWidth] = AccWidth'(s1_a_q[k]) + AccWidth'(s1_b_q[k]) + s1_g_q[k] + (AccWidth'(1) <<< (frac_i - 5'd1));
+    // One global stall: every stage advances when the output register can take a result.
+    logic advance;
+    assign advance    = !out_valid_o || out_ready_i;
+    assign in_ready_o = advance;
+
+    // Stage 1: products alpha * p0 and beta * p1 for the four entries.
+    logic signed [ProdWidth-1:0]   s1_a_q [4];
+    logic signed [ProdWidth-1:0]   s1_b_q [4];
+    logic signed [AccWidth-1:0]    s1_g_q [4];
+
+    always_ff @(posedge clk_i) begin
+      if (advance && in_valid_i) begin
+        for (int k = 0; k < 4; k++) begin
+          logic [PatchBits-1:0] p;
+          p = global_i ? '0 : in_patch_i[k*PatchBits +: PatchBits];
+          s1_a_q[k] <= ProdWidth'(alpha_q[p][in_chan_i]) * ProdWidth'(in_p0_i);
+          s1_b_q[k] <= ProdWidth'(beta_q[p][in_chan_i]) * ProdWidth'(in_p1_i);
+          s1_g_q[k] <= AccWidth'(gamma_q[p][in_chan_i]) <<< gshift_i;
+        end
+      end
     end
-  end
 
-  patch_mix #(
-    .SampleWidth(SampleWidth),
-    .WeightBits (WeightBits),
-    .AccWidth   (AccWidth)
-  ) u_mix (
-    .clk_i,
-    .rst_ni,
-    .advance_i  (advance),
-    .in_valid_i,
-    .global_i,
-    .in_weight_i,
-    .acc_i      (acc),
-    .frac_i,
-    .bit_depth_i,
-    .valid_o  (out_valid_o),
-    .data_o   (out_data_o)
-  );
+    // Per entry the accumulator, then the mix of the patches (patch_mix.sv, which carries the
+    // beat's weights alongside stage 1).
+    logic [4*AccWidth-1:0]   acc;
+    always_comb begin
+      for (int k = 0; k < 4; k++) begin
+        acc[k*AccWidth +: AccWidth] = AccWidth'(s1_a_q[k]) + AccWidth'(s1_b_q[k]) + s1_g_q[k] + (AccWidth'(1) <<< (frac_i - 5'd1));
+      end
+    end
+
+    patch_mix #(
+      .SampleWidth(SampleWidth),
+      .WeightBits (WeightBits),
+      .AccWidth   (AccWidth)
+    ) u_mix (
+      .clk_i,
+      .rst_ni,
+      .advance_i  (advance),
+      .in_valid_i,
+      .global_i,
+      .in_weight_i,
+      .acc_i      (acc),
+      .frac_i,
+      .bit_depth_i,
+      .valid_o  (out_valid_o),
+      .data_o   (out_data_o)
+    );
+  end
 
   // Port protocol (gv_assert.svh): a result is held, unchanged, until it is taken; the caller
   // holds its input likewise.

@@ -22,7 +22,8 @@
 module gv_core #(
   parameter int unsigned MaxGrid = gv_reg_pkg::MaxGridDefault,  // largest grid side M (sample indices have 20 bits)
   parameter int unsigned PatchBits = gv_reg_pkg::PatchBitsDefault,  // up to 2^PatchBits patches
-  parameter int unsigned RspDepth = 8     // responses queued per read stream: full rate up to a latency of RspDepth / 2
+  parameter int unsigned RspDepth = 8,    // responses queued per read stream: full rate up to a latency of RspDepth / 2
+  parameter bit          Serial = 1'b0   // affine and blend in their low-area form (patch_serial.sv)
 ) (
   input  logic        clk_i,
   input  logic        rst_ni,
@@ -283,7 +284,7 @@ module gv_core #(
   logic [PatchBits-1:0]          ld_patch_q;
   logic [1:0]                    ld_chan_q, ld_sel_q;
   assign aff_in_valid = (step_q == S_AFF0 || step_q == S_AFF1) && rec_valid_q;
-  affine #(.SampleWidth(SampleWidth), .PatchBits(PatchBits), .WeightBits(WeightBits)) u_affine (
+  affine #(.SampleWidth(SampleWidth), .PatchBits(PatchBits), .WeightBits(WeightBits), .Serial(Serial)) u_affine (
     .clk_i, .rst_ni(rst_ni && !flush_q),
     .frac_i(afrac), .bit_depth_i(bit_depth),
     .global_i(step_q == S_AFF0 ? !aff0_local : !aff1_local),
@@ -298,7 +299,7 @@ module gv_core #(
   logic                          bl_in_valid, bl_in_ready, bl_out_valid, bl_out_ready;
   logic signed [SampleWidth-1:0] bl_out;
   assign bl_in_valid = is_blend && rec_valid_q;
-  blend #(.SampleWidth(SampleWidth), .PatchBits(PatchBits), .WeightBits(WeightBits)) u_blend (
+  blend #(.SampleWidth(SampleWidth), .PatchBits(PatchBits), .WeightBits(WeightBits), .Serial(Serial)) u_blend (
     .clk_i, .rst_ni(rst_ni && !flush_q),
     .frac_i(bfrac), .bit_depth_i(bit_depth), .gshift_i(gshift), .global_i(!blend_local),
     .coef_we_i(coef_we_blend), .coef_patch_i(ld_patch_q), .coef_chan_i(ld_chan_q), .coef_sel_i(ld_sel_q),

@@ -1,13 +1,14 @@
 #!/usr/bin/env bash
 # Regenerates docs/hardware.md: the decoder core's cycles per frame and the kernels' throughput in
-# co-simulation (Verilator), Yosys synthesis of every kernel and of the core for the low-power
-# configuration (65x65 grid, 16 patches) on iCE40 and ECP5, and nextpnr-ice40 place-and-route on
-# the iCE40 UP5K of what fits there. Needs a build (scripts/test.sh), Debian's yosys and
+# co-simulation (Verilator), for both configurations (the fast core, and the low-area core:
+# 65x65 grid, 16 patches, serial affine and blend), Yosys synthesis of every kernel and of the
+# core at 65x65 on iCE40 and ECP5, and nextpnr-ice40 place-and-route on the iCE40 UP5K of what
+# fits there. Needs a build (scripts/test.sh), Debian's yosys and
 # nextpnr-ice40. Takes about 15 minutes (Yosys on the whole core is most of it).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 for t in yosys nextpnr-ice40; do command -v $t >/dev/null || { echo "hardware: $t missing (scripts/setup.sh installs it)"; exit 1; }; done
-for t in build/tests/core_cosim_test build/tests/idwt_cosim_test; do [ -x $t ] || { echo "hardware: $t missing: run scripts/test.sh first"; exit 1; }; done
+for t in build/tests/core_cosim_test build/tests/core_lowarea_cosim_test build/tests/idwt_cosim_test; do [ -x $t ] || { echo "hardware: $t missing: run scripts/test.sh first"; exit 1; }; done
 W=build/hardware
 mkdir -p "$W"
 OUT=$W/hardware.md.part
@@ -16,6 +17,8 @@ cnt() { awk -v pat="$2" '$1 ~ pat {s += $2} END {print s + 0}' "$1"; }
 echo "hardware: co-simulating the core" >&2
 build/tests/core_cosim_test --gtest_filter='CoreCosim.Cycles*:CoreCosim.Memory*:CoreCosim.RealCowheavy*:CoreCosim.Conformance*' \
   > $W/core_cosim.txt 2>&1 || { cat $W/core_cosim.txt; echo "hardware: core co-simulation failed"; exit 1; }
+build/tests/core_lowarea_cosim_test --gtest_filter='CoreCosim.Cycles*:CoreCosim.Memory*:CoreCosim.RealCowheavy*:CoreCosim.Conformance*' \
+  > $W/core_lowarea_cosim.txt 2>&1 || { cat $W/core_lowarea_cosim.txt; echo "hardware: low-area core co-simulation failed"; exit 1; }
 
 {
   echo "# Hardware"
@@ -41,6 +44,19 @@ build/tests/core_cosim_test --gtest_filter='CoreCosim.Cycles*:CoreCosim.Memory*:
   echo
   echo "At 24 MHz the 65² B-frame above (the costliest type) runs at $(awk '/^core ball 65x65/ {for (i = 1; i <= NF; i++) if ($i == "B") {c = $(i+1)}} END {printf "%.0f", 24e6 / c}' $W/core_cosim.txt) frames/s."
   echo
+  echo "### The low-area configuration"
+  echo
+  echo "The same streams through the core built with \`MaxGrid=65 PatchBits=4 Serial=1\` (\`rtl/CMakeLists.txt\`,"
+  echo "GV_LOWAREA_PARAMS): \`affine\` and \`blend\` in their serial form (\`rtl/patch_serial.sv\`), 4 and 3"
+  echo "clocks per weight entry a sample uses; the rest as above. Every frame matched the model. Its"
+  echo "budget is a frame rate, 30 frames/s at 24 MHz (800 000 clocks per frame); the ratio to the ideal"
+  echo "is against the fast kernels' one sample per clock. The frame rates leave out the SPI traffic"
+  echo "of a frame's coefficients (no board top level yet)."
+  echo
+  echo '```'
+  grep -E '^core |^  slowest' $W/core_lowarea_cosim.txt
+  echo '```'
+  echo
   echo "## Kernel throughput in co-simulation"
   echo
   echo "Samples per clock with the output always ready (the target is at least 0.9), from the kernel"
@@ -49,6 +65,15 @@ build/tests/core_cosim_test --gtest_filter='CoreCosim.Cycles*:CoreCosim.Memory*:
   echo '```'
   for k in idwt affine blend stitch; do
     build/tests/${k}_cosim_test 2>/dev/null | grep -E "^$k .*ready[= ]1\.0" | head -8
+  done
+  echo '```'
+  echo
+  echo "The serial forms (\`Serial=1\`): the test requires one term issued per clock, so the cycles are"
+  echo "the issue clocks (terms + 1 per weight entry used) plus the pipeline's latency:"
+  echo
+  echo '```'
+  for k in affine blend; do
+    build/tests/${k}_serial_cosim_test 2>/dev/null | awk -v k=$k '$1 == k && /ready=1\.00/ {line = $0; next} /^  serial:/ && line != "" {print "serial " line ";" substr($0, 10); line = ""}' | head -6
   done
   echo '```'
   echo
@@ -64,18 +89,21 @@ build/tests/core_cosim_test --gtest_filter='CoreCosim.Cycles*:CoreCosim.Memory*:
 # The core is synthesized whole (flattened), and its own logic (sequencer, registers, queues)
 # again with the kernels as black boxes, for the breakdown.
 rm -f $W/fit.txt.part
-for k in idwt affine blend stitch gv_core core; do
+for k in idwt affine affine_serial blend blend_serial stitch gv_core core core_lowarea; do
   case $k in
-    blend|affine) F="read_verilog -sv rtl/$k.sv rtl/patch_mix.sv"; P="chparam -set PatchBits 4 $k;" ;;
+    blend|affine) F="read_verilog -sv rtl/$k.sv rtl/patch_mix.sv rtl/patch_serial.sv"; P="chparam -set PatchBits 4 $k;" ;;
+    blend_serial|affine_serial) F="read_verilog -sv rtl/${k%_serial}.sv rtl/patch_mix.sv rtl/patch_serial.sv"
+                                P="chparam -set PatchBits 4 -set Serial 1 ${k%_serial};" ;;
     idwt) F="read_verilog -sv rtl/$k.sv"; P="chparam -set LenBits 13 $k;" ;;
     gv_core) F="read_verilog -sv -Irtl rtl/gv_reg_pkg.sv rtl/gv_core.sv rtl/gv_core_regs.sv rtl/fifo_sync.sv; read_verilog -sv -lib rtl/affine.sv rtl/blend.sv rtl/idwt.sv rtl/stitch.sv"
              P="chparam -set PatchBits 4 -set MaxGrid 65 $k;" ;;
-    core) F="read_verilog -sv -Irtl rtl/gv_reg_pkg.sv rtl/gv_core.sv rtl/gv_core_regs.sv rtl/fifo_sync.sv rtl/affine.sv rtl/blend.sv rtl/patch_mix.sv rtl/idwt.sv rtl/stitch.sv"
-          P="chparam -set PatchBits 4 -set MaxGrid 65 gv_core;" ;;
+    core|core_lowarea) F="read_verilog -sv -Irtl rtl/gv_reg_pkg.sv rtl/gv_core.sv rtl/gv_core_regs.sv rtl/fifo_sync.sv rtl/affine.sv rtl/blend.sv rtl/patch_mix.sv rtl/patch_serial.sv rtl/idwt.sv rtl/stitch.sv"
+          P="chparam -set PatchBits 4 -set MaxGrid 65 gv_core;"
+          [ $k = core_lowarea ] && P="chparam -set PatchBits 4 -set MaxGrid 65 -set RspDepth 2 -set Serial 1 gv_core;" ;;
     *) F="read_verilog -sv rtl/$k.sv"; P="" ;;
   esac
   echo "hardware: synthesizing $k" >&2
-  top=$k; [ $k = core ] && top=gv_core
+  case $k in core|core_lowarea) top=gv_core ;; *_serial) top=${k%_serial} ;; *) top=$k ;; esac
   yosys -q -p "$F; $P synth_ice40 -dsp -top $top; tee -o $W/ice40_$k.txt stat" >/dev/null 2>&1 &
   yosys -q -p "$F; $P synth_ecp5 -top $top; tee -o $W/ecp5_$k.txt stat" >/dev/null 2>&1 &
   wait
@@ -83,6 +111,8 @@ for k in idwt affine blend stitch gv_core core; do
      $(cnt $W/ecp5_$k.txt '^LUT4$') $(cnt $W/ecp5_$k.txt '^TRELLIS_FF$') $(cnt $W/ecp5_$k.txt '^MULT18X18D$'))
   name="\`$k\`"; [ $k = gv_core ] && name="\`gv_core\` without its kernels (sequencer, registers, queues)"
   [ $k = core ] && name="**the core \`gv_core\`, whole**"
+  [ $k = core_lowarea ] && name="**the low-area core (\`Serial=1\`), whole**"
+  case $k in *_serial) name="\`${k%_serial}\`, serial (\`Serial=1\`)" ;; esac
   echo "| $name | ${v[0]} | ${v[1]} | ${v[2]} | ${v[3]} | ${v[4]} | ${v[5]} | ${v[6]} |" >> "$OUT"
   echo "$k ${v[0]} ${v[2]} ${v[3]}" >> $W/fit.txt.part
 done
@@ -90,8 +120,9 @@ mv $W/fit.txt.part $W/fit.txt
 
 echo "hardware: place and route on the UP5K" >&2
 declare -A PNR
-for k in idwt stitch; do
-  yosys -q -p "read_verilog -sv rtl/pnr/${k}_pnr.sv rtl/$k.sv; synth_ice40 -dsp -top ${k}_pnr -json $W/${k}_pnr.json" >/dev/null 2>&1
+for k in idwt stitch affine_serial blend_serial; do
+  src="rtl/${k%_serial}.sv"; case $k in *_serial) src="$src rtl/patch_mix.sv rtl/patch_serial.sv" ;; esac
+  yosys -q -p "read_verilog -sv rtl/pnr/${k%_serial}_pnr.sv $src; synth_ice40 -dsp -top ${k%_serial}_pnr -json $W/${k}_pnr.json" >/dev/null 2>&1
   f=""
   for seed in 1 2 3; do
     nextpnr-ice40 --up5k --package sg48 --json $W/${k}_pnr.json --pcf-allow-unconstrained --freq 24 --seed $seed \
@@ -115,36 +146,41 @@ done
   echo "|---|---|---|---|---|"
   while read -r k l m r; do
     if [ "$l" -le 5280 ] && [ "$m" -le 8 ] && [ "$r" -le 30 ]; then fits=yes; else fits="no: $l LUT4, $m SB_MAC16, $r EBR"; fi
-    if [ -n "${PNR[$k]:-}" ]; then echo "| \`$k\` | $fits | ${PNR[$k]} |"; else echo "| \`$k\` | $fits | | | |"; fi
+    name="\`$k\`"; case $k in *_serial) name="\`${k%_serial}\`, serial" ;; core_lowarea) name="the low-area core" ;; esac
+    if [ -n "${PNR[$k]:-}" ]; then echo "| $name | $fits | ${PNR[$k]} |"; else echo "| $name | $fits | | | |"; fi
   done < $W/fit.txt
   cat <<'TEXT'
 
 ## The 65² core and the UP5K
 
-The whole core does not fit the UP5K yet. Two of its four kernels do, each closing 24 MHz:
-`stitch`, and `idwt` since it became a streaming engine. By Yosys's counts the whole core fits the
-larger family, an ECP5-85F (LUT4 and MULT18 above); Debian 12 packages no nextpnr for ECP5, so
-there is no timing for it here. What the numbers above say, and what the rest has to change for
-the UP5K:
+The whole core does not fit the UP5K yet. Four of its parts do, each closing 24 MHz in the
+harnesses above: `idwt`, `stitch`, and `affine` and `blend` in their serial form. The low-area
+configuration (MaxGrid 65, 16 patches, two responses queued per read stream, serial kernels)
+decodes every stream above bit-exactly, every frame inside the 800 000 clocks of 30 frames/s at
+24 MHz; what is over the part is its sequencer. By Yosys's counts the fast core fits the larger
+family, an ECP5-85F (LUT4 and MULT18 above); Debian 12 packages no nextpnr for ECP5, so there is
+no timing for it here. What the numbers above say, and what the rest has to change for the UP5K:
 
 - **idwt** keeps no line memory: lines arrive in order and each lifting step reads a few
   neighbours, so it holds a 16-sample ring of raw samples, a 16-sample ring of updated s'
   samples and a queue of d samples, in EBR; the symmetric extension reads mirrored positions
-  through constant offset tables. The earlier line engine, three full line slots read at eight
-  mirrored taps per clock, took 25 780 LUT4 at 65² (see the git history of this file); this
-  one needs about 1 900 LUT4 and 20 EBR at any grid size. Its deeper pipelines cost a little at
-  small grids (the 17² streams above run at 1.3× the ideal: each pass boundary drains them).
-- **affine and blend** still evaluate four patches per clock with 12 (affine) and 8 (blend)
-  parallel products and read their coefficient tables through wide multiplexers: tens of
-  thousands of LUT4 and 20–28 SB_MAC16. There is room to trade clocks for area: 30 frames/s at
-  24 MHz allows 800 000 clocks per frame, about ten times the measured B-frame above, so a UP5K
-  variant can take 12–16 clocks per channel sample through one SB_MAC16 with its table in EBR
-  (a 65² B-frame would then cost about 590 000 clocks).
-- **The sequencer** (registers, read queues, address arithmetic, 64-bit ports) is about 5 100
-  LUT4 and 3 000 flip-flops by itself at 65² (the table above): its configuration and its
-  72- and 64-bit read-response queues live in flip-flops (the member queue is in EBR) and every
-  address is 32 bits wide. A UP5K sequencer would use 17-bit addresses into the SPRAM, a 16-bit
-  memory port and its remaining queues in EBR.
+  through constant offset tables. The earlier line engine took 25 780 LUT4 at 65² (see the git
+  history of this file); this one needs about 1 900 LUT4 and 20 EBR at any grid size.
+- **affine and blend** (`Serial=1`, `rtl/patch_serial.sv`) evaluate one term per clock: per
+  weight entry a sample uses, the bias and then each product (a 29-bit affine coefficient or a
+  19-bit blend weight times a sample, as two 16x16 products, one SB_MAC16 each), then the shift,
+  the saturation and the entry's weight (a third SB_MAC16); their tables are one memory each
+  (48-bit rows for affine, 32-bit for blend: 3 and 2 EBR). A global beat takes 4 (affine) or 3
+  (blend) clocks, a sample on a patch seam up to four times that. The fast forms (four entries per
+  clock, tables in flip-flops) take tens of thousands of LUT4 and 20–28 SB_MAC16.
+- **The sequencer** (registers, read queues, address arithmetic, 64-bit ports) is the part over
+  the UP5K: thousands of LUT4 by itself (the `gv_core` row is the fast configuration; two
+  responses per queue instead of eight save about 740 LUT4 and 940 flip-flops), against about
+  1 100 LUT4 left beside the four kernels. Its configuration (23 words), its address arithmetic
+  (32 bits wide) and its 72- and 64-bit response queues live in LUTs and flip-flops. The UP5K's
+  four SPRAMs side by side make one 64-bit port of 16 K words (17-bit byte addresses, nibble
+  write masks, one access per clock, read latency 1), so the port width can stay; what has to go
+  is the per-step address arithmetic, which the firmware can precompute as per-pass descriptors.
 - **Memory.** 128 KiB of SPRAM does not hold today's buffer plan at 65² (five frame buffers of
   25 350 B, three 16 900 B coefficient planes, a 33 800 B weight table: about 216 KB). Three frame
   buffers (two references and the output: 76 050 B), one coefficient plane at a time (16 900 B,

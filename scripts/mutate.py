@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """mutate: plants one known fault in a copy of the RTL (the mutation check, ctest -L mutation).
 
-  scripts/mutate.py --list                       the mutants of tests/mutation/mutants.json, one per line
+  scripts/mutate.py --list                       the mutants of tests/mutation/mutants.json, one per
+                                                 line as name:kernel:config
   scripts/mutate.py NAME --out DIR FILE.sv ...   copies each FILE.sv into DIR with NAME's fault planted
 
 The fault is a textual replacement whose `from` must occur exactly once in its file, so a
@@ -30,13 +31,16 @@ def main():
         return 2
     if a.list:
         for name, m in mutants.items():
-            print(f"{name}:{m['kernel']}")
+            print(f"{name}:{m['kernel']}:{m.get('config', 'fast')}")
         return 0
     if not a.name or not a.out or not a.files:
         ap.error("give a mutant name (--list), --out DIR and the RTL files")
     if a.name not in mutants:
         ap.error(f"no mutant '{a.name}' in {MUTANTS.relative_to(ROOT)} (--list names them)")
     m = mutants[a.name]
+    if m.get("config", "fast") not in ("fast", "lowarea"):
+        print(f"mutate: {a.name}: unknown config '{m['config']}' (fast or lowarea)", file=sys.stderr)
+        return 1
     target = (ROOT / m["file"]).resolve()
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)

@@ -19,7 +19,7 @@ cmake --build build
 ctest --test-dir build --output-on-failure -j "$(nproc)" "$@"
 if [ "${GV_ASAN:-1}" != 0 ]; then
   CC=clang CXX=clang++ cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGV_FUZZ=ON \
-    -DGV_MUTATION=OFF  # the mutants are RTL faults, checked once in the first build
+    -DGV_MUTATION=OFF -DGV_FORMAL=OFF  # RTL faults and proofs, no C++: checked once, in the first build
   cmake --build build-asan
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
     ctest --test-dir build-asan --output-on-failure -j "$(nproc)" "$@"

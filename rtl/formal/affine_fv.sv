@@ -3,7 +3,9 @@
 // while it runs; the kernel's port assertions must hold.
 `include "kernel_fv.svh"
 
-module affine_fv (
+module affine_fv #(
+  parameter bit Serial = 1'b0  // the kernel's low-area form
+) (
   input logic               clk_i,
   input logic               rst_ni,
   input logic [4:0]         frac_i,
@@ -25,11 +27,13 @@ module affine_fv (
 );
   logic              in_ready_o, out_valid_o;
   logic signed [7:0] out_data_o;
-  affine #(.SampleWidth(8), .PatchBits(2)) dut (.*);
+  affine #(.SampleWidth(8), .PatchBits(2), .Serial(Serial)) dut (.*);
 
   `FV_RESET
   `FV_COVER_STALL(out_valid_o, out_ready_i)
   `FV_INPUT(in_valid_i, in_ready_o, {in_chan_i, in_x0_i, in_x1_i, in_x2_i, in_patch_i, in_weight_i})
   `FV_STABLE({frac_i, bit_depth_i, global_i})
   always @(posedge clk_i) assume (frac_i >= 5'd8 && frac_i <= 5'd24 && bit_depth_i == 5'd8 && in_chan_i != 2'd3);
+  // The serial form's table row holds b_c in 48 bits (affine.sv): the bound is the caller's.
+  always @(posedge clk_i) if (Serial && coef_we_i && coef_sel_i == 2'd3) assume (coef_data_i[63:47] == '0 || coef_data_i[63:47] == '1);
 endmodule

@@ -1,7 +1,9 @@
 // Formal harness of `blend` (yosys-smtbmc): as affine_fv.sv, for the blend kernel.
 `include "kernel_fv.svh"
 
-module blend_fv (
+module blend_fv #(
+  parameter bit Serial = 1'b0  // the kernel's low-area form
+) (
   input logic               clk_i,
   input logic               rst_ni,
   input logic [4:0]         frac_i,
@@ -23,7 +25,7 @@ module blend_fv (
 );
   logic              in_ready_o, out_valid_o;
   logic signed [7:0] out_data_o;
-  blend #(.SampleWidth(8), .PatchBits(2)) dut (.*);
+  blend #(.SampleWidth(8), .PatchBits(2), .Serial(Serial)) dut (.*);
 
   `FV_RESET
   `FV_COVER_STALL(out_valid_o, out_ready_i)

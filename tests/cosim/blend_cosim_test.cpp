@@ -19,6 +19,13 @@
 namespace gv {
 namespace {
 
+// Built twice (tests/CMakeLists.txt): the kernel as it is, and with Serial = 1 (GV_SERIAL).
+#ifdef GV_SERIAL
+constexpr bool kSerial = true;
+#else
+constexpr bool kSerial = false;
+#endif
+
 struct Case {
   int n;
   int patches;
@@ -94,7 +101,15 @@ void run_case(const Case& c, uint32_t seed, int bd = 16) {
   std::printf("blend B=%d %s n=%d patches=%d ready=%.2f: %zu samples in %llu cycles, %.3f samples/clock\n", bd,
               c.saturate ? "saturating" : "typical", n, count, c.ready_prob, total,
               static_cast<unsigned long long>(cycles), spc);
-  if (c.ready_prob == 1.0) { EXPECT_GE(spc, 0.9) << "blend must sustain 0.9 samples per clock"; }
+  if (c.ready_prob == 1.0) {
+    // One beat per clock (Serial = 0), or back to back through the serial engine (Serial = 1):
+    // the issue clocks and at most 8 of pipeline latency.
+    const uint64_t ideal = issue_clocks(w, area, count == 1, kSerial, 2);
+    std::printf("  %s: %llu issue clocks, %llu cycles\n", kSerial ? "serial" : "fast", static_cast<unsigned long long>(ideal),
+                static_cast<unsigned long long>(cycles));
+    EXPECT_GE(cycles, ideal);
+    EXPECT_LE(cycles, ideal + 8) << "blend must issue a term (or a beat) every clock";
+  }
 }
 
 TEST(BlendCosim, GlobalAndLocalMatchTheModel) {

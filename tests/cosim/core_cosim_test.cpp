@@ -4,8 +4,12 @@
 // 257² and of a real cowheavy sequence must equal the model's sample for sample (and so match the
 // recorded frame MD5s), with and without memory stalls. Cycles per frame are checked against
 // the kernels' ideal; bad register writes and a malformed member list are refused cleanly.
+// Built for both configurations (tests/CMakeLists.txt): the fast core, and with GV_LOWAREA the
+// low-area one (grids up to 65, up to 16 patches, serial affine and blend), whose budget is a
+// frame rate: 30 frames/s at 24 MHz.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -25,6 +29,13 @@ namespace gv {
 namespace {
 
 namespace fs = std::filesystem;
+#ifdef GV_LOWAREA
+constexpr bool kLowArea = true;
+#else
+constexpr bool kLowArea = false;
+#endif
+// The low-area core's frame budget: 24 MHz / 30 frames/s.
+constexpr uint64_t kLowAreaFrameClocks = 24'000'000 / 30;
 const fs::path kVectors = fs::path(GV_SOURCE_DIR) / "tests" / "vectors";
 
 std::string slurp(const fs::path& p) {
@@ -43,8 +54,13 @@ std::string md5_text(const sim::Lockstep& r) {
 // Cycles against the ideal, per frame type, and the simulation speed.
 double report(const char* what, const sim::Lockstep& r) {
   const sim::CycleSummary c = sim::summarize(r);
-  std::printf("core %s: %zu frames, %s; all %.3fx the ideal; Verilator %.2f M cycles/s\n", what, r.frames.size(),
-              sim::describe(c).c_str(), c.ratio(), r.sim_cycles / r.sim_seconds / 1e6);
+  std::printf("core%s %s: %zu frames, %s; all %.3fx the ideal; Verilator %.2f M cycles/s\n", kLowArea ? " low-area" : "",
+              what, r.frames.size(), sim::describe(c).c_str(), c.ratio(), r.sim_cycles / r.sim_seconds / 1e6);
+  if (kLowArea) {
+    uint64_t slowest = 0;
+    for (const sim::FrameStats& f : r.frames) slowest = std::max<uint64_t>(slowest, f.cycles.total);
+    if (slowest) std::printf("  slowest frame %llu clocks: %.1f frames/s at 24 MHz\n", static_cast<unsigned long long>(slowest), 24e6 / static_cast<double>(slowest));
+  }
   return c.ratio();
 }
 
@@ -117,10 +133,20 @@ TEST(CoreCosim, StressStreamsReachTheClampsAndSaturations) {
     }
 }
 
-// I, P and B frames of the synthetic ball with local transforms and blends: the core's cycles
-// per frame stay within 1.25x the kernels' ideal at every grid size.
+// I, P and B frames of the synthetic ball with local transforms and blends: the fast core's
+// cycles per frame stay within 1.25x the kernels' ideal at every grid size; the low-area core's
+// (65² only) within the clocks of 30 frames/s at 24 MHz for every frame type.
+void expect_frame_budget(const sim::Lockstep& r, const std::string& name) {
+  for (size_t k = 0; k < r.frames.size(); ++k) {
+    const sim::FrameStats& f = r.frames[k];
+    EXPECT_LE(f.cycles.total, kLowAreaFrameClocks)
+        << name << ": frame " << k << " (" << "IPB"[static_cast<int>(f.type)] << ") takes " << f.cycles.total << " clocks";
+  }
+}
+
 TEST(CoreCosim, CyclesPerFrameWithinBudgetAt65And129And257) {
   for (int n : {65, 129, 257}) {
+    if (kLowArea && n > 65) continue;
     EncodeConfig c;
     c.n = n;
     c.frames = 5;
@@ -135,7 +161,8 @@ TEST(CoreCosim, CyclesPerFrameWithinBudgetAt65And129And257) {
     ASSERT_EQ(r.frames.size(), 5u);
     for (const auto& [d, m] : r.md5) EXPECT_EQ(m, frame_md5(e.recon.at(d))) << name << " display " << d;
     const double ratio = report(name.c_str(), r);
-    EXPECT_LE(ratio, 1.25) << name;
+    if (kLowArea) expect_frame_budget(r, name);
+    else EXPECT_LE(ratio, 1.25) << name;
   }
 }
 
@@ -161,6 +188,7 @@ TEST(CoreCosim, RealCowheavySequence) {
   ASSERT_EQ(r.frames.size(), 6u);
   for (const auto& [disp, m] : r.md5) EXPECT_EQ(m, frame_md5(e.recon.at(disp))) << "cowheavy display " << disp;
   report("cowheavy 65x65", r);
+  if (kLowArea) expect_frame_budget(r, "cowheavy 65x65");
 }
 
 // The register map refuses what it cannot run: each rule sets its ERROR bit, the core stays

@@ -50,7 +50,7 @@ struct Harness {
     const uint64_t start = cycles;
     std::bernoulli_distribution rdy(ready);
     while (got < total) {
-      if (cycles - start > 20 * total + 1000) {
+      if (cycles - start > 64 * total + 1000) {
         ADD_FAILURE() << "stalled at output " << got << " of " << total;
         return 0;
       }
@@ -81,6 +81,19 @@ inline std::vector<WeightEntry> random_weights(int area, int count, std::mt19937
     }
   }
   return w;
+}
+
+// The clocks kernel affine or blend takes for a stream with the output always ready, less its
+// pipeline latency: one per beat, or with Serial = 1 (rtl/patch_serial.sv) terms + 1 per weight
+// entry evaluated, entry 0 always and the others when their weight is not 0 (global: entry 0).
+inline uint64_t issue_clocks(const std::vector<WeightEntry>& w, int area, bool global, bool serial, int terms) {
+  if (!serial) return static_cast<uint64_t>(area) * 3;
+  uint64_t used = 0;
+  for (int i = 0; i < area; ++i) {
+    ++used;
+    for (int k = 1; k < 4 && !global; ++k) used += w[static_cast<size_t>(i) * 4 + k].weight != 0;
+  }
+  return used * 3 * static_cast<uint64_t>(terms + 1);
 }
 
 // Drives kernel affine's or blend's in_patch_i (4 x 8 bits) and in_weight_i (4 x 9 bits) with one

@@ -1,0 +1,293 @@
+// The low-area evaluation shared by kernels `affine` and `blend` (their parameter Serial = 1):
+// the same patch-mixed linear form as the one-sample-per-clock pipes (docs/bitstream.md §10.2,
+// §11), one term per clock through three 16x16 multipliers, with the coefficient table in
+// one synchronously read memory (iCE40 EBR). Per weight entry k that is used (entry 0 always,
+// and unless global every entry with a non-zero weight; an entry of weight 0 adds 0):
+//   acc_k = (bias_k <<< bias_shift) + bias_round + sum_t c_k,t * x_t       (Terms + 1 clocks)
+//   y_k   = sat(acc_k >>> frac)
+//   out   = (sum_k w_k * y_k + 128) >>> 8                                 (global: w_0 = 256)
+// so a beat takes (Terms + 1) clocks per entry used, back to back, with no bubble between beats.
+// affine: Terms 3, c = a_c0..a_c2, bias = b_c, no shift or rounding (folded into b_c);
+// blend:  Terms 2, c = alpha, beta, bias = gamma, shift Fb - Fg, rounding 2^(Fb-1).
+//
+// Table row {patch, channel, sel}: sel 0..Terms-1 are the multiplicands, sel Terms the bias.
+// A multiplicand c is split as c = hi * 2^15 + lo, lo = c[14:0] (unsigned), hi = c >>> 15, so
+// each product is two 16x16 signed products (one SB_MAC16 each):
+//   c * x = ((hi * x) <<< 15) + lo * x,   exact when |c| < 2^30 (hi fits 16 bits signed);
+// the syntax bounds |a| < 2^(F+4) <= 2^28 and |alpha|, |beta| < 2^(Fb+2) <= 2^18 (§6.2).
+`include "gv_assert.svh"
+
+module patch_serial #(
+  parameter int unsigned SampleWidth = 16,  // B <= 16 (one multiplier operand)
+  parameter int unsigned PatchBits = 4,
+  parameter int unsigned WeightBits = 9,
+  parameter int unsigned Terms = 3,         // products per entry, 1..3
+  parameter int unsigned CoefWidth = 48,    // table row: the bias's width, >= 31
+  parameter int unsigned AccWidth = 48      // acc_k
+) (
+  input  logic                             clk_i,
+  input  logic                             rst_ni,
+  input  logic [4:0]                       frac_i,
+  input  logic [4:0]                       bit_depth_i,   // B <= SampleWidth: y_k saturates to B bits
+  input  logic [4:0]                       bias_shift_i,
+  input  logic signed [AccWidth-1:0]       bias_round_i,
+  input  logic                             global_i,
+  input  logic                             coef_we_i,
+  input  logic [PatchBits-1:0]             coef_patch_i,
+  input  logic [1:0]                       coef_chan_i,
+  input  logic [1:0]                       coef_sel_i,
+  input  logic signed [CoefWidth-1:0]      coef_data_i,
+  input  logic                             in_valid_i,
+  output logic                             in_ready_o,
+  input  logic [1:0]                       in_chan_i,
+  input  logic [Terms*SampleWidth-1:0]     in_x_i,        // x_t at [t*SampleWidth +: SampleWidth]
+  input  logic [4*PatchBits-1:0]           in_patch_i,
+  input  logic [4*WeightBits-1:0]          in_weight_i,
+  output logic                             out_valid_o,
+  input  logic                             out_ready_i,
+  output logic signed [SampleWidth-1:0]    out_data_o
+);
+
+  localparam int unsigned Rows = 1 << (PatchBits + 4);
+  localparam int unsigned TermBits = 2;                          // t = 0 (bias), 1..Terms
+  localparam int unsigned LoBits = 15;                           // c = hi * 2^LoBits + lo
+  localparam int unsigned ProdWidth = SampleWidth + 16;          // one 16x16 product
+  localparam int unsigned WeightedWidth = SampleWidth + WeightBits + 1;
+  localparam int unsigned SumWidth = WeightedWidth + 2;          // four weighted terms and 128
+
+  // The coefficient table, one write and one read per clock.
+  logic [CoefWidth-1:0] table_q [Rows];
+  always_ff @(posedge clk_i) begin
+    if (coef_we_i && coef_chan_i != 2'd3) table_q[{coef_patch_i, coef_chan_i, coef_sel_i}] <= coef_data_i;
+  end
+
+  // One global stall, as in the one-sample-per-clock pipes: every stage (and the table read)
+  // advances when the output register can take a result.
+  logic advance;
+  assign advance = !out_valid_o || out_ready_i;
+
+  // Stage 0: the beat being issued, one term per clock.
+  logic                   busy_q;
+  logic [1:0]             chan_q;
+  logic [Terms*SampleWidth-1:0] x_q;
+  logic [PatchBits-1:0]   patch_q [4];
+  logic [WeightBits-1:0]  w_q [4];
+  logic [3:0]             used_q;     // entries that are evaluated
+  logic [1:0]             k_q;        // the entry
+  logic [TermBits-1:0]    t_q;        // its term: 0 the bias, 1..Terms the products
+
+  logic       last_term, last_entry;
+  logic [1:0] k_next;
+  always_comb begin
+    last_term  = t_q == TermBits'(Terms);
+    last_entry = 1'b1;
+    k_next     = k_q;
+    for (int j = 3; j >= 0; j--) begin
+      if (2'(j) > k_q && used_q[j]) begin
+        last_entry = 1'b0;
+        k_next     = 2'(j);
+      end
+    end
+  end
+
+  assign in_ready_o = advance && (!busy_q || (last_term && last_entry));
+
+  always_ff @(posedge clk_i or negedge rst_ni) begin
+    if (!rst_ni) begin
+      busy_q <= 1'b0;
+      k_q    <= '0;
+      t_q    <= '0;
+    end else if (advance) begin
+      if (in_valid_i && in_ready_o) begin
+        busy_q <= 1'b1;
+        k_q    <= '0;
+        t_q    <= '0;
+      end else if (busy_q) begin
+        if (!last_term) begin
+          t_q <= t_q + 1'b1;
+        end else if (last_entry) begin
+          busy_q <= 1'b0;
+        end else begin
+          k_q <= k_next;
+          t_q <= '0;
+        end
+      end
+    end
+  end
+
+  always_ff @(posedge clk_i) begin
+    if (advance && in_valid_i && in_ready_o) begin
+      chan_q <= in_chan_i;
+      x_q    <= in_x_i;
+      for (int k = 0; k < 4; k++) begin
+        patch_q[k] <= global_i ? '0 : in_patch_i[k*PatchBits +: PatchBits];
+        w_q[k]     <= global_i ? ((k == 0) ? WeightBits'(256) : '0) : in_weight_i[k*WeightBits +: WeightBits];
+        used_q[k]  <= (k == 0) || (!global_i && in_weight_i[k*WeightBits +: WeightBits] != '0);
+      end
+    end
+  end
+
+  // Stage 1: the table row, read with the term's tag.
+  logic                   s1_valid_q, s1_bias_q, s1_last_term_q, s1_first_entry_q, s1_last_entry_q;
+  logic [SampleWidth-1:0] s1_x_q;
+  logic [WeightBits-1:0]  s1_w_q;
+  logic [CoefWidth-1:0]   s1_row_q;
+  logic [1:0]             sel;
+  logic [SampleWidth-1:0] x_term;     // the term's multiplier operand (0 for the bias)
+  assign sel = (t_q == '0) ? 2'(Terms) : 2'(t_q - 1'b1);
+  always_comb begin
+    x_term = '0;
+    for (int t = 0; t < Terms; t++) begin
+      if (t_q == TermBits'(t + 1)) x_term = x_q[t*SampleWidth +: SampleWidth];
+    end
+  end
+
+  always_ff @(posedge clk_i or negedge rst_ni) begin
+    if (!rst_ni) s1_valid_q <= 1'b0;
+    else if (advance) s1_valid_q <= busy_q;
+  end
+  always_ff @(posedge clk_i) begin
+    if (advance && busy_q) begin
+      s1_row_q         <= table_q[{patch_q[k_q], chan_q, sel}];
+      s1_bias_q        <= t_q == '0;
+      s1_last_term_q   <= last_term;
+      s1_first_entry_q <= k_q == '0;
+      s1_last_entry_q  <= last_entry;
+      s1_x_q           <= x_term;
+      s1_w_q           <= w_q[k_q];
+    end
+  end
+
+  // Stage 2: the two partial products of a term, or the bias.
+  logic                         s2_valid_q, s2_bias_q, s2_last_term_q, s2_first_entry_q, s2_last_entry_q;
+  logic [WeightBits-1:0]        s2_w_q;
+  logic signed [ProdWidth-1:0]  s2_lo_q, s2_hi_q;
+  logic signed [AccWidth-1:0]   s2_b_q;
+  logic signed [15:0]           lo, hi;
+  assign lo = $signed({1'b0, s1_row_q[LoBits-1:0]});
+  assign hi = $signed(s1_row_q[LoBits +: 16]);
+
+  always_ff @(posedge clk_i or negedge rst_ni) begin
+    if (!rst_ni) s2_valid_q <= 1'b0;
+    else if (advance) s2_valid_q <= s1_valid_q;
+  end
+  always_ff @(posedge clk_i) begin
+    if (advance && s1_valid_q) begin
+      s2_lo_q          <= $signed(s1_x_q) * lo;
+      s2_hi_q          <= $signed(s1_x_q) * hi;
+      s2_b_q           <= (AccWidth'($signed(s1_row_q)) <<< bias_shift_i) + bias_round_i;
+      s2_bias_q        <= s1_bias_q;
+      s2_last_term_q   <= s1_last_term_q;
+      s2_first_entry_q <= s1_first_entry_q;
+      s2_last_entry_q  <= s1_last_entry_q;
+      s2_w_q           <= s1_w_q;
+    end
+  end
+
+  // Stage 3: the entry's accumulator; its last term hands acc_k on.
+  logic signed [AccWidth-1:0] acc_q, acc_d;
+  logic                       s3_valid_q, s3_first_entry_q, s3_last_entry_q;
+  logic [WeightBits-1:0]      s3_w_q;
+  logic signed [AccWidth-1:0] s3_acc_q;
+  assign acc_d = s2_bias_q ? s2_b_q : acc_q + (AccWidth'(s2_hi_q) <<< LoBits) + AccWidth'(s2_lo_q);
+
+  always_ff @(posedge clk_i or negedge rst_ni) begin
+    if (!rst_ni) s3_valid_q <= 1'b0;
+    else if (advance) s3_valid_q <= s2_valid_q && s2_last_term_q;
+  end
+  always_ff @(posedge clk_i) begin
+    if (advance && s2_valid_q) begin
+      acc_q <= acc_d;
+      if (s2_last_term_q) begin
+        s3_acc_q         <= acc_d;
+        s3_first_entry_q <= s2_first_entry_q;
+        s3_last_entry_q  <= s2_last_entry_q;
+        s3_w_q           <= s2_w_q;
+      end
+    end
+  end
+
+  // Stage 4: the shift (a barrel shifter of its own clock).
+  logic                       s4_valid_q, s4_first_entry_q, s4_last_entry_q;
+  logic [WeightBits-1:0]      s4_w_q;
+  logic signed [AccWidth-1:0] s4_shifted_q;
+  always_ff @(posedge clk_i or negedge rst_ni) begin
+    if (!rst_ni) s4_valid_q <= 1'b0;
+    else if (advance) s4_valid_q <= s3_valid_q;
+  end
+  always_ff @(posedge clk_i) begin
+    if (advance && s3_valid_q) begin
+      s4_shifted_q     <= s3_acc_q >>> frac_i;
+      s4_first_entry_q <= s3_first_entry_q;
+      s4_last_entry_q  <= s3_last_entry_q;
+      s4_w_q           <= s3_w_q;
+    end
+  end
+
+  // Stage 4b: saturate to B bits, against bounds held in registers (B is stable while samples
+  // stream, and a beat takes more than a clock to reach this stage).
+  logic signed [AccWidth-1:0]    sample_max_q, sample_min_q;  // 2^(B-1) - 1 and -2^(B-1)
+  logic signed [SampleWidth-1:0] y;
+  logic                          s4b_valid_q, s4b_first_entry_q, s4b_last_entry_q;
+  logic [WeightBits-1:0]         s4b_w_q;
+  logic signed [SampleWidth-1:0] s4b_y_q;
+  always_ff @(posedge clk_i) begin
+    sample_max_q <= (AccWidth'(1) <<< (bit_depth_i - 5'd1)) - 1;
+    sample_min_q <= -(AccWidth'(1) <<< (bit_depth_i - 5'd1));
+  end
+  always_comb begin  // both bounds compared at once (sample_min_q < sample_max_q)
+    if (s4_shifted_q > sample_max_q) y = sample_max_q[SampleWidth-1:0];
+    else if (s4_shifted_q < sample_min_q) y = sample_min_q[SampleWidth-1:0];
+    else y = s4_shifted_q[SampleWidth-1:0];
+  end
+
+  always_ff @(posedge clk_i or negedge rst_ni) begin
+    if (!rst_ni) s4b_valid_q <= 1'b0;
+    else if (advance) s4b_valid_q <= s4_valid_q;
+  end
+  always_ff @(posedge clk_i) begin
+    if (advance && s4_valid_q) begin
+      s4b_y_q           <= y;
+      s4b_first_entry_q <= s4_first_entry_q;
+      s4b_last_entry_q  <= s4_last_entry_q;
+      s4b_w_q           <= s4_w_q;
+    end
+  end
+
+  // Stage 5: weight the entry (the third multiplier).
+  logic                            s5_valid_q, s5_first_entry_q, s5_last_entry_q;
+  logic signed [WeightedWidth-1:0] s5_wy_q;
+  always_ff @(posedge clk_i or negedge rst_ni) begin
+    if (!rst_ni) s5_valid_q <= 1'b0;
+    else if (advance) s5_valid_q <= s4b_valid_q;
+  end
+  always_ff @(posedge clk_i) begin
+    if (advance && s4b_valid_q) begin
+      s5_wy_q          <= WeightedWidth'(s4b_y_q) * $signed({1'b0, s4b_w_q});
+      s5_first_entry_q <= s4b_first_entry_q;
+      s5_last_entry_q  <= s4b_last_entry_q;
+    end
+  end
+
+  // Stage 6: the weighted sum over the beat's entries, rounded, into the output register.
+  logic signed [SumWidth-1:0] sum_q, sum_d;
+  assign sum_d = (s5_first_entry_q ? SumWidth'(128) : sum_q) + SumWidth'(s5_wy_q);
+
+  always_ff @(posedge clk_i or negedge rst_ni) begin
+    if (!rst_ni) begin
+      out_valid_o <= 1'b0;
+      out_data_o  <= '0;
+    end else if (advance) begin
+      out_valid_o <= s5_valid_q && s5_last_entry_q;
+      if (s5_valid_q && s5_last_entry_q) out_data_o <= SampleWidth'(sum_d >>> 8);
+    end
+  end
+  always_ff @(posedge clk_i) begin
+    if (advance && s5_valid_q) sum_q <= sum_d;
+  end
+
+  // Entry 0 is always evaluated first, and only used entries are issued.
+  `GV_ASSERT(FirstEntryUsed, !busy_q || used_q[0])
+  `GV_ASSERT(EntryUsed, !busy_q || used_q[k_q])
+
+endmodule
