@@ -58,6 +58,7 @@ module affine #(
       .rst_ni,
       .frac_i,
       .bit_depth_i,
+      .terms_i     (2'd3),
       .bias_shift_i(5'd0),
       .bias_round_i(48'sd0),
       .global_i,

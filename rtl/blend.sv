@@ -59,6 +59,7 @@ module blend #(
       .rst_ni,
       .frac_i,
       .bit_depth_i,
+      .terms_i     (2'd2),
       .bias_shift_i(gshift_i),
       .bias_round_i(AccWidth'(1) <<< (frac_i - 5'd1)),
       .global_i,

@@ -17,6 +17,9 @@
 // formats of every buffer. Two read streams share the read port, each with its own response
 // queue and credit, so a slow stream (the prediction read by the last idwt pass, the member list)
 // never blocks the other.
+//
+// Serial = 1 is the low-area configuration's choice: affine and blend through one serial engine
+// (patch_serial.sv), several clocks per channel-sample, instead of one pipe each at one per clock.
 `include "gv_assert.svh"
 
 module gv_core #(
@@ -284,31 +287,80 @@ module gv_core #(
   logic [PatchBits-1:0]          ld_patch_q;
   logic [1:0]                    ld_chan_q, ld_sel_q;
   assign aff_in_valid = (step_q == S_AFF0 || step_q == S_AFF1) && rec_valid_q;
-  affine #(.SampleWidth(SampleWidth), .PatchBits(PatchBits), .WeightBits(WeightBits), .Serial(Serial)) u_affine (
-    .clk_i, .rst_ni(rst_ni && !flush_q),
-    .frac_i(afrac), .bit_depth_i(bit_depth),
-    .global_i(step_q == S_AFF0 ? !aff0_local : !aff1_local),
-    .coef_we_i(coef_we_aff), .coef_patch_i(ld_patch_q), .coef_chan_i(ld_chan_q), .coef_sel_i(ld_sel_q),
-    .coef_data_i(a_data),
-    .in_valid_i(aff_in_valid), .in_ready_o(aff_in_ready), .in_chan_i(beat_q),
-    .in_x0_i(rec_x_q[0]), .in_x1_i(rec_x_q[1]), .in_x2_i(rec_x_q[2]),
-    .in_patch_i(rec_patch), .in_weight_i(rec_weight),
-    .out_valid_o(aff_out_valid), .out_ready_i(aff_out_ready), .out_data_o(aff_out)
-  );
-
   logic                          bl_in_valid, bl_in_ready, bl_out_valid, bl_out_ready;
   logic signed [SampleWidth-1:0] bl_out;
   assign bl_in_valid = is_blend && rec_valid_q;
-  blend #(.SampleWidth(SampleWidth), .PatchBits(PatchBits), .WeightBits(WeightBits), .Serial(Serial)) u_blend (
-    .clk_i, .rst_ni(rst_ni && !flush_q),
-    .frac_i(bfrac), .bit_depth_i(bit_depth), .gshift_i(gshift), .global_i(!blend_local),
-    .coef_we_i(coef_we_blend), .coef_patch_i(ld_patch_q), .coef_chan_i(ld_chan_q), .coef_sel_i(ld_sel_q),
-    .coef_data_i(a_data[31:0]),
-    .in_valid_i(bl_in_valid), .in_ready_o(bl_in_ready), .in_chan_i(beat_q),
-    .in_p0_i(rec_x_q[3'(beat_q)]), .in_p1_i(rec_x_q[3'd3 + 3'(beat_q)]),
-    .in_patch_i(rec_patch), .in_weight_i(rec_weight),
-    .out_valid_o(bl_out_valid), .out_ready_i(bl_out_ready), .out_data_o(bl_out)
-  );
+
+  // Serial = 0: the kernels as they are, one channel-sample per clock each. Serial = 1: their
+  // low-area form, one engine (patch_serial.sv) for both: affine and blend passes never overlap,
+  // and each loads its table before it runs, so they share the engine, its table memory and its
+  // three multipliers (the blend's 32-bit coefficients sign-extended into the 48-bit rows).
+  if (Serial) begin : g_serial
+    localparam int unsigned AccWidth = 48;
+    logic                          map_in_ready, map_out_valid;
+    logic signed [SampleWidth-1:0] map_out;
+    patch_serial #(
+      .SampleWidth(SampleWidth),
+      .PatchBits  (PatchBits),
+      .WeightBits (WeightBits),
+      .Terms      (3),
+      .CoefWidth  (48),
+      .AccWidth   (AccWidth)
+    ) u_map (
+      .clk_i,
+      .rst_ni      (rst_ni && !flush_q),
+      .frac_i      (is_blend ? bfrac : afrac),
+      .bit_depth_i (bit_depth),
+      .terms_i     (is_blend ? 2'd2 : 2'd3),
+      .bias_shift_i(is_blend ? gshift : 5'd0),
+      .bias_round_i(is_blend ? AccWidth'(1) <<< (bfrac - 5'd1) : '0),
+      .global_i    (is_blend ? !blend_local : (step_q == S_AFF0 ? !aff0_local : !aff1_local)),
+      .coef_we_i   (coef_we_aff || coef_we_blend),
+      .coef_patch_i(ld_patch_q),
+      .coef_chan_i (ld_chan_q),
+      .coef_sel_i  (ld_sel_q),
+      .coef_data_i (coef_we_blend ? 48'($signed(a_data[31:0])) : a_data[47:0]),
+      .in_valid_i  (aff_in_valid || bl_in_valid),
+      .in_ready_o  (map_in_ready),
+      .in_chan_i   (beat_q),
+      .in_x_i      (is_blend ? {16'd0, rec_x_q[3'd3 + 3'(beat_q)], rec_x_q[3'(beat_q)]} : {rec_x_q[2], rec_x_q[1], rec_x_q[0]}),
+      .in_patch_i  (rec_patch),
+      .in_weight_i (rec_weight),
+      .out_valid_o (map_out_valid),
+      .out_ready_i (aff_out_ready || bl_out_ready),
+      .out_data_o  (map_out)
+    );
+    assign aff_in_ready  = map_in_ready;
+    assign bl_in_ready   = map_in_ready;
+    assign aff_out_valid = !is_blend && map_out_valid;
+    assign bl_out_valid  = is_blend && map_out_valid;
+    assign aff_out       = map_out;
+    assign bl_out        = map_out;
+    // b_c fits the 48-bit rows (affine.sv): the upper bits of its word only extend its sign.
+    `GV_ASSERT(BiasFits, !(coef_we_aff && ld_sel_q == 2'd3) || a_data[63:47] == '0 || a_data[63:47] == '1)
+  end else begin : g_fast
+    affine #(.SampleWidth(SampleWidth), .PatchBits(PatchBits), .WeightBits(WeightBits), .Serial(Serial)) u_affine (
+      .clk_i, .rst_ni(rst_ni && !flush_q),
+      .frac_i(afrac), .bit_depth_i(bit_depth),
+      .global_i(step_q == S_AFF0 ? !aff0_local : !aff1_local),
+      .coef_we_i(coef_we_aff), .coef_patch_i(ld_patch_q), .coef_chan_i(ld_chan_q), .coef_sel_i(ld_sel_q),
+      .coef_data_i(a_data),
+      .in_valid_i(aff_in_valid), .in_ready_o(aff_in_ready), .in_chan_i(beat_q),
+      .in_x0_i(rec_x_q[0]), .in_x1_i(rec_x_q[1]), .in_x2_i(rec_x_q[2]),
+      .in_patch_i(rec_patch), .in_weight_i(rec_weight),
+      .out_valid_o(aff_out_valid), .out_ready_i(aff_out_ready), .out_data_o(aff_out)
+    );
+    blend #(.SampleWidth(SampleWidth), .PatchBits(PatchBits), .WeightBits(WeightBits), .Serial(Serial)) u_blend (
+      .clk_i, .rst_ni(rst_ni && !flush_q),
+      .frac_i(bfrac), .bit_depth_i(bit_depth), .gshift_i(gshift), .global_i(!blend_local),
+      .coef_we_i(coef_we_blend), .coef_patch_i(ld_patch_q), .coef_chan_i(ld_chan_q), .coef_sel_i(ld_sel_q),
+      .coef_data_i(a_data[31:0]),
+      .in_valid_i(bl_in_valid), .in_ready_o(bl_in_ready), .in_chan_i(beat_q),
+      .in_p0_i(rec_x_q[3'(beat_q)]), .in_p1_i(rec_x_q[3'd3 + 3'(beat_q)]),
+      .in_patch_i(rec_patch), .in_weight_i(rec_weight),
+      .out_valid_o(bl_out_valid), .out_ready_i(bl_out_ready), .out_data_o(bl_out)
+    );
+  end
 
   logic                        map_fire;  // a channel beat enters affine or blend
   assign map_fire = (aff_in_valid && aff_in_ready) || (bl_in_valid && bl_in_ready);

@@ -6,11 +6,13 @@
 //   acc_k = (bias_k <<< bias_shift) + bias_round + sum_t c_k,t * x_t       (Terms + 1 clocks)
 //   y_k   = sat(acc_k >>> frac)
 //   out   = (sum_k w_k * y_k + 128) >>> 8                                 (global: w_0 = 256)
-// so a beat takes (Terms + 1) clocks per entry used, back to back, with no bubble between beats.
-// affine: Terms 3, c = a_c0..a_c2, bias = b_c, no shift or rounding (folded into b_c);
-// blend:  Terms 2, c = alpha, beta, bias = gamma, shift Fb - Fg, rounding 2^(Fb-1).
+// so a beat takes (terms + 1) clocks per entry used, back to back, with no bubble between beats.
+// affine: terms 3, c = a_c0..a_c2, bias = b_c, no shift or rounding (folded into b_c);
+// blend:  terms 2, c = alpha, beta, bias = gamma, shift Fb - Fg, rounding 2^(Fb-1).
+// The number of terms is an input (at most the parameter Terms), so one engine can serve both
+// kernels: the low-area core runs its affine and blend passes through a single instance.
 //
-// Table row {patch, channel, sel}: sel 0..Terms-1 are the multiplicands, sel Terms the bias.
+// Table row {patch, channel, sel}: sel 0..terms-1 are the multiplicands, sel terms the bias.
 // A multiplicand c is split as c = hi * 2^15 + lo, lo = c[14:0] (unsigned), hi = c >>> 15, so
 // each product is two 16x16 signed products (one SB_MAC16 each):
 //   c * x = ((hi * x) <<< 15) + lo * x,   exact when |c| < 2^30 (hi fits 16 bits signed);
@@ -21,7 +23,7 @@ module patch_serial #(
   parameter int unsigned SampleWidth = 16,  // B <= 16 (one multiplier operand)
   parameter int unsigned PatchBits = 4,
   parameter int unsigned WeightBits = 9,
-  parameter int unsigned Terms = 3,         // products per entry, 1..3
+  parameter int unsigned Terms = 3,         // the most products per entry, 1..3
   parameter int unsigned CoefWidth = 48,    // table row: the bias's width, >= 31
   parameter int unsigned AccWidth = 48      // acc_k
 ) (
@@ -29,6 +31,7 @@ module patch_serial #(
   input  logic                             rst_ni,
   input  logic [4:0]                       frac_i,
   input  logic [4:0]                       bit_depth_i,   // B <= SampleWidth: y_k saturates to B bits
+  input  logic [1:0]                       terms_i,       // products per entry, 1..Terms
   input  logic [4:0]                       bias_shift_i,
   input  logic signed [AccWidth-1:0]       bias_round_i,
   input  logic                             global_i,
@@ -79,7 +82,7 @@ module patch_serial #(
   logic       last_term, last_entry;
   logic [1:0] k_next;
   always_comb begin
-    last_term  = t_q == TermBits'(Terms);
+    last_term  = t_q == terms_i;
     last_entry = 1'b1;
     k_next     = k_q;
     for (int j = 3; j >= 0; j--) begin
@@ -134,7 +137,7 @@ module patch_serial #(
   logic [CoefWidth-1:0]   s1_row_q;
   logic [1:0]             sel;
   logic [SampleWidth-1:0] x_term;     // the term's multiplier operand (0 for the bias)
-  assign sel = (t_q == '0) ? 2'(Terms) : 2'(t_q - 1'b1);
+  assign sel = (t_q == '0) ? terms_i : 2'(t_q - 1'b1);
   always_comb begin
     x_term = '0;
     for (int t = 0; t < Terms; t++) begin
@@ -286,8 +289,10 @@ module patch_serial #(
     if (advance && s5_valid_q) sum_q <= sum_d;
   end
 
-  // Entry 0 is always evaluated first, and only used entries are issued.
+  // Entry 0 is always evaluated first, only used entries are issued, and a beat has at least one
+  // product (terms_i is configuration, stable while beats are in flight).
   `GV_ASSERT(FirstEntryUsed, !busy_q || used_q[0])
   `GV_ASSERT(EntryUsed, !busy_q || used_q[k_q])
+  `GV_ASSERT(TermsKnown, terms_i != 2'd0)
 
 endmodule

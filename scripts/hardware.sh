@@ -46,9 +46,11 @@ build/tests/core_lowarea_cosim_test --gtest_filter='CoreCosim.Cycles*:CoreCosim.
   echo
   echo "### The low-area configuration"
   echo
-  echo "The same streams through the core built with \`MaxGrid=65 PatchBits=4 Serial=1\` (\`rtl/CMakeLists.txt\`,"
-  echo "GV_LOWAREA_PARAMS): \`affine\` and \`blend\` in their serial form (\`rtl/patch_serial.sv\`), 4 and 3"
-  echo "clocks per weight entry a sample uses; the rest as above. Every frame matched the model. Its"
+  echo "The same streams through the core built with \`MaxGrid=65 PatchBits=4 RspDepth=2 Serial=1\`"
+  echo "(\`rtl/CMakeLists.txt\`, GV_LOWAREA_PARAMS): \`affine\` and \`blend\` through one serial engine"
+  echo "(\`rtl/patch_serial.sv\`), 4 and 3 clocks per weight entry a sample uses, and two responses"
+  echo "queued per read stream (so the 4-clock read latency of the memory model costs it more than"
+  echo "the SPRAM's 1 would); the rest as above. Every frame matched the model. Its"
   echo "budget is a frame rate, 30 frames/s at 24 MHz (800 000 clocks per frame); the ratio to the ideal"
   echo "is against the fast kernels' one sample per clock. The frame rates leave out the SPI traffic"
   echo "of a frame's coefficients (no board top level yet)."
@@ -166,7 +168,8 @@ no timing for it here. What the numbers above say, and what the rest has to chan
   samples and a queue of d samples, in EBR; the symmetric extension reads mirrored positions
   through constant offset tables. The earlier line engine took 25 780 LUT4 at 65² (see the git
   history of this file); this one needs about 1 900 LUT4 and 20 EBR at any grid size.
-- **affine and blend** (`Serial=1`, `rtl/patch_serial.sv`) evaluate one term per clock: per
+- **affine and blend** (`Serial=1`, `rtl/patch_serial.sv`; in the low-area core one engine
+  serves both, as their passes never overlap) evaluate one term per clock: per
   weight entry a sample uses, the bias and then each product (a 29-bit affine coefficient or a
   19-bit blend weight times a sample, as two 16x16 products, one SB_MAC16 each), then the shift,
   the saturation and the entry's weight (a third SB_MAC16); their tables are one memory each
@@ -175,8 +178,8 @@ no timing for it here. What the numbers above say, and what the rest has to chan
   clock, tables in flip-flops) take tens of thousands of LUT4 and 20–28 SB_MAC16.
 - **The sequencer** (registers, read queues, address arithmetic, 64-bit ports) is the part over
   the UP5K: thousands of LUT4 by itself (the `gv_core` row is the fast configuration; two
-  responses per queue instead of eight save about 740 LUT4 and 940 flip-flops), against about
-  1 100 LUT4 left beside the four kernels. Its configuration (23 words), its address arithmetic
+  responses per queue instead of eight save about 740 LUT4 and 940 flip-flops), against the
+  2 000-odd LUT4 left beside the kernels. Its configuration (23 words), its address arithmetic
   (32 bits wide) and its 72- and 64-bit response queues live in LUTs and flip-flops. The UP5K's
   four SPRAMs side by side make one 64-bit port of 16 K words (17-bit byte addresses, nibble
   write masks, one access per clock, read latency 1), so the port width can stay; what has to go
