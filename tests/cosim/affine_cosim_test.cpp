@@ -97,15 +97,7 @@ void run_case(const Case& c, uint32_t seed, int bd = 16) {
   const double spc = static_cast<double>(total) / static_cast<double>(cycles);
   std::printf("affine B=%d n=%d patches=%d F=%d spread=%.2f ready=%.2f: %zu samples in %llu cycles, %.3f samples/clock\n", bd,
               n, count, c.frac, c.spread, c.ready_prob, total, static_cast<unsigned long long>(cycles), spc);
-  if (c.ready_prob == 1.0) {
-    // One beat per clock (Serial = 0), or back to back through the serial engine (Serial = 1):
-    // the issue clocks and at most 8 of pipeline latency.
-    const uint64_t ideal = issue_clocks(w, area, count == 1, kSerial, 3);
-    std::printf("  %s: %llu issue clocks, %llu cycles\n", kSerial ? "serial" : "fast", static_cast<unsigned long long>(ideal),
-                static_cast<unsigned long long>(cycles));
-    EXPECT_GE(cycles, ideal);
-    EXPECT_LE(cycles, ideal + 8) << "affine must issue a term (or a beat) every clock";
-  }
+  if (c.ready_prob == 1.0) expect_full_rate("affine", cycles, w, area, count == 1, kSerial, 3);
 }
 
 TEST(AffineCosim, GlobalAndLocalMatchTheModel) {

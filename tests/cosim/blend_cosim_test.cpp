@@ -101,15 +101,7 @@ void run_case(const Case& c, uint32_t seed, int bd = 16) {
   std::printf("blend B=%d %s n=%d patches=%d ready=%.2f: %zu samples in %llu cycles, %.3f samples/clock\n", bd,
               c.saturate ? "saturating" : "typical", n, count, c.ready_prob, total,
               static_cast<unsigned long long>(cycles), spc);
-  if (c.ready_prob == 1.0) {
-    // One beat per clock (Serial = 0), or back to back through the serial engine (Serial = 1):
-    // the issue clocks and at most 8 of pipeline latency.
-    const uint64_t ideal = issue_clocks(w, area, count == 1, kSerial, 2);
-    std::printf("  %s: %llu issue clocks, %llu cycles\n", kSerial ? "serial" : "fast", static_cast<unsigned long long>(ideal),
-                static_cast<unsigned long long>(cycles));
-    EXPECT_GE(cycles, ideal);
-    EXPECT_LE(cycles, ideal + 8) << "blend must issue a term (or a beat) every clock";
-  }
+  if (c.ready_prob == 1.0) expect_full_rate("blend", cycles, w, area, count == 1, kSerial, 2);
 }
 
 TEST(BlendCosim, GlobalAndLocalMatchTheModel) {

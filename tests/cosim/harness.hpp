@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <cstdio>
 #include <memory>
 #include <random>
 #include <vector>
@@ -94,6 +95,17 @@ inline uint64_t issue_clocks(const std::vector<WeightEntry>& w, int area, bool g
     for (int k = 1; k < 4 && !global; ++k) used += w[static_cast<size_t>(i) * 4 + k].weight != 0;
   }
   return used * 3 * static_cast<uint64_t>(terms + 1);
+}
+
+// With the output always ready, kernel affine or blend issues a beat (Serial = 0) or a term
+// (Serial = 1) every clock: its cycles are the issue clocks and at most 8 of pipeline latency.
+inline void expect_full_rate(const char* kernel, uint64_t cycles, const std::vector<WeightEntry>& w, int area,
+                             bool global, bool serial, int terms) {
+  const uint64_t ideal = issue_clocks(w, area, global, serial, terms);
+  std::printf("  %s: %llu issue clocks, %llu cycles\n", serial ? "serial" : "fast", static_cast<unsigned long long>(ideal),
+              static_cast<unsigned long long>(cycles));
+  EXPECT_GE(cycles, ideal) << kernel;
+  EXPECT_LE(cycles, ideal + 8) << kernel << " must issue a term (or a beat) every clock";
 }
 
 // Drives kernel affine's or blend's in_patch_i (4 x 8 bits) and in_weight_i (4 x 9 bits) with one
