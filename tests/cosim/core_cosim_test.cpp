@@ -23,7 +23,6 @@
 #include "host/synth.hpp"
 #include "rtl/sim/core_sim.hpp"
 #include "rtl/sim/stimulus.hpp"
-#include "tests/cosim/seed.hpp"
 
 namespace gv {
 namespace {
