@@ -5,12 +5,42 @@ set(GV_CORE_SV gv_reg_pkg.sv gv_core.sv gv_core_regs.sv fifo_sync.sv affine.sv b
 list(TRANSFORM GV_CORE_SV PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
 set(GV_CORE_SV ${GV_CORE_SV} PARENT_SCOPE)
 
+# Verilator's runtime, compiled once for every verilated target of the build instead of once in
+# each (verilate() adds it to every target it is given; there are some twenty).
+add_library(gv_verilated STATIC ${VERILATOR_ROOT}/include/verilated.cpp ${VERILATOR_ROOT}/include/verilated_threads.cpp)
+target_include_directories(gv_verilated PUBLIC ${VERILATOR_ROOT}/include ${VERILATOR_ROOT}/include/vltstd)
+target_compile_definitions(gv_verilated PRIVATE VM_COVERAGE=0 VM_SC=0 VM_TRACE=0 VM_TRACE_FST=0 VM_TRACE_VCD=0)
+target_compile_options(gv_verilated PRIVATE -Wno-unused-parameter -Wno-format -Wno-pedantic)
+find_package(Threads REQUIRED)
+target_link_libraries(gv_verilated PUBLIC Threads::Threads)
+
+# gv_verilate(target verilate-arguments...): verilate() with the runtime taken from gv_verilated.
+# No target traces or measures coverage, which is what the runtime's definitions above assume.
+function(gv_verilate target)
+  verilate(${target} ${ARGN})
+  get_target_property(srcs ${target} SOURCES)
+  get_target_property(shared gv_verilated SOURCES)
+  set(runtime ${srcs})
+  list(FILTER runtime INCLUDE REGEX "^${VERILATOR_ROOT}/include/")
+  list(FILTER srcs EXCLUDE REGEX "^${VERILATOR_ROOT}/include/")
+  if(NOT runtime STREQUAL shared)
+    message(FATAL_ERROR "verilate(${target}) wants the runtime ${runtime}; gv_verilated has ${shared}")
+  endif()
+  set_property(TARGET ${target} PROPERTY SOURCES ${srcs})
+  target_link_libraries(${target} PUBLIC gv_verilated)
+endfunction()
+
+# The stress streams of the co-simulations (sim/stimulus.cpp): independent of any core.
+add_library(gv_stimulus STATIC sim/stimulus.cpp)
+target_link_libraries(gv_stimulus PUBLIC gv_host)
+target_include_directories(gv_stimulus PUBLIC ${PROJECT_SOURCE_DIR})
+
 # gv_core_sim_config(target [-Gname=value ...]): the core verilated with those parameters.
 function(gv_core_sim_config target)
-  add_library(${target} STATIC ${CMAKE_CURRENT_SOURCE_DIR}/sim/core_sim.cpp ${CMAKE_CURRENT_SOURCE_DIR}/sim/stimulus.cpp)
-  verilate(${target} SOURCES ${GV_CORE_SV} TOP_MODULE gv_core PREFIX Vgv_core INCLUDE_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
+  add_library(${target} STATIC ${CMAKE_CURRENT_SOURCE_DIR}/sim/core_sim.cpp)
+  gv_verilate(${target} SOURCES ${GV_CORE_SV} TOP_MODULE gv_core PREFIX Vgv_core INCLUDE_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
            VERILATOR_ARGS -Wall --assert -x-assign unique -x-initial unique ${ARGN})
-  target_link_libraries(${target} PUBLIC gv_firmware gv_host)
+  target_link_libraries(${target} PUBLIC gv_firmware gv_host gv_stimulus)
   target_include_directories(${target} PUBLIC ${PROJECT_SOURCE_DIR})
   target_compile_options(${target} PRIVATE -Wno-unused-parameter -Wno-format -Wno-pedantic)
 endfunction()

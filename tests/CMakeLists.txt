@@ -74,7 +74,7 @@ function(gv_cosim kernel)
   endif()
   set(target ${stem}_cosim_test)
   add_executable(${target} cosim/${kernel}_cosim_test.cpp)
-  verilate(${target} SOURCES ${srcs} TOP_MODULE ${kernel} INCLUDE_DIRS ${PROJECT_SOURCE_DIR}/rtl
+  gv_verilate(${target} SOURCES ${srcs} TOP_MODULE ${kernel} INCLUDE_DIRS ${PROJECT_SOURCE_DIR}/rtl
            PREFIX V${kernel} VERILATOR_ARGS -Wall --assert -x-assign unique -x-initial unique ${gparams})
   target_link_libraries(${target} PRIVATE gv_host GTest::gtest_main)
   target_compile_definitions(${target} PRIVATE GV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -82,7 +82,7 @@ function(gv_cosim kernel)
     string(TOUPPER ${arg_VARIANT} v)
     target_compile_definitions(${target} PRIVATE GV_${v}=1)
   endif()
-  # Verilator's own runtime sources compile into the target: spare them our pedantic warnings.
+  # Verilator's generated sources compile into the target: spare them our pedantic warnings.
   target_compile_options(${target} PRIVATE -Wno-unused-parameter -Wno-format -Wno-pedantic)
   target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR})
   gtest_discover_tests(${target} TEST_PREFIX "${prefix}" PROPERTIES LABELS cosim DISCOVERY_TIMEOUT 60)
@@ -164,14 +164,14 @@ if(GV_BUILD_RTL)
       if(NOT mutate_rc EQUAL 0)
         message(FATAL_ERROR "scripts/mutate.py could not plant ${name}")
       endif()
-      add_library(gv_core_sim_${name} STATIC ${PROJECT_SOURCE_DIR}/rtl/sim/core_sim.cpp
-                  ${PROJECT_SOURCE_DIR}/rtl/sim/stimulus.cpp)
-      verilate(gv_core_sim_${name} SOURCES ${outs} TOP_MODULE gv_core PREFIX Vgv_core
+      add_library(gv_core_sim_${name} STATIC ${PROJECT_SOURCE_DIR}/rtl/sim/core_sim.cpp)
+      gv_verilate(gv_core_sim_${name} SOURCES ${outs} TOP_MODULE gv_core PREFIX Vgv_core
                INCLUDE_DIRS ${PROJECT_SOURCE_DIR}/rtl
                VERILATOR_ARGS --assert -x-assign unique -x-initial unique -Wno-fatal -Wno-lint -Wno-style ${params})
-      target_link_libraries(gv_core_sim_${name} PUBLIC gv_firmware gv_host)
+      target_link_libraries(gv_core_sim_${name} PUBLIC gv_firmware gv_host gv_stimulus)
       target_include_directories(gv_core_sim_${name} PUBLIC ${PROJECT_SOURCE_DIR})
-      target_compile_options(gv_core_sim_${name} PRIVATE -Wno-unused-parameter -Wno-format -Wno-pedantic)
+      # -O1: a mutant's run stops at its first mismatch, so its build time outweighs its speed.
+      target_compile_options(gv_core_sim_${name} PRIVATE -O1 -Wno-unused-parameter -Wno-format -Wno-pedantic)
       gv_mutant_runner(mutant_${name} gv_core_sim_${name} ${expect})
     endforeach()
   endif()
