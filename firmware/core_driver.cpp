@@ -74,8 +74,16 @@ Status CoreDriver::start(const SequenceHeader& h, int lod, const CoreBus& bus) {
   started_ = false;
   if (lod < 0 || lod > h.levels) return Status::kBadGrid;
   if (bus.read(bus.ctx, kId) != kCoreId) return Status::kHardwareFault;
+  // What the core was built for (CAPS) bounds what it decodes: its largest grid, its patches per
+  // table and its memory, which must hold every buffer the core reaches (those before ework).
+  const uint32_t caps = bus.read(bus.ctx, kCaps);
+  if (static_cast<uint32_t>(lod_size(h.n, lod)) > field::kCapsMaxGrid.get(caps) ||
+      static_cast<uint32_t>(patch_count(h)) > (1u << field::kCapsPatchBits.get(caps)))
+    return Status::kLimitExceeded;
   const Layout l = carve(h, lod);
   if (bus.mem_len < l.total) return Status::kWorkspaceTooSmall;
+  const uint32_t addr_bits = field::kCapsAddrBits.get(caps);
+  if (addr_bits < 32 && l.ework > (uint64_t{1} << addr_bits)) return Status::kWorkspaceTooSmall;
   bus_ = bus;
   h_ = h;
   lod_ = lod;

@@ -7,7 +7,7 @@
 
 namespace gv::fw {
 
-inline constexpr uint32_t kCoreId = 0x67760001;  // "gv", register map version 1
+inline constexpr uint32_t kCoreId = 0x67760002;  // "gv", register map version 2
 inline constexpr uint32_t kMaxGridDefault = 1023;  // largest grid side M of the default configuration (the MaxGrid parameter)
 inline constexpr uint32_t kMaxLevels = 12;  // largest LEVELS
 inline constexpr uint32_t kMaxGroup = 16;  // largest stitch group
@@ -49,6 +49,7 @@ enum Reg : uint32_t {
   kCycStitch = 0x70,  // R
   kError = 0x74,  // R
   kId = 0x78,  // R
+  kCaps = 0x7C,  // R
 };
 inline constexpr uint32_t kNumRegs = 32;
 
@@ -84,6 +85,10 @@ inline constexpr Field kFracGshift{16, 5};
 inline constexpr Field kCountsAff0{0, 9};
 inline constexpr Field kCountsAff1{16, 9};
 inline constexpr Field kBcountCount{0, 9};
+inline constexpr Field kCapsAddrBits{0, 6};
+inline constexpr Field kCapsPatchBits{8, 4};
+inline constexpr Field kCapsSerial{12, 1};
+inline constexpr Field kCapsMaxGrid{16, 13};
 inline constexpr Field kWeightPatch0{0, 8};  // weight table
 inline constexpr Field kWeightPatch1{8, 8};  // weight table
 inline constexpr Field kWeightPatch2{16, 8};  // weight table
@@ -105,6 +110,7 @@ inline constexpr uint32_t kErrAlign = 1u << 4;
 inline constexpr uint32_t kErrStride = 1u << 5;
 inline constexpr uint32_t kErrBusy = 1u << 6;
 inline constexpr uint32_t kErrStitch = 1u << 7;
+inline constexpr uint32_t kErrRange = 1u << 8;
 struct ErrorBit {
   uint32_t mask;
   const char* name;
@@ -119,6 +125,7 @@ inline constexpr ErrorBit kErrorBits[] = {
     {kErrStride, "STRIDE", "PLANE/CPLANE: stride smaller than a plane"},
     {kErrBusy, "BUSY", "register written while busy"},
     {kErrStitch, "STITCH", "stitch member list malformed"},
+    {kErrRange, "RANGE", "an address beyond the core's memory"},
 };
 
 enum class Step : uint32_t {

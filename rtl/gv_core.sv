@@ -26,7 +26,8 @@ module gv_core #(
   parameter int unsigned MaxGrid = gv_reg_pkg::MaxGridDefault,  // largest grid side M (sample indices have 20 bits)
   parameter int unsigned PatchBits = gv_reg_pkg::PatchBitsDefault,  // up to 2^PatchBits patches
   parameter int unsigned RspDepth = 8,    // responses queued per read stream: full rate up to a latency of RspDepth / 2
-  parameter bit          Serial = 1'b0   // affine and blend in their low-area form (patch_serial.sv)
+  parameter bit          Serial = 1'b0,  // affine and blend in their low-area form (patch_serial.sv)
+  parameter int unsigned AddrBits = 32    // the memory is 2^AddrBits bytes (17 for the UP5K's 128 KiB SPRAM)
 ) (
   input  logic        clk_i,
   input  logic        rst_ni,
@@ -39,13 +40,13 @@ module gv_core #(
   // Memory read port: byte addresses, 8-byte aligned; responses in request order, never stalled.
   output logic        rd_req_valid_o,
   input  logic        rd_req_ready_i,
-  output logic [31:0] rd_req_addr_o,
+  output logic [AddrBits-1:0] rd_req_addr_o,
   input  logic        rd_rsp_valid_i,
   input  logic [63:0] rd_rsp_data_i,
   // Memory write port: byte strobes select the bytes of the aligned 64-bit word.
   output logic        wr_valid_o,
   input  logic        wr_ready_i,
-  output logic [31:0] wr_addr_o,
+  output logic [AddrBits-1:0] wr_addr_o,
   output logic [63:0] wr_data_o,
   output logic [7:0]  wr_strb_o
 );
@@ -91,7 +92,14 @@ module gv_core #(
   logic               aff0_en, aff0_local, aff1_en, aff1_local, blend_en, blend_local, recon_pred;
   logic [4:0]         afrac, bfrac, gshift;
   logic [8:0]         count0, count1, bcount;
-  logic [31:0]        plane, cplane;
+  typedef logic [AddrBits-1:0] addr_t;  // a byte address in the memory (address registers hold AddrBits bits)
+  // The bits above AddrBits are stored as 0 (gv_core_regs): not used here.
+  /* verilator lint_off UNUSEDSIGNAL */
+  function automatic addr_t addr(input logic [31:0] a);
+    addr = a[AddrBits-1:0];
+  endfunction
+  /* verilator lint_on UNUSEDSIGNAL */
+  addr_t              plane, cplane;
   logic [IdxBits-1:0] stitch_count;
   assign m            = cfg.grid.m[LenBits-1:0];  // START checked m <= MaxGrid
   assign levels       = cfg.grid.levels;
@@ -110,12 +118,12 @@ module gv_core #(
   assign count0       = cfg.counts.aff0;
   assign count1       = cfg.counts.aff1;
   assign bcount       = cfg.bcount.count;
-  assign plane        = cfg.plane;
-  assign cplane       = cfg.cplane;
+  assign plane        = addr(cfg.plane);
+  assign cplane       = addr(cfg.cplane);
   assign stitch_count = cfg.stitch_count[IdxBits-1:0];
 
   assign busy = step_q != S_IDLE;
-  gv_core_regs #(.MaxGrid(MaxGrid), .PatchBits(PatchBits)) u_regs (
+  gv_core_regs #(.MaxGrid(MaxGrid), .PatchBits(PatchBits), .AddrBits(AddrBits), .Serial(Serial)) u_regs (
     .clk_i, .rst_ni, .reg_we_i, .reg_addr_i, .reg_wdata_i, .reg_rdata_o,
     .busy_i(busy), .done_i(done_q), .err_i(err_q), .step_i(step_q),
     .cyc_i(cyc_q), .cyc_pred_i(cyc_pred_q), .cyc_idwt_i(cyc_idwt_q), .cyc_stitch_i(cyc_stitch_q),
@@ -161,17 +169,17 @@ module gv_core #(
   endfunction
 
   // Buffer addresses of this step.
-  function automatic logic [31:0] plane_off(input logic [1:0] c, input logic [31:0] stride);
-    plane_off = c == 2'd0 ? 32'd0 : (c == 2'd1 ? stride : stride << 1);
+  function automatic addr_t plane_off(input logic [1:0] c, input addr_t stride);
+    plane_off = c == 2'd0 ? '0 : (c == 2'd1 ? stride : stride << 1);
   endfunction
-  logic [31:0] coef_base, pred_base, rec_base, tab_base, dst_base;
-  assign coef_base = cfg.coef + plane_off(chan_q, cplane);
-  assign pred_base = cfg.pred + plane_off(chan_q, plane);
-  assign rec_base  = cfg.rec + plane_off(chan_q, plane);
-  assign tab_base  = step_q == S_LOAD0 ? cfg.aff0_tab
-                   : (step_q == S_LOAD1 ? cfg.aff1_tab : cfg.blend_tab);
-  assign dst_base  = step_q == S_AFF0 ? cfg.aff0_dst
-                   : (step_q == S_AFF1 ? cfg.aff1_dst : cfg.blend_dst);
+  addr_t coef_base, pred_base, rec_base, tab_base, dst_base;
+  assign coef_base = addr(cfg.coef) + plane_off(chan_q, cplane);
+  assign pred_base = addr(cfg.pred) + plane_off(chan_q, plane);
+  assign rec_base  = addr(cfg.rec) + plane_off(chan_q, plane);
+  assign tab_base  = addr(step_q == S_LOAD0 ? cfg.aff0_tab
+                        : (step_q == S_LOAD1 ? cfg.aff1_tab : cfg.blend_tab));
+  assign dst_base  = addr(step_q == S_AFF0 ? cfg.aff0_dst
+                        : (step_q == S_AFF1 ? cfg.aff1_dst : cfg.blend_dst));
 
   logic is_load, is_map, is_blend;
   assign is_load  = step_q == S_LOAD0 || step_q == S_LOAD1 || step_q == S_LOADB;
@@ -192,7 +200,7 @@ module gv_core #(
   // ------------------------------------------------------------------------------------------
   // Read port: stream A (the step's main input) and stream B (prediction / member list).
   logic              a_req_valid, b_req_valid;
-  logic [31:0]       a_req_addr, b_req_addr;
+  addr_t             a_req_addr, b_req_addr;
   logic [7:0]        a_req_tag;
   logic [CntBits-1:0] a_inflight_q, b_inflight_q;
   logic [$clog2(RspDepth):0] a_count, b_count;
@@ -435,40 +443,40 @@ module gv_core #(
   assign nsrc = is_blend ? 3'd6 : 3'd3;
 
   always_comb begin
-    logic [31:0] src;
-    logic [1:0]  c;
+    addr_t      src;
+    logic [1:0] c;
     a_req_valid = 1'b0;
     a_req_addr  = '0;
     a_req_tag   = '0;
     entry_valid = step_q == S_STITCH && !b_empty && !ga_done_q && !init_q;
     c = ga_j_q >= 3'd3 ? 2'(ga_j_q - 3'd3) : ga_j_q[1:0];
-    if (is_blend) src = ga_j_q >= 3'd3 ? cfg.blend_src1 : cfg.blend_src0;
-    else src = step_q == S_AFF0 ? cfg.aff0_src : cfg.aff1_src;
+    if (is_blend) src = addr(ga_j_q >= 3'd3 ? cfg.blend_src1 : cfg.blend_src0);
+    else src = addr(step_q == S_AFF0 ? cfg.aff0_src : cfg.aff1_src);
     if (!init_q && !ga_done_q) begin
       if (is_load) begin
         a_req_valid = 1'b1;
-        a_req_addr  = tab_base + 32'({ga_i_q, 3'b000});
+        a_req_addr  = tab_base + AddrBits'({ga_i_q, 3'b000});
       end else if (is_map) begin
         a_req_valid = 1'b1;
         if (ga_j_q == 3'd7) begin
-          a_req_addr = cfg.weights + 32'({ga_i_q, 3'b000});
+          a_req_addr = addr(cfg.weights) + AddrBits'({ga_i_q, 3'b000});
           a_req_tag  = 8'd7;
         end else begin
-          a_req_addr = src + plane_off(c, plane) + 32'({ga_i_q[IdxBits-1:2], 3'b000});
+          a_req_addr = src + plane_off(c, plane) + AddrBits'({ga_i_q[IdxBits-1:2], 3'b000});
           a_req_tag  = {5'd0, ga_j_q};
         end
       end else if (step_q == S_IDWT) begin
         a_req_valid = 1'b1;
         if (final_pass) begin  // whole words of the plane, in raster order
-          a_req_addr = coef_base + 32'({ga_i_q, 3'b000});
+          a_req_addr = coef_base + AddrBits'({ga_i_q, 3'b000});
           a_req_tag  = {6'd0, {ga_i_q, 1'b1} < {1'b0, area}, 1'b0};
         end else begin
-          a_req_addr = coef_base + 32'({ga_pos[IdxBits-1:1], 3'b000});
+          a_req_addr = coef_base + AddrBits'({ga_pos[IdxBits-1:1], 3'b000});
           a_req_tag  = {7'd0, ga_pos[0]};
         end
       end else if (step_q == S_STITCH) begin
         a_req_valid = entry_valid && !mem_full;
-        a_req_addr  = rec_base + 32'({entry_index[IdxBits-1:2], 3'b000});
+        a_req_addr  = rec_base + AddrBits'({entry_index[IdxBits-1:2], 3'b000});
         a_req_tag   = {entry_last, entry_size, entry_index[1:0]};
       end
     end
@@ -480,10 +488,10 @@ module gv_core #(
     if (!init_q && !gb_done_q) begin
       if (step_q == S_IDWT && final_pass && recon_pred) begin
         b_req_valid = 1'b1;
-        b_req_addr  = pred_base + 32'({gb_w_q, 3'b000});
+        b_req_addr  = pred_base + AddrBits'({gb_w_q, 3'b000});
       end else if (step_q == S_STITCH) begin
         b_req_valid = 1'b1;
-        b_req_addr  = cfg.stitch_list + 32'({gb_w_q, 3'b000});
+        b_req_addr  = addr(cfg.stitch_list) + AddrBits'({gb_w_q, 3'b000});
       end
     end
   end
@@ -516,7 +524,7 @@ module gv_core #(
   logic [4:0]         wb_k_q;          // member of the group being written
   logic               w_done_q;
   logic               w_valid, w_ready, w_fire, w_last;
-  logic [31:0]        w_addr;
+  addr_t              w_addr;
   logic [63:0]        w_data;
   logic [7:0]         w_strb;
   logic               wr_valid_q;
@@ -555,7 +563,7 @@ module gv_core #(
     mem_pop       = 1'b0;
     if (step_q == S_AFF0 || step_q == S_AFF1 || step_q == S_BLEND) begin
       w_valid = is_blend ? bl_out_valid : aff_out_valid;
-      w_addr  = dst_base + plane_off(wc_q, plane) + 32'({wi_q[IdxBits-1:2], 3'b000});
+      w_addr  = dst_base + plane_off(wc_q, plane) + AddrBits'({wi_q[IdxBits-1:2], 3'b000});
       w_data  = {4{is_blend ? bl_out : aff_out}};
       w_strb  = strb16(wi_q[1:0]);
       w_last  = wi_q == last_sample && wc_q == 2'd2;
@@ -563,21 +571,21 @@ module gv_core #(
       bl_out_ready  = is_blend && w_ready;
     end else if (step_q == S_IDWT && !final_pass) begin
       w_valid = eng_out_valid;
-      w_addr  = coef_base + 32'({ww_pos[IdxBits-1:1], 3'b000});
+      w_addr  = coef_base + AddrBits'({ww_pos[IdxBits-1:1], 3'b000});
       w_data  = {2{32'(eng_out)}};
       w_strb  = ww_pos[0] ? 8'hF0 : 8'h0F;
       w_last  = ww_walk_q[2*LenBits-1:0] == {2{g - 1'b1}};
       eng_out_ready = w_ready;
     end else if (step_q == S_IDWT) begin
       w_valid = rc_valid && pred_ok;
-      w_addr  = rec_base + 32'({wi_q[IdxBits-1:2], 3'b000});
+      w_addr  = rec_base + AddrBits'({wi_q[IdxBits-1:2], 3'b000});
       w_data  = {4{rc_out}};
       w_strb  = strb16(wi_q[1:0]);
       w_last  = wi_q == last_sample;
       eng_out_ready = !bypass && w_ready && pred_ok;
     end else if (step_q == S_STITCH) begin
       w_valid = st_out_valid && !mem_empty;
-      w_addr  = rec_base + 32'({mem_head[IdxBits-1:2], 3'b000});
+      w_addr  = rec_base + AddrBits'({mem_head[IdxBits-1:2], 3'b000});
       w_data  = {4{st_out}};
       w_strb  = strb16(mem_head[1:0]);
       w_last  = ws_q == stitch_count - 1'b1;

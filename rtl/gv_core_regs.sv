@@ -7,6 +7,8 @@
 module gv_core_regs #(
   parameter int unsigned MaxGrid = gv_reg_pkg::MaxGridDefault,
   parameter int unsigned PatchBits = gv_reg_pkg::PatchBitsDefault,
+  parameter int unsigned AddrBits = 32,   // the memory is 2^AddrBits bytes
+  parameter bit          Serial = 1'b0,   // reported in CAPS
   localparam int unsigned NumErrors = gv_reg_pkg::NumErrors,
   localparam int unsigned LenBits = gv_reg_pkg::GRID_M_W
 ) (
@@ -36,6 +38,9 @@ module gv_core_regs #(
 
   localparam int unsigned First = gv_reg_pkg::CFG_FIRST, Last = gv_reg_pkg::CFG_LAST;
   localparam int unsigned CfgBits = 32 * (Last - First + 1);
+  // The bits an address register stores: AddrBits of them (the others read as 0; writing one
+  // sets that register's `far` flag, which START reports as RANGE).
+  localparam logic [31:0] AddrMask = AddrBits >= 32 ? 32'hFFFF_FFFF : (32'd1 << AddrBits) - 32'd1;
 
   // The configuration registers, word First at the bottom.
   logic [CfgBits-1:0] cfg_q;
@@ -52,12 +57,16 @@ module gv_core_regs #(
   assign slot = word - 6'(First);
 
   // One enable per word (a decoder, not a shifter over all of cfg_q).
+  logic [Last-First:0] far_q;  // an address register written with bits beyond AddrBits
   for (genvar r = 0; r < Last - First + 1; r++) begin : g_word
+    localparam logic [31:0] Keep = gv_reg_pkg::AddrRegs[First + r] ? AddrMask : 32'hFFFF_FFFF;
     always_ff @(posedge clk_i or negedge rst_ni) begin
       if (!rst_ni) begin
         cfg_q[32*r +: 32] <= '0;
+        far_q[r]          <= 1'b0;
       end else if (reg_we_i && !busy_i && reg_cfg && slot == 6'(r)) begin
-        cfg_q[32*r +: 32] <= reg_wdata_i;
+        cfg_q[32*r +: 32] <= reg_wdata_i & Keep;
+        far_q[r]          <= (reg_wdata_i & ~Keep) != '0;
       end
     end
   end
@@ -83,6 +92,13 @@ module gv_core_regs #(
       6'(gv_reg_pkg::R_CYC_STITCH): reg_rdata_o = cyc_stitch_i;
       6'(gv_reg_pkg::R_ERROR):      reg_rdata_o = 32'(err_i);
       6'(gv_reg_pkg::R_ID):         reg_rdata_o = gv_reg_pkg::CORE_ID;
+      6'(gv_reg_pkg::R_CAPS): begin
+        reg_rdata_o = '0;
+        reg_rdata_o[gv_reg_pkg::CAPS_ADDR_BITS_LSB +: gv_reg_pkg::CAPS_ADDR_BITS_W]   = gv_reg_pkg::CAPS_ADDR_BITS_W'(AddrBits);
+        reg_rdata_o[gv_reg_pkg::CAPS_PATCH_BITS_LSB +: gv_reg_pkg::CAPS_PATCH_BITS_W] = gv_reg_pkg::CAPS_PATCH_BITS_W'(PatchBits);
+        reg_rdata_o[gv_reg_pkg::CAPS_SERIAL_LSB]                                      = Serial;
+        reg_rdata_o[gv_reg_pkg::CAPS_MAX_GRID_LSB +: gv_reg_pkg::CAPS_MAX_GRID_W]     = gv_reg_pkg::CAPS_MAX_GRID_W'(MaxGrid);
+      end
       default:                      reg_rdata_o = reg_cfg ? cfg_word : 32'd0;
     endcase
   end
@@ -117,6 +133,7 @@ module gv_core_regs #(
     for (int r = First; r <= Last; r++) if (gv_reg_pkg::AddrRegs[r]) addr_or = addr_or | cfg_q[32*(r-First) +: 32];
     if (addr_or[2:0] != 3'd0) check_o[gv_reg_pkg::E_ALIGN] = 1'b1;
     if (c.plane < 32'(area_o) * 2 || c.cplane < 32'(area_o) * 4) check_o[gv_reg_pkg::E_STRIDE] = 1'b1;
+    if (far_q != '0) check_o[gv_reg_pkg::E_RANGE] = 1'b1;
   end
 
   logic unused_bits;  // byte offsets within a register; the address registers are checked as words

@@ -4,7 +4,7 @@
 /* verilator lint_off UNUSEDPARAM */
 package gv_reg_pkg;
 
-  localparam logic [31:0] CORE_ID = 32'h67760001;  // "gv", register map version 1
+  localparam logic [31:0] CORE_ID = 32'h67760002;  // "gv", register map version 2
 
   localparam int unsigned MaxGridDefault = 1023;  // largest grid side M of the default configuration (the MaxGrid parameter)
   localparam int unsigned MaxLevels = 12;  // largest LEVELS
@@ -47,6 +47,7 @@ package gv_reg_pkg;
   localparam int unsigned R_CYC_STITCH = 28;  // 0x70 R
   localparam int unsigned R_ERROR = 29;  // 0x74 R
   localparam int unsigned R_ID = 30;  // 0x78 R
+  localparam int unsigned R_CAPS = 31;  // 0x7C R
   // Configuration registers (writable while idle) and address registers (multiples of 8).
   localparam logic [NumRegs-1:0] CfgRegs = 32'h1fffffc;
   localparam logic [NumRegs-1:0] AddrRegs = 32'hffff80;
@@ -74,6 +75,10 @@ package gv_reg_pkg;
   localparam int unsigned COUNTS_AFF0_LSB = 0, COUNTS_AFF0_W = 9;
   localparam int unsigned COUNTS_AFF1_LSB = 16, COUNTS_AFF1_W = 9;
   localparam int unsigned BCOUNT_COUNT_LSB = 0, BCOUNT_COUNT_W = 9;
+  localparam int unsigned CAPS_ADDR_BITS_LSB = 0, CAPS_ADDR_BITS_W = 6;
+  localparam int unsigned CAPS_PATCH_BITS_LSB = 8, CAPS_PATCH_BITS_W = 4;
+  localparam int unsigned CAPS_SERIAL_LSB = 12, CAPS_SERIAL_W = 1;
+  localparam int unsigned CAPS_MAX_GRID_LSB = 16, CAPS_MAX_GRID_W = 13;
 
   // ERROR bits.
   localparam int unsigned E_GRID = 0;
@@ -84,7 +89,8 @@ package gv_reg_pkg;
   localparam int unsigned E_STRIDE = 5;
   localparam int unsigned E_BUSY = 6;
   localparam int unsigned E_STITCH = 7;
-  localparam int unsigned NumErrors = 8;
+  localparam int unsigned E_RANGE = 8;
+  localparam int unsigned NumErrors = 9;
 
   typedef enum logic [3:0] {
     STEP_IDLE = 4'd0,  // idle

@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include "tests/cosim/seed.hpp"
 #include "host/encoder.hpp"
@@ -145,7 +146,7 @@ void expect_frame_budget(const sim::Lockstep& r, const std::string& name) {
 
 TEST(CoreCosim, CyclesPerFrameWithinBudgetAt65And129And257) {
   for (int n : {65, 129, 257}) {
-    if (kLowArea && n > 65) continue;
+    if (kLowArea && n > 129) continue;
     EncodeConfig c;
     c.n = n;
     c.frames = 5;
@@ -156,6 +157,11 @@ TEST(CoreCosim, CyclesPerFrameWithinBudgetAt65And129And257) {
     const EncodeResult e = encode_video(synth::ball(n, c.frames), c);
     const sim::Lockstep r = sim::run_lockstep(e.stream, 0);
     const std::string name = "ball " + std::to_string(n) + "x" + std::to_string(n);
+    if (kLowArea && n > 65) {  // beyond CAPS.MAX_GRID: the firmware refuses the sequence
+      EXPECT_TRUE(r.frames.empty()) << name;
+      EXPECT_NE(r.error.find(status_text(Status::kLimitExceeded)), std::string::npos) << name << ": " << r.error;
+      continue;
+    }
     expect_clean(r, name);
     ASSERT_EQ(r.frames.size(), 5u);
     for (const auto& [d, m] : r.md5) EXPECT_EQ(m, frame_md5(e.recon.at(d))) << name << " display " << d;
@@ -195,6 +201,14 @@ TEST(CoreCosim, RealCowheavySequence) {
 TEST(CoreCosim, BadRegisterWritesAreRefused) {
   sim::CoreSim s(1 << 16);
   EXPECT_EQ(s.read_reg(fw::kId), fw::kCoreId);
+  namespace f = fw::field;
+  // CAPS reports the parameters the core was verilated with (rtl/CMakeLists.txt).
+  const uint32_t caps = s.read_reg(fw::kCaps);
+  const uint32_t addr_bits = f::kCapsAddrBits.get(caps);
+  EXPECT_EQ(addr_bits, kLowArea ? 18u : 32u);
+  EXPECT_EQ(f::kCapsPatchBits.get(caps), kLowArea ? 4u : 8u);
+  EXPECT_EQ(f::kCapsSerial.get(caps), kLowArea ? 1u : 0u);
+  EXPECT_EQ(f::kCapsMaxGrid.get(caps), kLowArea ? 65u : fw::kMaxGridDefault);
   auto program = [&](uint32_t grid) {
     s.write_reg(fw::kGrid, grid);
     s.write_reg(fw::kOps, 0);
@@ -205,7 +219,6 @@ TEST(CoreCosim, BadRegisterWritesAreRefused) {
     s.write_reg(fw::kStitchList, 0x8000);
     s.write_reg(fw::kStitchCount, 0);
   };
-  namespace f = fw::field;
   auto grid = [&](uint32_t m, uint32_t levels, uint32_t filter, uint32_t depth) {
     return static_cast<uint32_t>(f::kGridM.put(m) | f::kGridLevels.put(levels) | f::kGridFilter.put(filter) |
                                  f::kGridBitDepth.put(depth));
@@ -213,7 +226,8 @@ TEST(CoreCosim, BadRegisterWritesAreRefused) {
   const uint32_t good = grid(17, 3, 2, 16);
   struct Bad {
     uint32_t reg, value, bit;
-  } bad[] = {
+  };
+  std::vector<Bad> bad = {
       {fw::kGrid, grid(18, 3, 0, 16), fw::kErrGrid},  // 18 - 1 is not a multiple of 2^3
       {fw::kGrid, grid(17, 5, 0, 16), fw::kErrGrid},  // (17-1) >> 5 == 0
       {fw::kGrid, grid(17, 3, 3, 16), fw::kErrFormat},
@@ -224,6 +238,10 @@ TEST(CoreCosim, BadRegisterWritesAreRefused) {
       {fw::kStitchCount, 1u << fw::kStitchCountBits, fw::kErrCount},
       {fw::kStitchCount, 17 * 17 + 1, fw::kErrCount},  // more members than samples
   };
+  if (addr_bits < 32) {  // an address beyond the core's memory, a stride beyond it
+    bad.push_back({fw::kCoef, 0x100 | (1u << addr_bits), fw::kErrRange});
+    bad.push_back({fw::kPlane, 2048 | (1u << 31), fw::kErrRange});
+  }
   for (const Bad& b : bad) {
     program(good);
     s.write_reg(b.reg, b.value);
@@ -231,12 +249,16 @@ TEST(CoreCosim, BadRegisterWritesAreRefused) {
     for (int i = 0; i < 4; ++i) s.tick();
     EXPECT_EQ(f::kStatusBusy.get(s.read_reg(fw::kStatus)), 0u) << "reg " << b.reg;
     EXPECT_EQ(s.read_reg(fw::kError), b.bit) << "reg 0x" << std::hex << b.reg << " = 0x" << b.value;
+    if (b.bit == fw::kErrRange) {  // the bits beyond the memory are not stored
+      EXPECT_EQ(s.read_reg(b.reg), b.value & ((1u << addr_bits) - 1)) << "reg 0x" << std::hex << b.reg;
+    }
   }
   // A good configuration runs; writes while it runs are refused and flagged.
   program(good);
-  // Offsets beyond the map do not alias onto it: 0x80 + 0x08 is not GRID.
+  // Offsets beyond the map do not alias onto it: 0x80 + 0x08 is not GRID; CAPS is read-only.
   for (uint32_t off : {0x7Cu, 0x88u, 0xFCu}) s.write_reg(off, 0xFFFFFFFFu);
   EXPECT_EQ(s.read_reg(fw::kGrid), good);
+  EXPECT_EQ(s.read_reg(fw::kCaps), caps);
   EXPECT_EQ(s.read_reg(0x88), 0u);
   EXPECT_EQ(f::kStatusStep.get(s.read_reg(fw::kStatus)), static_cast<uint32_t>(fw::Step::kIdle));
   s.write_reg(fw::kCtrl, 1);
