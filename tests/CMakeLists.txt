@@ -95,6 +95,8 @@ gv_cosim(idwt)
 gv_cosim(blend patch_mix patch_serial)
 gv_cosim(blend patch_mix patch_serial VARIANT serial PARAMS Serial=1'b1)
 gv_cosim(stitch)
+gv_cosim(spi_target)
+gv_cosim(spi_target VARIANT quad PARAMS Lanes=4)
 
 # The decoder core: lockstep with the model through the firmware and the memory model (rtl/sim).
 # The register contract: rtl/gv_reg_pkg.sv, firmware/core_regs.hpp and the tables of
