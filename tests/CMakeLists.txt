@@ -97,6 +97,19 @@ gv_cosim(blend patch_mix patch_serial VARIANT serial PARAMS Serial=1'b1)
 gv_cosim(stitch)
 gv_cosim(spi_target)
 gv_cosim(spi_target VARIANT quad PARAMS Lanes=4)
+# The board top level (SPI target, memory, the low-area core) through its pins.
+set(GV_BOARD_SV ${PROJECT_SOURCE_DIR}/rtl/gv_reg_pkg.sv ${PROJECT_SOURCE_DIR}/rtl/gv_board.sv
+    ${PROJECT_SOURCE_DIR}/rtl/spi_target.sv ${PROJECT_SOURCE_DIR}/rtl/spram_ctrl.sv ${GV_CORE_SV})
+list(REMOVE_DUPLICATES GV_BOARD_SV)
+add_executable(board_cosim_test cosim/board_cosim_test.cpp)
+gv_verilate(board_cosim_test SOURCES ${GV_BOARD_SV} TOP_MODULE gv_board PREFIX Vgv_board
+            INCLUDE_DIRS ${PROJECT_SOURCE_DIR}/rtl VERILATOR_ARGS -Wall --assert -x-assign unique -x-initial unique)
+target_link_libraries(board_cosim_test PRIVATE gv_host GTest::gtest_main)
+target_compile_options(board_cosim_test PRIVATE -Wno-unused-parameter -Wno-format -Wno-pedantic)
+target_include_directories(board_cosim_test PRIVATE ${PROJECT_SOURCE_DIR})
+gtest_discover_tests(board_cosim_test PROPERTIES LABELS cosim DISCOVERY_TIMEOUT 60)
+add_test(NAME gv_board_lint COMMAND verilator --lint-only -Wall -I${PROJECT_SOURCE_DIR}/rtl --top-module gv_board ${GV_BOARD_SV})
+set_tests_properties(gv_board_lint PROPERTIES LABELS lint)
 
 # The decoder core: lockstep with the model through the firmware and the memory model (rtl/sim).
 # The register contract: rtl/gv_reg_pkg.sv, firmware/core_regs.hpp and the tables of

@@ -14,6 +14,7 @@
 #include "Vspi_target.h"
 #include "tests/cosim/harness.hpp"
 #include "tests/cosim/seed.hpp"
+#include "tests/cosim/spi_master.hpp"
 
 namespace gv {
 namespace {
@@ -25,9 +26,7 @@ constexpr int kLanes = 1;
 #endif
 constexpr int kAddrBits = 17;  // the RTL's default
 constexpr uint32_t kMemBytes = 1u << kAddrBits;
-// docs/spi.md
-enum : uint8_t { kRegWrite = 1, kRegRead = 2, kMemWrite = 3, kMemRead = 4, kStatus = 5 };
-enum : uint8_t { kBadCmd = 1, kOverrun = 2, kUnderrun = 4, kRange = 8 };
+using namespace test::spi;  // docs/spi.md: commands and STATUS flags
 
 // The board around the target: SPI master pins, a register file, a memory.
 struct Board {
@@ -36,13 +35,12 @@ struct Board {
   std::mt19937 rng;
   double ready = 1.0;           // memory port ready probability
   int max_latency = 1;          // read response latency 1..max_latency clocks
-  int half_min = 2, half_max = 2;  // SCK half period in clocks (jitter between)
   std::vector<uint8_t> mem = std::vector<uint8_t>(kMemBytes);
   uint32_t regs[64] = {};
   uint64_t reg_writes = 0;
   struct Rsp { uint64_t due; uint64_t data; };
   std::deque<Rsp> rsp;
-  uint64_t sck_cycles = 0;
+  test::SpiMaster<Vspi_target, kLanes> m{d, [this] { clock(); }, rng};
 
   explicit Board(uint32_t seed)
       : h([](Vspi_target& v) {
@@ -99,60 +97,6 @@ struct Board {
       rsp.push_back({due, v});  // in order
     }
   }
-  void wait(int n) {
-    for (int i = 0; i < n; ++i) clock();
-  }
-  int half() { return half_min + static_cast<int>(rng() % static_cast<uint32_t>(half_max - half_min + 1)); }
-
-  // A transaction: `out` bytes sent, then `in` bytes received (the master's lines released after
-  // `out` when quad). Cut short after `cut_bits` SCK edges if cut_bits >= 0. Returns the bytes
-  // received in the `in` slots.
-  std::vector<uint8_t> transact(const std::vector<uint8_t>& out, size_t in, long cut_bits = -1) {
-    std::vector<uint8_t> got(in, 0);
-    d->csn_i = 0;
-    wait(half());
-    const size_t total = out.size() + in;
-    long edges = 0;
-    for (size_t b = 0; b < total; ++b) {
-      const bool sending = b < out.size();
-      const uint8_t o = sending ? out[b] : 0;
-      uint8_t r = 0;
-      for (int e = 0; e < 8 / kLanes; ++e) {
-        if (cut_bits >= 0 && edges == cut_bits) goto done;
-        const int shift = 8 - kLanes * (e + 1);
-        d->sdi_i = sending || kLanes == 1 ? (o >> shift) & ((1 << kLanes) - 1) : (rng() & 15);  // released lines float
-        wait(half());
-        if (!sending) {
-          EXPECT_TRUE(d->sdo_oe_o) << "the target does not drive the lines in a read";
-        }
-        r = static_cast<uint8_t>(r << kLanes | (d->sdo_o & ((1 << kLanes) - 1)));
-        d->sck_i = 1;
-        wait(half());
-        d->sck_i = 0;
-        ++edges;
-      }
-      if (!sending) got[b - out.size()] = r;
-    }
-  done:
-    wait(half());
-    d->csn_i = 1;
-    d->sck_i = 0;
-    wait(2 * half_max + 4);  // CS high long enough to be seen, and a partial word to land
-    return got;
-  }
-
-  void reg_write(uint8_t a, uint32_t v) {
-    transact({kRegWrite, a, static_cast<uint8_t>(v), static_cast<uint8_t>(v >> 8), static_cast<uint8_t>(v >> 16),
-              static_cast<uint8_t>(v >> 24)}, 0);
-  }
-  uint32_t reg_read(uint8_t a) {
-    const auto r = transact({kRegRead, a, 0}, 4);
-    return r[0] | r[1] << 8 | r[2] << 16 | static_cast<uint32_t>(r[3]) << 24;
-  }
-  std::vector<uint8_t> mem_cmd(uint8_t cmd, uint32_t addr) {
-    return {cmd, static_cast<uint8_t>(addr >> 16), static_cast<uint8_t>(addr >> 8), static_cast<uint8_t>(addr)};
-  }
-  uint8_t status() { return transact({kStatus, 0}, 1)[0]; }
 };
 
 TEST(SpiTarget, RegistersRoundTrip) {
@@ -164,14 +108,14 @@ TEST(SpiTarget, RegistersRoundTrip) {
     const uint8_t a = static_cast<uint8_t>((b.rng() % 64) * 4);
     if (b.rng() % 2) {
       const uint32_t v = static_cast<uint32_t>(b.rng());
-      b.reg_write(a, v);
+      b.m.reg_write(a, v);
       want[a / 4] = v;
     } else {
-      ASSERT_EQ(b.reg_read(a), want[a / 4]) << "register 0x" << std::hex << int(a);
+      ASSERT_EQ(b.m.reg_read(a), want[a / 4]) << "register 0x" << std::hex << int(a);
     }
   }
   for (int i = 0; i < 64; ++i) EXPECT_EQ(b.regs[i], want[i]);
-  EXPECT_EQ(b.status(), 0);
+  EXPECT_EQ(b.m.status(), 0);
 }
 
 // Random memory writes and reads, some cut short by CS at any bit; with and without memory
@@ -181,8 +125,8 @@ void random_memory(double ready, int latency, int half_min, int half_max, uint32
   Board b(seed);
   b.ready = ready;
   b.max_latency = latency;
-  b.half_min = half_min;
-  b.half_max = half_max;
+  b.m.half_min = half_min;
+  b.m.half_max = half_max;
   std::vector<uint8_t> want = b.mem;
   uint64_t regw = 0;
   for (int t = 0; t < 150; ++t) {
@@ -190,7 +134,7 @@ void random_memory(double ready, int latency, int half_min, int half_max, uint32
     const size_t len = 1 + b.rng() % 40;
     const int kind = static_cast<int>(b.rng() % 3);
     if (kind == 0) {  // write, maybe cut
-      std::vector<uint8_t> out = b.mem_cmd(kMemWrite, addr);
+      std::vector<uint8_t> out = b.m.mem_cmd(kMemWrite, addr);
       std::vector<uint8_t> data(len);
       for (auto& x : data) x = static_cast<uint8_t>(b.rng());
       out.insert(out.end(), data.begin(), data.end());
@@ -201,22 +145,22 @@ void random_memory(double ready, int latency, int half_min, int half_max, uint32
         const long data_edges = cut - 4 * (8 / kLanes);
         whole = data_edges <= 0 ? 0 : static_cast<size_t>(data_edges / (8 / kLanes));  // complete bytes
       }
-      b.transact(out, 0, cut);
+      b.m.transact(out, 0, cut);
       for (size_t k = 0; k < whole; ++k) want[addr + k] = data[k];
     } else if (kind == 1) {  // read
-      std::vector<uint8_t> out = b.mem_cmd(kMemRead, addr);
+      std::vector<uint8_t> out = b.m.mem_cmd(kMemRead, addr);
       out.push_back(0);  // dummy
-      const auto got = b.transact(out, len);
+      const auto got = b.m.transact(out, len);
       for (size_t k = 0; k < len; ++k)
         ASSERT_EQ(got[k], want[addr + k]) << "read at 0x" << std::hex << addr << " byte " << std::dec << k << " of " << len;
     } else {  // a register write between them
-      b.reg_write(static_cast<uint8_t>(4 * (b.rng() % 64)), static_cast<uint32_t>(b.rng()));
+      b.m.reg_write(static_cast<uint8_t>(4 * (b.rng() % 64)), static_cast<uint32_t>(b.rng()));
       ++regw;
     }
   }
   EXPECT_EQ(b.reg_writes, regw) << "one register write per REG_WRITE";
   for (uint32_t i = 0; i < kMemBytes; ++i) ASSERT_EQ(b.mem[i], want[i]) << "memory byte 0x" << std::hex << i;
-  EXPECT_EQ(b.status(), 0) << "no overrun or underrun with a prompt memory";
+  EXPECT_EQ(b.m.status(), 0) << "no overrun or underrun with a prompt memory";
 }
 
 TEST(SpiTarget, MemoryAtFullSpeed) { random_memory(1.0, 1, 2, 2, 21); }
@@ -226,25 +170,25 @@ TEST(SpiTarget, BadCommandsAndRangeAreReported) {
   GV_SEEDED(seed, 31);
   Board b(seed);
   const std::vector<uint8_t> before = b.mem;
-  b.transact({0x00, 1, 2, 3}, 0);
-  EXPECT_EQ(b.status(), kBadCmd);
-  EXPECT_EQ(b.status(), 0) << "STATUS clears what it reports";
-  b.transact({0x77, 0x55, 0xAA}, 0);
-  EXPECT_EQ(b.status(), kBadCmd);
-  std::vector<uint8_t> w = b.mem_cmd(kMemWrite, kMemBytes);  // just beyond the memory
+  b.m.transact({0x00, 1, 2, 3}, 0);
+  EXPECT_EQ(b.m.status(), kBadCmd);
+  EXPECT_EQ(b.m.status(), 0) << "STATUS clears what it reports";
+  b.m.transact({0x77, 0x55, 0xAA}, 0);
+  EXPECT_EQ(b.m.status(), kBadCmd);
+  std::vector<uint8_t> w = b.m.mem_cmd(kMemWrite, kMemBytes);  // just beyond the memory
   w.insert(w.end(), {1, 2, 3});
-  b.transact(w, 0);
-  EXPECT_EQ(b.status(), kRange);
-  std::vector<uint8_t> r = b.mem_cmd(kMemRead, kMemBytes + 5);
+  b.m.transact(w, 0);
+  EXPECT_EQ(b.m.status(), kRange);
+  std::vector<uint8_t> r = b.m.mem_cmd(kMemRead, kMemBytes + 5);
   r.push_back(0);
-  const auto got = b.transact(r, 3);
+  const auto got = b.m.transact(r, 3);
   EXPECT_EQ(got, std::vector<uint8_t>(3, 0));
-  EXPECT_EQ(b.status(), kRange);
+  EXPECT_EQ(b.m.status(), kRange);
   // A write that runs off the end stops there.
-  w = b.mem_cmd(kMemWrite, kMemBytes - 2);
+  w = b.m.mem_cmd(kMemWrite, kMemBytes - 2);
   w.insert(w.end(), {0xA1, 0xA2, 0xA3, 0xA4});
-  b.transact(w, 0);
-  EXPECT_EQ(b.status(), kRange);
+  b.m.transact(w, 0);
+  EXPECT_EQ(b.m.status(), kRange);
   EXPECT_EQ(b.mem[kMemBytes - 2], 0xA1);
   EXPECT_EQ(b.mem[kMemBytes - 1], 0xA2);
   for (uint32_t i = 0; i + 2 < kMemBytes; ++i) ASSERT_EQ(b.mem[i], before[i]) << "byte 0x" << std::hex << i;
@@ -257,17 +201,17 @@ TEST(SpiTarget, WriteRate) {
   GV_SEEDED(seed, 41);
   Board b(seed);
   const size_t bytes = 3 * 4 * 65 * 65;
-  std::vector<uint8_t> out = b.mem_cmd(kMemWrite, 0);
+  std::vector<uint8_t> out = b.m.mem_cmd(kMemWrite, 0);
   for (size_t k = 0; k < bytes; ++k) out.push_back(static_cast<uint8_t>(b.rng()));
   const uint64_t start = b.h.cycles;
-  b.transact(out, 0);
+  b.m.transact(out, 0);
   const uint64_t clocks = b.h.cycles - start;
   for (size_t k = 0; k < bytes; ++k) ASSERT_EQ(b.mem[k], out[4 + k]) << k;
   const double mbs = static_cast<double>(bytes) / (static_cast<double>(clocks) / 24e6) / 1e6;
   std::printf("spi_target x%d: %zu bytes in %llu clocks (%.2f clocks/byte): %.2f MB/s at 24 MHz, SCK 6 MHz\n", kLanes,
               bytes, static_cast<unsigned long long>(clocks), static_cast<double>(clocks) / bytes, mbs);
   EXPECT_LE(clocks, bytes * 8 / kLanes * 4 + 200) << "one SCK edge per 4 clocks, nothing lost to the memory port";
-  EXPECT_EQ(b.status(), 0);
+  EXPECT_EQ(b.m.status(), 0);
 }
 
 }  // namespace
