@@ -27,7 +27,8 @@ module gv_core #(
   parameter int unsigned PatchBits = gv_reg_pkg::PatchBitsDefault,  // up to 2^PatchBits patches
   parameter int unsigned RspDepth = 8,    // responses queued per read stream: full rate up to a latency of RspDepth / 2
   parameter bit          Serial = 1'b0,  // affine and blend in their low-area form (patch_serial.sv)
-  parameter int unsigned AddrBits = 32    // the memory is 2^AddrBits bytes (17 for the UP5K's 128 KiB SPRAM)
+  parameter int unsigned AddrBits = 32,   // the memory is 2^AddrBits bytes (17 for the UP5K's 128 KiB SPRAM)
+  parameter bit          CfgReadable = 1'b1  // 0: the configuration registers read as 0 (CAPS.CFG_READABLE)
 ) (
   input  logic        clk_i,
   input  logic        rst_ni,
@@ -123,7 +124,9 @@ module gv_core #(
   assign stitch_count = cfg.stitch_count[IdxBits-1:0];
 
   assign busy = step_q != S_IDLE;
-  gv_core_regs #(.MaxGrid(MaxGrid), .PatchBits(PatchBits), .AddrBits(AddrBits), .Serial(Serial)) u_regs (
+  gv_core_regs #(
+    .MaxGrid(MaxGrid), .PatchBits(PatchBits), .AddrBits(AddrBits), .Serial(Serial), .CfgReadable(CfgReadable)
+  ) u_regs (
     .clk_i, .rst_ni, .reg_we_i, .reg_addr_i, .reg_wdata_i, .reg_rdata_o,
     .busy_i(busy), .done_i(done_q), .err_i(err_q), .step_i(step_q),
     .cyc_i(cyc_q), .cyc_pred_i(cyc_pred_q), .cyc_idwt_i(cyc_idwt_q), .cyc_stitch_i(cyc_stitch_q),

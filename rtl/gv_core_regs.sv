@@ -9,6 +9,7 @@ module gv_core_regs #(
   parameter int unsigned PatchBits = gv_reg_pkg::PatchBitsDefault,
   parameter int unsigned AddrBits = 32,   // the memory is 2^AddrBits bytes
   parameter bit          Serial = 1'b0,   // reported in CAPS
+  parameter bit          CfgReadable = 1'b1,  // 0: the configuration registers read as 0 (no read mux)
   localparam int unsigned NumErrors = gv_reg_pkg::NumErrors,
   localparam int unsigned LenBits = gv_reg_pkg::GRID_M_W
 ) (
@@ -97,9 +98,10 @@ module gv_core_regs #(
         reg_rdata_o[gv_reg_pkg::CAPS_ADDR_BITS_LSB +: gv_reg_pkg::CAPS_ADDR_BITS_W]   = gv_reg_pkg::CAPS_ADDR_BITS_W'(AddrBits);
         reg_rdata_o[gv_reg_pkg::CAPS_PATCH_BITS_LSB +: gv_reg_pkg::CAPS_PATCH_BITS_W] = gv_reg_pkg::CAPS_PATCH_BITS_W'(PatchBits);
         reg_rdata_o[gv_reg_pkg::CAPS_SERIAL_LSB]                                      = Serial;
+        reg_rdata_o[gv_reg_pkg::CAPS_CFG_READABLE_LSB]                                = CfgReadable;
         reg_rdata_o[gv_reg_pkg::CAPS_MAX_GRID_LSB +: gv_reg_pkg::CAPS_MAX_GRID_W]     = gv_reg_pkg::CAPS_MAX_GRID_W'(MaxGrid);
       end
-      default:                      reg_rdata_o = reg_cfg ? cfg_word : 32'd0;
+      default:                      reg_rdata_o = CfgReadable && reg_cfg ? cfg_word : 32'd0;
     endcase
   end
 

@@ -78,6 +78,7 @@ package gv_reg_pkg;
   localparam int unsigned CAPS_ADDR_BITS_LSB = 0, CAPS_ADDR_BITS_W = 6;
   localparam int unsigned CAPS_PATCH_BITS_LSB = 8, CAPS_PATCH_BITS_W = 4;
   localparam int unsigned CAPS_SERIAL_LSB = 12, CAPS_SERIAL_W = 1;
+  localparam int unsigned CAPS_CFG_READABLE_LSB = 13, CAPS_CFG_READABLE_W = 1;
   localparam int unsigned CAPS_MAX_GRID_LSB = 16, CAPS_MAX_GRID_W = 13;
 
   // ERROR bits.

@@ -101,7 +101,7 @@ for k in idwt affine affine_serial blend blend_serial stitch gv_core core core_l
              P="chparam -set PatchBits 4 -set MaxGrid 65 $k;" ;;
     core|core_lowarea) F="read_verilog -sv -Irtl rtl/gv_reg_pkg.sv rtl/gv_core.sv rtl/gv_core_regs.sv rtl/fifo_sync.sv rtl/affine.sv rtl/blend.sv rtl/patch_mix.sv rtl/patch_serial.sv rtl/idwt.sv rtl/stitch.sv"
           P="chparam -set PatchBits 4 -set MaxGrid 65 gv_core;"
-          [ $k = core_lowarea ] && P="chparam -set PatchBits 4 -set MaxGrid 65 -set RspDepth 2 -set Serial 1 -set AddrBits 18 gv_core;" ;;
+          [ $k = core_lowarea ] && P="chparam -set PatchBits 4 -set MaxGrid 65 -set RspDepth 2 -set Serial 1 -set AddrBits 18 -set CfgReadable 0 gv_core;" ;;
     *) F="read_verilog -sv rtl/$k.sv"; P="" ;;
   esac
   echo "hardware: synthesizing $k" >&2

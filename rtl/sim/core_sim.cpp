@@ -86,6 +86,7 @@ void CoreSim::tick() {
 }
 
 void CoreSim::write_reg(uint32_t addr, uint32_t value) {
+  written_[(addr >> 2) % 64] = value;
   dut_->reg_we_i = 1;
   dut_->reg_addr_i = static_cast<uint8_t>(addr);
   dut_->reg_wdata_i = value;
@@ -289,10 +290,14 @@ Lockstep run_lockstep(const std::vector<uint8_t>& stream, int lod, const MemoryO
         // The core's stages: an affine pass's output once the pass is over, the reconstruction
         // as the stitch passes begin.
         sim->on_step([&, s = sim.get()](fw::Step step) {
-          const int m = static_cast<int>(fw::field::kGridM.get(s->read_reg(fw::kGrid)));
-          const uint32_t plane = s->read_reg(fw::kPlane);
+          const int m = static_cast<int>(fw::field::kGridM.get(s->written(fw::kGrid)));
+          const uint32_t plane = s->written(fw::kPlane);
           auto take = [&](Snapshot& snap, uint32_t reg) {
-            const uint32_t base = s->read_reg(reg);
+            const uint32_t base = s->written(reg);
+            if (base + uint64_t{kChannels} * plane > s->mem_len()) {  // never from the firmware
+              if (r.error.empty()) r.error = "a stage buffer outside the simulated memory";
+              return;
+            }
             const Sample* p[kChannels];
             for (int c = 0; c < kChannels; ++c)
               p[c] = reinterpret_cast<const Sample*>(s->mem() + base + static_cast<uint32_t>(c) * plane);

@@ -37,6 +37,9 @@ class CoreSim {
   size_t mem_len() const { return mem_len_; }
   void write_reg(uint32_t addr, uint32_t value);
   uint32_t read_reg(uint32_t addr);
+  // The value last written to a register (the firmware's own record of it; the low-area core's
+  // configuration registers do not read back).
+  uint32_t written(uint32_t addr) const { return written_[(addr >> 2) % 64]; }
   // Clocks until STATUS.BUSY clears; false after `frame_limit` clocks. Calls the step observer
   // (if any) each time STATUS.STEP changes, before the step's first clock: the memory then
   // holds everything the steps before it wrote.
@@ -68,6 +71,7 @@ class CoreSim {
   std::string fault_;
   std::function<void(fw::Step)> on_step_;
   uint32_t step_ = 0;
+  uint32_t written_[64] = {};
 };
 
 // One frame decoded through the core beside the model.

@@ -53,6 +53,7 @@ TEST(Board, IdentifiesItsCoreOverSpi) {
   EXPECT_EQ(f::kCapsMaxGrid.get(caps), 65u);
   EXPECT_EQ(f::kCapsPatchBits.get(caps), 4u);
   EXPECT_EQ(f::kCapsSerial.get(caps), 1u);
+  EXPECT_EQ(f::kCapsCfgReadable.get(caps), 0u);
   EXPECT_EQ(b.m.status(), 0);
 }
 

@@ -208,6 +208,8 @@ TEST(CoreCosim, BadRegisterWritesAreRefused) {
   EXPECT_EQ(addr_bits, kLowArea ? 18u : 32u);
   EXPECT_EQ(f::kCapsPatchBits.get(caps), kLowArea ? 4u : 8u);
   EXPECT_EQ(f::kCapsSerial.get(caps), kLowArea ? 1u : 0u);
+  const bool readable = f::kCapsCfgReadable.get(caps);  // the low-area core has no configuration read mux
+  EXPECT_EQ(readable, !kLowArea);
   EXPECT_EQ(f::kCapsMaxGrid.get(caps), kLowArea ? 65u : fw::kMaxGridDefault);
   auto program = [&](uint32_t grid) {
     s.write_reg(fw::kGrid, grid);
@@ -249,7 +251,7 @@ TEST(CoreCosim, BadRegisterWritesAreRefused) {
     for (int i = 0; i < 4; ++i) s.tick();
     EXPECT_EQ(f::kStatusBusy.get(s.read_reg(fw::kStatus)), 0u) << "reg " << b.reg;
     EXPECT_EQ(s.read_reg(fw::kError), b.bit) << "reg 0x" << std::hex << b.reg << " = 0x" << b.value;
-    if (b.bit == fw::kErrRange) {  // the bits beyond the memory are not stored
+    if (b.bit == fw::kErrRange && readable) {  // the bits beyond the memory are not stored
       EXPECT_EQ(s.read_reg(b.reg), b.value & ((1u << addr_bits) - 1)) << "reg 0x" << std::hex << b.reg;
     }
   }
@@ -257,7 +259,7 @@ TEST(CoreCosim, BadRegisterWritesAreRefused) {
   program(good);
   // Offsets beyond the map do not alias onto it: 0x80 + 0x08 is not GRID; CAPS is read-only.
   for (uint32_t off : {0x7Cu, 0x88u, 0xFCu}) s.write_reg(off, 0xFFFFFFFFu);
-  EXPECT_EQ(s.read_reg(fw::kGrid), good);
+  EXPECT_EQ(s.read_reg(fw::kGrid), readable ? good : 0u);  // and START below runs
   EXPECT_EQ(s.read_reg(fw::kCaps), caps);
   EXPECT_EQ(s.read_reg(0x88), 0u);
   EXPECT_EQ(f::kStatusStep.get(s.read_reg(fw::kStatus)), static_cast<uint32_t>(fw::Step::kIdle));
@@ -265,11 +267,16 @@ TEST(CoreCosim, BadRegisterWritesAreRefused) {
   const uint32_t st = s.read_reg(fw::kStatus);
   EXPECT_EQ(f::kStatusBusy.get(st), 1u);
   EXPECT_EQ(f::kStatusStep.get(st), static_cast<uint32_t>(fw::Step::kIdwt)) << "an I-frame starts with idwt";
-  s.write_reg(fw::kGrid, 33);
+  s.write_reg(fw::kGrid, 33);  // M 33 with B 0: START would refuse it (FORMAT)
   ASSERT_TRUE(s.wait_idle());
-  EXPECT_EQ(s.read_reg(fw::kGrid), good) << "a write while busy must not land";
+  EXPECT_EQ(s.read_reg(fw::kGrid), readable ? good : 0u);
   EXPECT_EQ(s.read_reg(fw::kError), fw::kErrBusy);
   EXPECT_EQ(f::kStatusDone.get(s.read_reg(fw::kStatus)), 1u);
+  const uint32_t cycles = s.read_reg(fw::kCycles);
+  s.write_reg(fw::kCtrl, 1);  // the same configuration again: the write while busy did not land
+  ASSERT_TRUE(s.wait_idle());
+  EXPECT_EQ(s.read_reg(fw::kError), 0u) << "a write while busy must not land";
+  EXPECT_EQ(s.read_reg(fw::kCycles), cycles);
   // Malformed member lists: the frame is aborted, without a hang.
   uint32_t* list = reinterpret_cast<uint32_t*>(s.mem() + 0x8000);
   auto last = [&](uint32_t size, uint32_t index) {
