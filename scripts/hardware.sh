@@ -3,12 +3,14 @@
 # co-simulation (Verilator), for both configurations (the fast core, and the low-area core:
 # 65x65 grid, 16 patches, serial affine and blend), Yosys synthesis of every kernel and of the
 # core at 65x65 on iCE40 and ECP5, and nextpnr-ice40 place-and-route on the iCE40 UP5K of what
-# fits there. Needs a build (scripts/test.sh), Debian's yosys and
-# nextpnr-ice40. Takes about 15 minutes (Yosys on the whole core is most of it).
+# fits there, and icepack's bitstream of the board once it places. Needs a build (scripts/test.sh),
+# Debian's yosys, nextpnr-ice40 and fpga-icestorm. Takes about 35 minutes (Yosys on the whole core
+# and board is most of it).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-for t in yosys nextpnr-ice40; do command -v $t >/dev/null || { echo "hardware: $t missing (scripts/setup.sh installs it)"; exit 1; }; done
-for t in build/tests/core_cosim_test build/tests/core_lowarea_cosim_test build/tests/idwt_cosim_test; do [ -x $t ] || { echo "hardware: $t missing: run scripts/test.sh first"; exit 1; }; done
+for t in yosys nextpnr-ice40 icepack; do command -v $t >/dev/null || { echo "hardware: $t missing (scripts/setup.sh installs it)"; exit 1; }; done
+for t in build/tests/core_cosim_test build/tests/core_lowarea_cosim_test build/tests/idwt_cosim_test \
+         build/tests/board_cosim_test build/tests/spi_target_cosim_test build/tests/spi_target_quad_cosim_test; do [ -x $t ] || { echo "hardware: $t missing: run scripts/test.sh first"; exit 1; }; done
 W=build/hardware
 mkdir -p "$W"
 OUT=$W/hardware.md.part
@@ -53,10 +55,22 @@ build/tests/core_lowarea_cosim_test --gtest_filter='CoreCosim.Cycles*:CoreCosim.
   echo "the SPRAM's 1 would); the rest as above. Every frame matched the model. Its"
   echo "budget is a frame rate, 30 frames/s at 24 MHz (800 000 clocks per frame); the ratio to the ideal"
   echo "is against the fast kernels' one sample per clock. The frame rates leave out the SPI traffic"
-  echo "of a frame's coefficients (no board top level yet)."
+  echo "of a frame's coefficients."
   echo
   echo '```'
   grep -E '^core |^  slowest' $W/core_lowarea_cosim.txt
+  echo '```'
+  echo
+  echo "### The board"
+  echo
+  echo "The board top level (\`rtl/gv_board.sv\`: the SPI target of \`docs/spi.md\`, the SPRAM and its"
+  echo "arbiter, the low-area core with \`AddrBits=17 CfgReadable=0\`) through its pins, an SPI master"
+  echo "modelled pin by pin at SCK = clk/4: I-frames written, decoded and read back over SPI, equal to"
+  echo "the model; and the SPI target's write rate (a frame's three 65² coefficient planes, 50 700 B):"
+  echo
+  echo '```'
+  build/tests/board_cosim_test 2>/dev/null | grep -E '^board:'
+  for t in spi_target spi_target_quad; do build/tests/${t}_cosim_test --gtest_filter='*WriteRate' 2>/dev/null | grep -E '^spi_target'; done
   echo '```'
   echo
   echo "## Kernel throughput in co-simulation"
@@ -91,7 +105,7 @@ build/tests/core_lowarea_cosim_test --gtest_filter='CoreCosim.Cycles*:CoreCosim.
 # The core is synthesized whole (flattened), and its own logic (sequencer, registers, queues)
 # again with the kernels as black boxes, for the breakdown.
 rm -f $W/fit.txt.part
-for k in idwt affine affine_serial blend blend_serial stitch gv_core core core_lowarea; do
+for k in idwt affine affine_serial blend blend_serial stitch gv_core core core_lowarea board; do
   case $k in
     blend|affine) F="read_verilog -sv rtl/$k.sv rtl/patch_mix.sv rtl/patch_serial.sv"; P="chparam -set PatchBits 4 $k;" ;;
     blend_serial|affine_serial) F="read_verilog -sv rtl/${k%_serial}.sv rtl/patch_mix.sv rtl/patch_serial.sv"
@@ -102,18 +116,26 @@ for k in idwt affine affine_serial blend blend_serial stitch gv_core core core_l
     core|core_lowarea) F="read_verilog -sv -Irtl rtl/gv_reg_pkg.sv rtl/gv_core.sv rtl/gv_core_regs.sv rtl/fifo_sync.sv rtl/affine.sv rtl/blend.sv rtl/patch_mix.sv rtl/patch_serial.sv rtl/idwt.sv rtl/stitch.sv"
           P="chparam -set PatchBits 4 -set MaxGrid 65 gv_core;"
           [ $k = core_lowarea ] && P="chparam -set PatchBits 4 -set MaxGrid 65 -set RspDepth 2 -set Serial 1 -set AddrBits 18 -set CfgReadable 0 gv_core;" ;;
+    board) F="read_verilog -sv -Irtl rtl/gv_reg_pkg.sv rtl/pnr/gv_board_pnr.sv rtl/gv_board.sv rtl/spi_target.sv rtl/spram_ctrl.sv rtl/gv_core.sv rtl/gv_core_regs.sv rtl/fifo_sync.sv rtl/affine.sv rtl/blend.sv rtl/patch_mix.sv rtl/patch_serial.sv rtl/idwt.sv rtl/stitch.sv"
+           P="" ;;
     *) F="read_verilog -sv rtl/$k.sv"; P="" ;;
   esac
   echo "hardware: synthesizing $k" >&2
-  case $k in core|core_lowarea) top=gv_core ;; *_serial) top=${k%_serial} ;; *) top=$k ;; esac
-  yosys -q -p "$F; $P synth_ice40 -dsp -top $top; tee -o $W/ice40_$k.txt stat" >/dev/null 2>&1 &
-  yosys -q -p "$F; $P synth_ecp5 -top $top; tee -o $W/ecp5_$k.txt stat" >/dev/null 2>&1 &
-  wait
+  case $k in core|core_lowarea) top=gv_core ;; board) top=gv_board_pnr ;; *_serial) top=${k%_serial} ;; *) top=$k ;; esac
+  if [ $k = board ]; then  # the SPRAM is the UP5K's: iCE40 only, and this netlist is the one placed below
+    yosys -q -p "$F; synth_ice40 -dsp -spram -top $top -json $W/board_pnr.json; tee -o $W/ice40_$k.txt stat" >/dev/null 2>&1
+    : > $W/ecp5_$k.txt
+  else
+    yosys -q -p "$F; $P synth_ice40 -dsp -top $top; tee -o $W/ice40_$k.txt stat" >/dev/null 2>&1 &
+    yosys -q -p "$F; $P synth_ecp5 -top $top; tee -o $W/ecp5_$k.txt stat" >/dev/null 2>&1 &
+    wait
+  fi
   v=($(cnt $W/ice40_$k.txt '^SB_LUT4$') $(cnt $W/ice40_$k.txt '^SB_DFF') $(cnt $W/ice40_$k.txt '^SB_MAC16$') $(cnt $W/ice40_$k.txt '^SB_RAM40')
      $(cnt $W/ecp5_$k.txt '^LUT4$') $(cnt $W/ecp5_$k.txt '^TRELLIS_FF$') $(cnt $W/ecp5_$k.txt '^MULT18X18D$'))
   name="\`$k\`"; [ $k = gv_core ] && name="\`gv_core\` without its kernels (sequencer, registers, queues)"
   [ $k = core ] && name="**the core \`gv_core\`, whole**"
   [ $k = core_lowarea ] && name="**the low-area core (\`Serial=1\`), whole**"
+  [ $k = board ] && name="**the board (\`gv_board\`: SPI target, SPRAM controller, low-area core), whole; $(cnt $W/ice40_$k.txt '^SB_SPRAM256KA$') SB_SPRAM256KA**"
   case $k in *_serial) name="\`${k%_serial}\`, serial (\`Serial=1\`)" ;; esac
   echo "| $name | ${v[0]} | ${v[1]} | ${v[2]} | ${v[3]} | ${v[4]} | ${v[5]} | ${v[6]} |" >> "$OUT"
   echo "$k ${v[0]} ${v[2]} ${v[3]}" >> $W/fit.txt.part
@@ -122,11 +144,15 @@ mv $W/fit.txt.part $W/fit.txt
 
 echo "hardware: place and route on the UP5K" >&2
 declare -A PNR
-for k in idwt stitch affine_serial blend_serial; do
-  src="rtl/${k%_serial}.sv"; case $k in *_serial) src="$src rtl/patch_mix.sv rtl/patch_serial.sv" ;; esac
-  yosys -q -p "read_verilog -sv rtl/pnr/${k%_serial}_pnr.sv $src; synth_ice40 -dsp -top ${k%_serial}_pnr -json $W/${k}_pnr.json" >/dev/null 2>&1
+BITSTREAM="the board does not place yet"
+for k in idwt stitch affine_serial blend_serial board; do
+  if [ $k != board ]; then  # the board's netlist comes from its synthesis above
+    src="rtl/${k%_serial}.sv"; case $k in *_serial) src="$src rtl/patch_mix.sv rtl/patch_serial.sv" ;; esac
+    yosys -q -p "read_verilog -sv rtl/pnr/${k%_serial}_pnr.sv $src; synth_ice40 -dsp -top ${k%_serial}_pnr -json $W/${k}_pnr.json" >/dev/null 2>&1
+  fi
   f=""
   for seed in 1 2 3; do
+    rm -f $W/${k}_pnr_$seed.asc
     nextpnr-ice40 --up5k --package sg48 --json $W/${k}_pnr.json --pcf-allow-unconstrained --freq 24 --seed $seed \
       --asc $W/${k}_pnr_$seed.asc > $W/${k}_pnr_$seed.log 2>&1 || true
     f="$f${f:+ / }$(grep 'Max frequency for clock' $W/${k}_pnr_$seed.log | tail -1 | sed -E 's/.*: ([0-9.]+) MHz.*/\1/')"
@@ -134,6 +160,14 @@ for k in idwt stitch affine_serial blend_serial; do
   lc=$(grep -m1 'ICESTORM_LC:' $W/${k}_pnr_1.log | sed -E 's/.*ICESTORM_LC: *([0-9]+).*/\1/')
   ram=$(grep -m1 'ICESTORM_RAM:' $W/${k}_pnr_1.log | sed -E 's/.*ICESTORM_RAM: *([0-9]+).*/\1/')
   PNR[$k]="$lc of 5280 | $ram of 30 | $f MHz"
+  if [ $k = board ]; then
+    if [ -s $W/board_pnr_1.asc ] && icepack $W/board_pnr_1.asc $W/gv_board.bin; then
+      BITSTREAM="icepack wrote build/hardware/gv_board.bin ($(stat -c %s $W/gv_board.bin) bytes) from seed 1"
+    else
+      BITSTREAM="nextpnr-ice40 did not place it: $(grep -m1 -E 'ERROR' $W/board_pnr_1.log | sed -E 's/^ERROR: //')"
+      PNR[$k]="- | - | not placed"
+    fi
+  fi
 done
 {
   echo
@@ -148,18 +182,22 @@ done
   echo "|---|---|---|---|---|"
   while read -r k l m r; do
     if [ "$l" -le 5280 ] && [ "$m" -le 8 ] && [ "$r" -le 30 ]; then fits=yes; else fits="no: $l LUT4, $m SB_MAC16, $r EBR"; fi
-    name="\`$k\`"; case $k in *_serial) name="\`${k%_serial}\`, serial" ;; core_lowarea) name="the low-area core" ;; esac
+    name="\`$k\`"; case $k in *_serial) name="\`${k%_serial}\`, serial" ;; core_lowarea) name="the low-area core" ;; board) name="the board" ;; esac
     if [ -n "${PNR[$k]:-}" ]; then echo "| $name | $fits | ${PNR[$k]} |"; else echo "| $name | $fits | | | |"; fi
   done < $W/fit.txt
+  echo
+  echo "Bitstream: $BITSTREAM."
   cat <<'TEXT'
 
 ## The 65² core and the UP5K
 
-The whole core does not fit the UP5K yet. Four of its parts do, each closing 24 MHz in the
+The whole board does not fit the UP5K yet. Four parts of its core do, each closing 24 MHz in the
 harnesses above: `idwt`, `stitch`, and `affine` and `blend` in their serial form. The low-area
-configuration (MaxGrid 65, 16 patches, two responses queued per read stream, serial kernels)
-decodes every stream above bit-exactly, every frame inside the 800 000 clocks of 30 frames/s at
-24 MHz; what is over the part is its sequencer. By Yosys's counts the fast core fits the larger
+configuration (MaxGrid 65, 16 patches, two responses queued per read stream, serial kernels,
+18-bit addresses, configuration registers without read-back) decodes every stream above
+bit-exactly, every frame inside the 800 000 clocks of 30 frames/s at 24 MHz; the board around it
+(SPI target and SPRAM arbiter, about 600 LUT4) decodes frames written over its pins; what is over
+the part is the core's sequencer. By Yosys's counts the fast core fits the larger
 family, an ECP5-85F (LUT4 and MULT18 above); Debian 12 packages no nextpnr for ECP5, so there is
 no timing for it here. What the numbers above say, and what the rest has to change for the UP5K:
 
@@ -179,17 +217,26 @@ no timing for it here. What the numbers above say, and what the rest has to chan
 - **The sequencer** (registers, read queues, address arithmetic, 64-bit ports) is the part over
   the UP5K: thousands of LUT4 by itself (the `gv_core` row is the fast configuration; two
   responses per queue instead of eight save about 740 LUT4 and 940 flip-flops), against the
-  2 000-odd LUT4 left beside the kernels. Its configuration (23 words), its address arithmetic
-  (32 bits wide) and its 72- and 64-bit response queues live in LUTs and flip-flops. The UP5K's
-  four SPRAMs side by side make one 64-bit port of 16 K words (17-bit byte addresses, nibble
-  write masks, one access per clock, read latency 1), so the port width can stay; what has to go
-  is the per-step address arithmetic, which the firmware can precompute as per-pass descriptors.
+  2 000-odd LUT4 left beside the kernels. Addresses of AddrBits bits (17 on the board, the
+  address registers storing only those) and no read mux over the 23 configuration words
+  (`CfgReadable=0`) took the low-area sequencer from 4 502 to 3 295 LUT4 by Yosys. The four SPRAMs
+  side by side make one 64-bit port of 16 K words (`rtl/spram_ctrl.sv`: Yosys maps its byte
+  strobes onto their nibble write masks; one access per clock, read latency 1), so the port width
+  can stay; what has to go next is the per-step address arithmetic and step sequencing, which the
+  firmware can precompute as per-pass descriptors.
 - **Memory.** 128 KiB of SPRAM does not hold today's buffer plan at 65² (five frame buffers of
   25 350 B, three 16 900 B coefficient planes, a 33 800 B weight table: about 216 KB). Three frame
   buffers (two references and the output: 76 050 B), one coefficient plane at a time (16 900 B,
   the firmware decoding the next channel while the core transforms this one) and the weights
   (33 800 B) make 126 750 B, which fits with 4 KB for the coefficient tables and member list, if
-  the prediction is computed inside the last idwt pass instead of into its own buffers.
+  the prediction is computed inside the last idwt pass instead of into its own buffers. Until
+  then the low-area co-simulation runs with 18-bit addresses, and the firmware refuses a sequence
+  whose buffers exceed the core's memory (CAPS.ADDR_BITS).
+- **SPI.** At SCK = clk/4 the SPI target moves 0.75 MB/s over one data line and 3 MB/s over four
+  (`docs/spi.md`); a frame's raw coefficient planes at 65² (50 700 B) then take 17 ms over four
+  lines, half a frame period at 30 frames/s. Overlapping the transfer with the core's passes
+  (one coefficient plane at a time) or sending the planes sparsely is what makes 30 frames/s
+  including the SPI traffic.
 TEXT
 } >> "$OUT"
 mv "$OUT" docs/hardware.md

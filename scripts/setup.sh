@@ -17,6 +17,7 @@ PACKAGES=(
   draco                           # the per-frame baseline of scripts/results.sh
   python3                         # scripts/regtool.py (register contract), yosys-smtbmc
   yosys nextpnr-ice40             # synthesis figures, place and route (scripts/hardware.sh)
+  fpga-icestorm                   # icepack: the board's bitstream (scripts/hardware.sh)
   z3                              # the SMT solver of the formal checks (yosys-smtbmc)
   verilator libsystemc-dev        # RTL and HLS co-simulation
   libusb-1.0-0-dev                # device transport
