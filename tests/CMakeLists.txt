@@ -244,6 +244,7 @@ if(GV_BUILD_RTL)
     unset(GV_FORMAL_PARAMS)
     unset(GV_FORMAL_TAG)
     gv_formal(idwt_fv 22 22 idwt.sv)
+    gv_formal(spi_target_fv 22 22 spi_target.sv)  # a read request is first stalled and taken at step 20
   endif()
 
   # The place-and-route harnesses of scripts/hardware.sh.
