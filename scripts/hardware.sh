@@ -132,6 +132,7 @@ for k in idwt affine affine_serial blend blend_serial stitch gv_core core core_l
   fi
   v=($(cnt $W/ice40_$k.txt '^SB_LUT4$') $(cnt $W/ice40_$k.txt '^SB_DFF') $(cnt $W/ice40_$k.txt '^SB_MAC16$') $(cnt $W/ice40_$k.txt '^SB_RAM40')
      $(cnt $W/ecp5_$k.txt '^LUT4$') $(cnt $W/ecp5_$k.txt '^TRELLIS_FF$') $(cnt $W/ecp5_$k.txt '^MULT18X18D$'))
+  [ $k = board ] && v[4]=- && v[5]=- && v[6]=-  # not synthesized for ECP5 (the SPRAM is the UP5K's)
   name="\`$k\`"; [ $k = gv_core ] && name="\`gv_core\` without its kernels (sequencer, registers, queues)"
   [ $k = core ] && name="**the core \`gv_core\`, whole**"
   [ $k = core_lowarea ] && name="**the low-area core (\`Serial=1\`), whole**"
@@ -155,16 +156,16 @@ for k in idwt stitch affine_serial blend_serial board; do
     rm -f $W/${k}_pnr_$seed.asc
     nextpnr-ice40 --up5k --package sg48 --json $W/${k}_pnr.json --pcf-allow-unconstrained --freq 24 --seed $seed \
       --asc $W/${k}_pnr_$seed.asc > $W/${k}_pnr_$seed.log 2>&1 || true
-    f="$f${f:+ / }$(grep 'Max frequency for clock' $W/${k}_pnr_$seed.log | tail -1 | sed -E 's/.*: ([0-9.]+) MHz.*/\1/')"
+    f="$f${f:+ / }$(grep 'Max frequency for clock' $W/${k}_pnr_$seed.log | tail -1 | sed -E 's/.*: ([0-9.]+) MHz.*/\1/' || true)"
   done
-  lc=$(grep -m1 'ICESTORM_LC:' $W/${k}_pnr_1.log | sed -E 's/.*ICESTORM_LC: *([0-9]+).*/\1/')
-  ram=$(grep -m1 'ICESTORM_RAM:' $W/${k}_pnr_1.log | sed -E 's/.*ICESTORM_RAM: *([0-9]+).*/\1/')
+  lc=$(grep -m1 'ICESTORM_LC:' $W/${k}_pnr_1.log | sed -E 's/.*ICESTORM_LC: *([0-9]+).*/\1/' || true)
+  ram=$(grep -m1 'ICESTORM_RAM:' $W/${k}_pnr_1.log | sed -E 's/.*ICESTORM_RAM: *([0-9]+).*/\1/' || true)
   PNR[$k]="$lc of 5280 | $ram of 30 | $f MHz"
   if [ $k = board ]; then
     if [ -s $W/board_pnr_1.asc ] && icepack $W/board_pnr_1.asc $W/gv_board.bin; then
       BITSTREAM="icepack wrote build/hardware/gv_board.bin ($(stat -c %s $W/gv_board.bin) bytes) from seed 1"
     else
-      BITSTREAM="nextpnr-ice40 did not place it: $(grep -m1 -E 'ERROR' $W/board_pnr_1.log | sed -E 's/^ERROR: //')"
+      BITSTREAM="nextpnr-ice40 did not place it: $(grep -m1 -E 'ERROR' $W/board_pnr_1.log | sed -E 's/^ERROR: //' || true)"
       PNR[$k]="- | - | not placed"
     fi
   fi
