@@ -89,11 +89,7 @@ module spi_target #(
   logic                byte_done;
   logic [7:0]          byte_in;
   assign byte_done = rise && edge_q == EdgeBits'(Edges - 1);
-  if (Lanes == 8) begin : g_byte_lanes
-    assign byte_in = sdi;
-  end else begin : g_byte_shift
-    assign byte_in = {in_q[7-Lanes:0], sdi};
-  end
+  assign byte_in = {in_q[7-Lanes:0], sdi};
 
   logic [1:0]   cnt_q;      // address or data byte within the field
   logic [23:0]  addr_q;     // the memory byte address (or, low byte, the register's)
@@ -141,19 +137,16 @@ module spi_target #(
 
   // The next byte to send, at the end of the dummy byte and of each byte sent.
   logic [7:0] send;
-  logic       send_word;  // MEM_READ: the byte opens a new word
   always_comb begin
     logic [1:0] k;  // REG_READ: the register byte after the one sent
     k         = cnt_q + 2'd1;
     send      = 8'd0;
-    send_word = 1'b0;
     unique case (cmd_q)
       CmdRegRead: send = state_q == SDummy ? reg_rdata_i[7:0] : (cnt_q == 2'd3 ? 8'd0 : rword_q[8*k +: 8]);
       CmdStatus:  send = state_q == SDummy ? {4'd0, flags_q} : 8'd0;
       CmdMemRead: send = lane8(word_q, state_q == SDummy ? addr_q[2:0] : addr_inc[2:0]);
       default:    send = 8'd0;
     endcase
-    if (cmd_q == CmdMemRead) send_word = state_q == SRData && addr_inc[2:0] == 3'd0;
   end
 
   always_ff @(posedge clk_i or negedge rst_ni) begin
@@ -283,7 +276,7 @@ module spi_target #(
               if (beyond(addr_inc)) begin
                 flags_q[FRange] <= 1'b1;
                 out_q <= 8'd0;
-              end else if (send_word && !word_ok_q) begin
+              end else if (addr_inc[2:0] == 3'd0 && !word_ok_q) begin  // the byte opens a word not yet fetched
                 flags_q[FUnderrun] <= 1'b1;
                 out_q <= 8'd0;
               end
