@@ -14,38 +14,40 @@ int64_t affine_bias(const AffineParams& t, int patch, int channel) {
 
 void affine(const Sample* const ref[kChannels], Sample* const out[kChannels], int n, int bit_depth,
             const AffineParams& t, const WeightEntry* weights) {
-  const size_t area = static_cast<size_t>(n) * n;
-  const int64_t lo = sample_min(bit_depth), hi = sample_max(bit_depth);
-  const int F = t.frac;
   // Per patch and channel: a_c0, a_c1, a_c2 and the constant term folded once:
   //   b = -sum_j a_cj k_j + (k_c << F) + (d_c << (F - Ft)) + 2^(F-1),
   // so y_c = clamp((a_c0 x_0 + a_c1 x_1 + a_c2 x_2 + b) >> F), exactly the formula of §10.
-  struct Row { int64_t a0, a1, a2, b; };
-  Row rows[kMaxPatchGrid * kMaxPatchGrid][kChannels];
+  AffineRow rows[kMaxPatchGrid * kMaxPatchGrid * kChannels];
   for (int p = 0; p < t.count; ++p)
     for (int c = 0; c < kChannels; ++c) {
       const int32_t* a = t.coefs + p * kAffineCoefs + 4 * c;
-      rows[p][c] = Row{a[0], a[1], a[2], affine_bias(t, p, c)};
+      rows[p * kChannels + c] = AffineRow{a[0], a[1], a[2], affine_bias(t, p, c)};
     }
-  auto eval = [&](const Row& r, int64_t x0, int64_t x1, int64_t x2) {
-    const int64_t v = (r.a0 * x0 + r.a1 * x1 + r.a2 * x2 + r.b) >> F;
+  affine_rows(ref, out, static_cast<size_t>(n) * n, bit_depth, t.frac, rows, t.count == 1 ? nullptr : weights);
+}
+
+void affine_rows(const Sample* const ref[kChannels], Sample* const out[kChannels], size_t samples, int bit_depth,
+                 int frac, const AffineRow* rows, const WeightEntry* weights) {
+  const int64_t lo = sample_min(bit_depth), hi = sample_max(bit_depth);
+  auto eval = [&](const AffineRow& r, int64_t x0, int64_t x1, int64_t x2) {
+    const int64_t v = (r.a0 * x0 + r.a1 * x1 + r.a2 * x2 + r.b) >> frac;
     return v < lo ? lo : (v > hi ? hi : v);
   };
-  if (t.count == 1) {
-    for (size_t i = 0; i < area; ++i) {
+  if (weights == nullptr) {
+    for (size_t i = 0; i < samples; ++i) {
       const int64_t x0 = ref[0][i], x1 = ref[1][i], x2 = ref[2][i];
-      for (int c = 0; c < kChannels; ++c) out[c][i] = static_cast<Sample>(eval(rows[0][c], x0, x1, x2));
+      for (int c = 0; c < kChannels; ++c) out[c][i] = static_cast<Sample>(eval(rows[c], x0, x1, x2));
     }
     return;
   }
   // Unused entries carry weight 0 and a valid patch index, so all four are evaluated.
-  for (size_t i = 0; i < area; ++i) {
+  for (size_t i = 0; i < samples; ++i) {
     const int64_t x0 = ref[0][i], x1 = ref[1][i], x2 = ref[2][i];
     const WeightEntry* w = weights + i * kWeightsPerSample;
     for (int c = 0; c < kChannels; ++c) {
       int64_t acc = kWeightOne / 2;
       for (int k = 0; k < kWeightsPerSample; ++k)
-        acc += w[k].weight * eval(rows[w[k].patch][c], x0, x1, x2);
+        acc += w[k].weight * eval(rows[w[k].patch * kChannels + c], x0, x1, x2);
       out[c][i] = static_cast<Sample>(acc >> kWeightShift);
     }
   }

@@ -22,6 +22,16 @@ struct AffineParams {
 void affine(const Sample* const ref[kChannels], Sample* const out[kChannels], int n, int bit_depth,
             const AffineParams& t, const WeightEntry* weights);
 
+// One patch's map of one output channel with its constant folded (affine_bias), as the core's
+// affine table holds it: y_c = clamp((a0 x_0 + a1 x_1 + a2 x_2 + b) >> F).
+struct AffineRow {
+  int64_t a0, a1, a2, b;
+};
+// The same map over `samples` consecutive samples from folded rows (rows[3 p + c]: patch p,
+// channel c). weights == nullptr: global, row 0 for every sample; else the samples' K entries.
+void affine_rows(const Sample* const ref[kChannels], Sample* const out[kChannels], size_t samples, int bit_depth,
+                 int frac, const AffineRow* rows, const WeightEntry* weights);
+
 // The per-patch constant of §10.2, folded once per frame: what the RTL kernel takes as b_c.
 //   -sum_j a_cj k_j + (k_c << F) + (d_c << (F - Ft)) + 2^(F-1)
 int64_t affine_bias(const AffineParams& t, int patch, int channel);

@@ -6,7 +6,12 @@ namespace gv {
 void blend(const Sample* const p0[kChannels], const Sample* const p1[kChannels],
            Sample* const out[kChannels], int n, int bit_depth, const BlendParams& b,
            const WeightEntry* weights) {
-  const size_t area = static_cast<size_t>(n) * n;
+  blend_samples(p0, p1, out, static_cast<size_t>(n) * n, bit_depth, b, b.count == 1 ? nullptr : weights);
+}
+
+void blend_samples(const Sample* const p0[kChannels], const Sample* const p1[kChannels], Sample* const out[kChannels],
+                   size_t samples, int bit_depth, const BlendParams& b, const WeightEntry* weights) {
+  const size_t area = samples;
   const int64_t lo = sample_min(bit_depth), hi = sample_max(bit_depth);
   const int64_t round = int64_t{1} << (b.frac - 1);
   const int gshift = b.frac - b.gfrac;
@@ -19,7 +24,7 @@ void blend(const Sample* const p0[kChannels], const Sample* const p1[kChannels],
     const Sample* a = p0[c];
     const Sample* z = p1[c];
     Sample* o = out[c];
-    if (b.count == 1) {
+    if (weights == nullptr) {
       for (size_t i = 0; i < area; ++i) o[i] = static_cast<Sample>(eval(b.coefs, c, a[i], z[i]));
       continue;
     }

@@ -20,5 +20,9 @@ struct BlendParams {
 void blend(const Sample* const p0[kChannels], const Sample* const p1[kChannels],
            Sample* const out[kChannels], int n, int bit_depth, const BlendParams& b,
            const WeightEntry* weights);
+// The same over `samples` consecutive samples (the planes' pointers already at the first);
+// weights == nullptr: global, patch 0's coefficients for every sample.
+void blend_samples(const Sample* const p0[kChannels], const Sample* const p1[kChannels], Sample* const out[kChannels],
+                   size_t samples, int bit_depth, const BlendParams& b, const WeightEntry* weights);
 
 }  // namespace gv

@@ -4,8 +4,8 @@
 // no floating point in any decoded sample. The firmware compiles these files as they are.
 #pragma once
 
-#include <cstddef>
-#include <cstdint>
+#include <stddef.h>
+#include <stdint.h>
 
 namespace gv {
 

@@ -208,48 +208,6 @@ size_t next_sync(const uint8_t* data, size_t len, size_t from) {
 
 }  // namespace
 
-void StreamDecoder::fail(size_t at, Status s, bool skipped) {
-  if (skipped) ++sum_.skipped; else ++sum_.errors;
-  if (sink_.error) sink_.error(sink_.ctx, at, s, skipped);
-}
-
-void StreamDecoder::packet(const Packet& pk, size_t at) {
-  if (pk.type == PacketType::kSequence) {
-    SequenceHeader h;
-    Status hs = parse_sequence_header(pk.payload, pk.payload_len, &h);
-    dec_.stop();  // the frames that follow belong to this header, valid or not (§13)
-    uint8_t* ws = nullptr;
-    if (hs == Status::kOk && (lod_ < 0 || lod_ > h.levels)) hs = Status::kBadGrid;
-    const size_t bytes = hs == Status::kOk ? Decoder::workspace_bytes(h, lod_) : 0;
-    if (hs == Status::kOk) hs = sink_.sequence ? sink_.sequence(sink_.ctx, h, at, bytes, &ws) : Status::kWorkspaceTooSmall;
-    if (hs == Status::kOk) hs = dec_.start(h, lod_, ws, bytes);
-    if (hs != Status::kOk) fail(at, hs, false); else ++sum_.sequences;
-    need_i_ = true;
-  } else if (pk.type == PacketType::kFrame) {
-    if (!dec_.started()) {
-      fail(at, Status::kNoSequenceHeader, false);
-    } else if (need_i_ && (pk.payload_len < 1 || pk.payload[0] != 0)) {
-      fail(at, Status::kBadReference, true);
-    } else {
-      DecodedFrame f;
-      const Status fs = dec_.decode_frame(pk.payload, pk.payload_len, &f);
-      if (fs != Status::kOk) {
-        fail(at, fs, false);
-        need_i_ = true;
-        dec_.reset_references();
-      } else {
-        need_i_ = false;
-        ++sum_.frames;
-        if (sink_.frame) sink_.frame(sink_.ctx, f, at);
-      }
-    }
-  } else {
-    uint32_t count;
-    const Status is = parse_index_count(pk.payload, pk.payload_len, &count);
-    if (is != Status::kOk) fail(at, is, false);
-  }
-}
-
 PacketEvent PacketReader::next(const uint8_t* data, size_t len, bool eof) {
   size_t used = 0;
   PacketEvent e{PacketEvent::kNeedMore, 0, {}, Status::kOk};
@@ -300,26 +258,6 @@ PacketEvent PacketReader::next(const uint8_t* data, size_t len, bool eof) {
   offset_ += used;
   e.kind = ended_ ? PacketEvent::kEnd : PacketEvent::kNeedMore;
   return e;
-}
-
-size_t StreamDecoder::feed(const uint8_t* data, size_t len, bool eof) {
-  const size_t base = reader_.offset();
-  while (!ended_) {
-    const size_t off = reader_.offset() - base;
-    const PacketEvent e = reader_.next(data + off, len - off, eof);
-    if (e.kind == PacketEvent::kNeedMore) break;
-    if (e.kind == PacketEvent::kEnd) {
-      ended_ = true;
-      sum_.footer = reader_.footer();
-    } else if (e.kind == PacketEvent::kCorrupt) {
-      fail(e.at, e.status, false);
-      need_i_ = true;
-      dec_.reset_references();
-    } else {
-      packet(e.packet, e.at);
-    }
-  }
-  return reader_.offset() - base;
 }
 
 Status decode_stream(const uint8_t* data, size_t len, int lod, const StreamSink& sink, StreamSummary* summary) {

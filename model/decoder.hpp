@@ -157,9 +157,15 @@ class PacketReader {
 // The stream decoder of §13, fed incrementally: the application hands it the stream's bytes as
 // they arrive and keeps only what it has not consumed yet, so memory does not grow with the
 // stream. Fed the whole stream at once (eof = true) it is decode_stream.
-class StreamDecoder {
+//
+// D decodes the frames: the model's Decoder (StreamDecoder, below), or the firmware's driver of
+// the core (firmware/player.hpp). It provides, as Decoder does: static workspace_bytes(h, lod),
+// start(h, lod, ws, len), stop(), started(), decode_frame(payload, len, out) and
+// reset_references().
+template <class D>
+class BasicStreamDecoder {
  public:
-  StreamDecoder(int lod, const StreamSink& sink, size_t max_packet = kMaxPacketPayload + kPacketOverhead)
+  BasicStreamDecoder(int lod, const StreamSink& sink, size_t max_packet = kMaxPacketPayload + kPacketOverhead)
       : reader_(max_packet), lod_(lod), sink_(sink) {}
   // data[0..len) are the stream's bytes from offset() on; eof: nothing follows them. Decodes
   // every packet it can and returns how many of the bytes it consumed; the caller drops those
@@ -170,17 +176,86 @@ class StreamDecoder {
   size_t need() const { return ended_ ? 0 : reader_.need(); }
   bool ended() const { return ended_; }
   const StreamSummary& summary() const { return sum_; }
+  D& decoder() { return dec_; }
 
  private:
   void fail(size_t at, Status s, bool skipped);
   void packet(const Packet& pk, size_t at);
   PacketReader reader_;
-  Decoder dec_;
+  D dec_;
   int lod_;
   StreamSink sink_;
   StreamSummary sum_{};
   bool need_i_ = true, ended_ = false;
 };
+
+template <class D>
+void BasicStreamDecoder<D>::fail(size_t at, Status s, bool skipped) {
+  if (skipped) ++sum_.skipped; else ++sum_.errors;
+  if (sink_.error) sink_.error(sink_.ctx, at, s, skipped);
+}
+
+template <class D>
+void BasicStreamDecoder<D>::packet(const Packet& pk, size_t at) {
+  if (pk.type == PacketType::kSequence) {
+    SequenceHeader h;
+    Status hs = parse_sequence_header(pk.payload, pk.payload_len, &h);
+    dec_.stop();  // the frames that follow belong to this header, valid or not (§13)
+    uint8_t* ws = nullptr;
+    if (hs == Status::kOk && (lod_ < 0 || lod_ > h.levels)) hs = Status::kBadGrid;
+    const size_t bytes = hs == Status::kOk ? D::workspace_bytes(h, lod_) : 0;
+    if (hs == Status::kOk) hs = sink_.sequence ? sink_.sequence(sink_.ctx, h, at, bytes, &ws) : Status::kWorkspaceTooSmall;
+    if (hs == Status::kOk) hs = dec_.start(h, lod_, ws, bytes);
+    if (hs != Status::kOk) fail(at, hs, false); else ++sum_.sequences;
+    need_i_ = true;
+  } else if (pk.type == PacketType::kFrame) {
+    if (!dec_.started()) {
+      fail(at, Status::kNoSequenceHeader, false);
+    } else if (need_i_ && (pk.payload_len < 1 || pk.payload[0] != 0)) {
+      fail(at, Status::kBadReference, true);
+    } else {
+      DecodedFrame f;
+      const Status fs = dec_.decode_frame(pk.payload, pk.payload_len, &f);
+      if (fs != Status::kOk) {
+        fail(at, fs, false);
+        need_i_ = true;
+        dec_.reset_references();
+      } else {
+        need_i_ = false;
+        ++sum_.frames;
+        if (sink_.frame) sink_.frame(sink_.ctx, f, at);
+      }
+    }
+  } else {
+    uint32_t count;
+    const Status is = parse_index_count(pk.payload, pk.payload_len, &count);
+    if (is != Status::kOk) fail(at, is, false);
+  }
+}
+
+template <class D>
+size_t BasicStreamDecoder<D>::feed(const uint8_t* data, size_t len, bool eof) {
+  const size_t base = reader_.offset();
+  while (!ended_) {
+    const size_t off = reader_.offset() - base;
+    const PacketEvent e = reader_.next(data + off, len - off, eof);
+    if (e.kind == PacketEvent::kNeedMore) break;
+    if (e.kind == PacketEvent::kEnd) {
+      ended_ = true;
+      sum_.footer = reader_.footer();
+    } else if (e.kind == PacketEvent::kCorrupt) {
+      fail(e.at, e.status, false);
+      need_i_ = true;
+      dec_.reset_references();
+    } else {
+      packet(e.packet, e.at);
+    }
+  }
+  return reader_.offset() - base;
+}
+
+// The model's stream decoder.
+using StreamDecoder = BasicStreamDecoder<Decoder>;
 
 // Decodes a whole stream held in memory. Corrupt packets are reported and skipped; decoding
 // resumes at the next packet with a valid CRC, and frames resume at the next I-frame.
