@@ -15,6 +15,7 @@ option(GV_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(GV_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(GV_BUILD_RTL "Build the decoder core under Verilator (gv rtl, core co-simulation)" ON)
 
+option(GV_QEMU "Cross-build the firmware for RV32 and run it under QEMU (tests labelled qemu)" ON)
 option(GV_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(GV_FUZZ "Build the fuzz targets with libFuzzer (clang; implies GV_SANITIZE)" OFF)
 

@@ -21,6 +21,7 @@ PACKAGES=(
   z3                              # the SMT solver of the formal checks (yosys-smtbmc)
   verilator libsystemc-dev        # RTL and HLS co-simulation
   libusb-1.0-0-dev                # device transport
+  gcc-riscv64-unknown-elf picolibc-riscv64-unknown-elf qemu-system-misc  # the firmware on RV32 under QEMU
   time                            # peak memory in scripts/memory.sh
 )
 

@@ -2,7 +2,8 @@
 # gv test suite. Two builds, every CTest suite in each:
 #  1. build/      Release with g++: model, vectors, host, cli, cosim (RTL under Verilator), lint
 #                 (Verilator -Wall, the generated register files), formal (yosys-smtbmc),
-#                 mutation (faults planted in the RTL must be caught), robustness (an ASan copy
+#                 mutation (faults planted in the RTL must be caught), firmware, qemu (the
+#                 firmware cross-built for RV32 under QEMU), robustness (an ASan copy
 #                 of the model; the fuzz seeds and regressions replayed), bench smoke runs.
 #  2. build-asan/ clang with AddressSanitizer and UndefinedBehaviorSanitizer over everything
 #                 (GV_FUZZ=ON): the same suites, plus each libFuzzer target for a fixed number of
@@ -19,7 +20,7 @@ cmake --build build
 ctest --test-dir build --output-on-failure -j "$(nproc)" "$@"
 if [ "${GV_ASAN:-1}" != 0 ]; then
   CC=clang CXX=clang++ cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGV_FUZZ=ON \
-    -DGV_MUTATION=OFF -DGV_FORMAL=OFF  # RTL faults and proofs, no C++: checked once, in the first build
+    -DGV_MUTATION=OFF -DGV_FORMAL=OFF -DGV_QEMU=OFF  # RTL faults, proofs, the RV32 build: once, in the first build
   cmake --build build-asan
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
     ctest --test-dir build-asan --output-on-failure -j "$(nproc)" "$@"

@@ -1,4 +1,4 @@
-# GoogleTest suites under CTest. Labels: model, host, robustness, vectors, cli.
+# GoogleTest suites under CTest. Labels: model, host, firmware, robustness, vectors, cli.
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
@@ -19,6 +19,8 @@ gv_test(geometry_test host geometry_test.cpp)
 gv_test(gltf_test host gltf_test.cpp)
 gv_test(encoder_test host encoder_test.cpp)
 gv_test(safety_test host safety_test.cpp)
+gv_test(firmware_test firmware firmware_test.cpp)
+target_link_libraries(firmware_test PRIVATE gv_firmware)
 
 # The robustness suite links its own copy of the model built with AddressSanitizer and
 # UndefinedBehaviorSanitizer, so an out-of-bounds read or an overflow fails the test.
@@ -33,6 +35,26 @@ target_link_libraries(robustness_test PRIVATE GTest::gtest_main)
 gtest_discover_tests(robustness_test PROPERTIES LABELS robustness DISCOVERY_TIMEOUT 60)
 
 add_subdirectory(fuzz)
+
+# The firmware on RV32 under QEMU (firmware/qemu/): every conformance vector, at every level of
+# detail it records, decoded by the cross-built firmware over the software core, with the
+# recorded MD5s.
+if(GV_QEMU)
+  file(GLOB md5s ${CMAKE_CURRENT_SOURCE_DIR}/vectors/*.md5)
+  foreach(want ${md5s})
+    get_filename_component(name ${want} NAME_WE)
+    set(lod 0)
+    set(test qemu.${name})
+    if(want MATCHES "\\.lod([0-9]+)\\.md5$")
+      set(lod ${CMAKE_MATCH_1})
+      set(test qemu.${name}.lod${lod})
+    endif()
+    add_test(NAME ${test} COMMAND ${CMAKE_COMMAND} -DQEMU=${GV_QEMU_RV32} -DELF=${GV_FW_RV32_ELF}
+             -DSTREAM=${CMAKE_CURRENT_SOURCE_DIR}/vectors/${name}.gv -DLOD=${lod} -DWANT=${want}
+             -P ${CMAKE_CURRENT_SOURCE_DIR}/qemu_test.cmake)
+    set_tests_properties(${test} PROPERTIES LABELS qemu TIMEOUT 600)
+  endforeach()
+endif()
 
 # The conformance-vector generator (tests/vectors/README.md).
 add_executable(make_vectors vectors/make_vectors.cpp)

@@ -1,0 +1,247 @@
+// The decoder core's register contract in software (soft_core.hpp).
+#include "firmware/soft_core.hpp"
+
+#include <string.h>
+
+#include "model/idwt.hpp"
+#include "model/stitch.hpp"
+
+namespace gv::fw {
+
+namespace {
+
+constexpr uint32_t kPatchBits = kPatchBitsDefault;  // up to 2^8 patches per table (CAPS.PATCH_BITS)
+constexpr size_t kChunk = 64;                       // samples per call into affine_rows / blend_samples
+
+int64_t word64(const uint8_t* p) {
+  uint64_t v = 0;
+  for (int b = 7; b >= 0; --b) v = (v << 8) | p[b];
+  return static_cast<int64_t>(v);
+}
+
+bool is_cfg(uint32_t reg) { return reg >= kGrid && reg <= kStitchCount && reg % 4 == 0; }
+
+}  // namespace
+
+CoreBus SoftCore::bus() {
+  CoreBus b;
+  b.ctx = this;
+  b.write = [](void* c, uint32_t reg, uint32_t v) { static_cast<SoftCore*>(c)->write(reg, v); };
+  b.read = [](void* c, uint32_t reg) { return static_cast<const SoftCore*>(c)->read(reg); };
+  b.wait = [](void*) { return true; };  // a START returns with the frame done
+  b.mem = mem_;
+  b.mem_len = mem_len_;
+  return b;
+}
+
+void SoftCore::write(uint32_t reg, uint32_t value) {
+  if (is_cfg(reg)) {
+    reg_[reg / 4] = value;
+  } else if (reg == kCtrl && field::kCtrlStart.get(value)) {
+    done_ = false;
+    error_ = check();
+    if (error_ == 0) error_ = run();
+    done_ = true;
+  }
+}
+
+uint32_t SoftCore::read(uint32_t reg) const {
+  if (is_cfg(reg)) return reg_[reg / 4];
+  switch (reg) {
+    case kStatus:
+      return static_cast<uint32_t>(field::kStatusDone.put(done_) | field::kStatusError.put(error_ != 0));
+    case kError: return error_;
+    case kId: return kCoreId;
+    case kCaps: {
+      // The largest grid the idwt scratch holds, at most the default configuration's.
+      uint32_t g = 1;
+      while (g < kMaxGrid && static_cast<uint64_t>(g + 1) * (g + 1) <= tmp_len_) ++g;
+      return static_cast<uint32_t>(field::kCapsAddrBits.put(32) | field::kCapsPatchBits.put(kPatchBits) |
+                                   field::kCapsCfgReadable.put(1) | field::kCapsMaxGrid.put(g));
+    }
+    default: return 0;  // CTRL, the cycle counters (no clock here), beyond the map
+  }
+}
+
+// The ERROR rules of docs/registers.md, as rtl/gv_core_regs.sv applies them at START, with RANGE
+// for a buffer that does not lie inside the shared memory.
+uint32_t SoftCore::check() const {
+  const uint32_t grid = cfg(kGrid), ops = cfg(kOps), frac = cfg(kFrac), counts = cfg(kCounts);
+  const uint32_t m = static_cast<uint32_t>(field::kGridM.get(grid));
+  const uint32_t levels = static_cast<uint32_t>(field::kGridLevels.get(grid));
+  const uint32_t bd = static_cast<uint32_t>(field::kGridBitDepth.get(grid));
+  const bool aff0 = field::kOpsAff0.get(ops), aff1 = field::kOpsAff1.get(ops), bl = field::kOpsBlend.get(ops);
+  const uint32_t fa = static_cast<uint32_t>(field::kFracAffine.get(frac));
+  const uint32_t fb = static_cast<uint32_t>(field::kFracBlend.get(frac));
+  const uint32_t gs = static_cast<uint32_t>(field::kFracGshift.get(frac));
+  const uint32_t c0 = static_cast<uint32_t>(field::kCountsAff0.get(counts));
+  const uint32_t c1 = static_cast<uint32_t>(field::kCountsAff1.get(counts));
+  const uint32_t cb = static_cast<uint32_t>(field::kBcountCount.get(cfg(kBcount)));
+  const uint32_t max_grid = static_cast<uint32_t>(field::kCapsMaxGrid.get(read(kCaps)));
+  const uint64_t area = static_cast<uint64_t>(m) * m;
+  uint32_t e = 0;
+  if (m < 2 || m > max_grid || (grid & 0xE000u) != 0 || levels > kMaxLevels ||
+      (levels != 0 && (((m - 1) & ((1u << levels) - 1)) != 0 || ((m - 1) >> levels) == 0)))
+    e |= kErrGrid;
+  if (field::kGridFilter.get(grid) == 3 || bd < 8 || bd > 16) e |= kErrFormat;
+  if (((aff0 || aff1) && (fa < 8 || fa > 24)) || (bl && (fb < 6 || fb > 16 || gs > fb))) e |= kErrFrac;
+  const uint32_t max_count = 1u << kPatchBits;
+  if ((aff0 && (c0 == 0 || c0 > max_count)) || (aff1 && (c1 == 0 || c1 > max_count)) ||
+      (bl && (cb == 0 || cb > max_count)) || cfg(kStitchCount) >= (1u << kStitchCountBits) ||
+      cfg(kStitchCount) > area)
+    e |= kErrCount;
+  uint32_t addr_or = 0;
+  for (uint32_t r = kPlane; r <= kStitchList; r += 4) addr_or |= cfg(r);
+  if (addr_or & 7u) e |= kErrAlign;
+  if (cfg(kPlane) < area * 2 || cfg(kCplane) < area * 4) e |= kErrStride;
+  if (e != 0) return e;  // the extents below assume a valid grid and strides
+  // Every buffer the frame uses lies inside the memory.
+  const uint64_t frame = 2ull * cfg(kPlane) + area * 2;
+  const bool local = (aff0 && field::kOpsAff0Local.get(ops)) || (aff1 && field::kOpsAff1Local.get(ops)) ||
+                     (bl && field::kOpsBlendLocal.get(ops));
+  bool ok = extent(cfg(kCoef), 2ull * cfg(kCplane) + area * 4) && extent(cfg(kRec), frame) &&
+            (!field::kOpsReconPred.get(ops) || extent(cfg(kPred), frame)) && (!local || extent(cfg(kWeights), area * 8)) &&
+            extent(cfg(kStitchList), (cfg(kStitchCount) + 1) / 2 * 8ull);
+  if (aff0)
+    ok = ok && extent(cfg(kAff0Src), frame) && extent(cfg(kAff0Dst), frame) &&
+         extent(cfg(kAff0Tab), 8ull * kAffineWordsPerPatch * c0);
+  if (aff1)
+    ok = ok && extent(cfg(kAff1Src), frame) && extent(cfg(kAff1Dst), frame) &&
+         extent(cfg(kAff1Tab), 8ull * kAffineWordsPerPatch * c1);
+  if (bl)
+    ok = ok && extent(cfg(kBlendSrc0), frame) && extent(cfg(kBlendSrc1), frame) && extent(cfg(kBlendDst), frame) &&
+         extent(cfg(kBlendTab), 8ull * kBlendWordsPerPatch * cb);
+  return ok ? 0 : kErrRange;
+}
+
+// WEIGHT words [first, first + n) into the model's entries. Entry 0's weight is 256 minus the
+// others, to the field's 9 bits as the core computes it.
+void SoftCore::unpack_weights(uint32_t at, size_t first, size_t n, uint32_t count, WeightEntry* out, bool* bad) const {
+  for (size_t i = 0; i < n; ++i) {
+    const uint64_t w = static_cast<uint64_t>(word64(mem_ + at + 8 * (first + i)));
+    const uint32_t w1 = static_cast<uint32_t>(field::kWeightW1.get(w)), w2 = static_cast<uint32_t>(field::kWeightW2.get(w)),
+                   w3 = static_cast<uint32_t>(field::kWeightW3.get(w));
+    const uint32_t patch[4] = {static_cast<uint32_t>(field::kWeightPatch0.get(w)), static_cast<uint32_t>(field::kWeightPatch1.get(w)),
+                               static_cast<uint32_t>(field::kWeightPatch2.get(w)), static_cast<uint32_t>(field::kWeightPatch3.get(w))};
+    const uint32_t weight[4] = {(256u - w1 - w2 - w3) & 0x1FFu, w1, w2, w3};
+    for (int k = 0; k < kWeightsPerSample; ++k) {
+      if (patch[k] >= count) *bad = true;
+      out[i * kWeightsPerSample + k] = WeightEntry{static_cast<uint16_t>(weight[k]), static_cast<uint8_t>(patch[k]), 0};
+    }
+  }
+}
+
+uint32_t SoftCore::map_affine(int r) {
+  const uint32_t ops = cfg(kOps);
+  const bool local = r == 0 ? field::kOpsAff0Local.get(ops) : field::kOpsAff1Local.get(ops);
+  const uint32_t count = static_cast<uint32_t>(
+      r == 0 ? field::kCountsAff0.get(cfg(kCounts)) : field::kCountsAff1.get(cfg(kCounts)));
+  const uint8_t* tab = mem_ + cfg(r == 0 ? kAff0Tab : kAff1Tab);
+  for (uint32_t p = 0; p < count; ++p)
+    for (int c = 0; c < kChannels; ++c) {
+      const uint8_t* w = tab + 8 * (p * kAffineWordsPerPatch + 4 * static_cast<uint32_t>(c));
+      rows_[p * kChannels + c] = AffineRow{word64(w), word64(w + 8), word64(w + 16), word64(w + 24)};
+    }
+  const uint32_t m = static_cast<uint32_t>(field::kGridM.get(cfg(kGrid)));
+  const int bd = static_cast<int>(field::kGridBitDepth.get(cfg(kGrid)));
+  const int fa = static_cast<int>(field::kFracAffine.get(cfg(kFrac)));
+  const uint32_t src = cfg(r == 0 ? kAff0Src : kAff1Src), dst = cfg(r == 0 ? kAff0Dst : kAff1Dst);
+  const size_t area = static_cast<size_t>(m) * m;
+  bool bad = false;
+  WeightEntry w[kChunk * kWeightsPerSample];
+  for (size_t i = 0; i < area; i += kChunk) {
+    const size_t n = area - i < kChunk ? area - i : kChunk;
+    const Sample* in[kChannels] = {plane(src, 0) + i, plane(src, 1) + i, plane(src, 2) + i};
+    Sample* out[kChannels] = {plane(dst, 0) + i, plane(dst, 1) + i, plane(dst, 2) + i};
+    if (local) unpack_weights(cfg(kWeights), i, n, count, w, &bad);
+    if (bad) return kErrCount;
+    affine_rows(in, out, n, bd, fa, rows_, local ? w : nullptr);
+  }
+  return 0;
+}
+
+uint32_t SoftCore::map_blend() {
+  const uint32_t count = static_cast<uint32_t>(field::kBcountCount.get(cfg(kBcount)));
+  const bool local = field::kOpsBlendLocal.get(cfg(kOps));
+  const uint8_t* tab = mem_ + cfg(kBlendTab);
+  for (uint32_t k = 0; k < count * kBlendWordsPerPatch; ++k)
+    blend_[k] = static_cast<int32_t>(static_cast<uint32_t>(word64(tab + 8 * k)));  // the word's low 32 bits
+  const uint32_t m = static_cast<uint32_t>(field::kGridM.get(cfg(kGrid)));
+  const int fb = static_cast<int>(field::kFracBlend.get(cfg(kFrac)));
+  const int gs = static_cast<int>(field::kFracGshift.get(cfg(kFrac)));
+  const BlendParams bp{blend_, static_cast<int>(count), fb, fb - gs};
+  const int bd = static_cast<int>(field::kGridBitDepth.get(cfg(kGrid)));
+  const uint32_t s0 = cfg(kBlendSrc0), s1 = cfg(kBlendSrc1), dst = cfg(kBlendDst);
+  const size_t area = static_cast<size_t>(m) * m;
+  bool bad = false;
+  WeightEntry w[kChunk * kWeightsPerSample];
+  for (size_t i = 0; i < area; i += kChunk) {
+    const size_t n = area - i < kChunk ? area - i : kChunk;
+    const Sample* p0[kChannels] = {plane(s0, 0) + i, plane(s0, 1) + i, plane(s0, 2) + i};
+    const Sample* p1[kChannels] = {plane(s1, 0) + i, plane(s1, 1) + i, plane(s1, 2) + i};
+    Sample* out[kChannels] = {plane(dst, 0) + i, plane(dst, 1) + i, plane(dst, 2) + i};
+    if (local) unpack_weights(cfg(kWeights), i, n, count, w, &bad);
+    if (bad) return kErrCount;
+    blend_samples(p0, p1, out, n, bd, bp, local ? w : nullptr);
+  }
+  return 0;
+}
+
+// The member list, checked whole (groups of 2..16 closed by LAST with their size, members
+// inside the plane), then each group through the model's stitch.
+uint32_t SoftCore::stitch() {
+  const uint32_t count = cfg(kStitchCount);
+  const uint32_t m = static_cast<uint32_t>(field::kGridM.get(cfg(kGrid)));
+  const uint32_t area = m * m;
+  const uint8_t* list = mem_ + cfg(kStitchList);
+  auto entry = [&](uint32_t k) {
+    const uint8_t* p = list + 4 * k;
+    return static_cast<uint32_t>(p[0]) | static_cast<uint32_t>(p[1]) << 8 | static_cast<uint32_t>(p[2]) << 16 |
+           static_cast<uint32_t>(p[3]) << 24;
+  };
+  for (int pass = 0; pass < 2; ++pass) {  // 0: check, 1: apply
+    uint32_t member[kMaxGroup];
+    uint32_t n = 0;
+    for (uint32_t k = 0; k < count; ++k) {
+      const uint32_t e = entry(k);
+      const uint32_t index = static_cast<uint32_t>(field::kMemberIndex.get(e));
+      const bool last = field::kMemberLast.get(e);
+      if (index >= area || (!last && (n == kMaxGroup - 1 || k == count - 1))) return kErrStitch;
+      member[n++] = index;
+      if (!last) continue;
+      if (field::kMemberSize.get(e) != n || n < 2) return kErrStitch;
+      if (pass == 1) {
+        const uint32_t start[2] = {0, n};
+        Sample* planes[kChannels] = {plane(cfg(kRec), 0), plane(cfg(kRec), 1), plane(cfg(kRec), 2)};
+        gv::stitch(planes, StitchPlan{1, start, member});
+      }
+      n = 0;
+    }
+  }
+  return 0;
+}
+
+uint32_t SoftCore::run() {
+  const uint32_t grid = cfg(kGrid), ops = cfg(kOps);
+  const int m = static_cast<int>(field::kGridM.get(grid));
+  const int levels = static_cast<int>(field::kGridLevels.get(grid));
+  const int bd = static_cast<int>(field::kGridBitDepth.get(grid));
+  uint32_t e = 0;
+  if (field::kOpsAff0.get(ops)) e |= map_affine(0);
+  if (e == 0 && field::kOpsAff1.get(ops)) e |= map_affine(1);
+  if (e == 0 && field::kOpsBlend.get(ops)) e |= map_blend();
+  if (e != 0) return e;
+  const size_t area = static_cast<size_t>(m) * m;
+  const int64_t lo = sample_min(bd), hi = sample_max(bd);
+  for (int c = 0; c < kChannels; ++c) {
+    Coef* coef = reinterpret_cast<Coef*>(mem_ + cfg(kCoef) + static_cast<uint32_t>(c) * cfg(kCplane));
+    if (levels > 0) idwt(coef, m, levels, static_cast<Filter>(field::kGridFilter.get(grid)), bd, tmp_);
+    const Sample* pred = field::kOpsReconPred.get(ops) ? plane(cfg(kPred), c) : nullptr;
+    Sample* rec = plane(cfg(kRec), c);
+    for (size_t i = 0; i < area; ++i)
+      rec[i] = static_cast<Sample>(clamp64(static_cast<int64_t>(coef[i]) + (pred ? pred[i] : 0), lo, hi));
+  }
+  return cfg(kStitchCount) > 0 ? stitch() : 0;
+}
+
+}  // namespace gv::fw

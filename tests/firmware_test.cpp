@@ -1,0 +1,289 @@
+// The firmware's device-side pieces on the host: its MD5 against OpenSSL's, the player (the
+// model's stream decoder over the core's driver) with the software core decoding every
+// conformance vector to its recorded MD5s and recovering from damage frame for frame as the
+// model does, and the software core refusing bad configurations without touching memory it
+// was not given.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include "firmware/player.hpp"
+#include "firmware/soft_core.hpp"
+#include "host/io.hpp"
+#include "model/decoder.hpp"
+
+namespace gv::fw {
+namespace {
+
+namespace fs = std::filesystem;
+const fs::path kVectors = fs::path(GV_SOURCE_DIR) / "tests" / "vectors";
+
+std::string hex(const uint8_t d[16]) {
+  char h[33];
+  md5_hex(d, h);
+  return h;
+}
+
+std::string md5_of(const std::vector<uint8_t>& v) {
+  Md5 m;
+  m.update(v.data(), v.size());
+  uint8_t d[16];
+  m.finish(d);
+  return hex(d);
+}
+
+TEST(Md5, Rfc1321TestSuite) {
+  // RFC 1321 appendix A.5.
+  const std::pair<const char*, const char*> suite[] = {
+      {"", "d41d8cd98f00b204e9800998ecf8427e"},
+      {"a", "0cc175b9c0f1b6a831c399e269772661"},
+      {"abc", "900150983cd24fb0d6963f7d28e17f72"},
+      {"message digest", "f96b697d7cb7938d525a2f31aaf161d0"},
+      {"abcdefghijklmnopqrstuvwxyz", "c3fcd3d76192e4007dfb496cca67e13b"},
+      {"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789", "d174ab98d277d9f5a5611c2c9f419d9f"},
+      {"12345678901234567890123456789012345678901234567890123456789012345678901234567890",
+       "57edf4a22be3c955ac49da2e2107b67a"},
+  };
+  for (const auto& [text, want] : suite) {
+    const std::string s = text;
+    EXPECT_EQ(md5_of(std::vector<uint8_t>(s.begin(), s.end())), want) << '"' << s << '"';
+  }
+}
+
+// Every length around the 64-byte block and its 56-byte padding boundary, fed whole and in
+// random pieces, against OpenSSL's MD5 (host/io.cpp).
+TEST(Md5, EqualsOpenSslOnEveryLengthAndSplit) {
+  std::mt19937 rng(12345);
+  for (size_t len = 0; len < 300; ++len) {
+    std::vector<uint8_t> v(len);
+    for (auto& b : v) b = static_cast<uint8_t>(rng());
+    const std::string want = gv::md5_hex(v.data(), v.size());
+    EXPECT_EQ(md5_of(v), want) << "length " << len;
+    Md5 m;
+    for (size_t at = 0; at < len;) {
+      const size_t n = std::min<size_t>(len - at, rng() % 70);
+      m.update(v.data() + at, n);
+      at += n;
+    }
+    uint8_t d[16];
+    m.finish(d);
+    EXPECT_EQ(hex(d), want) << "length " << len << " in pieces";
+  }
+}
+
+// A stream through the player over the software core, and through the model's stream decoder:
+// the "display md5" lines of each and the errors they reported.
+struct Played {
+  std::string md5;
+  std::vector<std::string> errors;
+};
+
+Played play(const std::vector<uint8_t>& s, int lod) {
+  std::vector<uint64_t> mem(1u << 20);  // 8 MiB, 8-byte aligned
+  std::vector<Coef> tmp(129 * 129);
+  SoftCore core(reinterpret_cast<uint8_t*>(mem.data()), mem.size() * 8, tmp.data(), tmp.size());
+  Played r;
+  struct Ctx {
+    Played* r;
+    Player* p;
+  } ctx{&r, nullptr};
+  StreamSink k;
+  k.ctx = &ctx;
+  k.sequence = [](void* c, const SequenceHeader&, size_t, size_t bytes, uint8_t** ws) {
+    const CoreBus& bus = static_cast<Ctx*>(c)->p->decoder().bus();
+    if (bytes > bus.mem_len) return Status::kWorkspaceTooSmall;
+    *ws = bus.mem;
+    return Status::kOk;
+  };
+  k.frame = [](void* c, const DecodedFrame& f, size_t) {
+    uint8_t d[16];
+    frame_md5(f, d);
+    static_cast<Ctx*>(c)->r->md5 += std::to_string(f.display) + " " + hex(d) + "\n";
+  };
+  k.error = [](void* c, size_t at, Status st, bool skipped) {
+    static_cast<Ctx*>(c)->r->errors.push_back(std::to_string(at) + (skipped ? " skipped " : " ") + status_text(st));
+  };
+  Player p(lod, k);
+  ctx.p = &p;
+  p.decoder().attach(core.bus());
+  p.feed(s.data(), s.size(), true);
+  return r;
+}
+
+Played model(const std::vector<uint8_t>& s, int lod) {
+  Played r;
+  std::vector<uint8_t> ws;
+  struct Ctx {
+    Played* r;
+    std::vector<uint8_t>* ws;
+  } ctx{&r, &ws};
+  StreamSink k;
+  k.ctx = &ctx;
+  k.sequence = [](void* c, const SequenceHeader&, size_t, size_t bytes, uint8_t** w) {
+    auto* v = static_cast<Ctx*>(c)->ws;
+    v->assign(bytes, 0);
+    *w = v->data();
+    return Status::kOk;
+  };
+  k.frame = [](void* c, const DecodedFrame& f, size_t) {
+    uint8_t d[16];
+    frame_md5(f, d);
+    static_cast<Ctx*>(c)->r->md5 += std::to_string(f.display) + " " + hex(d) + "\n";
+  };
+  k.error = [](void* c, size_t at, Status st, bool skipped) {
+    static_cast<Ctx*>(c)->r->errors.push_back(std::to_string(at) + (skipped ? " skipped " : " ") + status_text(st));
+  };
+  StreamDecoder d(lod, k);
+  d.feed(s.data(), s.size(), true);
+  return r;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+TEST(Player, SoftCoreDecodesEveryVectorToItsRecordedMd5s) {
+  int lists = 0;
+  for (const auto& e : fs::directory_iterator(kVectors)) {
+    if (e.path().extension() != ".gv") continue;
+    const std::vector<uint8_t> s = read_file(e.path().string());
+    for (int lod = 0; lod <= 4; ++lod) {
+      fs::path want = e.path();
+      want.replace_extension(lod == 0 ? ".md5" : ".lod" + std::to_string(lod) + ".md5");
+      if (!fs::exists(want)) continue;
+      ++lists;
+      const Played r = play(s, lod);
+      EXPECT_TRUE(r.errors.empty()) << e.path() << ": " << (r.errors.empty() ? "" : r.errors[0]);
+      EXPECT_EQ(r.md5, slurp(want)) << e.path() << " lod " << lod;
+    }
+  }
+  EXPECT_GE(lists, 7);
+}
+
+// Damage (a flipped byte in a frame packet, a cut in the middle of the stream) is reported at
+// the same bytes, and the frames that follow are the model's, frame for frame.
+TEST(Player, RecoversFromDamageAsTheModelDoes) {
+  const std::vector<uint8_t> s = read_file((kVectors / "gop_ball65_global_dd137.gv").string());
+  std::mt19937 rng(777);
+  for (int trial = 0; trial < 12; ++trial) {
+    std::vector<uint8_t> d = s;
+    const size_t at = 200 + rng() % (d.size() - 400);
+    if (trial % 3 == 2)
+      d.erase(d.begin() + static_cast<long>(at), d.begin() + static_cast<long>(at + 1 + rng() % 300));
+    else
+      d[at] ^= static_cast<uint8_t>(1u << (rng() % 8));
+    const Played want = model(d, 0), got = play(d, 0);
+    EXPECT_EQ(got.md5, want.md5) << "damage at byte " << at;
+    EXPECT_EQ(got.errors, want.errors) << "damage at byte " << at;
+    EXPECT_FALSE(want.errors.empty()) << "damage at byte " << at << " went unnoticed";
+  }
+}
+
+// The software core on configurations the firmware never writes: each ERROR bit, STATUS.ERROR,
+// and nothing written outside the buffers it was given (the memory's guard bytes stay).
+class SoftCoreChecks : public ::testing::Test {
+ protected:
+  static constexpr size_t kMem = 1 << 16, kGuard = 4096;
+  std::vector<uint64_t> words = std::vector<uint64_t>((kMem + kGuard) / 8, 0x5A5A5A5A5A5A5A5Aull);
+  std::vector<Coef> tmp = std::vector<Coef>(33 * 33);
+  uint8_t* mem = reinterpret_cast<uint8_t*>(words.data());
+  SoftCore core{mem, kMem, tmp.data(), tmp.size()};
+
+  // A valid 17² I-frame: coefficients at 0, reconstruction after them, two levels, LeGall.
+  void valid() {
+    core.write(kGrid, static_cast<uint32_t>(field::kGridM.put(17) | field::kGridLevels.put(2) |
+                                            field::kGridBitDepth.put(12)));
+    core.write(kOps, 0);
+    core.write(kPlane, 17 * 17 * 2 + 6);  // 584: a multiple of 8
+    core.write(kCplane, 17 * 17 * 4 + 4);
+    core.write(kCoef, 0);
+    core.write(kRec, 4096);
+    core.write(kStitchCount, 0);
+    for (size_t i = 0; i < kMem; ++i) mem[i] = 0;
+  }
+  uint32_t start() {
+    core.write(kCtrl, 1);
+    return core.read(kError);
+  }
+  void expect_guard() {
+    for (size_t i = kMem; i < kMem + kGuard; ++i) ASSERT_EQ(mem[i], 0x5A) << "byte " << i << " beyond the memory";
+  }
+};
+
+TEST_F(SoftCoreChecks, AValidFrameRunsAndEachRuleIsChecked) {
+  valid();
+  EXPECT_EQ(start(), 0u);
+  EXPECT_EQ(core.read(kStatus), field::kStatusDone.put(1));
+  valid();
+  core.write(kGrid, static_cast<uint32_t>(field::kGridM.put(15) | field::kGridLevels.put(2) | field::kGridBitDepth.put(12)));
+  EXPECT_EQ(start(), kErrGrid);  // M = 2^2 k + 1 does not hold for 15
+  EXPECT_NE(core.read(kStatus) & field::kStatusError.mask(), 0u);
+  valid();
+  core.write(kGrid, static_cast<uint32_t>(field::kGridM.put(35) | field::kGridLevels.put(1) | field::kGridBitDepth.put(12)));
+  EXPECT_EQ(start() & kErrGrid, kErrGrid);  // beyond the idwt scratch: CAPS.MAX_GRID is 33
+  valid();
+  core.write(kGrid, static_cast<uint32_t>(field::kGridM.put(17) | field::kGridFilter.put(3) | field::kGridBitDepth.put(12)));
+  EXPECT_EQ(start(), kErrFormat);
+  valid();
+  core.write(kRec, 4100);
+  EXPECT_EQ(start(), kErrAlign);
+  valid();
+  core.write(kPlane, 64);
+  EXPECT_EQ(start(), kErrStride);
+  valid();
+  core.write(kRec, kMem - 8);  // three planes from here run past the memory
+  EXPECT_EQ(start(), kErrRange);
+  valid();
+  core.write(kOps, static_cast<uint32_t>(field::kOpsAff0.put(1) | field::kOpsAff0Local.put(1)));
+  core.write(kFrac, static_cast<uint32_t>(field::kFracAffine.put(16)));
+  core.write(kCounts, static_cast<uint32_t>(field::kCountsAff0.put(300)));
+  EXPECT_EQ(start(), kErrCount);
+  expect_guard();
+}
+
+TEST_F(SoftCoreChecks, MalformedListsAndWeightsAreRefused) {
+  auto entry = [&](uint32_t k, uint32_t index, uint32_t size, bool last) {
+    const uint32_t e = static_cast<uint32_t>(field::kMemberIndex.put(index) | field::kMemberSize.put(size) |
+                                             field::kMemberLast.put(last));
+    memcpy(mem + 30000 + 4 * k, &e, 4);
+  };
+  const struct {
+    const char* what;
+    uint32_t entries[3][3];  // index, size, last
+    uint32_t count;
+  } lists[] = {
+      {"a group of one", {{5, 1, 1}}, 1},
+      {"a size that is not the group's", {{5, 0, 0}, {6, 3, 1}}, 2},
+      {"a member outside the plane", {{5, 0, 0}, {17 * 17, 2, 1}}, 2},
+      {"the list ends inside a group", {{5, 0, 0}, {6, 0, 0}}, 2},
+  };
+  for (const auto& l : lists) {
+    valid();
+    for (uint32_t k = 0; k < l.count; ++k) entry(k, l.entries[k][0], l.entries[k][1], l.entries[k][2]);
+    core.write(kStitchList, 30000);
+    core.write(kStitchCount, l.count);
+    EXPECT_EQ(start(), kErrStitch) << l.what;
+  }
+  // A local affine pass whose weight word names patch 9 of a 4-patch table.
+  valid();
+  core.write(kOps, static_cast<uint32_t>(field::kOpsAff0.put(1) | field::kOpsAff0Local.put(1)));
+  core.write(kFrac, static_cast<uint32_t>(field::kFracAffine.put(16)));
+  core.write(kCounts, static_cast<uint32_t>(field::kCountsAff0.put(4)));
+  core.write(kAff0Src, 8192);
+  core.write(kAff0Dst, 12288);
+  core.write(kAff0Tab, 16384);
+  core.write(kWeights, 20480);
+  const uint64_t w = field::kWeightPatch1.put(9);
+  memcpy(mem + 20480 + 8 * 100, &w, 8);
+  EXPECT_EQ(start(), kErrCount);
+  expect_guard();
+}
+
+}  // namespace
+}  // namespace gv::fw
