@@ -166,11 +166,21 @@ template <class D>
 class BasicStreamDecoder {
  public:
   BasicStreamDecoder(int lod, const StreamSink& sink, size_t max_packet = kMaxPacketPayload + kPacketOverhead)
-      : reader_(max_packet), lod_(lod), sink_(sink) {}
+      : reader_(max_packet), max_packet_(max_packet), lod_(lod), sink_(sink) {}
   // data[0..len) are the stream's bytes from offset() on; eof: nothing follows them. Decodes
-  // every packet it can and returns how many of the bytes it consumed; the caller drops those
-  // and calls again with at least need() bytes (or eof) once it has them.
-  size_t feed(const uint8_t* data, size_t len, bool eof);
+  // every packet it can (at most max_packets of them, corrupt ones included) and returns how
+  // many of the bytes it consumed; the caller drops those and calls again with at least need()
+  // bytes (or eof) once it has them.
+  size_t feed(const uint8_t* data, size_t len, bool eof, size_t max_packets = SIZE_MAX);
+  // Forgets the stream: the next byte fed is a new stream's first.
+  void reset() {
+    reader_ = PacketReader(max_packet_);
+    dec_.stop();
+    dec_.reset_references();
+    sum_ = StreamSummary{};
+    need_i_ = true;
+    ended_ = false;
+  }
   size_t offset() const { return reader_.offset(); }
   // Bytes from offset() on it must see before it can go on (0 once the stream has ended).
   size_t need() const { return ended_ ? 0 : reader_.need(); }
@@ -182,6 +192,7 @@ class BasicStreamDecoder {
   void fail(size_t at, Status s, bool skipped);
   void packet(const Packet& pk, size_t at);
   PacketReader reader_;
+  size_t max_packet_;
   D dec_;
   int lod_;
   StreamSink sink_;
@@ -234,9 +245,9 @@ void BasicStreamDecoder<D>::packet(const Packet& pk, size_t at) {
 }
 
 template <class D>
-size_t BasicStreamDecoder<D>::feed(const uint8_t* data, size_t len, bool eof) {
+size_t BasicStreamDecoder<D>::feed(const uint8_t* data, size_t len, bool eof, size_t max_packets) {
   const size_t base = reader_.offset();
-  while (!ended_) {
+  for (size_t n = 0; !ended_ && n < max_packets; ++n) {
     const size_t off = reader_.offset() - base;
     const PacketEvent e = reader_.next(data + off, len - off, eof);
     if (e.kind == PacketEvent::kNeedMore) break;

@@ -55,7 +55,7 @@ report() {
       "$gv" encode "$work/p$n" -o "$s" --bpv "$bpv" --gop 10 --bframes 1 >/dev/null 2>&1
       qemu "$s" > "$work/q.txt"
       # Every frame's MD5 must be the model's (gv decode --md5).
-      if ! diff <(grep -v '^#' "$work/q.txt") <("$gv" decode "$s" --md5) >/dev/null; then
+      if ! diff <(grep -v '^#' "$work/q.txt") <("$gv" decode "$s" --md5 2>/dev/null) >/dev/null; then
         echo "mcu_bench: $n² $bpv bpv: the firmware's frames differ from the model's" >&2
         exit 1
       fi
@@ -65,7 +65,7 @@ report() {
           return k ? a[int((k + 1) / 2)] : 0
         }
         $1 == "#" && $2 == "frame" {
-          t = $8; fw = $10; md = $12; first = $16
+          t = $7; fw = $9; md = $11; first = $15
           if (first == 1) { setup = fw; next }
           c[t]++; v[t, c[t]] = fw; md5 = md
         }
@@ -82,11 +82,17 @@ report() {
   echo "fps counts the firmware and the MD5 the device reports per frame; without the MD5 (playback"
   echo "only) the firmware alone sets the rate."
   echo
-  echo "Code and static RAM of the program (\`riscv64-unknown-elf-size\`; the largest objects, by \`nm\`):"
+  echo "Code and static RAM. The program (\`riscv64-unknown-elf-size\`) holds, beside the firmware,"
+  echo "the software core, picolibc's stdio and the board's memory (core_mem, 12 MiB here; the SPRAM"
+  echo "on a board); the firmware's own objects (the model's decoder, the core driver, the MD5), before"
+  echo "the link drops unused sections, and the largest static objects (\`nm\`):"
   echo
   echo '```'
   riscv64-unknown-elf-size "$elf"
-  riscv64-unknown-elf-nm --size-sort -S -C "$elf" | awk '$3 ~ /[bBdD]/' | tail -8
+  objs=$(find build/firmware/rv32/CMakeFiles -name '*.obj' ! -name 'main.cpp.obj' ! -name 'soft_core.cpp.obj')
+  # shellcheck disable=SC2086
+  riscv64-unknown-elf-size -t $objs | tail -1 | awk '{printf "firmware objects: text %d, data %d, bss %d bytes\n", $1, $2, $3}'
+  riscv64-unknown-elf-nm --size-sort -S -C "$elf" | awk '$3 ~ /[bBdD]/' | tail -6
   echo '```'
 }
 

@@ -1,15 +1,17 @@
 // The firmware's device-side pieces on the host: its MD5 against OpenSSL's, the player (the
 // model's stream decoder over the core's driver) with the software core decoding every
 // conformance vector to its recorded MD5s and recovering from damage frame for frame as the
-// model does, and the software core refusing bad configurations without touching memory it
-// was not given.
+// model does, the USB device (docs/usb.md) driven through its endpoints as a host would, and the
+// software core refusing bad configurations without touching memory it was not given.
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <random>
 #include <sstream>
 
+#include "firmware/device.hpp"
 #include "firmware/player.hpp"
 #include "firmware/soft_core.hpp"
 #include "host/io.hpp"
@@ -183,6 +185,238 @@ TEST(Player, RecoversFromDamageAsTheModelDoes) {
     EXPECT_EQ(got.errors, want.errors) << "damage at byte " << at;
     EXPECT_FALSE(want.errors.empty()) << "damage at byte " << at << " went unnoticed";
   }
+}
+
+// The USB device over the software core, driven through its endpoints as a host's stack would:
+// OUT packets while the endpoint takes them, the main loop's poll, IN packets reassembled into
+// replies (docs/usb.md).
+struct Replies {
+  std::string md5;                               // FRAME replies as "display md5" lines
+  std::vector<std::string> errors;               // ERROR replies as Played::errors has them
+  std::map<uint32_t, std::vector<int16_t>> samples;  // READBACK, by frame index
+  std::vector<uint32_t> display;                 // FRAME display indices, by frame index
+  uint32_t sequences = 0, zlps = 0;
+  bool end = false;
+  uint32_t end_frames = 0, end_failed = 0;
+};
+
+class Board {
+ public:
+  explicit Board(uint16_t max_packet = 64, size_t tx_len = 64 << 10, size_t rx_len = 256 << 10)
+      : rx_(rx_len), tx_(tx_len), max_packet_(max_packet),
+        dev_(core_.bus(), rx_.data(), rx_.size(), tx_.data(), tx_.size(), max_packet) {}
+  Device& dev() { return dev_; }
+  int control(uint8_t type, uint8_t req, uint16_t value, uint16_t length, uint8_t* data = nullptr) {
+    uint8_t buf[64];
+    return dev_.control(usb::Setup{type, req, value, 0, length}, data ? data : buf, data ? length : sizeof buf);
+  }
+  // Sends the whole stream, ends it, and runs until END (or the step budget runs out).
+  Replies play(const std::vector<uint8_t>& s, uint16_t options = 0) {
+    if (options) EXPECT_EQ(control(usb::kVendorOut, usb::kSetOptions, options, 0), 0);
+    size_t at = 0;
+    bool ended = false;
+    for (long step = 0; step < 50'000'000 && !r_.end; ++step) {
+      if (at < s.size() && dev_.out_ready()) {
+        const size_t n = std::min<size_t>(max_packet_, s.size() - at);
+        EXPECT_EQ(dev_.out(s.data() + at, n), n);
+        at += n;
+      } else if (at == s.size() && !ended) {
+        EXPECT_EQ(control(usb::kVendorOut, usb::kEndStream, 0, 0), 0);
+        ended = true;
+      }
+      dev_.poll();
+      drain();
+    }
+    EXPECT_TRUE(r_.end) << "no END reply";
+    EXPECT_EQ(dev_.replies_lost(), 0u);
+    return r_;
+  }
+  // Reads every IN packet the device has, reassembling replies.
+  void drain() {
+    uint8_t p[512];
+    for (int n; (n = dev_.in(p)) >= 0;) {
+      EXPECT_LE(n, max_packet_);
+      if (n == 0) ++r_.zlps;
+      in_.insert(in_.end(), p, p + n);
+    }
+    parse();
+  }
+
+ private:
+  static uint32_t u16(const uint8_t* p) { return p[0] | p[1] << 8; }
+  static uint32_t u32(const uint8_t* p) { return u16(p) | u16(p + 2) << 16; }
+  void parse() {
+    size_t at = 0;
+    while (in_.size() - at >= usb::kReplyHeader && in_.size() - at >= usb::kReplyHeader + u16(&in_[at + 2])) {
+      const uint8_t* b = &in_[at + usb::kReplyHeader];
+      const uint8_t kind = in_[at];
+      const size_t len = u16(&in_[at + 2]);
+      if (kind == usb::kFrame) {
+        EXPECT_EQ(len, usb::kFrameBody);
+        EXPECT_EQ(u32(b), r_.display.size()) << "FRAME index";
+        r_.display.push_back(u32(b + 4));
+        r_.md5 += std::to_string(u32(b + 4)) + " " + hex(b + 32) + "\n";
+      } else if (kind == usb::kError) {
+        r_.errors.push_back(std::to_string(u32(b)) + (b[5] ? " skipped " : " ") + status_text(static_cast<Status>(b[4])));
+      } else if (kind == usb::kSequence) {
+        ++r_.sequences;
+      } else if (kind == usb::kSamples) {
+        auto& v = r_.samples[u32(b)];
+        EXPECT_EQ(u32(b + 4), v.size()) << "SAMPLES in order";
+        for (size_t k = 8; k + 1 < len; k += 2) v.push_back(static_cast<int16_t>(u16(b + k)));
+      } else if (kind == usb::kEnd) {
+        r_.end = true;
+        r_.end_frames = u32(b);
+        r_.end_failed = u32(b + 4);
+      } else {
+        ADD_FAILURE() << "unknown reply kind " << int(kind);
+      }
+      at += usb::kReplyHeader + len;
+    }
+    in_.erase(in_.begin(), in_.begin() + static_cast<long>(at));
+  }
+
+  std::vector<uint64_t> mem_ = std::vector<uint64_t>(1u << 20);
+  std::vector<Coef> tmp_ = std::vector<Coef>(129 * 129);
+  SoftCore core_{reinterpret_cast<uint8_t*>(mem_.data()), mem_.size() * 8, tmp_.data(), tmp_.size()};
+  std::vector<uint8_t> rx_, tx_;
+  uint16_t max_packet_;
+  Device dev_;
+  std::vector<uint8_t> in_;
+  Replies r_;
+};
+
+TEST(Device, DecodesEveryVectorThroughItsEndpoints) {
+  int streams = 0;
+  for (const auto& e : fs::directory_iterator(kVectors)) {
+    if (e.path().extension() != ".gv") continue;
+    ++streams;
+    const std::vector<uint8_t> s = read_file(e.path().string());
+    fs::path want = e.path();
+    want.replace_extension(".md5");
+    Board b;
+    const Replies r = b.play(s);
+    EXPECT_EQ(r.md5, slurp(want)) << e.path();
+    EXPECT_TRUE(r.errors.empty()) << e.path() << ": " << (r.errors.empty() ? "" : r.errors[0]);
+    EXPECT_EQ(r.sequences, 1u);
+    EXPECT_EQ(r.end_frames, r.display.size());
+  }
+  EXPECT_GE(streams, 5);
+}
+
+// READBACK: every frame's samples, equal to the model's decoded frame.
+TEST(Device, ReadbackEqualsTheModelsFrames) {
+  const std::vector<uint8_t> s = read_file((kVectors / "b_tube33_localblend_dd97.gv").string());
+  std::vector<std::vector<int16_t>> want;
+  std::vector<uint8_t> ws;
+  StreamSink k;
+  struct Ctx {
+    std::vector<std::vector<int16_t>>* want;
+    std::vector<uint8_t>* ws;
+  } ctx{&want, &ws};
+  k.ctx = &ctx;
+  k.sequence = [](void* c, const SequenceHeader&, size_t, size_t bytes, uint8_t** w) {
+    static_cast<Ctx*>(c)->ws->assign(bytes, 0);
+    *w = static_cast<Ctx*>(c)->ws->data();
+    return Status::kOk;
+  };
+  k.frame = [](void* c, const DecodedFrame& f, size_t) {
+    std::vector<int16_t> v;
+    for (int ch = 0; ch < kChannels; ++ch) v.insert(v.end(), f.plane[ch], f.plane[ch] + f.n * f.n);
+    static_cast<Ctx*>(c)->want->push_back(v);
+  };
+  StreamDecoder d(0, k);
+  d.feed(s.data(), s.size(), true);
+  Board b;
+  const Replies r = b.play(s, usb::kReadback | usb::kNoMd5);
+  ASSERT_EQ(r.samples.size(), want.size());
+  for (uint32_t i = 0; i < want.size(); ++i) EXPECT_EQ(r.samples.at(i), want[i]) << "frame " << i;
+  EXPECT_EQ(r.md5.find("d41d8cd9"), std::string::npos);
+}
+
+// Damage in transit is reported at the bytes the model reports it, and the frames are the
+// model's, frame for frame; the device goes on to END.
+TEST(Device, DamageIsReportedAndRecoveredFromAsTheModelDoes) {
+  const std::vector<uint8_t> s = read_file((kVectors / "gop_ball65_global_dd137.gv").string());
+  std::mt19937 rng(4242);
+  for (int trial = 0; trial < 6; ++trial) {
+    std::vector<uint8_t> d = s;
+    for (int k = 0; k < 1 + trial % 3; ++k) d[100 + rng() % (d.size() - 200)] ^= 0x10;
+    const Played want = model(d, 0);
+    Board b;
+    const Replies r = b.play(d);
+    EXPECT_EQ(r.md5, want.md5) << "trial " << trial;
+    EXPECT_EQ(r.errors, want.errors) << "trial " << trial;
+    EXPECT_EQ(r.end_failed, want.errors.size());
+  }
+}
+
+// A host that stops reading replies stops the decoding, then the stream: the endpoint NAKs,
+// the replies stay within the buffer, and once the host reads again nothing is missing.
+TEST(Device, AHostThatStopsReadingStopsTheStreamAndLosesNothing) {
+  const std::vector<uint8_t> s = read_file((kVectors / "gop_ball65_global_dd137.gv").string());
+  EXPECT_GT(s.size(), 4096u);
+  for (size_t tx = 90; tx <= 300; tx += 11) {  // room for two to five replies
+    Board b(64, tx, 4096);                      // the stream is 1.6 times the stream buffer
+    Device& dev = b.dev();
+    size_t at = 0;
+    for (int step = 0; step < 20000; ++step) {
+      if (at < s.size() && dev.out_ready()) at += dev.out(s.data() + at, std::min<size_t>(64, s.size() - at));
+      dev.poll();
+      ASSERT_LE(dev.replies_queued(), tx);
+    }
+    EXPECT_FALSE(dev.out_ready()) << "the device kept taking the stream with its replies unread";
+    EXPECT_LT(at, s.size());
+    EXPECT_EQ(dev.replies_lost(), 0u) << "reply buffer " << tx;
+    const Replies r = b.play(std::vector<uint8_t>(s.begin() + static_cast<long>(at), s.end()));
+    EXPECT_EQ(r.md5, slurp(kVectors / "gop_ball65_global_dd137.md5")) << "reply buffer " << tx;
+    EXPECT_TRUE(r.errors.empty());
+  }
+}
+
+// Batches ending on a full packet end with a zero-length packet, and the replies still parse
+// (a 16-byte endpoint makes SEQUENCE and ERROR batches end on a packet boundary).
+TEST(Device, FullPacketBatchesEndWithAZeroLengthPacket) {
+  const std::vector<uint8_t> s = read_file((kVectors / "p_torus33_local_dd137.gv").string());
+  Board b(16);
+  const Replies r = b.play(s);
+  EXPECT_GT(r.zlps, 0u);
+  EXPECT_EQ(r.md5, slurp(kVectors / "p_torus33_local_dd137.md5"));
+}
+
+TEST(Device, ControlRequests) {
+  Board b;
+  uint8_t info[64] = {};
+  ASSERT_EQ(b.control(usb::kVendorIn, usb::kGetInfo, 0, 32, info), 32);
+  auto u32 = [](const uint8_t* p) { return uint32_t{p[0]} | uint32_t{p[1]} << 8 | uint32_t{p[2]} << 16 | uint32_t{p[3]} << 24; };
+  EXPECT_EQ(u32(info), usb::kInfoMagic);
+  EXPECT_EQ(info[4] | info[5] << 8, usb::kProtocol);
+  EXPECT_EQ(u32(info + 8), kCoreId);
+  EXPECT_EQ(u32(info + 16), (256u << 10) - 64);
+  EXPECT_EQ(u32(info + 28), usb::kOptions);
+  // Malformed or unknown requests STALL.
+  EXPECT_EQ(b.control(usb::kVendorIn, usb::kGetInfo, 0, 16, info), -1) << "wLength short of INFO";
+  EXPECT_EQ(b.control(usb::kVendorIn, 0x7F, 0, 32, info), -1) << "unknown request";
+  EXPECT_EQ(b.control(usb::kVendorOut, usb::kGetInfo, 0, 0), -1) << "wrong direction";
+  EXPECT_EQ(b.control(usb::kVendorOut, usb::kSetOptions, 0x80, 0), -1) << "reserved option bit";
+  EXPECT_EQ(b.control(usb::kVendorOut, usb::kReset, 0, 4), -1) << "RESET with data";
+  EXPECT_EQ(b.control(0x21, usb::kReset, 0, 0), -1) << "class request";
+  uint8_t buf[64];
+  EXPECT_EQ(b.dev().control(usb::Setup{usb::kVendorIn, usb::kGetStatus, 0, 1, 16}, buf, sizeof buf), -1) << "wIndex 1";
+  // RESET in the middle of a stream: the next stream decodes whole.
+  const std::vector<uint8_t> s = read_file((kVectors / "i_ball33_lossless_legall53.gv").string());
+  Device& dev = b.dev();
+  for (size_t at = 0; at < s.size() / 2 && dev.out_ready(); at += 64) dev.out(s.data() + at, 64);
+  for (int k = 0; k < 100; ++k) dev.poll();
+  uint8_t st[16];
+  ASSERT_EQ(b.control(usb::kVendorIn, usb::kGetStatus, 0, 16, st), 16);
+  EXPECT_GT(u32(st), 0u) << "bytes accepted";
+  EXPECT_EQ(b.control(usb::kVendorOut, usb::kReset, 0, 0), 0);
+  ASSERT_EQ(b.control(usb::kVendorIn, usb::kGetStatus, 0, 16, st), 16);
+  EXPECT_EQ(u32(st), 0u);
+  EXPECT_EQ(u32(st + 12), 0u) << "replies dropped by RESET";
+  const Replies r = b.play(s);
+  EXPECT_EQ(r.md5, slurp(kVectors / "i_ball33_lossless_legall53.md5"));
 }
 
 // The software core on configurations the firmware never writes: each ERROR bit, STATUS.ERROR,
