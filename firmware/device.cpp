@@ -31,6 +31,7 @@ Device::Device(const CoreBus& bus, uint8_t* rx, size_t rx_len, uint8_t* tx, size
 
 void Device::reset() {
   player_.reset();
+  player_.set_lod(0);
   rx_have_ = tx_head_ = tx_have_ = 0;
   zlp_owed_ = eof_ = end_sent_ = false;
   options_ = 0;
@@ -74,6 +75,7 @@ int Device::control(const usb::Setup& s, uint8_t* data, size_t len) {
     case usb::kSetOptions:
       if (s.value & ~usb::kOptions) return -1;
       options_ = s.value;
+      player_.set_lod((s.value & usb::kLodMask) >> usb::kLodShift);
       return 0;
     case usb::kEndStream:
       if (s.value != 0) return -1;
@@ -164,7 +166,7 @@ bool Device::poll() {
 Status Device::on_sequence(void* ctx, const SequenceHeader& h, size_t at, size_t bytes, uint8_t** ws) {
   Device* d = static_cast<Device*>(ctx);
   d->m_ = 0;
-  const int lod = 0;
+  const int lod = (d->options_ & usb::kLodMask) >> usb::kLodShift;  // the player checked lod <= levels
   const int m = lod_size(h.n, lod);
   if (uint8_t* b = d->reply(usb::kSequence, usb::kSequenceBody)) {
     put32(b, static_cast<uint32_t>(at));

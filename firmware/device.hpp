@@ -20,8 +20,9 @@ inline constexpr size_t kInfoBytes = 32, kStatusBytes = 16;
 // Control requests (bmRequestType 0x41 OUT / 0xC1 IN: vendor, interface).
 enum Request : uint8_t { kGetInfo = 0x01, kReset = 0x02, kSetOptions = 0x03, kEndStream = 0x04, kGetStatus = 0x05 };
 inline constexpr uint8_t kVendorOut = 0x41, kVendorIn = 0xC1;
-// SET_OPTIONS bits.
-inline constexpr uint16_t kReadback = 1u << 0, kNoMd5 = 1u << 1, kOptions = kReadback | kNoMd5;
+// SET_OPTIONS bits: READBACK, NO_MD5, and the level of detail in bits 11:8.
+inline constexpr uint16_t kReadback = 1u << 0, kNoMd5 = 1u << 1, kLodShift = 8, kLodMask = 0xF00;
+inline constexpr uint16_t kOptions = kReadback | kNoMd5 | kLodMask;
 // Reply kinds on bulk IN: a 4-byte header (kind, flags, u16 body length), then the body.
 enum Reply : uint8_t { kSequence = 0x01, kFrame = 0x02, kError = 0x03, kSamples = 0x04, kEnd = 0x05 };
 inline constexpr size_t kReplyHeader = 4;

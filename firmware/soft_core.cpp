@@ -131,6 +131,22 @@ void SoftCore::unpack_weights(uint32_t at, size_t first, size_t n, uint32_t coun
   }
 }
 
+// A sample-major pass over `area` samples in chunks: run(first, n, weights) with the chunk's
+// weight entries unpacked (local) or nullptr (global). COUNT if a weight names a patch beyond
+// the table's `count`.
+template <class Run>
+uint32_t SoftCore::chunks(size_t area, bool local, uint32_t count, Run run) const {
+  bool bad = false;
+  WeightEntry w[kChunk * kWeightsPerSample];
+  for (size_t i = 0; i < area; i += kChunk) {
+    const size_t n = area - i < kChunk ? area - i : kChunk;
+    if (local) unpack_weights(cfg(kWeights), i, n, count, w, &bad);
+    if (bad) return kErrCount;
+    run(i, n, local ? w : nullptr);
+  }
+  return 0;
+}
+
 uint32_t SoftCore::map_affine(int r) {
   const uint32_t ops = cfg(kOps);
   const bool local = r == 0 ? field::kOpsAff0Local.get(ops) : field::kOpsAff1Local.get(ops);
@@ -146,18 +162,11 @@ uint32_t SoftCore::map_affine(int r) {
   const int bd = static_cast<int>(field::kGridBitDepth.get(cfg(kGrid)));
   const int fa = static_cast<int>(field::kFracAffine.get(cfg(kFrac)));
   const uint32_t src = cfg(r == 0 ? kAff0Src : kAff1Src), dst = cfg(r == 0 ? kAff0Dst : kAff1Dst);
-  const size_t area = static_cast<size_t>(m) * m;
-  bool bad = false;
-  WeightEntry w[kChunk * kWeightsPerSample];
-  for (size_t i = 0; i < area; i += kChunk) {
-    const size_t n = area - i < kChunk ? area - i : kChunk;
+  return chunks(static_cast<size_t>(m) * m, local, count, [&](size_t i, size_t n, const WeightEntry* w) {
     const Sample* in[kChannels] = {plane(src, 0) + i, plane(src, 1) + i, plane(src, 2) + i};
     Sample* out[kChannels] = {plane(dst, 0) + i, plane(dst, 1) + i, plane(dst, 2) + i};
-    if (local) unpack_weights(cfg(kWeights), i, n, count, w, &bad);
-    if (bad) return kErrCount;
-    affine_rows(in, out, n, bd, fa, rows_, local ? w : nullptr);
-  }
-  return 0;
+    affine_rows(in, out, n, bd, fa, rows_, w);
+  });
 }
 
 uint32_t SoftCore::map_blend() {
@@ -172,19 +181,12 @@ uint32_t SoftCore::map_blend() {
   const BlendParams bp{blend_, static_cast<int>(count), fb, fb - gs};
   const int bd = static_cast<int>(field::kGridBitDepth.get(cfg(kGrid)));
   const uint32_t s0 = cfg(kBlendSrc0), s1 = cfg(kBlendSrc1), dst = cfg(kBlendDst);
-  const size_t area = static_cast<size_t>(m) * m;
-  bool bad = false;
-  WeightEntry w[kChunk * kWeightsPerSample];
-  for (size_t i = 0; i < area; i += kChunk) {
-    const size_t n = area - i < kChunk ? area - i : kChunk;
+  return chunks(static_cast<size_t>(m) * m, local, count, [&](size_t i, size_t n, const WeightEntry* w) {
     const Sample* p0[kChannels] = {plane(s0, 0) + i, plane(s0, 1) + i, plane(s0, 2) + i};
     const Sample* p1[kChannels] = {plane(s1, 0) + i, plane(s1, 1) + i, plane(s1, 2) + i};
     Sample* out[kChannels] = {plane(dst, 0) + i, plane(dst, 1) + i, plane(dst, 2) + i};
-    if (local) unpack_weights(cfg(kWeights), i, n, count, w, &bad);
-    if (bad) return kErrCount;
-    blend_samples(p0, p1, out, n, bd, bp, local ? w : nullptr);
-  }
-  return 0;
+    blend_samples(p0, p1, out, n, bd, bp, w);
+  });
 }
 
 // The member list, checked whole (groups of 2..16 closed by LAST with their size, members

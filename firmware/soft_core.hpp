@@ -40,6 +40,8 @@ class SoftCore {
   uint32_t map_affine(int r);
   uint32_t map_blend();
   uint32_t stitch();
+  template <class Run>
+  uint32_t chunks(size_t area, bool local, uint32_t count, Run run) const;
   void unpack_weights(uint32_t at, size_t first, size_t n, uint32_t count, WeightEntry* out, bool* bad) const;
   Sample* plane(uint32_t addr, int c) const {
     return reinterpret_cast<Sample*>(mem_ + addr + static_cast<uint32_t>(c) * cfg(kPlane));

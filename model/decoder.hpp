@@ -172,6 +172,8 @@ class BasicStreamDecoder {
   // many of the bytes it consumed; the caller drops those and calls again with at least need()
   // bytes (or eof) once it has them.
   size_t feed(const uint8_t* data, size_t len, bool eof, size_t max_packets = SIZE_MAX);
+  // The level of detail of the sequences whose header comes next.
+  void set_lod(int lod) { lod_ = lod; }
   // Forgets the stream: the next byte fed is a new stream's first.
   void reset() {
     reader_ = PacketReader(max_packet_);

@@ -44,7 +44,9 @@ class DeviceHost {
   }
   // Sends the whole stream, ends it, and runs until END (or the step budget runs out).
   Replies play(const std::vector<uint8_t>& s, uint16_t options = 0) {
-    if (options) EXPECT_EQ(control(usb::kVendorOut, usb::kSetOptions, options, 0), 0);
+    if (options) {
+      EXPECT_EQ(control(usb::kVendorOut, usb::kSetOptions, options, 0), 0);
+    }
     size_t at = 0;
     bool ended = false;
     for (long step = 0; step < 50'000'000 && !r_.end; ++step) {

@@ -84,65 +84,51 @@ struct Played {
   std::vector<std::string> errors;
 };
 
-Played play(const std::vector<uint8_t>& s, int lod) {
-  std::vector<uint64_t> mem(1u << 20);  // 8 MiB, 8-byte aligned
-  std::vector<Coef> tmp(129 * 129);
-  SoftCore core(reinterpret_cast<uint8_t*>(mem.data()), mem.size() * 8, tmp.data(), tmp.size());
-  Played r;
+// through_core: the player over the software core; else the model's StreamDecoder.
+Played decode(const std::vector<uint8_t>& s, int lod, bool through_core) {
   struct Ctx {
-    Played* r;
-    Player* p;
-  } ctx{&r, nullptr};
+    Played r;
+    Player* player = nullptr;
+    std::vector<uint8_t> ws;
+  } ctx;
   StreamSink k;
   k.ctx = &ctx;
   k.sequence = [](void* c, const SequenceHeader&, size_t, size_t bytes, uint8_t** ws) {
-    const CoreBus& bus = static_cast<Ctx*>(c)->p->decoder().bus();
-    if (bytes > bus.mem_len) return Status::kWorkspaceTooSmall;
-    *ws = bus.mem;
+    Ctx* x = static_cast<Ctx*>(c);
+    if (x->player) {  // the core's memory
+      const CoreBus& bus = x->player->decoder().bus();
+      if (bytes > bus.mem_len) return Status::kWorkspaceTooSmall;
+      *ws = bus.mem;
+    } else {
+      x->ws.assign(bytes, 0);
+      *ws = x->ws.data();
+    }
     return Status::kOk;
   };
   k.frame = [](void* c, const DecodedFrame& f, size_t) {
     uint8_t d[16];
     frame_md5(f, d);
-    static_cast<Ctx*>(c)->r->md5 += std::to_string(f.display) + " " + hex(d) + "\n";
+    static_cast<Ctx*>(c)->r.md5 += std::to_string(f.display) + " " + hex(d) + "\n";
   };
   k.error = [](void* c, size_t at, Status st, bool skipped) {
-    static_cast<Ctx*>(c)->r->errors.push_back(std::to_string(at) + (skipped ? " skipped " : " ") + status_text(st));
+    static_cast<Ctx*>(c)->r.errors.push_back(std::to_string(at) + (skipped ? " skipped " : " ") + status_text(st));
   };
+  if (!through_core) {
+    StreamDecoder d(lod, k);
+    d.feed(s.data(), s.size(), true);
+    return ctx.r;
+  }
+  std::vector<uint64_t> mem(1u << 20);  // 8 MiB, 8-byte aligned
+  std::vector<Coef> tmp(129 * 129);
+  SoftCore core(reinterpret_cast<uint8_t*>(mem.data()), mem.size() * 8, tmp.data(), tmp.size());
   Player p(lod, k);
-  ctx.p = &p;
+  ctx.player = &p;
   p.decoder().attach(core.bus());
   p.feed(s.data(), s.size(), true);
-  return r;
+  return ctx.r;
 }
-
-Played model(const std::vector<uint8_t>& s, int lod) {
-  Played r;
-  std::vector<uint8_t> ws;
-  struct Ctx {
-    Played* r;
-    std::vector<uint8_t>* ws;
-  } ctx{&r, &ws};
-  StreamSink k;
-  k.ctx = &ctx;
-  k.sequence = [](void* c, const SequenceHeader&, size_t, size_t bytes, uint8_t** w) {
-    auto* v = static_cast<Ctx*>(c)->ws;
-    v->assign(bytes, 0);
-    *w = v->data();
-    return Status::kOk;
-  };
-  k.frame = [](void* c, const DecodedFrame& f, size_t) {
-    uint8_t d[16];
-    frame_md5(f, d);
-    static_cast<Ctx*>(c)->r->md5 += std::to_string(f.display) + " " + hex(d) + "\n";
-  };
-  k.error = [](void* c, size_t at, Status st, bool skipped) {
-    static_cast<Ctx*>(c)->r->errors.push_back(std::to_string(at) + (skipped ? " skipped " : " ") + status_text(st));
-  };
-  StreamDecoder d(lod, k);
-  d.feed(s.data(), s.size(), true);
-  return r;
-}
+Played play(const std::vector<uint8_t>& s, int lod) { return decode(s, lod, true); }
+Played model(const std::vector<uint8_t>& s, int lod) { return decode(s, lod, false); }
 
 std::string slurp(const fs::path& p) {
   std::ifstream f(p);
@@ -253,6 +239,21 @@ TEST(Device, ReadbackEqualsTheModelsFrames) {
   ASSERT_EQ(r.samples.size(), want.size());
   for (uint32_t i = 0; i < want.size(); ++i) EXPECT_EQ(r.samples.at(i), want[i]) << "frame " << i;
   EXPECT_EQ(r.md5.find("d41d8cd9"), std::string::npos);
+}
+
+// SET_OPTIONS' level of detail: the reduced-size frames the model records.
+TEST(Device, DecodesAtTheLevelOfDetailAsked) {
+  const std::vector<uint8_t> s = read_file((kVectors / "gop_ball65_global_dd137.gv").string());
+  for (int lod = 1; lod <= 2; ++lod) {
+    Board b;
+    const Replies r = b.play(s, static_cast<uint16_t>(lod << usb::kLodShift));
+    EXPECT_EQ(r.md5, slurp(kVectors / ("gop_ball65_global_dd137.lod" + std::to_string(lod) + ".md5"))) << "lod " << lod;
+  }
+  Board b;  // more levels than the sequence has: the sequence is refused, its frames reported
+  const Replies r = b.play(s, static_cast<uint16_t>(9 << usb::kLodShift));
+  EXPECT_TRUE(r.md5.empty());
+  ASSERT_FALSE(r.errors.empty());
+  EXPECT_NE(r.errors[0].find(status_text(Status::kBadGrid)), std::string::npos) << r.errors[0];
 }
 
 // Damage in transit is reported at the bytes the model reports it, and the frames are the

@@ -1,5 +1,5 @@
 # The firmware as a bare-metal RV32IMAC program for QEMU's `virt` machine (qemu-system-riscv32),
-# cross-compiled with rv32.cmake: the model's decoder, the firmware (player, core driver, MD5)
+# cross-compiled with rv32.cmake: the model's decoder, the device program (device, player, core driver, MD5)
 # and the software core behind its CoreBus, with semihosting for the stream file and the output.
 # Built by the main build as an external project (firmware/CMakeLists.txt); run by
 # tests/qemu_test.cmake and scripts/mcu_bench.sh.
@@ -21,7 +21,7 @@ math(EXPR data_size "(${GV_QEMU_RAM_MIB} - 4) * 1048576")
 
 add_executable(gv_fw_rv32
   main.cpp
-  ${root}/firmware/core_driver.cpp ${root}/firmware/md5.cpp ${root}/firmware/soft_core.cpp
+  ${root}/firmware/core_driver.cpp ${root}/firmware/device.cpp ${root}/firmware/md5.cpp ${root}/firmware/soft_core.cpp
   ${root}/model/bits.cpp ${root}/model/entropy.cpp ${root}/model/idwt.cpp ${root}/model/syntax.cpp
   ${root}/model/weights.cpp ${root}/model/affine.cpp ${root}/model/blend.cpp ${root}/model/stitch.cpp
   ${root}/model/decoder.cpp)

@@ -1,27 +1,30 @@
-// The firmware on RV32 under QEMU: `qemu-system-riscv32 -M virt -bios none -icount shift=0
-// -semihosting-config enable=on,target=native,arg=STREAM[,arg=LOD] -kernel gv_fw_rv32.elf`.
+// The firmware's device program on RV32 under QEMU: `qemu-system-riscv32 -M virt -bios none
+// -icount shift=0 -semihosting-config enable=on,target=native,arg=STREAM[,arg=LOD[,arg=nomd5]]
+// -kernel gv_fw_rv32.elf` (tests/qemu_test.cmake, scripts/mcu_bench.sh).
 //
-// Reads STREAM over semihosting in 4 KiB pieces into a bounded buffer, as a device receives a
-// stream, and decodes it with the firmware's player over the software core (firmware/
-// soft_core.hpp) in place of the FPGA. Output, on semihosting's stdout:
-//   <display> <md5>                  per decoded frame, the format of `gv decode --md5`
-//   # frame K display D type T firmware N md5 N core N first 0|1
+// The USB wire is replaced by semihosting: the main loop reads STREAM 64 bytes at a time into
+// the device's bulk OUT whenever the endpoint takes a packet (END_STREAM at the end of the file),
+// runs the device's poll() (firmware/device.hpp: one stream packet decoded through the player and
+// the software core, firmware/soft_core.hpp, in place of the FPGA) and reads its bulk IN packets,
+// reassembling the replies of docs/usb.md. LOD (default 0) and `nomd5` set the options. Output, on
+// semihosting's stdout:
+//   <display> <md5>                  per FRAME reply, the format of `gv decode --md5`
+//   # frame K display D type T firmware N core N
 //                                    instructions retired (minstret, exact under -icount) by the
-//                                    firmware (packet framing, CRC, parsing, side information,
-//                                    entropy decoding, table and buffer set-up, driving the core),
-//                                    by the frame's MD5, and by the software core (what the FPGA
-//                                    does on a board); first = 1 on a sequence's first frame,
-//                                    whose firmware count includes the sequence's set-up
-//   # error AT STATUS                a packet that failed, or was skipped until the next I-frame
+//                                    poll() that decoded the frame: the firmware's (packet framing,
+//                                    CRC, parsing, side information, entropy decoding, table and
+//                                    buffer set-up, driving the core, the MD5 unless nomd5, the
+//                                    replies) apart from the software core's (the FPGA's work)
+//   # sequence firmware N core N     the same for a sequence header (weights, member list)
+//   # error AT STATUS [skipped]      an ERROR reply
 //   # stack B of S                   deepest stack use, bytes (the stack is painted at start)
-//   # summary frames F errors E skipped K sequences Q
+//   # summary frames F failed E skipped K sequences Q
 // Exit status 0 when the stream decoded without a failed packet, 1 otherwise, 2 on a usage or
 // file error.
 #include <stdio.h>
-#include <stdlib.h>
 #include <string.h>
 
-#include "firmware/player.hpp"
+#include "firmware/device.hpp"
 #include "firmware/soft_core.hpp"
 
 namespace {
@@ -36,27 +39,22 @@ inline uint32_t instret() {
 }
 
 // The board's memory the core shares with the firmware (the UP5K's SPRAM on a board; large
-// enough here for 257² sequences), the idwt's scratch, and the stream buffer: a packet must fit
-// whole (a longer one is corrupt, kLimitExceeded), and bytes arrive 4 KiB at a time.
+// enough here for 257² sequences) and the idwt's scratch: the software core's. The device's
+// buffers: the stream (the longest packet it takes, 1 MiB, plus one USB packet) and the replies.
 constexpr size_t kCoreMem = 12u << 20;
 constexpr int kMaxGrid = 257;
-constexpr size_t kMaxPacket = 1u << 20;
-constexpr size_t kPiece = 4096;
+constexpr uint16_t kUsbPacket = 64;  // full speed
 alignas(8) uint8_t core_mem[kCoreMem];
 Coef idwt_tmp[kMaxGrid * kMaxGrid];
-uint8_t stream_buf[kMaxPacket + kPiece];
+uint8_t rx_buf[(1u << 20) + kUsbPacket];
+uint8_t tx_buf[64u << 10];
 
 fw::SoftCore core(core_mem, kCoreMem, idwt_tmp, kMaxGrid * kMaxGrid);
-uint32_t core_insns = 0;  // retired inside the software core since the last frame
+uint32_t core_insns = 0;  // retired inside the software core during this poll
 
-const char* type_letter(FrameType t) { return t == FrameType::kI ? "I" : (t == FrameType::kP ? "P" : "B"); }
-
-struct Run {
-  fw::Player* player = nullptr;
-  uint32_t frames = 0;
-  uint32_t mark = 0;        // minstret at the end of the last frame's report
-  bool first = true;        // the next frame is its sequence's first
-};
+const char* type_letter(uint8_t t) { return t == 0 ? "I" : (t == 1 ? "P" : "B"); }
+uint32_t u16(const uint8_t* p) { return static_cast<uint32_t>(p[0]) | static_cast<uint32_t>(p[1]) << 8; }
+uint32_t u32(const uint8_t* p) { return u16(p) | u16(p + 2) << 16; }
 
 extern "C" char __stack[];  // the stack's top (picolibc.ld)
 
@@ -74,21 +72,64 @@ size_t stack_used() {
   return static_cast<size_t>(reinterpret_cast<const char*>(top) - reinterpret_cast<const char*>(p));
 }
 
+// The host side of bulk IN: replies reassembled from packets.
+uint8_t in_buf[sizeof tx_buf + 512];
+size_t in_have = 0;
+bool ended = false;
+uint32_t failed = 0, sequences = 0;
+
+// Prints the replies complete in in_buf; `fw`/`hw`: the instructions of the poll before.
+void replies(uint32_t fw, uint32_t hw) {
+  size_t at = 0;
+  while (in_have - at >= fw::usb::kReplyHeader && in_have - at >= fw::usb::kReplyHeader + u16(in_buf + at + 2)) {
+    const uint8_t* b = in_buf + at + fw::usb::kReplyHeader;
+    switch (in_buf[at]) {
+      case fw::usb::kFrame: {
+        char hex[33];
+        fw::md5_hex(b + 32, hex);
+        printf("%lu %s\n# frame %lu display %lu type %s firmware %lu core %lu\n", static_cast<unsigned long>(u32(b + 4)),
+               hex, static_cast<unsigned long>(u32(b)), static_cast<unsigned long>(u32(b + 4)), type_letter(b[12]),
+               static_cast<unsigned long>(fw), static_cast<unsigned long>(hw));
+        break;
+      }
+      case fw::usb::kSequence:
+        ++sequences;
+        printf("# sequence firmware %lu core %lu\n", static_cast<unsigned long>(fw), static_cast<unsigned long>(hw));
+        break;
+      case fw::usb::kError:
+        ++failed;
+        printf("# error %lu %s%s\n", static_cast<unsigned long>(u32(b)), status_text(static_cast<Status>(b[4])),
+               b[5] ? " skipped" : "");
+        break;
+      case fw::usb::kEnd:
+        ended = true;
+        printf("# summary frames %lu failed %lu skipped %lu sequences %lu\n", static_cast<unsigned long>(u32(b)),
+               static_cast<unsigned long>(u32(b + 4)), static_cast<unsigned long>(u32(b + 8)),
+               static_cast<unsigned long>(u32(b + 12)));
+        break;
+      default: break;
+    }
+    at += fw::usb::kReplyHeader + u16(in_buf + at + 2);
+  }
+  memmove(in_buf, in_buf + at, in_have - at);
+  in_have -= at;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   paint_stack();
-  if (argc < 2 || argc > 3) {
-    printf("usage: gv_fw_rv32 STREAM [LOD] (semihosting arguments)\n");
+  const int lod = argc >= 3 ? argv[2][0] - '0' : 0;
+  if (argc < 2 || argc > 4 || (argc >= 3 && (lod < 0 || lod > 9 || argv[2][1] != 0)) ||
+      (argc == 4 && strcmp(argv[3], "nomd5") != 0)) {
+    printf("usage: gv_fw_rv32 STREAM [LOD [nomd5]] (semihosting arguments)\n");
     return 2;
   }
-  const int lod = argc == 3 ? atoi(argv[2]) : 0;
   FILE* in = fopen(argv[1], "rb");
   if (!in) {
     printf("%s: cannot open\n", argv[1]);
     return 2;
   }
-
   // The core's bus, with the instructions of each START (the frame's work on the FPGA) counted
   // apart from the firmware's.
   fw::CoreBus bus = core.bus();
@@ -97,70 +138,34 @@ int main(int argc, char** argv) {
     core.write(reg, v);
     if (reg == fw::kCtrl) core_insns += instret() - t0;
   };
-
-  Run run;
-  StreamSink sink;
-  sink.ctx = &run;
-  sink.sequence = [](void* c, const SequenceHeader&, size_t, size_t bytes, uint8_t** ws) {
-    Run* r = static_cast<Run*>(c);
-    const fw::CoreBus& b = r->player->decoder().bus();
-    if (bytes > b.mem_len) return Status::kWorkspaceTooSmall;
-    *ws = b.mem;
-    r->first = true;
-    return Status::kOk;
-  };
-  sink.frame = [](void* c, const DecodedFrame& f, size_t) {
-    Run* r = static_cast<Run*>(c);
+  static fw::Device dev(bus, rx_buf, sizeof rx_buf, tx_buf, sizeof tx_buf, kUsbPacket);
+  uint8_t scratch[64];
+  const uint16_t options = static_cast<uint16_t>((lod << fw::usb::kLodShift) | (argc == 4 ? fw::usb::kNoMd5 : 0));
+  if (dev.control(fw::usb::Setup{fw::usb::kVendorOut, fw::usb::kSetOptions, options, 0, 0}, scratch, sizeof scratch) != 0) {
+    printf("SET_OPTIONS stalled\n");
+    return 2;
+  }
+  bool file_done = false;
+  for (uint32_t idle = 0; !ended && idle < 1000;) {
+    if (!file_done && dev.out_ready()) {
+      uint8_t pkt[kUsbPacket];
+      const size_t n = fread(pkt, 1, sizeof pkt, in);
+      if (n > 0) dev.out(pkt, n);
+      if (n < sizeof pkt) {
+        file_done = true;
+        dev.control(fw::usb::Setup{fw::usb::kVendorOut, fw::usb::kEndStream, 0, 0, 0}, scratch, sizeof scratch);
+      }
+    }
+    core_insns = 0;
     const uint32_t t0 = instret();
-    uint8_t d[16];
-    fw::frame_md5(f, d);
-    const uint32_t t1 = instret();
-    char hex[33];
-    fw::md5_hex(d, hex);
-    const uint32_t firmware = t0 - r->mark - core_insns;
-    printf("%u %s\n# frame %u display %u type %s firmware %lu md5 %lu core %lu first %d\n", static_cast<unsigned>(f.display),
-           hex, static_cast<unsigned>(r->frames), static_cast<unsigned>(f.display), type_letter(f.type),
-           static_cast<unsigned long>(firmware), static_cast<unsigned long>(t1 - t0),
-           static_cast<unsigned long>(core_insns), r->first ? 1 : 0);
-    ++r->frames;
-    r->first = false;
-    core_insns = 0;
-    r->mark = instret();
-  };
-  sink.error = [](void* c, size_t at, Status s, bool skipped) {
-    Run* r = static_cast<Run*>(c);
-    printf("# error %lu %s%s\n", static_cast<unsigned long>(at), skipped ? "skipped: " : "", status_text(s));
-    core_insns = 0;
-    r->mark = instret();
-  };
-
-  static fw::Player player(lod, sink, kMaxPacket);
-  run.player = &player;
-  player.decoder().attach(bus);
-  run.mark = instret();
-  size_t have = 0;  // bytes in stream_buf, from player.offset() on
-  bool eof = false;
-  while (!player.ended()) {
-    // Top the buffer up by a piece, unless the player is waiting for more than it can hold.
-    if (!eof && have + kPiece <= sizeof stream_buf) {
-      const size_t n = fread(stream_buf + have, 1, kPiece, in);
-      have += n;
-      eof = n < kPiece;
-      if (n == kPiece && have < player.need()) continue;
-    }
-    const size_t used = player.feed(stream_buf, have, eof);
-    memmove(stream_buf, stream_buf + used, have - used);
-    have -= used;
-    if (!eof && used == 0 && have + kPiece > sizeof stream_buf) {
-      printf("# error %lu a packet longer than the device's buffer\n", static_cast<unsigned long>(player.offset()));
-      break;  // cannot happen: the player's max_packet is the buffer's size
-    }
+    const bool worked = dev.poll();
+    const uint32_t spent = instret() - t0;
+    for (int n; (n = dev.in(in_buf + in_have)) >= 0;) in_have += static_cast<size_t>(n);
+    replies(spent - core_insns, core_insns);
+    idle = worked || !file_done ? 0 : idle + 1;  // the device has nothing more to do: a bug
   }
   fclose(in);
-  const StreamSummary& s = player.summary();
   printf("# stack %lu of %lu\n", static_cast<unsigned long>(stack_used()), static_cast<unsigned long>(GV_STACK_BYTES));
-  printf("# summary frames %lu errors %lu skipped %lu sequences %lu\n", static_cast<unsigned long>(s.frames),
-         static_cast<unsigned long>(s.errors), static_cast<unsigned long>(s.skipped),
-         static_cast<unsigned long>(s.sequences));
-  return s.errors == 0 && s.sequences > 0 ? 0 : 1;
+  if (!ended) printf("# error: the device stopped before END\n");
+  return ended && failed == 0 && sequences > 0 ? 0 : 1;
 }
