@@ -9,8 +9,15 @@ find_package(nlohmann_json 3 REQUIRED)
 add_library(gv_host STATIC frame.cpp synth.cpp encoder.cpp io.cpp mesh.cpp cut.cpp param.cpp gim.cpp metric.cpp prepare.cpp gltf.cpp decode.cpp export.cpp)
 target_link_libraries(gv_host PUBLIC gv_model_enc Eigen3::Eigen OpenSSL::Crypto PNG::PNG Threads::Threads TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
 
+# The USB transport to a board (libusb) and the emulated board (umockdev, the firmware's device).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)
+pkg_check_modules(UMOCKDEV REQUIRED IMPORTED_TARGET umockdev-1.0)
+add_library(gv_usb STATIC usb.cpp usb_board.cpp)
+target_link_libraries(gv_usb PUBLIC gv_firmware PkgConfig::LIBUSB PkgConfig::UMOCKDEV Threads::Threads)
+
 add_executable(gv gv.cpp)
-target_link_libraries(gv PRIVATE gv_host)
+target_link_libraries(gv PRIVATE gv_host gv_usb)
 if(GV_BUILD_RTL)
   target_link_libraries(gv PRIVATE gv_core_sim)
   target_compile_definitions(gv PRIVATE GV_HAVE_RTL=1)

@@ -1,5 +1,5 @@
 // gv: the geometry-video command line. Verbs: demo, synth, info, decode, prepare, compare, encode,
-// eval, rtl.
+// eval, rtl, play, device.
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
@@ -9,6 +9,7 @@
 #include <cstring>
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -25,6 +26,9 @@
 #include <unistd.h>
 #include "model/decoder.hpp"
 #include "model/idwt.hpp"
+#include "firmware/device.hpp"
+#include "host/usb.hpp"
+#include "host/usb_board.hpp"
 #ifdef GV_HAVE_RTL
 #include "rtl/sim/core_sim.hpp"
 #endif
@@ -33,6 +37,8 @@ namespace {
 
 using namespace gv;
 using json = nlohmann::json;
+
+char** g_argv = nullptr;  // for gv play --emulated, which re-runs itself under umockdev's preload
 
 struct Args {
   std::vector<std::string> pos;
@@ -237,6 +243,112 @@ int cmd_rtl(const Args& a) {
   }
   const std::string path = a.pos[0];
   return rtl_check(path, read_file(path), static_cast<int>(a.num("lod", 0, 0, kMaxLevels)), a);
+}
+
+// VID:PID as hex digits, e.g. 1209:0001.
+void parse_id(const std::string& t, usb::Link::Options* o) {
+  unsigned vid = 0, pid = 0;
+  char tail = 0;
+  if (std::sscanf(t.c_str(), "%x:%x%c", &vid, &pid, &tail) != 2 || vid > 0xFFFF || pid > 0xFFFF)
+    throw std::runtime_error("--id wants VID:PID in hex, e.g. 1209:0001, got '" + t + "'");
+  o->vid = static_cast<uint16_t>(vid);
+  o->pid = static_cast<uint16_t>(pid);
+}
+
+int cmd_device(const Args& a) {
+  if (a.has("help") || a.pos.size() != 1 || a.pos[0] != "list") {
+    std::puts(
+        "usage: gv device list [--id VID:PID]\n"
+        "Lists the gv boards attached over USB (docs/usb.md; default ID 1209:0001): bus and\n"
+        "address, protocol and firmware versions, the decoder core's ID and capabilities, and the\n"
+        "device's buffers. A board that cannot be opened needs the udev rule of docs/usb.md.");
+    return a.has("help") ? 0 : 2;
+  }
+  usb::Link::Options o;
+  if (a.has("id")) parse_id(a.str("id", ""), &o);
+  const std::vector<usb::BoardInfo> boards = usb::Link::list(o);
+  if (boards.empty()) std::printf("no gv board %04x:%04x attached\n", o.vid, o.pid);
+  for (const usb::BoardInfo& b : boards)
+    std::printf("bus %03d device %03d  %04x:%04x  protocol %u firmware %u  core ID %08x CAPS %08x  stream buffer %u B, "
+                "replies %u B, core memory %u B\n",
+                b.bus, b.address, o.vid, o.pid, b.protocol, b.firmware, b.core_id, b.core_caps, b.stream_buffer,
+                b.reply_buffer, b.core_memory);
+  return 0;
+}
+
+int cmd_play(const Args& a) {
+  if (a.has("help") || a.pos.size() != 1 || a.has("emulated") == a.has("device")) {
+    std::puts(
+        "usage: gv play FILE.gv (--device [--id VID:PID] | --emulated) [--lod K] [--timeout MS]\n"
+        "Streams FILE.gv to a gv board over USB (docs/usb.md) and prints, per frame, whether the\n"
+        "board's MD5 equals the reference model's decode of the same file, the core's cycles, and at\n"
+        "the end frames/s and the link's throughput. --device: the first board attached with the ID\n"
+        "(default 1209:0001). --emulated: the emulated board, the real firmware on the RTL decoder\n"
+        "core under Verilator behind a USB device that libusb reaches through umockdev (gv re-runs\n"
+        "itself under umockdev's preload library for this). --lod K decodes at level of detail K.\n"
+        "A corrupt packet is reported by the board and playback resumes at the next I-frame.\n"
+        "Exit status 1 when a frame differs from the model or the board reports an error.");
+    return a.has("help") ? 0 : 2;
+  }
+  const std::string path = a.pos[0];
+  const int lod = static_cast<int>(a.num("lod", 0, 0, 15));
+  usb::Link::Options o;
+  if (a.has("id")) parse_id(a.str("id", ""), &o);
+  o.timeout_ms = static_cast<unsigned>(a.num("timeout", 10000, 100, 600000));
+  const std::vector<uint8_t> data = read_file(path);
+  const StreamFrames want = decode_frames(path, data, lod);  // the model's frames, decode order
+#ifdef GV_HAVE_RTL
+  std::unique_ptr<sim::CoreSim> core;
+  std::unique_ptr<UsbBoard> board;
+  if (a.has("emulated")) {
+    if (!UsbBoard::in_mock_environment()) {  // again, under the preload library
+      const char* old = std::getenv("LD_PRELOAD");
+      const std::string pre = std::string("libumockdev-preload.so.0") + (old && *old ? std::string(":") + old : "");
+      setenv("LD_PRELOAD", pre.c_str(), 1);
+      execv("/proc/self/exe", g_argv);
+      throw std::runtime_error(std::string("cannot re-run under umockdev's preload library: ") + std::strerror(errno));
+    }
+    core = std::make_unique<sim::CoreSim>(size_t{16} << 20);
+    board = std::make_unique<UsbBoard>(core->bus());
+  }
+#else
+  if (a.has("emulated")) throw std::runtime_error("--emulated: not built with the RTL core (-DGV_BUILD_RTL=ON)");
+#endif
+  usb::Link link(o);
+  link.reset();
+  link.set_options(static_cast<uint16_t>(lod << fw::usb::kLodShift));
+  std::printf("play     %s to board %04x:%04x on bus %03d device %03d%s (protocol %u, core %08x)\n", path.c_str(), o.vid,
+              o.pid, link.info().bus, link.info().address, a.has("emulated") ? " (emulated: firmware on the RTL core)" : "",
+              link.info().protocol, link.info().core_id);
+  uint32_t frames = 0, matched = 0, errors = 0;
+  uint64_t cycles = 0;
+  Progress bar("play", want.md5.size());
+  const usb::PlayStats st = link.play(data.data(), data.size(), [&](const usb::Reply& r) {
+    if (r.kind == fw::usb::kFrame) {
+      const bool ok = r.index < want.md5.size() && want.md5[r.index].first == r.display && want.md5[r.index].second == r.md5;
+      matched += ok;
+      cycles += r.cycles[0];
+      if (!ok)
+        std::fprintf(stderr, "%s: frame %u (display %u): the board's MD5 %s differs from the model's %s\n", path.c_str(),
+                     r.index, r.display, r.md5.c_str(),
+                     r.index < want.md5.size() ? want.md5[r.index].second.c_str() : "(no such frame)");
+      bar.tick(++frames);
+    } else if (r.kind == fw::usb::kError) {
+      ++errors;
+      std::fprintf(stderr, "%s: byte %u: the board reports: %s%s\n", path.c_str(), r.offset,
+                   r.skipped ? "frame skipped until the next I-frame: " : "", status_text(static_cast<Status>(r.status)));
+    }
+  });
+  bar.finish();
+  std::printf("play     %u frames, %u equal to the model's%s\n", frames, matched,
+              frames == matched && frames == want.md5.size() ? ": every frame matched bit for bit" : "");
+  std::printf("play     %.2f s: %.1f frames/s, link %.1f kB/s out, %.1f kB/s in; the core: %.0f cycles/frame\n", st.seconds,
+              frames / st.seconds, st.bytes_out / st.seconds / 1e3, st.bytes_in / st.seconds / 1e3,
+              frames ? static_cast<double>(cycles) / frames : 0.0);
+#ifdef GV_HAVE_RTL
+  if (board && !board->fault().empty()) std::fprintf(stderr, "%s: the emulated board: %s\n", path.c_str(), board->fault().c_str());
+#endif
+  return frames == matched && frames == want.md5.size() && errors == 0 ? 0 : 1;
 }
 
 int cmd_demo(const Args& a) {
@@ -1010,7 +1122,9 @@ void usage() {
       "  eval     L2 shape distance and bits per vertex of a stream against its original\n"
       "  prepare  mesh animation -> cut, parametrization, stitch table, geometry images\n"
       "  compare  surface distance (L2, Hausdorff) between two sequences, per frame\n"
-      "  rtl      decode a stream through the RTL decoder core (Verilator) against the model");
+      "  rtl      decode a stream through the RTL decoder core (Verilator) against the model\n"
+      "  play     stream a file to a gv board over USB (or the emulated board) against the model\n"
+      "  device   list the gv boards attached over USB");
 }
 
 }  // namespace
@@ -1021,9 +1135,10 @@ int main(int argc, char** argv) {
     return argc < 2 ? 2 : 0;
   }
   const std::string verb = argv[1];
+  g_argv = argv;
   try {
     const std::vector<std::string> flags = {"help", "json", "csv", "md5", "lossless", "stretch-all-frames", "gltf-meshes",
-                                             "overwrite", "keep-going", "per-sequence"};
+                                             "overwrite", "keep-going", "per-sequence", "emulated", "device"};
     const Args a = parse(argc, argv, 2, flags);
     if (verb == "demo") return cmd_demo(a);
     if (verb == "synth") return cmd_synth(a);
@@ -1034,6 +1149,8 @@ int main(int argc, char** argv) {
     if (verb == "eval") return cmd_eval(a);
     if (verb == "compare") return cmd_compare(a);
     if (verb == "rtl") return cmd_rtl(a);
+    if (verb == "play") return cmd_play(a);
+    if (verb == "device") return cmd_device(a);
     std::fprintf(stderr, "gv: unknown verb '%s'\n", verb.c_str());
     usage();
     return 2;

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # gv setup for a fresh Debian 12 machine: installs the build dependencies (idempotent), builds
-# everything (Release), and runs the main job on the bundled default input (`gv demo`).
+# everything (Release), and runs the main job on the bundled default input (`gv demo`, then
+# `gv play --emulated`).
 #   scripts/setup.sh              install, build, run the demo
 #   scripts/setup.sh --deps-only  install only
 set -euo pipefail
@@ -21,6 +22,7 @@ PACKAGES=(
   z3                              # the SMT solver of the formal checks (yosys-smtbmc)
   verilator libsystemc-dev        # RTL and HLS co-simulation
   libusb-1.0-0-dev                # device transport
+  libumockdev-dev umockdev        # the emulated board (host/usb_board.cpp)
   gcc-riscv64-unknown-elf picolibc-riscv64-unknown-elf qemu-system-misc  # the firmware on RV32 under QEMU
   time                            # peak memory in scripts/memory.sh
 )
@@ -44,3 +46,5 @@ cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
 cmake --build build
 echo
 build/host/gv demo -o build/gv-demo.gv --overwrite  # the demo replaces its own earlier output
+echo
+build/host/gv play build/gv-demo.gv --emulated  # the same file through libusb, the firmware and the RTL core

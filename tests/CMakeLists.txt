@@ -162,6 +162,18 @@ if(GV_BUILD_RTL)
     endif()
     gtest_discover_tests(device${cfg}_cosim_test TEST_PREFIX "${prefix}" PROPERTIES LABELS cosim DISCOVERY_TIMEOUT 60)
   endforeach()
+  # libusb -> the emulated board (umockdev) -> the firmware -> the verilated core.
+  find_program(GV_UMOCKDEV_WRAPPER umockdev-wrapper REQUIRED)
+  add_executable(usb_cosim_test cosim/usb_cosim_test.cpp)
+  target_link_libraries(usb_cosim_test PRIVATE gv_core_sim gv_usb GTest::gtest_main)
+  target_compile_definitions(usb_cosim_test PRIVATE GV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  set_target_properties(usb_cosim_test PROPERTIES CROSSCOMPILING_EMULATOR ${GV_UMOCKDEV_WRAPPER})
+  gtest_discover_tests(usb_cosim_test PROPERTIES LABELS "cosim;usb" DISCOVERY_TIMEOUT 60
+                       ENVIRONMENT "ASAN_OPTIONS=verify_asan_link_order=0:detect_leaks=0")
+  add_test(NAME usb_cli_test COMMAND ${CMAKE_COMMAND} -DGV=$<TARGET_FILE:gv> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/usb_cli
+           -DDATA=${PROJECT_SOURCE_DIR}/../shared/data -P ${CMAKE_CURRENT_SOURCE_DIR}/usb_cli_test.cmake)
+  set_tests_properties(usb_cli_test PROPERTIES LABELS "cli;usb" TIMEOUT 900
+                       ENVIRONMENT "ASAN_OPTIONS=verify_asan_link_order=0:detect_leaks=0:abort_on_error=1")
   add_test(NAME gv_core_lint COMMAND verilator --lint-only -Wall -I${PROJECT_SOURCE_DIR}/rtl --top-module gv_core ${GV_CORE_SV})
   add_test(NAME gv_core_lowarea_lint COMMAND verilator --lint-only -Wall -I${PROJECT_SOURCE_DIR}/rtl --top-module gv_core
            ${GV_LOWAREA_PARAMS} ${GV_CORE_SV})

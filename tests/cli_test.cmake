@@ -7,7 +7,7 @@ include(${CMAKE_CURRENT_LIST_DIR}/cli_common.cmake)
 
 run(0 ${GV} --help)
 expect_in("${LAST_OUT}" "demo")
-foreach(verb demo synth info decode prepare compare encode eval rtl)
+foreach(verb demo synth info decode prepare compare encode eval rtl play device)
   run(0 ${GV} ${verb} --help)
   expect_in("${LAST_OUT}" "usage: gv ${verb}")
 endforeach()
