@@ -19,7 +19,10 @@ namespace proto = fw::usb;
 uint32_t u16(const uint8_t* p) { return static_cast<uint32_t>(p[0]) | static_cast<uint32_t>(p[1]) << 8; }
 uint32_t u32(const uint8_t* p) { return u16(p) | u16(p + 2) << 16; }
 
-std::string usb_error(const char* what, int r) { return std::string(what) + ": " + libusb_strerror(static_cast<libusb_error>(r)); }
+std::string usb_error(const char* what, int r) {
+  if (r == LIBUSB_ERROR_NO_DEVICE) return std::string(what) + ": the board was unplugged";
+  return std::string(what) + ": " + libusb_strerror(static_cast<libusb_error>(r));
+}
 
 BoardInfo get_info(libusb_device_handle* h, libusb_device* d, unsigned timeout_ms) {
   uint8_t b[proto::kInfoBytes];
@@ -213,12 +216,17 @@ PlayStats Link::play(const uint8_t* data, size_t len, const std::function<void(c
     State* st = nullptr;
     libusb_transfer* t = nullptr;
     bool in = false, busy = false;
+    bool stalled = false;  // the endpoint halted: cleared and the rest sent again
   };
   libusb_transfer_cb_fn done = [](libusb_transfer* t) {
     Slot* slot = static_cast<Slot*>(t->user_data);
     State* s = slot->st;
     slot->busy = false;
     --s->active;
+    if (t->status == LIBUSB_TRANSFER_STALL) {
+      slot->stalled = true;
+      return;
+    }
     if (t->status != LIBUSB_TRANSFER_COMPLETED) {
       if (t->status != LIBUSB_TRANSFER_CANCELLED && s->error.empty())
         s->error = std::string("bulk ") + (slot->in ? "IN" : "OUT") + " transfer " + transfer_status(t->status) +
@@ -263,16 +271,36 @@ PlayStats Link::play(const uint8_t* data, size_t len, const std::function<void(c
   };
   size_t sent = 0;
   bool end_sent = false;
+  // A halted endpoint: clear the halt and send again what the transfer did not deliver (an IN
+  // transfer is simply submitted again), a few times at most.
+  auto recover = [&](Slot& s) {
+    s.stalled = false;
+    if (++st.stats.stalls > 3) {
+      if (st.error.empty()) st.error = std::string("bulk ") + (s.in ? "IN" : "OUT") + " endpoint stalled 4 times";
+      return;
+    }
+    const int r = libusb_clear_halt(dev_, s.in ? proto::kEpIn : proto::kEpOut);
+    if (r < 0) {
+      if (st.error.empty()) st.error = usb_error("clearing a halted endpoint", r);
+      return;
+    }
+    const int got = s.t->actual_length > 0 ? s.t->actual_length : 0;
+    if (!s.in) st.stats.bytes_out += static_cast<uint64_t>(got);
+    if (s.in || got < s.t->length) submit(s, s.t->buffer + (s.in ? 0 : got), static_cast<size_t>(s.t->length - (s.in ? 0 : got)));
+  };
   while (st.error.empty() && !st.ended) {
+    for (auto* v : {&outs, &ins})
+      for (Slot& s : *v)
+        if (s.stalled && st.error.empty()) recover(s);
     for (Slot& s : outs)
-      if (!s.busy && sent < len && st.error.empty()) {
+      if (!s.busy && !s.stalled && sent < len && st.error.empty()) {
         const size_t n = std::min(opt_.transfer_bytes, len - sent);
         if (submit(s, const_cast<uint8_t*>(data + sent), n)) sent += n;  // libusb only reads an OUT buffer
       }
     for (size_t k = 0; k < ins.size(); ++k)
-      if (!ins[k].busy && st.error.empty()) submit(ins[k], in_bufs[k].data(), in_bufs[k].size());
+      if (!ins[k].busy && !ins[k].stalled && st.error.empty()) submit(ins[k], in_bufs[k].data(), in_bufs[k].size());
     bool outs_idle = true;
-    for (const Slot& s : outs) outs_idle = outs_idle && !s.busy;
+    for (const Slot& s : outs) outs_idle = outs_idle && !s.busy && !s.stalled;
     if (sent == len && outs_idle && !end_sent && st.error.empty()) {
       const int r = libusb_control_transfer(dev_, proto::kVendorOut, proto::kEndStream, 0, 0, nullptr, 0, opt_.timeout_ms);
       if (r < 0) st.error = usb_error("END_STREAM", r);

@@ -51,6 +51,7 @@ struct Reply {
 struct PlayStats {
   uint64_t bytes_out = 0, bytes_in = 0;
   double seconds = 0;
+  int stalls = 0;  // halted endpoints cleared, their transfers sent again
 };
 
 class Link {

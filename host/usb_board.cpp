@@ -44,6 +44,7 @@ struct Urb {
   uint8_t type = 0, endpoint = 0;
   size_t length = 0, done = 0;          // bytes moved so far
   int status = 0;
+  gint64 submitted = 0;                 // g_get_monotonic_time() at SUBMITURB
 };
 
 }  // namespace
@@ -62,6 +63,14 @@ struct UsbBoard::Impl {
   std::string fault;
   // Only the board's thread touches these.
   std::deque<Urb> out, in, reapable;
+  UMockdevIoctlClient* claimed_by = nullptr;  // the connection holding interface 0
+  bool halted_out = false, halted_in = false;
+  uint64_t streamed = 0;                      // stream bytes given to the device since RESET
+  // Faults, set from other threads (usb_board.hpp).
+  std::atomic<int64_t> corrupt_at{-1};
+  std::atomic<unsigned> delay_ms{0};
+  std::atomic<int> stall_ep{0};
+  std::atomic<bool> unplugged{false};
 
   Impl(const fw::CoreBus& core, const UsbBoard::Options& o)
       : opt(o), rx(o.stream_buffer + o.max_packet), tx(o.reply_buffer),
@@ -98,6 +107,7 @@ struct UsbBoard::Impl {
     std::vector<uint8_t> data(b + 8, b + 8 + s.length);
     const int n = dev.control(s, data.data(), data.size());
     if (n < 0) return finish(u, -EPIPE);  // STALL
+    if (s.request_type == fw::usb::kVendorOut && s.request == fw::usb::kReset) streamed = 0;  // a new stream
     if (s.request_type & 0x80) umockdev_ioctl_data_update(u.buffer, 8, data.data(), n);
     u.done = s.request_type & 0x80 ? static_cast<size_t>(n) : s.length;
     finish(u, 0);
@@ -122,6 +132,12 @@ struct UsbBoard::Impl {
 
   bool dispatch(UMockdevIoctlClient* client, gulong req, UMockdevIoctlData* arg, UMockdevIoctlData* data) {
     GError* err = nullptr;
+    // On a node whose device is gone every call fails, but URBs completed by the unplug can
+    // still be reaped (USBDEVFS_CAP_REAP_AFTER_DISCONNECT).
+    if (unplugged && !((req == USBDEVFS_REAPURB || req == USBDEVFS_REAPURBNDELAY) && !reapable.empty())) {
+      umockdev_ioctl_client_complete(client, -1, ENODEV);
+      return false;
+    }
     switch (req) {
       case USBDEVFS_GET_CAPABILITIES: {
         uint32_t caps = USBDEVFS_CAP_ZERO_PACKET | USBDEVFS_CAP_BULK_CONTINUATION | USBDEVFS_CAP_NO_PACKET_SIZE_LIM |
@@ -131,12 +147,29 @@ struct UsbBoard::Impl {
         return false;
       }
       case USBDEVFS_CLAIMINTERFACE:
+      case USBDEVFS_DISCONNECT_CLAIM:
+        if (claimed_by && claimed_by != client) {  // another program holds the interface
+          umockdev_ioctl_client_complete(client, -1, EBUSY);
+          return false;
+        }
+        claimed_by = client;
+        umockdev_ioctl_client_complete(client, 0, 0);
+        return false;
       case USBDEVFS_RELEASEINTERFACE:
+        if (claimed_by == client) claimed_by = nullptr;
+        umockdev_ioctl_client_complete(client, 0, 0);
+        return false;
+      case USBDEVFS_CLEAR_HALT: {
+        unsigned ep = 0;
+        memcpy(&ep, data->data, sizeof ep);
+        if (ep == fw::usb::kEpOut) halted_out = false;
+        if (ep == fw::usb::kEpIn) halted_in = false;
+        umockdev_ioctl_client_complete(client, 0, 0);
+        return false;
+      }
       case USBDEVFS_SETINTERFACE:
-      case USBDEVFS_CLEAR_HALT:
       case USBDEVFS_RESETEP:
       case USBDEVFS_RESET:
-      case USBDEVFS_DISCONNECT_CLAIM:
         umockdev_ioctl_client_complete(client, 0, 0);
         return false;
       case USBDEVFS_SUBMITURB: {
@@ -155,12 +188,16 @@ struct UsbBoard::Impl {
             return false;
           }
         }
+        u.submitted = g_get_monotonic_time();
+        const int stall = stall_ep.exchange(0);  // an injected halt takes the endpoint's next URB
+        if (stall == fw::usb::kEpOut) halted_out = true;
+        if (stall == fw::usb::kEpIn) halted_in = true;
         if (u.type == USBDEVFS_URB_TYPE_CONTROL && u.endpoint == 0) {
           control(u);
         } else if (u.type == USBDEVFS_URB_TYPE_BULK && u.endpoint == fw::usb::kEpOut) {
-          out.push_back(u);
+          if (halted_out) finish(u, -EPIPE); else out.push_back(u);
         } else if (u.type == USBDEVFS_URB_TYPE_BULK && u.endpoint == fw::usb::kEpIn) {
-          in.push_back(u);
+          if (halted_in) finish(u, -EPIPE); else in.push_back(u);
         } else {
           if (u.buffer) g_object_unref(u.buffer);
           umockdev_ioctl_client_complete(client, -1, EINVAL);  // no such endpoint
@@ -206,12 +243,29 @@ struct UsbBoard::Impl {
   // Between ioctls: the host's OUT data into the device while its endpoint takes packets, the
   // device's main loop, its IN packets into the host's IN URBs. Returns whether anything moved.
   bool pump() {
+    if (unplugged) {  // what was in flight completes as the kernel completes it on unplug
+      for (auto* q : {&out, &in})
+        while (!q->empty()) {
+          finish(q->front(), -ESHUTDOWN);
+          q->pop_front();
+        }
+      return false;
+    }
     bool moved = false;
-    while (!out.empty()) {
+    const gint64 young = g_get_monotonic_time() - static_cast<gint64>(delay_ms) * 1000;  // a slow board
+    while (!out.empty() && out.front().submitted <= young) {
       Urb& u = out.front();
       while (u.done < u.length && dev.out_ready()) {
         const size_t n = std::min<size_t>(opt.max_packet, u.length - u.done);
-        dev.out(u.buffer->data + u.done, n);
+        uint8_t p[512];
+        memcpy(p, u.buffer->data + u.done, n);
+        const int64_t c = corrupt_at;  // damage in transit: one byte of the stream
+        if (c >= 0 && static_cast<uint64_t>(c) >= streamed && static_cast<uint64_t>(c) < streamed + n) {
+          p[c - static_cast<int64_t>(streamed)] ^= 0x20;
+          corrupt_at = -1;
+        }
+        dev.out(p, n);
+        streamed += n;
         u.done += n;
         moved = true;
       }
@@ -221,9 +275,9 @@ struct UsbBoard::Impl {
       finish(f, 0);
       moved = true;
     }
-    for (int k = 0; k < 4 && dev.poll(); ++k) moved = true;
+    if (dev.poll()) moved = true;  // one stream packet, then the replies it made go out
     uint8_t p[512];
-    while (!in.empty()) {
+    while (!in.empty() && in.front().submitted <= young) {
       Urb& u = in.front();
       bool end = false;  // a short or zero-length packet ends the transfer
       while (!end && u.length - u.done >= opt.max_packet) {
@@ -318,6 +372,15 @@ bool UsbBoard::in_mock_environment() {
   return p && std::strstr(p, "libumockdev-preload") != nullptr;
 }
 const std::string& UsbBoard::devnode() const { return impl_->devnode; }
+void UsbBoard::corrupt_stream_byte(uint64_t offset) { impl_->corrupt_at = static_cast<int64_t>(offset); }
+void UsbBoard::delay(unsigned ms) { impl_->delay_ms = ms; }
+void UsbBoard::stall(uint8_t endpoint) { impl_->stall_ep = endpoint; }
+void UsbBoard::unplug() {
+  impl_->unplugged = true;
+  umockdev_testbed_uevent(impl_->testbed, "/sys/devices/pci0000:00/usb1/1-1", "remove");
+  umockdev_testbed_remove_device(impl_->testbed, "/sys/devices/pci0000:00/usb1/1-1");
+}
+
 std::string UsbBoard::fault() const {
   std::lock_guard<std::mutex> l(impl_->fault_mu);
   return impl_->fault;

@@ -39,6 +39,18 @@ class UsbBoard {
   // The first problem the emulation met with the host's requests ("" if none).
   std::string fault() const;
 
+  // Faults, for tests (thread-safe). Flips a bit of the stream byte at `offset` (counted from
+  // the last RESET) on its way to the device (damage in transit).
+  void corrupt_stream_byte(uint64_t offset);
+  // Completes every bulk URB no sooner than `ms` after it was submitted (a slow board).
+  void delay(unsigned ms);
+  // Halts the endpoint: its next URB fails with EPIPE (a STALL), and so do the ones after,
+  // until the host clears the halt.
+  void stall(uint8_t endpoint);
+  // Pulls the board out: URBs in flight complete with ESHUTDOWN, every later call on the node
+  // fails with ENODEV, and the device leaves sysfs.
+  void unplug();
+
   struct Impl;
 
  private:

@@ -1,17 +1,22 @@
 // The whole chain but the wire: the host's libusb transport (host/usb.cpp) to the emulated board
 // (host/usb_board.cpp: umockdev's usbdevfs node answered by the firmware's device over the
-// verilated core). Every conformance vector played through it decodes to its recorded MD5s.
-// Runs under umockdev-wrapper (tests/CMakeLists.txt).
+// verilated core). Every conformance vector played through it decodes to its recorded MD5s; the
+// faults of a USB link (damage in transit, a halted endpoint, a board too slow to answer, a
+// second program claiming the board, the board pulled out) each end in a clear message or are
+// recovered from, never in a hang or a wrong frame. Runs under umockdev-wrapper.
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 #include "firmware/device.hpp"
 #include "host/io.hpp"
 #include "host/usb.hpp"
 #include "host/usb_board.hpp"
+#include "tests/device_host.hpp"
+#include "model/decoder.hpp"
 #include "rtl/sim/core_sim.hpp"
 
 namespace gv {
@@ -57,6 +62,143 @@ TEST(UsbCosim, EveryVectorThroughLibusbTheFirmwareAndTheRtlCore) {
     EXPECT_TRUE(board.fault().empty()) << board.fault();
   }
   EXPECT_GE(streams, 5);
+}
+
+// A play's frames as "display md5" lines and its ERROR replies as "offset status".
+struct Heard {
+  std::string md5;
+  std::vector<std::string> errors;
+  usb::PlayStats stats;
+};
+Heard play(usb::Link& link, const std::vector<uint8_t>& s, const std::function<void(const usb::Reply&)>& also = {}) {
+  Heard h;
+  link.reset();
+  h.stats = link.play(s.data(), s.size(), [&](const usb::Reply& r) {
+    if (r.kind == fw::usb::kFrame) h.md5 += std::to_string(r.display) + " " + r.md5 + "\n";
+    if (r.kind == fw::usb::kError) h.errors.push_back(std::to_string(r.offset) + " " + std::to_string(r.status));
+    if (also) also(r);
+  });
+  return h;
+}
+// The model's stream decoder on the same bytes.
+Heard model(const std::vector<uint8_t>& s) {
+  Heard h;
+  std::vector<uint8_t> ws;
+  struct Ctx {
+    Heard* h;
+    std::vector<uint8_t>* ws;
+  } c{&h, &ws};
+  StreamSink k;
+  k.ctx = &c;
+  k.sequence = [](void* x, const SequenceHeader&, size_t, size_t bytes, uint8_t** w) {
+    static_cast<Ctx*>(x)->ws->assign(bytes, 0);
+    *w = static_cast<Ctx*>(x)->ws->data();
+    return Status::kOk;
+  };
+  k.frame = [](void* x, const DecodedFrame& f, size_t) {
+    uint8_t d[16];
+    fw::frame_md5(f, d);
+    static_cast<Ctx*>(x)->h->md5 += std::to_string(f.display) + " " + fw::md5_text(d) + "\n";
+  };
+  k.error = [](void* x, size_t at, Status st, bool) {
+    static_cast<Ctx*>(x)->h->errors.push_back(std::to_string(at) + " " + std::to_string(static_cast<int>(st)));
+  };
+  StreamDecoder d(0, k);
+  d.feed(s.data(), s.size(), true);
+  return h;
+}
+
+class UsbFaults : public ::testing::Test {
+ protected:
+  sim::CoreSim core{8u << 20};
+  UsbBoard board{core.bus()};
+  std::vector<uint8_t> stream = read_file((kVectors / "gop_ball65_global_dd137.gv").string());
+  std::string want = slurp(kVectors / "gop_ball65_global_dd137.md5");
+};
+
+// A byte damaged on its way to the board: the board reports the packet, resumes at the next
+// I-frame, and every frame it does report is the model's for the same damaged bytes.
+TEST_F(UsbFaults, DamageInTransitIsReportedAndRecoveredFrom) {
+  usb::Link link;
+  for (const size_t at : {stream.size() / 4, stream.size() / 2, stream.size() * 3 / 4}) {
+    std::vector<uint8_t> damaged = stream;
+    damaged[at] ^= 0x20;
+    board.corrupt_stream_byte(at);
+    const Heard got = play(link, stream), expect = model(damaged);
+    EXPECT_FALSE(got.errors.empty()) << "byte " << at;
+    EXPECT_EQ(got.errors, expect.errors) << "byte " << at;
+    EXPECT_EQ(got.md5, expect.md5) << "byte " << at;
+    EXPECT_NE(got.md5, want);
+  }
+  EXPECT_EQ(play(link, stream).md5, want) << "the next stream, undamaged";
+}
+
+// A halted endpoint is cleared and what the transfer did not deliver is sent again (every URB
+// queued on a halted endpoint fails, so each IN transfer in flight meets the halt).
+TEST_F(UsbFaults, AStalledEndpointIsClearedAndPlaybackGoesOn) {
+  usb::Link link;
+  for (const uint8_t ep : {fw::usb::kEpOut, fw::usb::kEpIn}) {
+    board.stall(ep);
+    const Heard h = play(link, stream);
+    EXPECT_EQ(h.md5, want) << "endpoint " << int(ep);
+    EXPECT_TRUE(h.errors.empty());
+    EXPECT_GE(h.stats.stalls, 1) << "endpoint " << int(ep);
+    EXPECT_LE(h.stats.stalls, 2) << "endpoint " << int(ep);
+  }
+}
+
+// A board slower than the host's timeout: a timeout message naming the transfer, no hang; at
+// its normal speed the same link plays the stream.
+TEST_F(UsbFaults, ABoardTooSlowTimesOutWithAMessageAndTheLinkRecovers) {
+  usb::Link::Options o;
+  o.timeout_ms = 1000;  // a frame on the verilated core takes a few tenths of a second
+  usb::Link link(o);
+  board.delay(3000);
+  try {
+    play(link, stream);
+    ADD_FAILURE() << "no timeout";
+  } catch (const usb::UsbError& e) {
+    EXPECT_NE(std::string(e.what()).find("timed out after 1000 ms"), std::string::npos) << e.what();
+  }
+  board.delay(0);
+  EXPECT_EQ(play(link, stream).md5, want);
+}
+
+// A second program (here, a second link) cannot claim a board in use.
+TEST_F(UsbFaults, ASecondClaimantIsRefused) {
+  usb::Link first;
+  try {
+    usb::Link second;
+    ADD_FAILURE() << "the second claim succeeded";
+  } catch (const usb::UsbError& e) {
+    EXPECT_NE(std::string(e.what()).find("another program has claimed its interface"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(play(first, stream).md5, want) << "the first link is unaffected";
+}
+
+// The board pulled out after its first frame: a message that says so, no hang; the board is
+// gone from the bus.
+TEST_F(UsbFaults, UnplugInTheMiddleEndsWithAMessage) {
+  usb::Link link;
+  bool pulled = false;
+  try {
+    play(link, stream, [&](const usb::Reply& r) {
+      if (r.kind == fw::usb::kFrame && !pulled) {
+        pulled = true;
+        board.unplug();
+      }
+    });
+    ADD_FAILURE() << "playback went on after the unplug";
+  } catch (const usb::UsbError& e) {
+    EXPECT_NE(std::string(e.what()).find("unplugged"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(pulled);
+  try {
+    usb::Link again;
+    ADD_FAILURE() << "a board opened after the unplug";
+  } catch (const usb::UsbError& e) {
+    EXPECT_NE(std::string(e.what()).find("no board 1209:0001 attached"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
