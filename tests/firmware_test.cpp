@@ -16,13 +16,15 @@
 #include "firmware/player.hpp"
 #include "firmware/soft_core.hpp"
 #include "host/io.hpp"
+#include "tests/vectors.hpp"
 #include "model/decoder.hpp"
 
 namespace gv::fw {
 namespace {
 
 namespace fs = std::filesystem;
-const fs::path kVectors = fs::path(GV_SOURCE_DIR) / "tests" / "vectors";
+using test::kVectors;
+using test::slurp;
 
 std::string hex(const uint8_t d[16]) {
   char h[33];
@@ -130,12 +132,6 @@ Played decode(const std::vector<uint8_t>& s, int lod, bool through_core) {
 Played play(const std::vector<uint8_t>& s, int lod) { return decode(s, lod, true); }
 Played model(const std::vector<uint8_t>& s, int lod) { return decode(s, lod, false); }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
 
 TEST(Player, SoftCoreDecodesEveryVectorToItsRecordedMd5s) {
   int lists = 0;

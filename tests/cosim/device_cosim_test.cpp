@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "host/io.hpp"
+#include "tests/vectors.hpp"
 #include "rtl/sim/core_sim.hpp"
 #include "tests/device_host.hpp"
 
@@ -17,14 +18,9 @@ namespace gv::fw {
 namespace {
 
 namespace fs = std::filesystem;
-const fs::path kVectors = fs::path(GV_SOURCE_DIR) / "tests" / "vectors";
+using test::kVectors;
+using test::slurp;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
 
 TEST(DeviceCosim, EveryVectorThroughTheDeviceAndTheRtlCore) {
   int streams = 0;

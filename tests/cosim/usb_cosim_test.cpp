@@ -13,6 +13,7 @@
 
 #include "firmware/device.hpp"
 #include "host/io.hpp"
+#include "tests/vectors.hpp"
 #include "host/usb.hpp"
 #include "host/usb_board.hpp"
 #include "tests/device_host.hpp"
@@ -23,14 +24,9 @@ namespace gv {
 namespace {
 
 namespace fs = std::filesystem;
-const fs::path kVectors = fs::path(GV_SOURCE_DIR) / "tests" / "vectors";
+using test::kVectors;
+using test::slurp;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
 
 TEST(UsbCosim, EveryVectorThroughLibusbTheFirmwareAndTheRtlCore) {
   ASSERT_TRUE(UsbBoard::in_mock_environment()) << "run under umockdev-wrapper";
