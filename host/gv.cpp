@@ -279,14 +279,17 @@ int cmd_device(const Args& a) {
 int cmd_play(const Args& a) {
   if (a.has("help") || a.pos.size() != 1 || a.has("emulated") == a.has("device")) {
     std::puts(
-        "usage: gv play FILE.gv (--device [--id VID:PID] | --emulated) [--lod K] [--timeout MS]\n"
+        "usage: gv play FILE.gv (--device [--id VID:PID] | --emulated) [--lod K] [--timeout MS] [--wait MS]\n"
         "Streams FILE.gv to a gv board over USB (docs/usb.md) and prints, per frame, whether the\n"
         "board's MD5 equals the reference model's decode of the same file, the core's cycles, and at\n"
         "the end frames/s and the link's throughput. --device: the first board attached with the ID\n"
         "(default 1209:0001). --emulated: the emulated board, the real firmware on the RTL decoder\n"
         "core under Verilator behind a USB device that libusb reaches through umockdev (gv re-runs\n"
         "itself under umockdev's preload library for this). --lod K decodes at level of detail K.\n"
-        "A corrupt packet is reported by the board and playback resumes at the next I-frame.\n"
+        "A corrupt packet is reported by the board and playback resumes at the next I-frame. A board\n"
+        "that goes away (unplugged, reset) is waited for up to --wait MS (default 10000); playback\n"
+        "then resumes at the next I-frame, the frames before it reported as skipped. A transfer not\n"
+        "completed within --timeout MS (default 10000) ends playback with a message.\n"
         "Exit status 1 when a frame differs from the model or the board reports an error.");
     return a.has("help") ? 0 : 2;
   }
@@ -314,31 +317,40 @@ int cmd_play(const Args& a) {
 #else
   if (a.has("emulated")) throw std::runtime_error("--emulated: not built with the RTL core (-DGV_BUILD_RTL=ON)");
 #endif
-  usb::Link link(o);
-  link.reset();
-  link.set_options(static_cast<uint16_t>(lod << fw::usb::kLodShift));
-  std::printf("play     %s to board %04x:%04x on bus %03d device %03d%s (protocol %u, core %08x)\n", path.c_str(), o.vid,
-              o.pid, link.info().bus, link.info().address, a.has("emulated") ? " (emulated: firmware on the RTL core)" : "",
-              link.info().protocol, link.info().core_id);
-  uint32_t frames = 0, matched = 0, errors = 0;
+  {
+    usb::Link probe(o);  // which board, before the stream starts
+    std::printf("play     %s to board %04x:%04x on bus %03d device %03d%s (protocol %u, core %08x)\n", path.c_str(), o.vid,
+                o.pid, probe.info().bus, probe.info().address, a.has("emulated") ? " (emulated: firmware on the RTL core)" : "",
+                probe.info().protocol, probe.info().core_id);
+  }
+  std::map<uint32_t, std::string> model_md5;  // display index -> the model's MD5
+  for (const auto& [display, md5] : want.md5) model_md5[display] = md5;
+  uint32_t frames = 0, matched = 0, errors = 0, resumes = 0;
   uint64_t cycles = 0;
   Progress bar("play", want.md5.size());
-  const usb::PlayStats st = link.play(data.data(), data.size(), [&](const usb::Reply& r) {
-    if (r.kind == fw::usb::kFrame) {
-      const bool ok = r.index < want.md5.size() && want.md5[r.index].first == r.display && want.md5[r.index].second == r.md5;
-      matched += ok;
-      cycles += r.cycles[0];
-      if (!ok)
-        std::fprintf(stderr, "%s: frame %u (display %u): the board's MD5 %s differs from the model's %s\n", path.c_str(),
-                     r.index, r.display, r.md5.c_str(),
-                     r.index < want.md5.size() ? want.md5[r.index].second.c_str() : "(no such frame)");
-      bar.tick(++frames);
-    } else if (r.kind == fw::usb::kError) {
-      ++errors;
-      std::fprintf(stderr, "%s: byte %u: the board reports: %s%s\n", path.c_str(), r.offset,
-                   r.skipped ? "frame skipped until the next I-frame: " : "", status_text(static_cast<Status>(r.status)));
-    }
-  });
+  const unsigned wait_ms = static_cast<unsigned>(a.num("wait", 10000, 0, 3600000));
+  const usb::PlayStats st = usb::play_resuming(
+      o, data.data(), data.size(), static_cast<uint16_t>(lod << fw::usb::kLodShift), wait_ms, 3,
+      [&](const usb::Reply& r) {
+        if (r.kind == fw::usb::kFrame) {
+          const auto it = model_md5.find(r.display);
+          const bool ok = it != model_md5.end() && it->second == r.md5;
+          matched += ok;
+          cycles += r.cycles[0];
+          if (!ok)
+            std::fprintf(stderr, "%s: frame %u (display %u): the board's MD5 %s differs from the model's %s\n", path.c_str(),
+                         r.index, r.display, r.md5.c_str(), it != model_md5.end() ? it->second.c_str() : "(no such frame)");
+          bar.tick(++frames);
+        } else if (r.kind == fw::usb::kError) {
+          ++errors;
+          std::fprintf(stderr, "%s: byte %u: the board reports: %s%s\n", path.c_str(), r.offset,
+                       r.skipped ? "frame skipped until the next I-frame: " : "", status_text(static_cast<Status>(r.status)));
+        }
+      },
+      [&](const std::string& e) {
+        resumes += e.rfind("resuming", 0) == 0;
+        std::fprintf(stderr, "%s: %s\n", path.c_str(), e.c_str());
+      });
   bar.finish();
   std::printf("play     %u frames, %u equal to the model's%s\n", frames, matched,
               frames == matched && frames == want.md5.size() ? ": every frame matched bit for bit" : "");
@@ -348,7 +360,7 @@ int cmd_play(const Args& a) {
 #ifdef GV_HAVE_RTL
   if (board && !board->fault().empty()) std::fprintf(stderr, "%s: the emulated board: %s\n", path.c_str(), board->fault().c_str());
 #endif
-  return frames == matched && frames == want.md5.size() && errors == 0 ? 0 : 1;
+  return frames == matched && frames == want.md5.size() && errors == 0 && resumes == 0 ? 0 : 1;
 }
 
 int cmd_demo(const Args& a) {

@@ -3,12 +3,16 @@
 
 #include <libusb.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <memory>
 
+#include <thread>
+
 #include "firmware/device.hpp"
+#include "model/decoder.hpp"
 
 namespace gv::usb {
 
@@ -326,6 +330,90 @@ PlayStats Link::play(const uint8_t* data, size_t len, const std::function<void(c
   if (!st.error.empty()) throw UsbError(st.error);
   if (!st.ended) throw UsbError("the board did not finish the stream (no END reply)");
   return st.stats;
+}
+
+PlayStats play_resuming(const Link::Options& opt, const uint8_t* data, size_t len, uint16_t options, unsigned wait_ms,
+                        int max_resumes, const std::function<void(const Reply&)>& on_reply,
+                        const std::function<void(const std::string&)>& on_event) {
+  // The stream's packets: where each starts, how long it is, sequence header or I-frame.
+  struct Pk {
+    size_t at, len;
+    bool sequence, frame, iframe;
+  };
+  std::vector<Pk> packets;
+  for (PacketReader rd;;) {
+    const PacketEvent e = rd.next(data + rd.offset(), len - rd.offset(), true);
+    if (e.kind == PacketEvent::kEnd) break;
+    if (e.kind != PacketEvent::kPacket) continue;
+    const bool seq = e.packet.type == PacketType::kSequence;
+    const bool i = e.packet.type == PacketType::kFrame && e.packet.payload_len > 0 && e.packet.payload[0] == 0;
+    packets.push_back({e.at, e.packet.total_len, seq, e.packet.type == PacketType::kFrame, i});
+  }
+  PlayStats total;
+  size_t from = 0;          // the file offset the next attempt starts at
+  size_t header_at = SIZE_MAX;  // the sequence header resent before it (SIZE_MAX: none)
+  uint32_t frames = 0;      // frames reported so far (decode indices of later replies follow on)
+  size_t last_frame_at = 0;
+  bool any_frame = false;
+  for (int attempt = 0;; ++attempt) {
+    std::vector<uint8_t> sent;
+    size_t hlen = 0;
+    if (header_at != SIZE_MAX) {
+      const Pk& h = *std::find_if(packets.begin(), packets.end(), [&](const Pk& p) { return p.at == header_at; });
+      sent.assign(data + h.at, data + h.at + h.len);
+      hlen = h.len;
+    }
+    sent.insert(sent.end(), data + from, data + len);
+    const uint32_t base = frames;
+    auto to_file = [&](uint32_t o) -> uint32_t {
+      return o < hlen ? static_cast<uint32_t>(header_at + o) : static_cast<uint32_t>(from + (o - hlen));
+    };
+    try {
+      Link link(opt);
+      link.reset();
+      link.set_options(options);
+      const PlayStats st = link.play(sent.data(), sent.size(), [&](const Reply& r0) {
+        Reply r = r0;
+        if (r.kind == fw::usb::kFrame || r.kind == fw::usb::kError || r.kind == fw::usb::kSequence) r.offset = to_file(r.offset);
+        if (r.kind == fw::usb::kFrame || r.kind == fw::usb::kSamples) r.index += base;
+        if (r.kind == fw::usb::kFrame) {
+          frames = r.index + 1;
+          last_frame_at = r.offset;
+          any_frame = true;
+        }
+        on_reply(r);
+      });
+      total.bytes_out += st.bytes_out;
+      total.bytes_in += st.bytes_in;
+      total.seconds += st.seconds;
+      total.stalls += st.stalls;
+      return total;
+    } catch (const UsbError& e) {
+      if (attempt >= max_resumes) throw;
+      on_event(std::string("the board was lost (") + e.what() + "); waiting " + std::to_string(wait_ms) +
+               " ms for it to come back");
+    }
+    // Wait for a board, then resume at the first I-frame after the last frame reported.
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(wait_ms);
+    while (Link::list(opt).empty()) {
+      if (std::chrono::steady_clock::now() >= deadline)
+        throw UsbError("the board did not come back within " + std::to_string(wait_ms) + " ms");
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    size_t next = len;
+    uint32_t skipped = 0;
+    header_at = SIZE_MAX;
+    for (const Pk& p : packets) {
+      if (p.sequence && (next == len)) header_at = p.at;  // the header in force at the resume point
+      if (any_frame && p.at <= last_frame_at) continue;
+      if (p.iframe && next == len) next = p.at;
+      if (p.frame && !p.iframe && next == len) ++skipped;
+    }
+    on_event("resuming at byte " + std::to_string(next) + " (an I-frame); " + std::to_string(skipped) +
+             " frames before it skipped");
+    from = next;
+    if (from >= len) return total;
+  }
 }
 
 }  // namespace gv::usb

@@ -86,6 +86,17 @@ class Link {
   BoardInfo info_;
 };
 
+// Plays a stream to the first board with the options' ID and rides out losing it: when the
+// board goes away (unplugged) or stops knowing the stream (reset), it waits up to `wait_ms` for
+// a board to come back, then resumes as the model would after a break: the last sequence header
+// again, then the stream from the first I-frame after the last frame the board reported. The
+// frames in between are reported to on_event as skipped. Replies carry offsets into `data` and
+// decode indices counted over the whole play. Throws UsbError when no board comes back in time or
+// a fault recurs more than `max_resumes` times.
+PlayStats play_resuming(const Link::Options& opt, const uint8_t* data, size_t len, uint16_t options, unsigned wait_ms,
+                        int max_resumes, const std::function<void(const Reply&)>& on_reply,
+                        const std::function<void(const std::string&)>& on_event);
+
 // Decodes the replies whole in buf[0..len) into out; returns the bytes used (a partial reply
 // stays). A reply that is malformed for its kind throws UsbError.
 size_t parse_replies(const uint8_t* buf, size_t len, std::vector<Reply>* out);

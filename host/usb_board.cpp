@@ -6,6 +6,7 @@
 #include <linux/usbdevice_fs.h>
 
 #include <atomic>
+#include <chrono>
 #include <cerrno>
 #include <cstddef>
 #include <cstdlib>
@@ -71,6 +72,8 @@ struct UsbBoard::Impl {
   std::atomic<unsigned> delay_ms{0};
   std::atomic<int> stall_ep{0};
   std::atomic<bool> unplugged{false};
+  std::atomic<bool> replugged{false};  // the board thread resets the device and takes calls again
+  std::string desc;                    // the device as umockdev_testbed_add_from_string takes it
 
   Impl(const fw::CoreBus& core, const UsbBoard::Options& o)
       : opt(o), rx(o.stream_buffer + o.max_packet), tx(o.reply_buffer),
@@ -243,6 +246,14 @@ struct UsbBoard::Impl {
   // Between ioctls: the host's OUT data into the device while its endpoint takes packets, the
   // device's main loop, its IN packets into the host's IN URBs. Returns whether anything moved.
   bool pump() {
+    if (replugged.exchange(false)) {  // powered up again: a device that knows nothing yet
+      uint8_t none[1];
+      dev.control(fw::usb::Setup{fw::usb::kVendorOut, fw::usb::kReset, 0, 0, 0}, none, 0);
+      streamed = 0;
+      claimed_by = nullptr;
+      halted_out = halted_in = false;
+      unplugged = false;
+    }
     if (unplugged) {  // what was in flight completes as the kernel completes it on unplug
       for (auto* q : {&out, &in})
         while (!q->empty()) {
@@ -326,12 +337,13 @@ UsbBoard::UsbBoard(const fw::CoreBus& core, const Options& opt) : impl_(std::mak
     std::snprintf(t, sizeof t, "%02x", c);
     hex += t;
   }
-  const std::string desc = std::string("P: /devices/pci0000:00/usb1/1-1\nN: bus/usb/001/002\n") +
+  m.desc = std::string("P: /devices/pci0000:00/usb1/1-1\nN: bus/usb/001/002\n") +
                            "E: SUBSYSTEM=usb\nE: DEVTYPE=usb_device\nE: DEVNAME=" + kDevnode + "\n" +
                            "A: busnum=1\nA: devnum=2\nA: speed=" + (opt.max_packet == 512 ? "480" : "12") +
                            "\nA: bConfigurationValue=1\nA: dev=189:1\nA: idVendor=1209\nA: idProduct=0001\n" +
                            "H: descriptors=" + hex + "\n";
   GError* err = nullptr;
+  const std::string& desc = m.desc;
   if (!umockdev_testbed_add_from_string(m.testbed, desc.c_str(), &err)) {
     const std::string why = err ? err->message : "?";
     if (err) g_error_free(err);
@@ -379,6 +391,18 @@ void UsbBoard::unplug() {
   impl_->unplugged = true;
   umockdev_testbed_uevent(impl_->testbed, "/sys/devices/pci0000:00/usb1/1-1", "remove");
   umockdev_testbed_remove_device(impl_->testbed, "/sys/devices/pci0000:00/usb1/1-1");
+}
+
+void UsbBoard::replug() {
+  GError* err = nullptr;
+  if (!umockdev_testbed_add_from_string(impl_->testbed, impl_->desc.c_str(), &err)) {
+    const std::string why = err ? err->message : "?";
+    if (err) g_error_free(err);
+    throw std::runtime_error("umockdev: cannot plug the board in again: " + why);
+  }
+  impl_->replugged = true;
+  while (impl_->replugged) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  umockdev_testbed_uevent(impl_->testbed, "/sys/devices/pci0000:00/usb1/1-1", "add");
 }
 
 std::string UsbBoard::fault() const {

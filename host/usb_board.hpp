@@ -50,6 +50,9 @@ class UsbBoard {
   // Pulls the board out: URBs in flight complete with ESHUTDOWN, every later call on the node
   // fails with ENODEV, and the device leaves sysfs.
   void unplug();
+  // Plugs it in again: the same bus address, the device as after power-up (no stream, no
+  // claim), the node taking calls again.
+  void replug();
 
   struct Impl;
 

@@ -9,6 +9,8 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <map>
+#include <set>
 #include <thread>
 
 #include "firmware/device.hpp"
@@ -199,6 +201,48 @@ TEST_F(UsbFaults, UnplugInTheMiddleEndsWithAMessage) {
   } catch (const usb::UsbError& e) {
     EXPECT_NE(std::string(e.what()).find("no board 1209:0001 attached"), std::string::npos) << e.what();
   }
+  board.replug();
+  usb::Link back;
+  EXPECT_EQ(play(back, stream).md5, want) << "plugged in again";
+}
+
+// Unplugged after its third frame and plugged in again 300 ms later: play_resuming waits for the
+// board, sends the sequence header again and the stream from the next I-frame; every frame the
+// board reports is the model's frame of that display index, the frames from that I-frame on are
+// all there, and those in between are reported as skipped.
+TEST_F(UsbFaults, UnplugAndReplugResumesAtTheNextIFrame) {
+  std::map<uint32_t, std::string> model_md5;  // display -> md5
+  std::istringstream in(want);
+  for (uint32_t d; in >> d;) in >> model_md5[d];
+  std::vector<std::pair<uint32_t, std::string>> got;
+  std::vector<std::string> events;
+  std::thread replug;
+  const usb::PlayStats st = usb::play_resuming(
+      usb::Link::Options{}, stream.data(), stream.size(), 0, 5000, 2,
+      [&](const usb::Reply& r) {
+        if (r.kind != fw::usb::kFrame) return;
+        got.push_back({r.display, r.md5});
+        if (got.size() == 3) {
+          board.unplug();
+          replug = std::thread([&] {
+            std::this_thread::sleep_for(std::chrono::milliseconds(300));
+            board.replug();
+          });
+        }
+      },
+      [&](const std::string& e) { events.push_back(e); });
+  if (replug.joinable()) replug.join();
+  ASSERT_EQ(events.size(), 2u);
+  EXPECT_NE(events[0].find("unplugged"), std::string::npos) << events[0];
+  EXPECT_NE(events[1].find("resuming at byte"), std::string::npos) << events[1];
+  std::set<uint32_t> seen;
+  for (const auto& [d, m] : got) {
+    EXPECT_EQ(m, model_md5[d]) << "display " << d;
+    EXPECT_TRUE(seen.insert(d).second) << "display " << d << " twice";
+  }
+  EXPECT_LT(got.size(), model_md5.size()) << "nothing was skipped";
+  EXPECT_TRUE(seen.count(6) && seen.count(11)) << "the second GOP (I-frame at display 6) is not all there";
+  EXPECT_GT(st.bytes_out, 0u);
 }
 
 }  // namespace
