@@ -168,8 +168,10 @@ if(GV_BUILD_RTL)
   target_link_libraries(usb_cosim_test PRIVATE gv_core_sim gv_usb GTest::gtest_main)
   target_compile_definitions(usb_cosim_test PRIVATE GV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   set_target_properties(usb_cosim_test PROPERTIES CROSSCOMPILING_EMULATOR ${GV_UMOCKDEV_WRAPPER})
-  gtest_discover_tests(usb_cosim_test PROPERTIES LABELS "cosim;usb" DISCOVERY_TIMEOUT 60
-                       ENVIRONMENT "ASAN_OPTIONS=verify_asan_link_order=0:detect_leaks=0")
+  # umockdev's preload comes before the sanitizer runtime in the library list: ASan is told so.
+  gtest_discover_tests(usb_cosim_test
+                       PROPERTIES LABELS usb ENVIRONMENT "ASAN_OPTIONS=verify_asan_link_order=0:detect_leaks=0:abort_on_error=1"
+                       DISCOVERY_TIMEOUT 60)
   add_test(NAME usb_cli_test COMMAND ${CMAKE_COMMAND} -DGV=$<TARGET_FILE:gv> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/usb_cli
            -DDATA=${PROJECT_SOURCE_DIR}/../shared/data -P ${CMAKE_CURRENT_SOURCE_DIR}/usb_cli_test.cmake)
   set_tests_properties(usb_cli_test PROPERTIES LABELS "cli;usb" TIMEOUT 900
