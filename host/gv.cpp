@@ -245,124 +245,6 @@ int cmd_rtl(const Args& a) {
   return rtl_check(path, read_file(path), static_cast<int>(a.num("lod", 0, 0, kMaxLevels)), a);
 }
 
-// VID:PID as hex digits, e.g. 1209:0001.
-void parse_id(const std::string& t, usb::Link::Options* o) {
-  unsigned vid = 0, pid = 0;
-  char tail = 0;
-  if (std::sscanf(t.c_str(), "%x:%x%c", &vid, &pid, &tail) != 2 || vid > 0xFFFF || pid > 0xFFFF)
-    throw std::runtime_error("--id wants VID:PID in hex, e.g. 1209:0001, got '" + t + "'");
-  o->vid = static_cast<uint16_t>(vid);
-  o->pid = static_cast<uint16_t>(pid);
-}
-
-int cmd_device(const Args& a) {
-  if (a.has("help") || a.pos.size() != 1 || a.pos[0] != "list") {
-    std::puts(
-        "usage: gv device list [--id VID:PID]\n"
-        "Lists the gv boards attached over USB (docs/usb.md; default ID 1209:0001): bus and\n"
-        "address, protocol and firmware versions, the decoder core's ID and capabilities, and the\n"
-        "device's buffers. A board that cannot be opened needs the udev rule of docs/usb.md.");
-    return a.has("help") ? 0 : 2;
-  }
-  usb::Link::Options o;
-  if (a.has("id")) parse_id(a.str("id", ""), &o);
-  const std::vector<usb::BoardInfo> boards = usb::Link::list(o);
-  if (boards.empty()) std::printf("no gv board %04x:%04x attached\n", o.vid, o.pid);
-  for (const usb::BoardInfo& b : boards)
-    std::printf("bus %03d device %03d  %04x:%04x  protocol %u firmware %u  core ID %08x CAPS %08x  stream buffer %u B, "
-                "replies %u B, core memory %u B\n",
-                b.bus, b.address, o.vid, o.pid, b.protocol, b.firmware, b.core_id, b.core_caps, b.stream_buffer,
-                b.reply_buffer, b.core_memory);
-  return 0;
-}
-
-int cmd_play(const Args& a) {
-  if (a.has("help") || a.pos.size() != 1 || a.has("emulated") == a.has("device")) {
-    std::puts(
-        "usage: gv play FILE.gv (--device [--id VID:PID] | --emulated) [--lod K] [--timeout MS] [--wait MS]\n"
-        "Streams FILE.gv to a gv board over USB (docs/usb.md) and prints, per frame, whether the\n"
-        "board's MD5 equals the reference model's decode of the same file, the core's cycles, and at\n"
-        "the end frames/s and the link's throughput. --device: the first board attached with the ID\n"
-        "(default 1209:0001). --emulated: the emulated board, the real firmware on the RTL decoder\n"
-        "core under Verilator behind a USB device that libusb reaches through umockdev (gv re-runs\n"
-        "itself under umockdev's preload library for this). --lod K decodes at level of detail K.\n"
-        "A corrupt packet is reported by the board and playback resumes at the next I-frame. A board\n"
-        "that goes away (unplugged, reset) is waited for up to --wait MS (default 10000); playback\n"
-        "then resumes at the next I-frame, the frames before it reported as skipped. A transfer not\n"
-        "completed within --timeout MS (default 10000) ends playback with a message.\n"
-        "Exit status 1 when a frame differs from the model or the board reports an error.");
-    return a.has("help") ? 0 : 2;
-  }
-  const std::string path = a.pos[0];
-  const int lod = static_cast<int>(a.num("lod", 0, 0, 15));
-  usb::Link::Options o;
-  if (a.has("id")) parse_id(a.str("id", ""), &o);
-  o.timeout_ms = static_cast<unsigned>(a.num("timeout", 10000, 100, 600000));
-  const std::vector<uint8_t> data = read_file(path);
-  const StreamFrames want = decode_frames(path, data, lod);  // the model's frames, decode order
-#ifdef GV_HAVE_RTL
-  std::unique_ptr<sim::CoreSim> core;
-  std::unique_ptr<UsbBoard> board;
-  if (a.has("emulated")) {
-    if (!UsbBoard::in_mock_environment()) {  // again, under the preload library
-      const char* old = std::getenv("LD_PRELOAD");
-      const std::string pre = std::string("libumockdev-preload.so.0") + (old && *old ? std::string(":") + old : "");
-      setenv("LD_PRELOAD", pre.c_str(), 1);
-      execv("/proc/self/exe", g_argv);
-      throw std::runtime_error(std::string("cannot re-run under umockdev's preload library: ") + std::strerror(errno));
-    }
-    core = std::make_unique<sim::CoreSim>(size_t{16} << 20);
-    board = std::make_unique<UsbBoard>(core->bus());
-  }
-#else
-  if (a.has("emulated")) throw std::runtime_error("--emulated: not built with the RTL core (-DGV_BUILD_RTL=ON)");
-#endif
-  {
-    usb::Link probe(o);  // which board, before the stream starts
-    std::printf("play     %s to board %04x:%04x on bus %03d device %03d%s (protocol %u, core %08x)\n", path.c_str(), o.vid,
-                o.pid, probe.info().bus, probe.info().address, a.has("emulated") ? " (emulated: firmware on the RTL core)" : "",
-                probe.info().protocol, probe.info().core_id);
-  }
-  std::map<uint32_t, std::string> model_md5;  // display index -> the model's MD5
-  for (const auto& [display, md5] : want.md5) model_md5[display] = md5;
-  uint32_t frames = 0, matched = 0, errors = 0, resumes = 0;
-  uint64_t cycles = 0;
-  Progress bar("play", want.md5.size());
-  const unsigned wait_ms = static_cast<unsigned>(a.num("wait", 10000, 0, 3600000));
-  const usb::PlayStats st = usb::play_resuming(
-      o, data.data(), data.size(), static_cast<uint16_t>(lod << fw::usb::kLodShift), wait_ms, 3,
-      [&](const usb::Reply& r) {
-        if (r.kind == fw::usb::kFrame) {
-          const auto it = model_md5.find(r.display);
-          const bool ok = it != model_md5.end() && it->second == r.md5;
-          matched += ok;
-          cycles += r.cycles[0];
-          if (!ok)
-            std::fprintf(stderr, "%s: frame %u (display %u): the board's MD5 %s differs from the model's %s\n", path.c_str(),
-                         r.index, r.display, r.md5.c_str(), it != model_md5.end() ? it->second.c_str() : "(no such frame)");
-          bar.tick(++frames);
-        } else if (r.kind == fw::usb::kError) {
-          ++errors;
-          std::fprintf(stderr, "%s: byte %u: the board reports: %s%s\n", path.c_str(), r.offset,
-                       r.skipped ? "frame skipped until the next I-frame: " : "", status_text(static_cast<Status>(r.status)));
-        }
-      },
-      [&](const std::string& e) {
-        resumes += e.rfind("resuming", 0) == 0;
-        std::fprintf(stderr, "%s: %s\n", path.c_str(), e.c_str());
-      });
-  bar.finish();
-  std::printf("play     %u frames, %u equal to the model's%s\n", frames, matched,
-              frames == matched && frames == want.md5.size() ? ": every frame matched bit for bit" : "");
-  std::printf("play     %.2f s: %.1f frames/s, link %.1f kB/s out, %.1f kB/s in; the core: %.0f cycles/frame\n", st.seconds,
-              frames / st.seconds, st.bytes_out / st.seconds / 1e3, st.bytes_in / st.seconds / 1e3,
-              frames ? static_cast<double>(cycles) / frames : 0.0);
-#ifdef GV_HAVE_RTL
-  if (board && !board->fault().empty()) std::fprintf(stderr, "%s: the emulated board: %s\n", path.c_str(), board->fault().c_str());
-#endif
-  return frames == matched && frames == want.md5.size() && errors == 0 && resumes == 0 ? 0 : 1;
-}
-
 int cmd_demo(const Args& a) {
   if (a.has("help")) {
     std::puts(
@@ -695,6 +577,172 @@ std::string list_missing(const std::vector<uint32_t>& m) {
   for (size_t i = 0; i < m.size() && i < 20; ++i) s += (i ? ", " : "") + std::to_string(m[i]);
   if (m.size() > 20) s += ", ... (" + std::to_string(m.size()) + " in all)";
   return s;
+}
+
+// VID:PID as hex digits, e.g. 1209:0001.
+void parse_id(const std::string& t, usb::Link::Options* o) {
+  unsigned vid = 0, pid = 0;
+  char tail = 0;
+  if (std::sscanf(t.c_str(), "%x:%x%c", &vid, &pid, &tail) != 2 || vid > 0xFFFF || pid > 0xFFFF)
+    throw std::runtime_error("--id wants VID:PID in hex, e.g. 1209:0001, got '" + t + "'");
+  o->vid = static_cast<uint16_t>(vid);
+  o->pid = static_cast<uint16_t>(pid);
+}
+
+int cmd_device(const Args& a) {
+  if (a.has("help") || a.pos.size() != 1 || a.pos[0] != "list") {
+    std::puts(
+        "usage: gv device list [--id VID:PID]\n"
+        "Lists the gv boards attached over USB (docs/usb.md; default ID 1209:0001): bus and\n"
+        "address, protocol and firmware versions, the decoder core's ID and capabilities, and the\n"
+        "device's buffers. A board that cannot be opened needs the udev rule of docs/usb.md.");
+    return a.has("help") ? 0 : 2;
+  }
+  usb::Link::Options o;
+  if (a.has("id")) parse_id(a.str("id", ""), &o);
+  const std::vector<usb::BoardInfo> boards = usb::Link::list(o);
+  if (boards.empty()) std::printf("no gv board %04x:%04x attached\n", o.vid, o.pid);
+  for (const usb::BoardInfo& b : boards)
+    std::printf("bus %03d device %03d  %04x:%04x  protocol %u firmware %u  core ID %08x CAPS %08x  stream buffer %u B, "
+                "replies %u B, core memory %u B\n",
+                b.bus, b.address, o.vid, o.pid, b.protocol, b.firmware, b.core_id, b.core_caps, b.stream_buffer,
+                b.reply_buffer, b.core_memory);
+  return 0;
+}
+
+int cmd_play(const Args& a) {
+  if (a.has("help") || a.pos.size() != 1 || a.has("emulated") == a.has("device")) {
+    std::puts(
+        "usage: gv play FILE.gv (--device [--id VID:PID] | --emulated) [--lod K] [--readback OUT [-y]]\n"
+        "               [--timeout MS] [--wait MS]\n"
+        "Streams FILE.gv to a gv board over USB (docs/usb.md) and prints, per frame, whether the\n"
+        "board's MD5 equals the reference model's decode of the same file, the core's cycles, and at\n"
+        "the end frames/s and the link's throughput. --device: the first board attached with the ID\n"
+        "(default 1209:0001). --emulated: the emulated board, the real firmware on the RTL decoder\n"
+        "core under Verilator behind a USB device that libusb reaches through umockdev (gv re-runs\n"
+        "itself under umockdev's preload library for this). --lod K decodes at level of detail K.\n"
+        "--readback OUT has the board send every decoded frame back (SAMPLES) and writes them as gv\n"
+        "decode -o OUT does (frame_%%04d.obj/.ply, .raw, .gltf/.glb), only if every frame arrived.\n"
+        "A corrupt packet is reported by the board and playback resumes at the next I-frame. A board\n"
+        "that goes away (unplugged, reset) is waited for up to --wait MS (default 10000); playback\n"
+        "then resumes at the next I-frame, the frames before it reported as skipped. A transfer not\n"
+        "completed within --timeout MS (default 10000) ends playback with a message.\n"
+        "Exit status 1 when a frame differs from the model or the board reports an error.");
+    return a.has("help") ? 0 : 2;
+  }
+  const std::string path = a.pos[0];
+  const int lod = static_cast<int>(a.num("lod", 0, 0, 15));
+  usb::Link::Options o;
+  if (a.has("id")) parse_id(a.str("id", ""), &o);
+  o.timeout_ms = static_cast<unsigned>(a.num("timeout", 10000, 100, 600000));
+  const std::vector<uint8_t> data = read_file(path);
+  const StreamFrames want = decode_frames(path, data, lod);  // the model's frames, decode order
+#ifdef GV_HAVE_RTL
+  std::unique_ptr<sim::CoreSim> core;
+  std::unique_ptr<UsbBoard> board;
+  if (a.has("emulated")) {
+    if (!UsbBoard::in_mock_environment()) {  // again, under the preload library
+      const char* old = std::getenv("LD_PRELOAD");
+      const std::string pre = std::string("libumockdev-preload.so.0") + (old && *old ? std::string(":") + old : "");
+      setenv("LD_PRELOAD", pre.c_str(), 1);
+      execv("/proc/self/exe", g_argv);
+      throw std::runtime_error(std::string("cannot re-run under umockdev's preload library: ") + std::strerror(errno));
+    }
+    core = std::make_unique<sim::CoreSim>(size_t{16} << 20);
+    board = std::make_unique<UsbBoard>(core->bus());
+  }
+#else
+  if (a.has("emulated")) throw std::runtime_error("--emulated: not built with the RTL core (-DGV_BUILD_RTL=ON)");
+#endif
+  {
+    usb::Link probe(o);  // which board, before the stream starts
+    std::printf("play     %s to board %04x:%04x on bus %03d device %03d%s (protocol %u, core %08x)\n", path.c_str(), o.vid,
+                o.pid, probe.info().bus, probe.info().address, a.has("emulated") ? " (emulated: firmware on the RTL core)" : "",
+                probe.info().protocol, probe.info().core_id);
+  }
+  std::map<uint32_t, std::string> model_md5;  // display index -> the model's MD5
+  for (const auto& [display, md5] : want.md5) model_md5[display] = md5;
+  // --readback: the frames as the board sends them back, written as gv decode -o writes them.
+  std::unique_ptr<DecodeOutput> readback;
+  SequenceInfo seq;
+  DecodedFrame back{};
+  std::vector<Sample> back_samples;
+  size_t back_area = 0;
+  uint32_t back_frames = 0;
+  if (a.has("readback")) {
+    Args ra;
+    ra.opt["output"] = a.str("readback", "");
+    if (a.overwrite()) ra.opt["overwrite"] = "";
+    readback = std::make_unique<DecodeOutput>(ra, path);
+    if (peek_sequence_header(data.data(), data.size(), &seq.header) != Status::kOk)
+      throw std::runtime_error(path + ": --readback: no sequence header");
+    seq.header.stitch_groups = seq.header.stitch_runs = nullptr;
+  }
+  uint32_t frames = 0, matched = 0, errors = 0, resumes = 0;
+  uint64_t cycles = 0;
+  Progress bar("play", want.md5.size());
+  const unsigned wait_ms = static_cast<unsigned>(a.num("wait", 10000, 0, 3600000));
+  const usb::PlayStats st = usb::play_resuming(
+      o, data.data(), data.size(),
+      static_cast<uint16_t>((lod << fw::usb::kLodShift) | (readback ? fw::usb::kReadback : 0)), wait_ms, 3,
+      [&](const usb::Reply& r) {
+        if (readback && r.kind == fw::usb::kSequence && seq.m == 0) {
+          seq.m = r.m;
+          readback->sequence(seq);
+        }
+        if (readback && r.kind == fw::usb::kFrame) {
+          back = DecodedFrame{};
+          back.display = r.display;
+          back.type = static_cast<FrameType>(r.type);
+          back.n = r.m;
+          back_area = static_cast<size_t>(r.m) * static_cast<size_t>(r.m);
+          back_samples.clear();
+        }
+        if (readback && r.kind == fw::usb::kSamples && r.first == back_samples.size()) {
+          back_samples.insert(back_samples.end(), r.samples.begin(), r.samples.end());
+          if (back_area > 0 && back_samples.size() == kChannels * back_area) {
+            for (int c = 0; c < kChannels; ++c) back.plane[c] = back_samples.data() + c * back_area;
+            readback->frame(seq, back);
+            ++back_frames;
+          }
+        }
+        if (r.kind == fw::usb::kFrame) {
+          const auto it = model_md5.find(r.display);
+          const bool ok = it != model_md5.end() && it->second == r.md5;
+          matched += ok;
+          cycles += r.cycles[0];
+          if (!ok)
+            std::fprintf(stderr, "%s: frame %u (display %u): the board's MD5 %s differs from the model's %s\n", path.c_str(),
+                         r.index, r.display, r.md5.c_str(), it != model_md5.end() ? it->second.c_str() : "(no such frame)");
+          bar.tick(++frames);
+        } else if (r.kind == fw::usb::kError) {
+          ++errors;
+          std::fprintf(stderr, "%s: byte %u: the board reports: %s%s\n", path.c_str(), r.offset,
+                       r.skipped ? "frame skipped until the next I-frame: " : "", status_text(static_cast<Status>(r.status)));
+        }
+      },
+      [&](const std::string& e) {
+        resumes += e.rfind("resuming", 0) == 0;
+        std::fprintf(stderr, "%s: %s\n", path.c_str(), e.c_str());
+      });
+  bar.finish();
+  std::printf("play     %u frames, %u equal to the model's%s\n", frames, matched,
+              frames == matched && frames == want.md5.size() ? ": every frame matched bit for bit" : "");
+  std::printf("play     %.2f s: %.1f frames/s, link %.1f kB/s out, %.1f kB/s in; the core: %.0f cycles/frame\n", st.seconds,
+              frames / st.seconds, st.bytes_out / st.seconds / 1e3, st.bytes_in / st.seconds / 1e3,
+              frames ? static_cast<double>(cycles) / frames : 0.0);
+#ifdef GV_HAVE_RTL
+  if (board && !board->fault().empty()) std::fprintf(stderr, "%s: the emulated board: %s\n", path.c_str(), board->fault().c_str());
+#endif
+  const bool clean = frames == matched && frames == want.md5.size() && errors == 0 && resumes == 0;
+  if (readback) {
+    const bool all = clean && back_frames == frames;
+    readback->finish(all, a.overwrite());
+    if (all) std::printf("play     %u frames read back from the board to %s\n", back_frames, a.str("readback", "").c_str());
+    else std::fprintf(stderr, "%s: nothing written to %s (not every frame came back equal to the model's)\n", path.c_str(),
+                      a.str("readback", "").c_str());
+  }
+  return clean ? 0 : 1;
 }
 
 int cmd_decode(const Args& a) {

@@ -363,7 +363,17 @@ UsbBoard::UsbBoard(const fw::CoreBus& core, const Options& opt) : impl_(std::mak
   m.thread = std::thread([&m] { m.run(); });
 }
 
+void UsbBoard::reset_itself(unsigned ms) {
+  if (resetter_.joinable()) resetter_.join();
+  unplug();
+  resetter_ = std::thread([this, ms] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(ms));
+    replug();
+  });
+}
+
 UsbBoard::~UsbBoard() {
+  if (resetter_.joinable()) resetter_.join();
   Impl& m = *impl_;
   m.stop = true;
   if (m.thread.joinable()) m.thread.join();

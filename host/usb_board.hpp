@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <thread>
 
 #include "firmware/core_driver.hpp"
 
@@ -53,11 +54,15 @@ class UsbBoard {
   // Plugs it in again: the same bus address, the device as after power-up (no stream, no
   // claim), the node taking calls again.
   void replug();
+  // The board resets by itself (a watchdog, a brown-out): it drops off the bus and comes back
+  // `ms` later as after power-up. Returns at once.
+  void reset_itself(unsigned ms);
 
   struct Impl;
 
  private:
   std::unique_ptr<Impl> impl_;
+  std::thread resetter_;
 };
 
 }  // namespace gv

@@ -25,6 +25,24 @@ expect_in("${LAST_OUT}" "8 frames, 8 equal to the model's: every frame matched b
 run(0 ${GV} play ${WORK}/b.gv --emulated --lod 1)
 expect_in("${LAST_OUT}" "every frame matched bit for bit")
 
+# --readback writes what gv decode -o writes, byte for byte; an existing file stays unless -y.
+run(0 ${GV} play ${WORK}/b.gv --emulated --readback ${WORK}/back.raw)
+expect_in("${LAST_OUT}" "8 frames read back")
+run(0 ${GV} decode ${WORK}/b.gv -o ${WORK}/model.raw)
+execute_process(COMMAND ${CMAKE_COMMAND} -E compare_files ${WORK}/back.raw ${WORK}/model.raw RESULT_VARIABLE same)
+if(NOT same EQUAL 0)
+  message(FATAL_ERROR "gv play --readback wrote other samples than gv decode -o")
+endif()
+run(1 ${GV} play ${WORK}/b.gv --emulated --readback ${WORK}/back.raw)
+expect_in("${LAST_ERR}" "exists")
+
+# Every conformance vector through gv play --emulated.
+file(GLOB vectors ${CMAKE_CURRENT_LIST_DIR}/vectors/*.gv)
+foreach(v ${vectors})
+  run(0 ${GV} play ${v} --emulated)
+  expect_in("${LAST_OUT}" "every frame matched bit for bit")
+endforeach()
+
 # A byte flipped in a P-frame's payload: the board reports it, the model agrees on every
 # frame it decodes, the exit status says something was wrong.
 file(READ ${WORK}/b.gv hex HEX)

@@ -245,5 +245,27 @@ TEST_F(UsbFaults, UnplugAndReplugResumesAtTheNextIFrame) {
   EXPECT_GT(st.bytes_out, 0u);
 }
 
+// The board resets by itself after its fifth frame and is back 100 ms later: the same
+// recovery, no frame mislabelled, the next GOP whole.
+TEST_F(UsbFaults, ADeviceResetIsRecoveredFromAtTheNextIFrame) {
+  std::map<uint32_t, std::string> model_md5;
+  std::istringstream in(want);
+  for (uint32_t d; in >> d;) in >> model_md5[d];
+  std::set<uint32_t> seen;
+  int frames = 0;
+  std::vector<std::string> events;
+  usb::play_resuming(
+      usb::Link::Options{}, stream.data(), stream.size(), 0, 5000, 2,
+      [&](const usb::Reply& r) {
+        if (r.kind != fw::usb::kFrame) return;
+        EXPECT_EQ(r.md5, model_md5[r.display]) << "display " << r.display;
+        EXPECT_TRUE(seen.insert(r.display).second) << "display " << r.display << " twice";
+        if (++frames == 5) board.reset_itself(100);
+      },
+      [&](const std::string& e) { events.push_back(e); });
+  EXPECT_EQ(events.size(), 2u);
+  EXPECT_TRUE(seen.count(6) && seen.count(11)) << "the second GOP is not all there";
+}
+
 }  // namespace
 }  // namespace gv
