@@ -71,6 +71,7 @@ void Md5::block(const uint8_t* p) {
 }
 
 void Md5::update(const void* data, size_t len) {
+  if (len == 0) return;  // data may be null then (memcpy may not be given null)
   const uint8_t* p = static_cast<const uint8_t*>(data);
   size_t have = static_cast<size_t>(len_ % 64);
   len_ += len;
@@ -83,7 +84,7 @@ void Md5::update(const void* data, size_t len) {
     block(buf_);
   }
   for (; len >= 64; p += 64, len -= 64) block(p);
-  memcpy(buf_, p, len);
+  if (len > 0) memcpy(buf_, p, len);
 }
 
 void Md5::finish(uint8_t out[16]) {
