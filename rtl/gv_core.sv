@@ -188,6 +188,9 @@ module gv_core #(
   assign is_load  = step_q == S_LOAD0 || step_q == S_LOAD1 || step_q == S_LOADB;
   assign is_map   = step_q == S_AFF0 || step_q == S_AFF1 || step_q == S_BLEND;  // sample-major passes
   assign is_blend = step_q == S_BLEND;
+  logic map_global, skip_w;
+  assign map_global = is_blend ? !blend_local : (step_q == S_AFF0 ? !aff0_local : !aff1_local);
+  assign skip_w     = Serial && map_global;  // a global pass ignores the weights: Serial reads none
 
   // Words in a coefficient table: 12 per affine patch, 9 per blend patch (docs/registers.md).
   logic [IdxBits-1:0] table_words;
@@ -271,7 +274,11 @@ module gv_core #(
 
   // Sample records of the sample-major passes: up to six samples (affine: x0..x2 of the
   // source; blend: three of each source) and the packed weights, held for three channel beats.
-  logic [63:0]            xw_q [6];    // the current four-sample words of each source plane
+  // Serial = 0 reads each source word once per four samples and keeps it in xw_q; Serial = 1
+  // (several clocks per channel-sample) reads the words again for every sample and keeps only
+  // the sample's lane, in nx_x_q, while the record before it is still in the engine.
+  logic [63:0]            xw_q [6];    // Serial = 0: the current four-sample words of each source plane
+  logic [SampleWidth-1:0] nx_x_q [6];  // Serial = 1: the next record's samples
   logic                   rec_valid_q;
   logic [SampleWidth-1:0] rec_x_q [6];
   logic [63:0]            rec_w_q;
@@ -325,7 +332,7 @@ module gv_core #(
       .terms_i     (is_blend ? 2'd2 : 2'd3),
       .bias_shift_i(is_blend ? gshift : 5'd0),
       .bias_round_i(is_blend ? AccWidth'(1) <<< (bfrac - 5'd1) : '0),
-      .global_i    (is_blend ? !blend_local : (step_q == S_AFF0 ? !aff0_local : !aff1_local)),
+      .global_i    (map_global),
       .coef_we_i   (coef_we_aff || coef_we_blend),
       .coef_patch_i(ld_patch_q),
       .coef_chan_i (ld_chan_q),
@@ -443,7 +450,7 @@ module gv_core #(
   logic [IdxBits-1:0] gb_w_q;
   logic               gb_done_q;
   logic [2:0]         nsrc;                  // source words per four samples
-  assign nsrc = is_blend ? 3'd6 : 3'd3;
+  assign nsrc       = is_blend ? 3'd6 : 3'd3;
 
   always_comb begin
     addr_t      src;
@@ -466,7 +473,7 @@ module gv_core #(
           a_req_tag  = 8'd7;
         end else begin
           a_req_addr = src + plane_off(c, plane) + AddrBits'({ga_i_q[IdxBits-1:2], 3'b000});
-          a_req_tag  = {5'd0, ga_j_q};
+          a_req_tag  = {3'd0, ga_i_q[1:0], ga_j_q};  // the sample's lane, the source word
         end
       end else if (step_q == S_IDWT) begin
         a_req_valid = 1'b1;
@@ -600,8 +607,9 @@ module gv_core #(
   assign w_fire = w_valid && w_ready;
 
   // Stream A pops, per step.
-  logic rec_free;
+  logic rec_free, rec_last;
   assign rec_free = !rec_valid_q || (map_fire && beat_q == 2'd2);
+  assign rec_last = a_tag[2:0] == 3'd7 || (skip_w && a_tag[2:0] == nsrc - 1'b1);  // completes a record
   always_comb begin
     a_pop         = 1'b0;
     coef_we_aff   = 1'b0;
@@ -612,7 +620,7 @@ module gv_core #(
         coef_we_aff   = step_q != S_LOADB;
         coef_we_blend = step_q == S_LOADB;
       end else if (is_map) begin
-        a_pop = a_tag[2:0] != 3'd7 || rec_free;
+        a_pop = !rec_last || rec_free;
       end else if (step_q == S_IDWT) begin
         a_pop = cw_last && (bypass ? w_fire : eng_in_valid && eng_in_ready);
       end else if (step_q == S_STITCH) begin
@@ -741,9 +749,9 @@ module gv_core #(
           ga_i_q <= ga_i_q + 1'b1;
           if (ga_i_q == table_words - 1'b1) ga_done_q <= 1'b1;
         end else if (is_map) begin
-          if (ga_j_q == 3'd7) begin
+          if (ga_j_q == 3'd7 || (skip_w && ga_j_q + 1'b1 == nsrc)) begin  // the sample's last word
             ga_i_q <= ga_i_q + 1'b1;
-            ga_j_q <= ga_i_q[1:0] == 2'd3 ? 3'd0 : 3'd7;
+            ga_j_q <= Serial || ga_i_q[1:0] == 2'd3 ? 3'd0 : 3'd7;
             if (ga_i_q == last_sample) ga_done_q <= 1'b1;
           end else begin
             ga_j_q <= ga_j_q + 1'b1 == nsrc ? 3'd7 : ga_j_q + 1'b1;
@@ -784,10 +792,15 @@ module gv_core #(
         end
       end
       if (is_map) begin
-        if (a_pop && a_tag[2:0] != 3'd7) xw_q[a_tag[2:0]] <= a_data;
-        if (a_pop && a_tag[2:0] == 3'd7) begin
+        if (a_pop && a_tag[2:0] != 3'd7) begin
+          if (Serial) nx_x_q[a_tag[2:0]] <= lane16(a_data, a_tag[4:3]);
+          else xw_q[a_tag[2:0]] <= a_data;
+        end
+        if (a_pop && rec_last) begin
           rec_valid_q <= 1'b1;
-          for (int k = 0; k < 6; k++) rec_x_q[k] <= lane16(xw_q[k], ca_i_q[1:0]);
+          for (int k = 0; k < 6; k++)  // Serial: the word completing a global record is its last sample
+            rec_x_q[k] <= !Serial ? lane16(xw_q[k], ca_i_q[1:0])
+                        : (a_tag[2:0] == 3'(k) ? lane16(a_data, a_tag[4:3]) : nx_x_q[k]);
           rec_w_q <= a_data;
           ca_i_q  <= ca_i_q + 1'b1;
         end else if (map_fire && beat_q == 2'd2) begin
