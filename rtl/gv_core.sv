@@ -93,14 +93,16 @@ module gv_core #(
   logic               aff0_en, aff0_local, aff1_en, aff1_local, blend_en, blend_local, recon_pred;
   logic [4:0]         afrac, bfrac, gshift;
   logic [8:0]         count0, count1, bcount;
-  typedef logic [AddrBits-1:0] addr_t;  // a byte address in the memory (address registers hold AddrBits bits)
-  // The bits above AddrBits are stored as 0 (gv_core_regs): not used here.
+  // Inside the core, addresses are of 64-bit words: START checked that every address register
+  // is 8-byte aligned (ERROR.ALIGN), and the bits above AddrBits are stored as 0 (gv_core_regs).
+  localparam int unsigned WordBits = AddrBits - 3;
+  typedef logic [WordBits-1:0] waddr_t;
   /* verilator lint_off UNUSEDSIGNAL */
-  function automatic addr_t addr(input logic [31:0] a);
-    addr = a[AddrBits-1:0];
+  function automatic waddr_t wa(input logic [31:0] a);
+    wa = a[AddrBits-1:3];
   endfunction
   /* verilator lint_on UNUSEDSIGNAL */
-  addr_t              plane, cplane;
+  waddr_t             plane, cplane;  // plane strides, in words
   logic [IdxBits-1:0] stitch_count;
   assign m            = cfg.grid.m[LenBits-1:0];  // START checked m <= MaxGrid
   assign levels       = cfg.grid.levels;
@@ -119,8 +121,8 @@ module gv_core #(
   assign count0       = cfg.counts.aff0;
   assign count1       = cfg.counts.aff1;
   assign bcount       = cfg.bcount.count;
-  assign plane        = addr(cfg.plane);
-  assign cplane       = addr(cfg.cplane);
+  assign plane        = wa(cfg.plane);
+  assign cplane       = wa(cfg.cplane);
   assign stitch_count = cfg.stitch_count[IdxBits-1:0];
 
   assign busy = step_q != S_IDLE;
@@ -171,18 +173,15 @@ module gv_core #(
     end
   endfunction
 
-  // Buffer addresses of this step.
-  function automatic addr_t plane_off(input logic [1:0] c, input addr_t stride);
-    plane_off = c == 2'd0 ? '0 : (c == 2'd1 ? stride : stride << 1);
-  endfunction
-  addr_t coef_base, pred_base, rec_base, tab_base, dst_base;
-  assign coef_base = addr(cfg.coef) + plane_off(chan_q, cplane);
-  assign pred_base = addr(cfg.pred) + plane_off(chan_q, plane);
-  assign rec_base  = addr(cfg.rec) + plane_off(chan_q, plane);
-  assign tab_base  = addr(step_q == S_LOAD0 ? cfg.aff0_tab
-                        : (step_q == S_LOAD1 ? cfg.aff1_tab : cfg.blend_tab));
-  assign dst_base  = addr(step_q == S_AFF0 ? cfg.aff0_dst
-                        : (step_q == S_AFF1 ? cfg.aff1_dst : cfg.blend_dst));
+  // Buffers of this step, in words. Each stream has a base register, loaded when a step or pass
+  // starts (init_q) and moved from plane to plane in the sample-major passes, and adds a word
+  // offset from its counters: one adder for the base and one for the address per stream, not one
+  // per buffer (docs/registers.md gives the buffers and their formats).
+  waddr_t poff_q, coff_q;  // channel chan_q's plane: chan_q * PLANE and chan_q * CPLANE
+  waddr_t tab_w, src0_w, dst_w;
+  assign tab_w  = wa(step_q == S_LOAD0 ? cfg.aff0_tab : (step_q == S_LOAD1 ? cfg.aff1_tab : cfg.blend_tab));
+  assign src0_w = wa(step_q == S_AFF0 ? cfg.aff0_src : (step_q == S_AFF1 ? cfg.aff1_src : cfg.blend_src0));
+  assign dst_w  = wa(step_q == S_AFF0 ? cfg.aff0_dst : (step_q == S_AFF1 ? cfg.aff1_dst : cfg.blend_dst));
 
   logic is_load, is_map, is_blend;
   assign is_load  = step_q == S_LOAD0 || step_q == S_LOAD1 || step_q == S_LOADB;
@@ -206,7 +205,7 @@ module gv_core #(
   // ------------------------------------------------------------------------------------------
   // Read port: stream A (the step's main input) and stream B (prediction / member list).
   logic              a_req_valid, b_req_valid;
-  addr_t             a_req_addr, b_req_addr;
+  waddr_t            a_req_addr, b_req_addr;
   logic [7:0]        a_req_tag;
   logic [CntBits-1:0] a_inflight_q, b_inflight_q;
   logic [$clog2(RspDepth):0] a_count, b_count;
@@ -219,7 +218,7 @@ module gv_core #(
   assign b_go = b_req_valid && b_credit && !a_hold_q;
   assign a_go = a_req_valid && a_credit && !b_go;
   assign rd_req_valid_o = a_go || b_go;
-  assign rd_req_addr_o  = b_go ? b_req_addr : a_req_addr;
+  assign rd_req_addr_o  = {b_go ? b_req_addr : a_req_addr, 3'b000};
   assign rd_fire = rd_req_valid_o && rd_req_ready_i;
   assign a_fire  = rd_fire && !b_go;
   assign b_fire  = rd_fire && b_go;
@@ -452,57 +451,93 @@ module gv_core #(
   logic [2:0]         nsrc;                  // source words per four samples
   assign nsrc       = is_blend ? 3'd6 : 3'd3;
 
+  // Stream A's base: at init the step's buffer (for idwt and stitch, the channel's plane); in a
+  // sample-major pass, after each request, the plane of the next word (source planes j = 0..5,
+  // 7 the weights).
+  logic [2:0] ga_j_next;
+  logic       map_last_word;  // the sample's last word: its weights, or its last source if none
+  waddr_t     a_base_q, a_bx, a_by;
   always_comb begin
-    addr_t      src;
-    logic [1:0] c;
+    map_last_word = ga_j_q == 3'd7 || (skip_w && ga_j_q + 1'b1 == nsrc);
+    if (map_last_word) ga_j_next = Serial || ga_i_q[1:0] == 2'd3 ? 3'd0 : 3'd7;
+    else ga_j_next = ga_j_q + 1'b1 == nsrc ? 3'd7 : ga_j_q + 1'b1;
+    a_bx = a_base_q;
+    a_by = '0;
+    if (init_q) begin
+      if (is_load) a_bx = tab_w;
+      else if (is_map) a_bx = src0_w;
+      else if (step_q == S_IDWT) begin
+        a_bx = wa(cfg.coef);
+        a_by = coff_q;
+      end else begin
+        a_bx = wa(cfg.rec);
+        a_by = poff_q;
+      end
+    end else begin  // a sample-major pass's request
+      unique case (ga_j_next)
+        3'd0:    a_bx = src0_w;
+        3'd3:    a_bx = wa(cfg.blend_src1);
+        3'd7:    a_bx = wa(cfg.weights);
+        default: a_by = plane;
+      endcase
+    end
+  end
+  always_ff @(posedge clk_i) begin
+    if (init_q || (is_map && a_fire)) a_base_q <= a_bx + a_by;
+  end
+
+  always_comb begin
+    logic [IdxBits-1:0] off;  // the word in the base's buffer
     a_req_valid = 1'b0;
-    a_req_addr  = '0;
     a_req_tag   = '0;
+    off         = ga_i_q;
     entry_valid = step_q == S_STITCH && !b_empty && !ga_done_q && !init_q;
-    c = ga_j_q >= 3'd3 ? 2'(ga_j_q - 3'd3) : ga_j_q[1:0];
-    if (is_blend) src = addr(ga_j_q >= 3'd3 ? cfg.blend_src1 : cfg.blend_src0);
-    else src = addr(step_q == S_AFF0 ? cfg.aff0_src : cfg.aff1_src);
     if (!init_q && !ga_done_q) begin
       if (is_load) begin
         a_req_valid = 1'b1;
-        a_req_addr  = tab_base + AddrBits'({ga_i_q, 3'b000});
       end else if (is_map) begin
         a_req_valid = 1'b1;
         if (ga_j_q == 3'd7) begin
-          a_req_addr = addr(cfg.weights) + AddrBits'({ga_i_q, 3'b000});
-          a_req_tag  = 8'd7;
+          a_req_tag = 8'd7;
         end else begin
-          a_req_addr = src + plane_off(c, plane) + AddrBits'({ga_i_q[IdxBits-1:2], 3'b000});
-          a_req_tag  = {3'd0, ga_i_q[1:0], ga_j_q};  // the sample's lane, the source word
+          off       = ga_i_q >> 2;
+          a_req_tag = {3'd0, ga_i_q[1:0], ga_j_q};  // the sample's lane, the source word
         end
       end else if (step_q == S_IDWT) begin
         a_req_valid = 1'b1;
         if (final_pass) begin  // whole words of the plane, in raster order
-          a_req_addr = coef_base + AddrBits'({ga_i_q, 3'b000});
-          a_req_tag  = {6'd0, {ga_i_q, 1'b1} < {1'b0, area}, 1'b0};
+          a_req_tag = {6'd0, {ga_i_q, 1'b1} < {1'b0, area}, 1'b0};
         end else begin
-          a_req_addr = coef_base + AddrBits'({ga_pos[IdxBits-1:1], 3'b000});
-          a_req_tag  = {7'd0, ga_pos[0]};
+          off       = ga_pos >> 1;
+          a_req_tag = {7'd0, ga_pos[0]};
         end
       end else if (step_q == S_STITCH) begin
         a_req_valid = entry_valid && !mem_full;
-        a_req_addr  = rec_base + AddrBits'({entry_index[IdxBits-1:2], 3'b000});
+        off         = entry_index >> 2;
         a_req_tag   = {entry_last, entry_size, entry_index[1:0]};
       end
     end
+    a_req_addr = a_base_q + WordBits'(off);
   end
 
+  // Stream B: the prediction (the last idwt pass) or the member list, word by word.
+  waddr_t b_bx, b_by;
+  always_comb begin
+    b_bx = b_req_addr;
+    b_by = WordBits'(1);
+    if (init_q) begin
+      b_bx = step_q == S_IDWT ? wa(cfg.pred) : wa(cfg.stitch_list);
+      b_by = step_q == S_IDWT ? poff_q : '0;
+    end
+  end
+  always_ff @(posedge clk_i) begin
+    if (init_q || b_fire) b_req_addr <= b_bx + b_by;
+  end
   always_comb begin
     b_req_valid = 1'b0;
-    b_req_addr  = '0;
     if (!init_q && !gb_done_q) begin
-      if (step_q == S_IDWT && final_pass && recon_pred) begin
-        b_req_valid = 1'b1;
-        b_req_addr  = pred_base + AddrBits'({gb_w_q, 3'b000});
-      end else if (step_q == S_STITCH) begin
-        b_req_valid = 1'b1;
-        b_req_addr  = addr(cfg.stitch_list) + AddrBits'({gb_w_q, 3'b000});
-      end
+      if (step_q == S_IDWT && final_pass && recon_pred) b_req_valid = 1'b1;
+      else if (step_q == S_STITCH) b_req_valid = 1'b1;
     end
   end
 
@@ -534,7 +569,8 @@ module gv_core #(
   logic [4:0]         wb_k_q;          // member of the group being written
   logic               w_done_q;
   logic               w_valid, w_ready, w_fire, w_last;
-  addr_t              w_addr;
+  logic [IdxBits-1:0] w_off;           // the word in the base's buffer
+  waddr_t             w_addr;
   logic [63:0]        w_data;
   logic [7:0]         w_strb;
   logic               wr_valid_q;
@@ -556,13 +592,39 @@ module gv_core #(
     rc_out = SampleWidth'(v > hi ? hi : (v < lo ? lo : v));
   end
 
+  // The write stream's base: at init the step's buffer (the channel's plane for idwt and
+  // stitch); in a sample-major pass, after each write, the plane of the next channel.
+  waddr_t w_base_q, w_bx, w_by;
+  always_comb begin
+    w_bx = w_base_q;
+    w_by = plane;
+    if (init_q) begin
+      if (is_map) begin
+        w_bx = dst_w;
+        w_by = '0;
+      end else if (step_q == S_IDWT && !final_pass) begin
+        w_bx = wa(cfg.coef);
+        w_by = coff_q;
+      end else begin
+        w_bx = wa(cfg.rec);
+        w_by = poff_q;
+      end
+    end else if (wc_q == 2'd2) begin
+      w_bx = dst_w;
+      w_by = '0;
+    end
+  end
+  always_ff @(posedge clk_i) begin
+    if (init_q || (is_map && w_fire)) w_base_q <= w_bx + w_by;
+  end
+
   function automatic logic [7:0] strb16(input logic [1:0] lane);
     strb16 = 8'b11 << {lane, 1'b0};
   endfunction
 
   always_comb begin
     w_valid       = 1'b0;
-    w_addr        = '0;
+    w_off         = wi_q >> 2;
     w_data        = '0;
     w_strb        = '0;
     w_last        = 1'b0;
@@ -573,7 +635,6 @@ module gv_core #(
     mem_pop       = 1'b0;
     if (step_q == S_AFF0 || step_q == S_AFF1 || step_q == S_BLEND) begin
       w_valid = is_blend ? bl_out_valid : aff_out_valid;
-      w_addr  = dst_base + plane_off(wc_q, plane) + AddrBits'({wi_q[IdxBits-1:2], 3'b000});
       w_data  = {4{is_blend ? bl_out : aff_out}};
       w_strb  = strb16(wi_q[1:0]);
       w_last  = wi_q == last_sample && wc_q == 2'd2;
@@ -581,21 +642,20 @@ module gv_core #(
       bl_out_ready  = is_blend && w_ready;
     end else if (step_q == S_IDWT && !final_pass) begin
       w_valid = eng_out_valid;
-      w_addr  = coef_base + AddrBits'({ww_pos[IdxBits-1:1], 3'b000});
+      w_off   = ww_pos >> 1;
       w_data  = {2{32'(eng_out)}};
       w_strb  = ww_pos[0] ? 8'hF0 : 8'h0F;
       w_last  = ww_walk_q[2*LenBits-1:0] == {2{g - 1'b1}};
       eng_out_ready = w_ready;
     end else if (step_q == S_IDWT) begin
       w_valid = rc_valid && pred_ok;
-      w_addr  = rec_base + AddrBits'({wi_q[IdxBits-1:2], 3'b000});
       w_data  = {4{rc_out}};
       w_strb  = strb16(wi_q[1:0]);
       w_last  = wi_q == last_sample;
       eng_out_ready = !bypass && w_ready && pred_ok;
     end else if (step_q == S_STITCH) begin
       w_valid = st_out_valid && !mem_empty;
-      w_addr  = rec_base + AddrBits'({mem_head[IdxBits-1:2], 3'b000});
+      w_off   = mem_head >> 2;
       w_data  = {4{st_out}};
       w_strb  = strb16(mem_head[1:0]);
       w_last  = ws_q == stitch_count - 1'b1;
@@ -603,6 +663,7 @@ module gv_core #(
       mem_pop = w_ready && w_valid;
     end
     if (w_done_q) w_valid = 1'b0;
+    w_addr = w_base_q + WordBits'(w_off);
   end
   assign w_fire = w_valid && w_ready;
 
@@ -665,6 +726,8 @@ module gv_core #(
       init_q       <= 1'b0;
       flush_q      <= 1'b0;
       chan_q       <= '0;
+      poff_q       <= '0;
+      coff_q       <= '0;
       lv_q         <= '0;
       row_q        <= 1'b0;
       cyc_q        <= '0;
@@ -688,6 +751,8 @@ module gv_core #(
           step_q       <= aff0_en ? S_LOAD0 : after(S_IDLE, aff1_en, blend_en, stitch_count != '0);
           init_q       <= 1'b1;
           chan_q       <= '0;
+          poff_q       <= '0;
+          coff_q       <= '0;
           lv_q         <= levels;
           row_q        <= 1'b0;
           cyc_q        <= '0;
@@ -716,10 +781,14 @@ module gv_core #(
           end
         end else if ((step_q == S_IDWT || step_q == S_STITCH) && chan_q != 2'd2) begin
           chan_q <= chan_q + 1'b1;
+          poff_q <= poff_q + plane;
+          coff_q <= coff_q + cplane;
           lv_q   <= levels;
           row_q  <= 1'b0;
         end else begin
           chan_q <= '0;
+          poff_q <= '0;
+          coff_q <= '0;
           step_q <= after(step_q, aff1_en, blend_en, stitch_count != '0);
           if (after(step_q, aff1_en, blend_en, stitch_count != '0) == S_IDLE) begin
             done_q <= 1'b1;
@@ -749,12 +818,10 @@ module gv_core #(
           ga_i_q <= ga_i_q + 1'b1;
           if (ga_i_q == table_words - 1'b1) ga_done_q <= 1'b1;
         end else if (is_map) begin
-          if (ga_j_q == 3'd7 || (skip_w && ga_j_q + 1'b1 == nsrc)) begin  // the sample's last word
+          ga_j_q <= ga_j_next;
+          if (map_last_word) begin
             ga_i_q <= ga_i_q + 1'b1;
-            ga_j_q <= Serial || ga_i_q[1:0] == 2'd3 ? 3'd0 : 3'd7;
             if (ga_i_q == last_sample) ga_done_q <= 1'b1;
-          end else begin
-            ga_j_q <= ga_j_q + 1'b1 == nsrc ? 3'd7 : ga_j_q + 1'b1;
           end
         end else if (step_q == S_IDWT && final_pass) begin
           ga_i_q <= ga_i_q + 1'b1;
@@ -844,7 +911,7 @@ module gv_core #(
     end else if (w_ready) begin
       wr_valid_q <= w_fire;
       if (w_fire) begin
-        wr_addr_o <= w_addr;
+        wr_addr_o <= {w_addr, 3'b000};
         wr_data_o <= w_data;
         wr_strb_o <= w_strb;
       end
