@@ -584,12 +584,22 @@ module gv_core #(
   logic signed [SampleWidth-1:0] rc_out;
   assign rc_valid = step_q == S_IDWT && final_pass && !init_q && (bypass ? !a_empty : eng_out_valid);
   assign rc_res   = bypass ? cw_coef : eng_out;
+  // v lies in [-2^(B-1), 2^(B-1) - 1] when its bits from B - 1 up all equal its sign: sat_mask_q
+  // marks those bits (held in a register: B is configuration); the bounds are its low bits,
+  // -2^(B-1) = sat_mask_q[15:0] and 2^(B-1) - 1 = ~sat_mask_q[15:0] (B <= 16).
+  logic [CoefWidth+1:0]          sat_mask_q;
+  logic signed [SampleWidth-1:0] sat_lo, sat_hi;
+  always_ff @(posedge clk_i) begin
+    for (int i = 0; i < CoefWidth + 2; i++) sat_mask_q[i] <= 5'(i) >= bit_depth - 5'd1;
+  end
+  assign sat_lo = sat_mask_q[SampleWidth-1:0];
+  assign sat_hi = ~sat_lo;
   always_comb begin
-    logic signed [CoefWidth+1:0] v, hi, lo;
-    v  = (CoefWidth+2)'(rc_res) + (recon_pred ? (CoefWidth+2)'($signed(lane16(b_head, pl_q))) : '0);
-    hi = ((CoefWidth+2)'(1) <<< (bit_depth - 5'd1)) - 1;
-    lo = -((CoefWidth+2)'(1) <<< (bit_depth - 5'd1));
-    rc_out = SampleWidth'(v > hi ? hi : (v < lo ? lo : v));
+    logic signed [CoefWidth+1:0] v;
+    logic                        over;
+    v    = (CoefWidth+2)'(rc_res) + (recon_pred ? (CoefWidth+2)'($signed(lane16(b_head, pl_q))) : '0);
+    over = ((v ^ {(CoefWidth+2){v[CoefWidth+1]}}) & sat_mask_q) != '0;
+    rc_out = !over ? v[SampleWidth-1:0] : (v[CoefWidth+1] ? sat_lo : sat_hi);
   end
 
   // The write stream's base: at init the step's buffer (the channel's plane for idwt and
