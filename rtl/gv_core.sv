@@ -740,19 +740,9 @@ module gv_core #(
       coff_q       <= '0;
       lv_q         <= '0;
       row_q        <= 1'b0;
-      cyc_q        <= '0;
-      cyc_pred_q   <= '0;
-      cyc_idwt_q   <= '0;
-      cyc_stitch_q <= '0;
     end else begin
       flush_q <= 1'b0;
       init_q  <= 1'b0;
-      if (busy) begin
-        cyc_q <= cyc_q + 1'b1;
-        if (step_q == S_IDWT) cyc_idwt_q <= cyc_idwt_q + 1'b1;
-        else if (step_q == S_STITCH) cyc_stitch_q <= cyc_stitch_q + 1'b1;
-        else if (step_q != S_ABORT) cyc_pred_q <= cyc_pred_q + 1'b1;
-      end
       if (busy_write) err_q[gv_reg_pkg::E_BUSY] <= 1'b1;  // refused: the frame's configuration is in use
       if (start && !busy) begin
         err_q  <= check;
@@ -765,10 +755,6 @@ module gv_core #(
           coff_q       <= '0;
           lv_q         <= levels;
           row_q        <= 1'b0;
-          cyc_q        <= '0;
-          cyc_pred_q   <= '0;
-          cyc_idwt_q   <= '0;
-          cyc_stitch_q <= '0;
         end
       end else if (list_bad) begin
         err_q[gv_reg_pkg::E_STITCH] <= 1'b1;
@@ -806,6 +792,25 @@ module gv_core #(
           end
         end
       end
+    end
+  end
+
+  // The cycle counters (CYCLES, CYC_*): cleared by reset and by a START that runs, advanced
+  // while busy. The reset is taken synchronously so that both clears map onto the flip-flops'
+  // own synchronous reset (SB_DFFESR) instead of a gate per bit.
+  logic cyc_clr;
+  assign cyc_clr = !rst_ni || (start && !busy && check == '0);
+  always_ff @(posedge clk_i) begin
+    if (cyc_clr) begin
+      cyc_q        <= '0;
+      cyc_pred_q   <= '0;
+      cyc_idwt_q   <= '0;
+      cyc_stitch_q <= '0;
+    end else if (busy) begin
+      cyc_q <= cyc_q + 1'b1;
+      if (step_q == S_IDWT) cyc_idwt_q <= cyc_idwt_q + 1'b1;
+      else if (step_q == S_STITCH) cyc_stitch_q <= cyc_stitch_q + 1'b1;
+      else if (step_q != S_ABORT) cyc_pred_q <= cyc_pred_q + 1'b1;
     end
   end
 
