@@ -210,39 +210,44 @@ module patch_serial #(
     end
   end
 
-  // Stage 4: the shift (a barrel shifter of its own clock).
-  logic                       s4_valid_q, s4_first_entry_q, s4_last_entry_q;
-  logic [WeightBits-1:0]      s4_w_q;
-  logic signed [AccWidth-1:0] s4_shifted_q;
+  // Stage 4: the shift, of the bits the sample keeps only: acc >>> frac fits B bits when acc's
+  // bits from frac + B - 1 up all equal its sign, so a mask of those bits (a register: frac and
+  // B are configuration) finds the overflow, and the sample is acc[frac +: SampleWidth].
+  localparam int unsigned KBits = $clog2(AccWidth + 1);
+  logic                          s4_valid_q, s4_first_entry_q, s4_last_entry_q, s4_over_q, s4_neg_q;
+  logic [WeightBits-1:0]         s4_w_q;
+  logic signed [SampleWidth-1:0] s4_shifted_q;
+  logic [AccWidth-1:0]           over_mask_q;
+  always_ff @(posedge clk_i) begin
+    for (int i = 0; i < AccWidth; i++) over_mask_q[i] <= KBits'(i) >= KBits'(frac_i) + KBits'(bit_depth_i) - 1'b1;
+  end
   always_ff @(posedge clk_i or negedge rst_ni) begin
     if (!rst_ni) s4_valid_q <= 1'b0;
     else if (advance) s4_valid_q <= s3_valid_q;
   end
   always_ff @(posedge clk_i) begin
     if (advance && s3_valid_q) begin
-      s4_shifted_q     <= s3_acc_q >>> frac_i;
+      s4_shifted_q     <= SampleWidth'(s3_acc_q >>> frac_i);
+      s4_over_q        <= ((s3_acc_q ^ {AccWidth{s3_acc_q[AccWidth-1]}}) & over_mask_q) != '0;
+      s4_neg_q         <= s3_acc_q[AccWidth-1];
       s4_first_entry_q <= s3_first_entry_q;
       s4_last_entry_q  <= s3_last_entry_q;
       s4_w_q           <= s3_w_q;
     end
   end
 
-  // Stage 4b: saturate to B bits, against bounds held in registers (B is stable while samples
-  // stream, and a beat takes more than a clock to reach this stage).
-  logic signed [AccWidth-1:0]    sample_max_q, sample_min_q;  // 2^(B-1) - 1 and -2^(B-1)
-  logic signed [SampleWidth-1:0] y;
+  // Stage 4b: saturate to B bits: -2^(B-1) and 2^(B-1) - 1 from a mask of the bits from B - 1
+  // up (B <= SampleWidth), held in a register.
+  logic [SampleWidth-1:0]        sample_min_q;  // -2^(B-1)
+  logic signed [SampleWidth-1:0] sample_max, y;  // 2^(B-1) - 1
   logic                          s4b_valid_q, s4b_first_entry_q, s4b_last_entry_q;
   logic [WeightBits-1:0]         s4b_w_q;
   logic signed [SampleWidth-1:0] s4b_y_q;
   always_ff @(posedge clk_i) begin
-    sample_max_q <= (AccWidth'(1) <<< (bit_depth_i - 5'd1)) - 1;
-    sample_min_q <= -(AccWidth'(1) <<< (bit_depth_i - 5'd1));
+    for (int i = 0; i < SampleWidth; i++) sample_min_q[i] <= 5'(i) >= bit_depth_i - 5'd1;
   end
-  always_comb begin  // both bounds compared at once (sample_min_q < sample_max_q)
-    if (s4_shifted_q > sample_max_q) y = sample_max_q[SampleWidth-1:0];
-    else if (s4_shifted_q < sample_min_q) y = sample_min_q[SampleWidth-1:0];
-    else y = s4_shifted_q[SampleWidth-1:0];
-  end
+  assign sample_max = ~sample_min_q;
+  assign y = !s4_over_q ? s4_shifted_q : (s4_neg_q ? sample_min_q : sample_max);
 
   always_ff @(posedge clk_i or negedge rst_ni) begin
     if (!rst_ni) s4b_valid_q <= 1'b0;
