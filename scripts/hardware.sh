@@ -166,7 +166,7 @@ for k in idwt stitch affine_serial blend_serial board; do
       BITSTREAM="icepack wrote build/hardware/gv_board.bin ($(stat -c %s $W/gv_board.bin) bytes) from seed 1"
     else
       BITSTREAM="nextpnr-ice40 did not place it: $(grep -m1 -E 'ERROR' $W/board_pnr_1.log | sed -E 's/^ERROR: //' || true)"
-      PNR[$k]="- | - | not placed"
+      PNR[$k]="$lc of 5280 (packed, before placement) | $ram of 30 | not placed"
     fi
   fi
 done
