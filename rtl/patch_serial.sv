@@ -187,11 +187,11 @@ module patch_serial #(
     end
   end
 
-  // Stage 3: the entry's accumulator; its last term hands acc_k on.
+  // Stage 3: the entry's accumulator. Stage 4 takes acc_k from it the clock after its last term,
+  // before the next entry's bias lands in it (both at that clock's edge, and only when advancing).
   logic signed [AccWidth-1:0] acc_q, acc_d;
   logic                       s3_valid_q, s3_first_entry_q, s3_last_entry_q;
   logic [WeightBits-1:0]      s3_w_q;
-  logic signed [AccWidth-1:0] s3_acc_q;
   assign acc_d = s2_bias_q ? s2_b_q : acc_q + (AccWidth'(s2_hi_q) <<< LoBits) + AccWidth'(s2_lo_q);
 
   always_ff @(posedge clk_i or negedge rst_ni) begin
@@ -202,7 +202,6 @@ module patch_serial #(
     if (advance && s2_valid_q) begin
       acc_q <= acc_d;
       if (s2_last_term_q) begin
-        s3_acc_q         <= acc_d;
         s3_first_entry_q <= s2_first_entry_q;
         s3_last_entry_q  <= s2_last_entry_q;
         s3_w_q           <= s2_w_q;
@@ -227,9 +226,9 @@ module patch_serial #(
   end
   always_ff @(posedge clk_i) begin
     if (advance && s3_valid_q) begin
-      s4_shifted_q     <= SampleWidth'(s3_acc_q >>> frac_i);
-      s4_over_q        <= ((s3_acc_q ^ {AccWidth{s3_acc_q[AccWidth-1]}}) & over_mask_q) != '0;
-      s4_neg_q         <= s3_acc_q[AccWidth-1];
+      s4_shifted_q     <= SampleWidth'(acc_q >>> frac_i);
+      s4_over_q        <= ((acc_q ^ {AccWidth{acc_q[AccWidth-1]}}) & over_mask_q) != '0;
+      s4_neg_q         <= acc_q[AccWidth-1];
       s4_first_entry_q <= s3_first_entry_q;
       s4_last_entry_q  <= s3_last_entry_q;
       s4_w_q           <= s3_w_q;
