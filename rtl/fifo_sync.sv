@@ -26,7 +26,9 @@ module fifo_sync #(
 
   localparam int unsigned PtrWidth = $clog2(Depth);
 
-  logic [Width-1:0]    mem_q [Depth];
+  // Ram = 1 forwards a push into the slot being read, so what the memory returns when a read
+  // meets a write is never used: Yosys need not build the logic that would define it.
+  (* no_rw_check *) logic [Width-1:0] mem_q [Depth];
   logic [PtrWidth-1:0] rd_q, wr_q;
   logic [PtrWidth:0]   cnt_q;
 

@@ -42,7 +42,7 @@ module idwt #(
 
   // ------------------------------------------------------------------------------------------
   // Rings and line descriptors (up to two lines in flight; four slots so pointers never alias).
-  (* ram_style = "block" *) logic signed [DataWidth-1:0] raw_q [RawDepth];
+  (* ram_style = "block", no_rw_check *) logic signed [DataWidth-1:0] raw_q [RawDepth];
   (* ram_style = "block" *) logic signed [DataWidth-1:0] sv_q [SDepth];
   logic [LenBits-1:0]          dm_q [4];     // m of each line
   ptr_t                        drb_q [4];    // global raw position of its x[0]
@@ -370,6 +370,15 @@ module idwt #(
     end
   end
 
+  // The rings' read positions: the update's s[i] and its taps, the output's s'[i] and its taps.
+  logic [RawIdx-1:0] up_at;
+  logic [SIdx-1:0]   o_at;
+  logic [15:0]       up_td, o_ts;
+  assign up_at = crb + RawIdx'({iu_q, 1'b0});
+  assign up_td = taps_d({u_a_q, u_e_q});
+  assign o_at  = osb + SIdx'(oi);
+  assign o_ts  = taps_s({o_a_q, o_e_q});
+
   always_ff @(posedge clk_i) begin
     if (in_go) begin
       raw_q[wp_q[RawIdx-1:0]] <= in_data_i;
@@ -381,13 +390,9 @@ module idwt #(
     end
     // Update pipeline.
     if (up_go) begin
-      logic [RawIdx-1:0] at;  // raw index of s[i]
-      logic [15:0]       td;
-      at = crb + RawIdx'({iu_q, 1'b0});
-      td = taps_d({u_a_q, u_e_q});
       for (int k = 0; k < 4; k++)  // d[i-2], d[i-1], d[i], d[i+1]
-        u1_t_q[k] <= raw_q[at + td[4*k +: 4]];
-      u1_t_q[4] <= raw_q[at];
+        u1_t_q[k] <= raw_q[up_at + up_td[4*k +: 4]];
+      u1_t_q[4] <= raw_q[up_at];
       u1_at_q   <= sp_q[SIdx-1:0];
       if (iu_q == '0) dsb_q[c_ptr_q] <= sp_q;
     end
@@ -410,12 +415,8 @@ module idwt #(
     // Output pipeline.
     if (advance) begin
       if (out_go) begin
-        logic [SIdx-1:0] at;  // ring index of s'[i]
-        logic [15:0]     ts;
-        at = osb + SIdx'(oi);
-        ts = taps_s({o_a_q, o_e_q});
         for (int k = 0; k < 4; k++)  // s'[i-1], s'[i], s'[i+1], s'[i+2]
-          o1_t_q[k] <= sv_q[at + ts[4*k +: 4]];
+          o1_t_q[k] <= sv_q[o_at + o_ts[4*k +: 4]];
         o1_t_q[4] <= dq_q[dq_rd_q[$clog2(DDepth)-1:0]];
         o1_odd_q  <= opos_q[0];
       end
@@ -445,5 +446,20 @@ module idwt #(
   // holds its input likewise.
   `GV_HANDSHAKE(Out, out_valid_o, out_ready_i, out_data_o)
   `GV_HANDSHAKE(In, in_valid_i, in_ready_o, in_data_i)
+
+  // The raw ring is never read where it is written in the same clock (the update waits for its
+  // taps, and the ring is deep enough that the input never reaches a sample still to be read),
+  // so its memory needs no collision logic (no_rw_check on raw_q). Checked in every
+  // co-simulation; left out of the bounded proof of rtl/formal/idwt_fv.sv, which it slows past
+  // 15 minutes. The same check on the s' and d rings fails (the core's streams read them where
+  // they are being written), so they keep their collision logic.
+  logic raw_meet;
+  always_comb begin
+    raw_meet = up_at == wp_q[RawIdx-1:0];
+    for (int k = 0; k < 4; k++) raw_meet = raw_meet || RawIdx'(up_at + up_td[4*k +: 4]) == wp_q[RawIdx-1:0];
+  end
+`ifndef FORMAL
+  `GV_ASSERT(RawReadMeetsNoWrite, !(in_go && up_go && raw_meet))
+`endif
 
 endmodule

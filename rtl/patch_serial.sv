@@ -58,8 +58,10 @@ module patch_serial #(
   localparam int unsigned WeightedWidth = SampleWidth + WeightBits + 1;
   localparam int unsigned SumWidth = WeightedWidth + 2;          // four weighted terms and 128
 
-  // The coefficient table, one write and one read per clock.
-  logic [CoefWidth-1:0] table_q [Rows];
+  // The coefficient table, one write and one read per clock. The caller loads it before the
+  // beats that read it and never while they run (assertion TableWriteWhenIdle), so a read and a
+  // write never meet: Yosys need not build the logic that would define their collision.
+  (* no_rw_check *) logic [CoefWidth-1:0] table_q [Rows];
   always_ff @(posedge clk_i) begin
     if (coef_we_i && coef_chan_i != 2'd3) table_q[{coef_patch_i, coef_chan_i, coef_sel_i}] <= coef_data_i;
   end
@@ -298,5 +300,6 @@ module patch_serial #(
   `GV_ASSERT(FirstEntryUsed, !busy_q || used_q[0])
   `GV_ASSERT(EntryUsed, !busy_q || used_q[k_q])
   `GV_ASSERT(TermsKnown, terms_i != 2'd0)
+  `GV_ASSERT(TableWriteWhenIdle, !(coef_we_i && (busy_q || s1_valid_q)))
 
 endmodule
