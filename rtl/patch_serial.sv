@@ -300,6 +300,10 @@ module patch_serial #(
   `GV_ASSERT(FirstEntryUsed, !busy_q || used_q[0])
   `GV_ASSERT(EntryUsed, !busy_q || used_q[k_q])
   `GV_ASSERT(TermsKnown, terms_i != 2'd0)
+  // The caller's side: the table is written only while no beat reads it (checked in the
+  // co-simulations; the formal harnesses leave the write port free, so the proofs skip it).
+`ifndef FORMAL
   `GV_ASSERT(TableWriteWhenIdle, !(coef_we_i && (busy_q || s1_valid_q)))
+`endif
 
 endmodule
