@@ -448,7 +448,7 @@ module gv_core #(
   assign ga_pos = ga_walk_q[PosAt +: IdxBits];
   logic [IdxBits-1:0] gb_w_q;
   logic               gb_done_q;
-  logic [2:0]         nsrc;                  // source words per four samples
+  logic [2:0]         nsrc;                  // source words per record (Serial = 0: per four samples)
   assign nsrc       = is_blend ? 3'd6 : 3'd3;
 
   // Stream A's base: at init the step's buffer (for idwt and stitch, the channel's plane); in a
