@@ -1,7 +1,7 @@
 # The decoder core under Verilator (rtl/sim): gv_core_sim is the verilated core with its memory
 # model and the firmware driving it, used by the core co-simulation and by `gv rtl`.
 find_package(verilator REQUIRED HINTS $ENV{VERILATOR_ROOT})
-set(GV_CORE_SV gv_reg_pkg.sv gv_core.sv gv_core_regs.sv fifo_sync.sv affine.sv blend.sv patch_mix.sv patch_serial.sv idwt.sv stitch.sv)
+set(GV_CORE_SV gv_reg_pkg.sv gv_core.sv gv_core_regs.sv fifo_sync.sv affine.sv blend.sv patch_mix.sv patch_serial.sv idwt.sv idwt_serial.sv stitch.sv)
 list(TRANSFORM GV_CORE_SV PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
 set(GV_CORE_SV ${GV_CORE_SV} PARENT_SCOPE)
 

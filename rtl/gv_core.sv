@@ -395,12 +395,23 @@ module gv_core #(
   logic                        eng_in_valid, eng_in_ready, eng_out_valid, eng_out_ready;
   logic signed [CoefWidth-1:0] eng_out;
   assign eng_in_valid = step_q == S_IDWT && !bypass && !a_empty && !init_q;
-  idwt #(.DataWidth(CoefWidth), .LenBits(LenBits)) u_idwt (
-    .clk_i, .rst_ni(rst_ni && !flush_q),
-    .filter_i(filter), .bit_depth_i(bit_depth), .len_i(g),
-    .in_valid_i(eng_in_valid), .in_ready_o(eng_in_ready), .in_data_i(cw_coef),
-    .out_valid_o(eng_out_valid), .out_ready_i(eng_out_ready), .out_data_o(eng_out)
-  );
+  // Serial = 1: idwt's low-area form (idwt_serial.sv), three clocks per two samples, which the
+  // single memory port of the low-area core (a read and a write per sample) never outruns.
+  if (Serial) begin : g_idwt_serial
+    idwt_serial #(.DataWidth(CoefWidth), .LenBits(LenBits)) u_idwt (
+      .clk_i, .rst_ni(rst_ni && !flush_q),
+      .filter_i(filter), .bit_depth_i(bit_depth), .len_i(g),
+      .in_valid_i(eng_in_valid), .in_ready_o(eng_in_ready), .in_data_i(cw_coef),
+      .out_valid_o(eng_out_valid), .out_ready_i(eng_out_ready), .out_data_o(eng_out)
+    );
+  end else begin : g_idwt
+    idwt #(.DataWidth(CoefWidth), .LenBits(LenBits)) u_idwt (
+      .clk_i, .rst_ni(rst_ni && !flush_q),
+      .filter_i(filter), .bit_depth_i(bit_depth), .len_i(g),
+      .in_valid_i(eng_in_valid), .in_ready_o(eng_in_ready), .in_data_i(cw_coef),
+      .out_valid_o(eng_out_valid), .out_ready_i(eng_out_ready), .out_data_o(eng_out)
+    );
+  end
 
   logic                          st_in_valid, st_in_ready, st_out_valid, st_out_ready;
   logic signed [SampleWidth-1:0] st_out;

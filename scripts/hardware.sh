@@ -105,23 +105,24 @@ build/tests/core_lowarea_cosim_test --gtest_filter='CoreCosim.Cycles*:CoreCosim.
 # The core is synthesized whole (flattened), and its own logic (sequencer, registers, queues)
 # again with the kernels as black boxes, for the breakdown.
 rm -f $W/fit.txt.part
-for k in idwt affine affine_serial blend blend_serial stitch gv_core core core_lowarea board; do
+for k in idwt idwt_serial affine affine_serial blend blend_serial stitch gv_core core core_lowarea board; do
   case $k in
     blend|affine) F="read_verilog -sv rtl/$k.sv rtl/patch_mix.sv rtl/patch_serial.sv"; P="chparam -set PatchBits 4 $k;" ;;
     blend_serial|affine_serial) F="read_verilog -sv rtl/${k%_serial}.sv rtl/patch_mix.sv rtl/patch_serial.sv"
                                 P="chparam -set PatchBits 4 -set Serial 1 ${k%_serial};" ;;
     idwt) F="read_verilog -sv rtl/$k.sv"; P="chparam -set LenBits 13 $k;" ;;
-    gv_core) F="read_verilog -sv -Irtl rtl/gv_reg_pkg.sv rtl/gv_core.sv rtl/gv_core_regs.sv rtl/fifo_sync.sv; read_verilog -sv -lib rtl/affine.sv rtl/blend.sv rtl/idwt.sv rtl/stitch.sv"
+    idwt_serial) F="read_verilog -sv rtl/$k.sv"; P="chparam -set LenBits 7 $k;" ;;  # its line buffers hold lines of 65
+    gv_core) F="read_verilog -sv -Irtl rtl/gv_reg_pkg.sv rtl/gv_core.sv rtl/gv_core_regs.sv rtl/fifo_sync.sv; read_verilog -sv -lib rtl/affine.sv rtl/blend.sv rtl/idwt.sv rtl/idwt_serial.sv rtl/stitch.sv"
              P="chparam -set PatchBits 4 -set MaxGrid 65 $k;" ;;
-    core|core_lowarea) F="read_verilog -sv -Irtl rtl/gv_reg_pkg.sv rtl/gv_core.sv rtl/gv_core_regs.sv rtl/fifo_sync.sv rtl/affine.sv rtl/blend.sv rtl/patch_mix.sv rtl/patch_serial.sv rtl/idwt.sv rtl/stitch.sv"
+    core|core_lowarea) F="read_verilog -sv -Irtl rtl/gv_reg_pkg.sv rtl/gv_core.sv rtl/gv_core_regs.sv rtl/fifo_sync.sv rtl/affine.sv rtl/blend.sv rtl/patch_mix.sv rtl/patch_serial.sv rtl/idwt.sv rtl/idwt_serial.sv rtl/stitch.sv"
           P="chparam -set PatchBits 4 -set MaxGrid 65 gv_core;"
           [ $k = core_lowarea ] && P="chparam -set PatchBits 4 -set MaxGrid 65 -set RspDepth 2 -set Serial 1 -set AddrBits 18 -set CfgReadable 0 gv_core;" ;;
-    board) F="read_verilog -sv -Irtl rtl/gv_reg_pkg.sv rtl/pnr/gv_board_pnr.sv rtl/gv_board.sv rtl/spi_target.sv rtl/spram_ctrl.sv rtl/gv_core.sv rtl/gv_core_regs.sv rtl/fifo_sync.sv rtl/affine.sv rtl/blend.sv rtl/patch_mix.sv rtl/patch_serial.sv rtl/idwt.sv rtl/stitch.sv"
+    board) F="read_verilog -sv -Irtl rtl/gv_reg_pkg.sv rtl/pnr/gv_board_pnr.sv rtl/gv_board.sv rtl/spi_target.sv rtl/spram_ctrl.sv rtl/gv_core.sv rtl/gv_core_regs.sv rtl/fifo_sync.sv rtl/affine.sv rtl/blend.sv rtl/patch_mix.sv rtl/patch_serial.sv rtl/idwt.sv rtl/idwt_serial.sv rtl/stitch.sv"
            P="" ;;
     *) F="read_verilog -sv rtl/$k.sv"; P="" ;;
   esac
   echo "hardware: synthesizing $k" >&2
-  case $k in core|core_lowarea) top=gv_core ;; board) top=gv_board_pnr ;; *_serial) top=${k%_serial} ;; *) top=$k ;; esac
+  case $k in core|core_lowarea) top=gv_core ;; board) top=gv_board_pnr ;; idwt_serial) top=$k ;; *_serial) top=${k%_serial} ;; *) top=$k ;; esac
   if [ $k = board ]; then  # the SPRAM is the UP5K's: iCE40 only, and this netlist is the one placed below
     yosys -q -p "$F; synth_ice40 -dsp -spram -top $top -json $W/board_pnr.json; tee -o $W/ice40_$k.txt stat" >/dev/null 2>&1
     : > $W/ecp5_$k.txt
@@ -146,10 +147,14 @@ mv $W/fit.txt.part $W/fit.txt
 echo "hardware: place and route on the UP5K" >&2
 declare -A PNR
 BITSTREAM="the board does not place yet"
-for k in idwt stitch affine_serial blend_serial board; do
+for k in idwt idwt_serial stitch affine_serial blend_serial board; do
   if [ $k != board ]; then  # the board's netlist comes from its synthesis above
-    src="rtl/${k%_serial}.sv"; case $k in *_serial) src="$src rtl/patch_mix.sv rtl/patch_serial.sv" ;; esac
-    yosys -q -p "read_verilog -sv rtl/pnr/${k%_serial}_pnr.sv $src; synth_ice40 -dsp -top ${k%_serial}_pnr -json $W/${k}_pnr.json" >/dev/null 2>&1
+    src="rtl/${k%_serial}.sv"; P=""
+    case $k in
+      idwt_serial) src="$src rtl/idwt_serial.sv"; P="chparam -set Serial 1 idwt_pnr;" ;;
+      *_serial) src="$src rtl/patch_mix.sv rtl/patch_serial.sv" ;;
+    esac
+    yosys -q -p "read_verilog -sv rtl/pnr/${k%_serial}_pnr.sv $src; $P synth_ice40 -dsp -top ${k%_serial}_pnr -json $W/${k}_pnr.json" >/dev/null 2>&1
   fi
   f=""
   for seed in 1 2 3; do

@@ -75,11 +75,16 @@ set_tests_properties(freestanding_check PROPERTIES LABELS model)
 
 # RTL co-simulation under Verilator (rtl/*.sv against model/), and lint with -Wall.
 find_package(verilator REQUIRED HINTS $ENV{VERILATOR_ROOT})
-# gv_cosim(kernel [helper ...] [VARIANT name PARAMS Name=value ...]): rtl/<kernel>.sv with the
-# rtl/<helper>.sv it instantiates; a VARIANT is the same test built against the kernel verilated
-# with PARAMS, its tests named <name>.<Suite>.<Test> and compiled with GV_<NAME> defined.
+# gv_cosim(kernel [helper ...] [VARIANT name [TOP module] PARAMS Name=value ...]): rtl/<kernel>.sv
+# with the rtl/<helper>.sv it instantiates; a VARIANT is the same test built against the kernel
+# verilated with PARAMS (or against another module of the same ports, TOP), its tests named
+# <name>.<Suite>.<Test> and compiled with GV_<NAME> defined.
 function(gv_cosim kernel)
-  cmake_parse_arguments(PARSE_ARGV 1 arg "" "VARIANT" "PARAMS")
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "VARIANT;TOP" "PARAMS")
+  set(top ${kernel})
+  if(arg_TOP)
+    set(top ${arg_TOP})
+  endif()
   set(srcs ${PROJECT_SOURCE_DIR}/rtl/${kernel}.sv)
   foreach(h ${arg_UNPARSED_ARGUMENTS})
     list(APPEND srcs ${PROJECT_SOURCE_DIR}/rtl/${h}.sv)
@@ -96,7 +101,7 @@ function(gv_cosim kernel)
   endif()
   set(target ${stem}_cosim_test)
   add_executable(${target} cosim/${kernel}_cosim_test.cpp)
-  gv_verilate(${target} SOURCES ${srcs} TOP_MODULE ${kernel} INCLUDE_DIRS ${PROJECT_SOURCE_DIR}/rtl
+  gv_verilate(${target} SOURCES ${srcs} TOP_MODULE ${top} INCLUDE_DIRS ${PROJECT_SOURCE_DIR}/rtl
            PREFIX V${kernel} VERILATOR_ARGS -Wall --assert -x-assign unique -x-initial unique ${gparams})
   target_link_libraries(${target} PRIVATE gv_host GTest::gtest_main)
   target_compile_definitions(${target} PRIVATE GV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -108,12 +113,13 @@ function(gv_cosim kernel)
   target_compile_options(${target} PRIVATE -Wno-unused-parameter -Wno-format -Wno-pedantic)
   target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR})
   gtest_discover_tests(${target} TEST_PREFIX "${prefix}" PROPERTIES LABELS cosim DISCOVERY_TIMEOUT 60)
-  add_test(NAME ${stem}_lint COMMAND verilator --lint-only -Wall -I${PROJECT_SOURCE_DIR}/rtl --top-module ${kernel} ${gparams} ${srcs})
+  add_test(NAME ${stem}_lint COMMAND verilator --lint-only -Wall -I${PROJECT_SOURCE_DIR}/rtl --top-module ${top} ${gparams} ${srcs})
   set_tests_properties(${stem}_lint PROPERTIES LABELS lint)
 endfunction()
 gv_cosim(affine patch_mix patch_serial)
 gv_cosim(affine patch_mix patch_serial VARIANT serial PARAMS Serial=1'b1)
 gv_cosim(idwt)
+gv_cosim(idwt idwt_serial VARIANT serial TOP idwt_serial)
 gv_cosim(blend patch_mix patch_serial)
 gv_cosim(blend patch_mix patch_serial VARIANT serial PARAMS Serial=1'b1)
 gv_cosim(stitch)
@@ -290,7 +296,12 @@ if(GV_BUILD_RTL)
     endforeach()
     unset(GV_FORMAL_PARAMS)
     unset(GV_FORMAL_TAG)
-    gv_formal(idwt_fv 22 22 idwt.sv)
+    gv_formal(idwt_fv 22 22 idwt.sv idwt_serial.sv)
+    set(GV_FORMAL_PARAMS Serial=1)  # the low-area form: a 3-sample line's first output at clock 24
+    set(GV_FORMAL_TAG idwt_serial_fv)
+    gv_formal(idwt_fv 32 32 idwt.sv idwt_serial.sv)
+    unset(GV_FORMAL_PARAMS)
+    unset(GV_FORMAL_TAG)
     gv_formal(spi_target_fv 22 22 spi_target.sv)  # a read request is first stalled and taken at step 20
   endif()
 
@@ -299,6 +310,8 @@ if(GV_BUILD_RTL)
     set(helpers)
     if(k STREQUAL "affine" OR k STREQUAL "blend")
       set(helpers ${PROJECT_SOURCE_DIR}/rtl/patch_mix.sv ${PROJECT_SOURCE_DIR}/rtl/patch_serial.sv)
+    elseif(k STREQUAL "idwt")
+      set(helpers ${PROJECT_SOURCE_DIR}/rtl/idwt_serial.sv)
     endif()
     add_test(NAME ${k}_pnr_lint COMMAND verilator --lint-only -Wall -I${PROJECT_SOURCE_DIR}/rtl --top-module ${k}_pnr
              ${PROJECT_SOURCE_DIR}/rtl/pnr/${k}_pnr.sv ${PROJECT_SOURCE_DIR}/rtl/${k}.sv ${helpers})

@@ -1,9 +1,12 @@
 // Formal harness of `idwt` (yosys-smtbmc): lines of any odd length >= 3 (short, so a bounded run
 // sees several), any filter, any coefficients and back-pressure, under a configuration held while
-// lines stream; the kernel's port assertions must hold.
+// lines stream; the kernel's port assertions must hold. Serial = 1: the low-area form,
+// rtl/idwt_serial.sv.
 `include "kernel_fv.svh"
 
-module idwt_fv (
+module idwt_fv #(
+  parameter bit Serial = 1'b0
+) (
   input logic               clk_i,
   input logic               rst_ni,
   input logic [1:0]         filter_i,
@@ -15,7 +18,11 @@ module idwt_fv (
 );
   logic               in_ready_o, out_valid_o;
   logic signed [15:0] out_data_o;
-  idwt #(.DataWidth(16), .LenBits(5)) dut (.*);
+  if (Serial) begin : g_serial
+    idwt_serial #(.DataWidth(16), .LenBits(5)) dut (.*);
+  end else begin : g_fast
+    idwt #(.DataWidth(16), .LenBits(5)) dut (.*);
+  end
 
   `FV_RESET
   `FV_COVER_STALL(out_valid_o, out_ready_i)

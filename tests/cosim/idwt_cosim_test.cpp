@@ -1,4 +1,5 @@
-// Co-simulation of rtl/idwt.sv (the line engine) under Verilator against gv::idwt: the harness
+// Co-simulation of rtl/idwt.sv (the line engine) under Verilator against gv::idwt, and of its
+// low-area form rtl/idwt_serial.sv (built as variant `serial`, GV_SERIAL): the harness
 // streams every column, then every row, of every level through the RTL as the decoder core
 // will, and the whole 2-D result must equal the model's, word for word; cycles per sample are
 // reported against the ideal of one per clock. Random coefficients (with the
@@ -23,6 +24,12 @@
 
 namespace gv {
 namespace {
+
+#ifdef GV_SERIAL
+constexpr double kMinRate = 0.5;
+#else
+constexpr double kMinRate = 0.9;
+#endif
 
 struct Rtl {
   Harness<Vidwt> h{[](Vidwt& v) {
@@ -109,7 +116,10 @@ void compare(const std::vector<Coef>& coefs, int n, int levels, Filter f, int bi
   std::printf("idwt %s filter %d n=%d L=%d ready=%.1f: %llu cycles for %llu line samples, %.3f samples/clock, %.2f M cycles/s simulated\n",
               what, int(f), n, levels, ready, static_cast<unsigned long long>(cyc), static_cast<unsigned long long>(samples), spc,
               cyc / secs / 1e6);
-  if (ready == 1.0 && n >= 65) { EXPECT_GE(spc, 0.9) << "idwt must sustain 0.9 samples per clock"; }
+  // The fast form sustains nearly one sample per clock; the low-area one (GV_SERIAL,
+  // rtl/idwt_serial.sv) must keep up with the low-area core's memory port, one read and one
+  // write per sample: half a sample per clock.
+  if (ready == 1.0 && n >= 65) { EXPECT_GE(spc, kMinRate) << "idwt must sustain " << kMinRate << " samples per clock"; }
 }
 
 TEST(IdwtCosim, RandomCoefficientsEveryFilterAndSize) {
