@@ -600,9 +600,7 @@ module gv_core #(
   // -2^(B-1) = sat_mask_q[15:0] and 2^(B-1) - 1 = ~sat_mask_q[15:0] (B <= 16).
   logic [CoefWidth+1:0]          sat_mask_q;
   logic signed [SampleWidth-1:0] sat_lo, sat_hi;
-  always_ff @(posedge clk_i) begin
-    for (int i = 0; i < CoefWidth + 2; i++) sat_mask_q[i] <= 5'(i) >= bit_depth - 5'd1;
-  end
+  always_ff @(posedge clk_i) sat_mask_q <= {(CoefWidth+2){1'b1}} << (bit_depth - 5'd1);
   assign sat_lo = sat_mask_q[SampleWidth-1:0];
   assign sat_hi = ~sat_lo;
   always_comb begin

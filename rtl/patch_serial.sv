@@ -219,9 +219,7 @@ module patch_serial #(
   logic [WeightBits-1:0]         s4_w_q;
   logic signed [SampleWidth-1:0] s4_shifted_q;
   logic [AccWidth-1:0]           over_mask_q;
-  always_ff @(posedge clk_i) begin
-    for (int i = 0; i < AccWidth; i++) over_mask_q[i] <= KBits'(i) >= KBits'(frac_i) + KBits'(bit_depth_i) - 1'b1;
-  end
+  always_ff @(posedge clk_i) over_mask_q <= {AccWidth{1'b1}} << (KBits'(frac_i) + KBits'(bit_depth_i) - 1'b1);
   always_ff @(posedge clk_i or negedge rst_ni) begin
     if (!rst_ni) s4_valid_q <= 1'b0;
     else if (advance) s4_valid_q <= s3_valid_q;
@@ -244,9 +242,7 @@ module patch_serial #(
   logic                          s4b_valid_q, s4b_first_entry_q, s4b_last_entry_q;
   logic [WeightBits-1:0]         s4b_w_q;
   logic signed [SampleWidth-1:0] s4b_y_q;
-  always_ff @(posedge clk_i) begin
-    for (int i = 0; i < SampleWidth; i++) sample_min_q[i] <= 5'(i) >= bit_depth_i - 5'd1;
-  end
+  always_ff @(posedge clk_i) sample_min_q <= {SampleWidth{1'b1}} << (bit_depth_i - 5'd1);
   assign sample_max = ~sample_min_q;
   assign y = !s4_over_q ? s4_shifted_q : (s4_neg_q ? sample_min_q : sample_max);
 
