@@ -132,13 +132,15 @@ module gv_core #(
     .clk_i, .rst_ni, .reg_we_i, .reg_addr_i, .reg_wdata_i, .reg_rdata_o,
     .busy_i(busy), .done_i(done_q), .err_i(err_q), .step_i(step_q),
     .cyc_i(cyc_q), .cyc_pred_i(cyc_pred_q), .cyc_idwt_i(cyc_idwt_q), .cyc_stitch_i(cyc_stitch_q),
-    .cfg_o(cfg), .area_o(area_all), .check_o(check), .start_o(start), .busy_write_o(busy_write)
+    .cfg_o(cfg), .area_o(area_all), .check_o(check), .start_o(start), .busy_write_o(busy_write),
+    .buf_sel_i(buf_sel), .buf_addr_o(buf_addr)
   );
   assign irq_o = done_q;
 
   // ------------------------------------------------------------------------------------------
-  // Per-step state. init_q is the cycle after entering a step or pass, when counters reset.
-  logic               init_q;
+  // Per-step state. init_q is the cycle after entering a step or pass (and fetching its buffers,
+  // fetch_q), when counters reset; nothing streams while either holds (hold).
+  logic               init_q, hold;
   logic [1:0]         chan_q;     // idwt and stitch: the channel
   logic [3:0]         lv_q;       // idwt: the level being synthesised (levels .. 1)
   logic               row_q;      // idwt: 0 column pass, 1 row pass
@@ -178,10 +180,6 @@ module gv_core #(
   // offset from its counters: one adder for the base and one for the address per stream, not one
   // per buffer (docs/registers.md gives the buffers and their formats).
   waddr_t poff_q, coff_q;  // channel chan_q's plane: chan_q * PLANE and chan_q * CPLANE
-  waddr_t tab_w, src0_w, dst_w;
-  assign tab_w  = wa(step_q == S_LOAD0 ? cfg.aff0_tab : (step_q == S_LOAD1 ? cfg.aff1_tab : cfg.blend_tab));
-  assign src0_w = wa(step_q == S_AFF0 ? cfg.aff0_src : (step_q == S_AFF1 ? cfg.aff1_src : cfg.blend_src0));
-  assign dst_w  = wa(step_q == S_AFF0 ? cfg.aff0_dst : (step_q == S_AFF1 ? cfg.aff1_dst : cfg.blend_dst));
 
   logic is_load, is_map, is_blend;
   assign is_load  = step_q == S_LOAD0 || step_q == S_LOAD1 || step_q == S_LOADB;
@@ -190,6 +188,72 @@ module gv_core #(
   logic map_global, skip_w;
   assign map_global = is_blend ? !blend_local : (step_q == S_AFF0 ? !aff0_local : !aff1_local);
   assign skip_w     = Serial && map_global;  // a global pass ignores the weights: Serial reads none
+
+  // The step's four buffers: ws_a, stream A's (the table; source 0; the coefficients; for stitch
+  // the reconstruction), ws_b, stream B's (source 1; the prediction; the member list), ws_w, the
+  // weights, and ws_d, the write stream's (the destination; the coefficients, or in the last
+  // pass the reconstruction; the reconstruction). CfgReadable = 1 takes them from the registers;
+  // CfgReadable = 0 keeps the buffer registers in a memory (gv_core_regs) and fetches the four
+  // before each step or pass (fetch_q, four clocks, one read each).
+  localparam bit BufRam = !CfgReadable;
+  function automatic logic [4:0] ws_reg(input step_e s, input logic [1:0] k, input logic fin);
+    unique case (k)
+      2'd0: unique case (s)
+              S_LOAD0: ws_reg = 5'(gv_reg_pkg::R_AFF0_TAB);
+              S_LOAD1: ws_reg = 5'(gv_reg_pkg::R_AFF1_TAB);
+              S_LOADB: ws_reg = 5'(gv_reg_pkg::R_BLEND_TAB);
+              S_AFF0:  ws_reg = 5'(gv_reg_pkg::R_AFF0_SRC);
+              S_AFF1:  ws_reg = 5'(gv_reg_pkg::R_AFF1_SRC);
+              S_BLEND: ws_reg = 5'(gv_reg_pkg::R_BLEND_SRC0);
+              S_IDWT:  ws_reg = 5'(gv_reg_pkg::R_COEF);
+              default: ws_reg = 5'(gv_reg_pkg::R_REC);
+            endcase
+      2'd1: ws_reg = s == S_BLEND ? 5'(gv_reg_pkg::R_BLEND_SRC1)
+                   : (s == S_IDWT ? 5'(gv_reg_pkg::R_PRED) : 5'(gv_reg_pkg::R_STITCH_LIST));
+      2'd2: ws_reg = 5'(gv_reg_pkg::R_WEIGHTS);
+      default: unique case (s)
+              S_AFF0:  ws_reg = 5'(gv_reg_pkg::R_AFF0_DST);
+              S_AFF1:  ws_reg = 5'(gv_reg_pkg::R_AFF1_DST);
+              S_BLEND: ws_reg = 5'(gv_reg_pkg::R_BLEND_DST);
+              S_IDWT:  ws_reg = fin ? 5'(gv_reg_pkg::R_REC) : 5'(gv_reg_pkg::R_COEF);
+              default: ws_reg = 5'(gv_reg_pkg::R_REC);
+            endcase
+    endcase
+  endfunction
+  waddr_t     ws_a, ws_b, ws_w, ws_d;
+  logic       fetch_q;         // CfgReadable = 0: the step's buffers are being fetched
+  logic [2:0] fk_q;            // the fetch's clock: reads ws 0..3, each a clock before it lands
+  logic [3:0] buf_sel;
+  waddr_t     buf_addr;
+  assign buf_sel = 4'(ws_reg(step_q, fk_q[1:0], final_pass) - 5'(gv_reg_pkg::R_AFF0_SRC));
+  if (BufRam) begin : g_ws_fetched
+    waddr_t ws_q [4];
+    always_ff @(posedge clk_i) begin
+      if (fetch_q && fk_q != 3'd0) ws_q[fk_q[1:0] - 2'd1] <= buf_addr;
+    end
+    assign ws_a = ws_q[0];
+    assign ws_b = ws_q[1];
+    assign ws_w = ws_q[2];
+    assign ws_d = ws_q[3];
+    logic unused_cfg;  // the buffer registers read as 0 in cfg
+    assign unused_cfg = ^{cfg.aff0_src, cfg.aff0_dst, cfg.aff0_tab, cfg.aff1_src, cfg.aff1_dst, cfg.aff1_tab,
+                          cfg.blend_src0, cfg.blend_src1, cfg.blend_dst, cfg.blend_tab, cfg.weights, cfg.coef,
+                          cfg.pred, cfg.rec, cfg.stitch_list};
+  end else begin : g_ws_regs
+    logic unused_buf;  // no memory to fetch from
+    assign unused_buf = ^buf_addr;
+    waddr_t src0_w, dst_w;
+    assign src0_w = wa(step_q == S_AFF0 ? cfg.aff0_src : (step_q == S_AFF1 ? cfg.aff1_src : cfg.blend_src0));
+    assign dst_w  = wa(step_q == S_AFF0 ? cfg.aff0_dst : (step_q == S_AFF1 ? cfg.aff1_dst : cfg.blend_dst));
+    always_comb begin
+      if (is_load) ws_a = wa(step_q == S_LOAD0 ? cfg.aff0_tab : (step_q == S_LOAD1 ? cfg.aff1_tab : cfg.blend_tab));
+      else if (is_map) ws_a = src0_w;
+      else ws_a = wa(step_q == S_IDWT ? cfg.coef : cfg.rec);
+      ws_b = wa(is_blend ? cfg.blend_src1 : (step_q == S_IDWT ? cfg.pred : cfg.stitch_list));
+      ws_w = wa(cfg.weights);
+      ws_d = is_map ? dst_w : wa(step_q == S_IDWT && !final_pass ? cfg.coef : cfg.rec);
+    end
+  end
 
   // Words in a coefficient table: 12 per affine patch, 9 per blend patch (docs/registers.md).
   logic [IdxBits-1:0] table_words;
@@ -394,7 +458,7 @@ module gv_core #(
 
   logic                        eng_in_valid, eng_in_ready, eng_out_valid, eng_out_ready;
   logic signed [CoefWidth-1:0] eng_out;
-  assign eng_in_valid = step_q == S_IDWT && !bypass && !a_empty && !init_q;
+  assign eng_in_valid = step_q == S_IDWT && !bypass && !a_empty && !hold;
   // Serial = 1: idwt's low-area form (idwt_serial.sv), three clocks per two samples, which the
   // single memory port of the low-area core (a read and a write per sample) never outruns.
   if (Serial) begin : g_idwt_serial
@@ -475,20 +539,14 @@ module gv_core #(
     a_bx = a_base_q;
     a_by = '0;
     if (init_q) begin
-      if (is_load) a_bx = tab_w;
-      else if (is_map) a_bx = src0_w;
-      else if (step_q == S_IDWT) begin
-        a_bx = wa(cfg.coef);
-        a_by = coff_q;
-      end else begin
-        a_bx = wa(cfg.rec);
-        a_by = poff_q;
-      end
+      a_bx = ws_a;
+      if (step_q == S_IDWT) a_by = coff_q;
+      else if (step_q == S_STITCH) a_by = poff_q;
     end else begin  // a sample-major pass's request
       unique case (ga_j_next)
-        3'd0:    a_bx = src0_w;
-        3'd3:    a_bx = wa(cfg.blend_src1);
-        3'd7:    a_bx = wa(cfg.weights);
+        3'd0:    a_bx = ws_a;
+        3'd3:    a_bx = ws_b;
+        3'd7:    a_bx = ws_w;
         default: a_by = plane;
       endcase
     end
@@ -502,8 +560,8 @@ module gv_core #(
     a_req_valid = 1'b0;
     a_req_tag   = '0;
     off         = ga_i_q;
-    entry_valid = step_q == S_STITCH && !b_empty && !ga_done_q && !init_q;
-    if (!init_q && !ga_done_q) begin
+    entry_valid = step_q == S_STITCH && !b_empty && !ga_done_q && !hold;
+    if (!hold && !ga_done_q) begin
       if (is_load) begin
         a_req_valid = 1'b1;
       end else if (is_map) begin
@@ -537,7 +595,7 @@ module gv_core #(
     b_bx = b_req_addr;
     b_by = WordBits'(1);
     if (init_q) begin
-      b_bx = step_q == S_IDWT ? wa(cfg.pred) : wa(cfg.stitch_list);
+      b_bx = ws_b;
       b_by = step_q == S_IDWT ? poff_q : '0;
     end
   end
@@ -546,7 +604,7 @@ module gv_core #(
   end
   always_comb begin
     b_req_valid = 1'b0;
-    if (!init_q && !gb_done_q) begin
+    if (!hold && !gb_done_q) begin
       if (step_q == S_IDWT && final_pass && recon_pred) b_req_valid = 1'b1;
       else if (step_q == S_STITCH) b_req_valid = 1'b1;
     end
@@ -593,7 +651,7 @@ module gv_core #(
   logic                   rc_valid;
   logic signed [CoefWidth-1:0] rc_res;
   logic signed [SampleWidth-1:0] rc_out;
-  assign rc_valid = step_q == S_IDWT && final_pass && !init_q && (bypass ? !a_empty : eng_out_valid);
+  assign rc_valid = step_q == S_IDWT && final_pass && !hold && (bypass ? !a_empty : eng_out_valid);
   assign rc_res   = bypass ? cw_coef : eng_out;
   // v lies in [-2^(B-1), 2^(B-1) - 1] when its bits from B - 1 up all equal its sign: sat_mask_q
   // marks those bits (held in a register: B is configuration); the bounds are its low bits,
@@ -618,18 +676,12 @@ module gv_core #(
     w_bx = w_base_q;
     w_by = plane;
     if (init_q) begin
-      if (is_map) begin
-        w_bx = dst_w;
-        w_by = '0;
-      end else if (step_q == S_IDWT && !final_pass) begin
-        w_bx = wa(cfg.coef);
-        w_by = coff_q;
-      end else begin
-        w_bx = wa(cfg.rec);
-        w_by = poff_q;
-      end
+      w_bx = ws_d;
+      if (is_map) w_by = '0;
+      else if (step_q == S_IDWT && !final_pass) w_by = coff_q;
+      else w_by = poff_q;
     end else if (wc_q == 2'd2) begin
-      w_bx = dst_w;
+      w_bx = ws_d;
       w_by = '0;
     end
   end
@@ -694,7 +746,7 @@ module gv_core #(
     a_pop         = 1'b0;
     coef_we_aff   = 1'b0;
     coef_we_blend = 1'b0;
-    if (!a_empty && !init_q) begin
+    if (!a_empty && !hold) begin
       if (is_load) begin
         a_pop         = 1'b1;
         coef_we_aff   = step_q != S_LOADB;
@@ -721,7 +773,7 @@ module gv_core #(
   // ------------------------------------------------------------------------------------------
   // Sequencing.
   logic step_done;
-  assign step_done = !init_q && (is_load ? ca_i_q == table_words : w_done_q && !wr_valid_q);
+  assign step_done = !hold && (is_load ? ca_i_q == table_words : w_done_q && !wr_valid_q);
 
   // The step after s (S_IDLE: the first after AFF0's), skipping disabled ones.
   function automatic step_e after(input step_e s, input logic a1, input logic b, input logic s_en);
@@ -743,6 +795,8 @@ module gv_core #(
       done_q       <= 1'b0;
       err_q        <= '0;
       init_q       <= 1'b0;
+      fetch_q      <= 1'b0;
+      fk_q         <= '0;
       flush_q      <= 1'b0;
       chan_q       <= '0;
       poff_q       <= '0;
@@ -750,15 +804,24 @@ module gv_core #(
       lv_q         <= '0;
       row_q        <= 1'b0;
     end else begin
+      logic go;  // a step or pass begins: its buffers are fetched (BufRam), then init_q
+      go      = 1'b0;
       flush_q <= 1'b0;
       init_q  <= 1'b0;
+      if (fetch_q) begin
+        fk_q <= fk_q + 1'b1;
+        if (fk_q == 3'd4) begin
+          fetch_q <= 1'b0;
+          init_q  <= 1'b1;
+        end
+      end
       if (busy_write) err_q[gv_reg_pkg::E_BUSY] <= 1'b1;  // refused: the frame's configuration is in use
       if (start && !busy) begin
         err_q  <= check;
         done_q <= 1'b0;
         if (check == '0) begin
           step_q       <= aff0_en ? S_LOAD0 : after(S_IDLE, aff1_en, blend_en, stitch_count != '0);
-          init_q       <= 1'b1;
+          go           = 1'b1;
           chan_q       <= '0;
           poff_q       <= '0;
           coff_q       <= '0;
@@ -776,7 +839,7 @@ module gv_core #(
           done_q  <= 1'b1;
         end
       end else if (busy && step_done) begin
-        init_q <= 1'b1;
+        go = 1'b1;
         if (step_q == S_IDWT && !final_pass) begin
           if (row_q) begin
             lv_q  <= lv_q - 1'b1;
@@ -797,12 +860,21 @@ module gv_core #(
           step_q <= after(step_q, aff1_en, blend_en, stitch_count != '0);
           if (after(step_q, aff1_en, blend_en, stitch_count != '0) == S_IDLE) begin
             done_q <= 1'b1;
-            init_q <= 1'b0;
+            go     = 1'b0;
           end
+        end
+      end
+      if (go) begin
+        if (BufRam) begin
+          fetch_q <= 1'b1;
+          fk_q    <= '0;
+        end else begin
+          init_q <= 1'b1;
         end
       end
     end
   end
+  assign hold = init_q || fetch_q;
 
   // The cycle counters (CYCLES, CYC_*): cleared by reset and by a START that runs, advanced
   // while busy. The reset is taken synchronously so that both clears map onto the flip-flops'

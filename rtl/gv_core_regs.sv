@@ -9,7 +9,8 @@ module gv_core_regs #(
   parameter int unsigned PatchBits = gv_reg_pkg::PatchBitsDefault,
   parameter int unsigned AddrBits = 32,   // the memory is 2^AddrBits bytes
   parameter bit          Serial = 1'b0,   // reported in CAPS
-  parameter bit          CfgReadable = 1'b1,  // 0: the configuration registers read as 0 (no read mux)
+  parameter bit          CfgReadable = 1'b1,  // 0: the configuration registers read as 0 (no read mux), and
+                                              // the buffer address registers live in a memory (buf_*)
   localparam int unsigned NumErrors = gv_reg_pkg::NumErrors,
   localparam int unsigned LenBits = gv_reg_pkg::GRID_M_W
 ) (
@@ -34,7 +35,12 @@ module gv_core_regs #(
   output logic [2*LenBits-1:0] area_o,        // M^2
   output logic [NumErrors-1:0] check_o,       // what START would find wrong
   output logic                 start_o,       // CTRL.START written
-  output logic                 busy_write_o   // a register written while busy (refused)
+  output logic                 busy_write_o,  // a register written while busy (refused)
+  // CfgReadable = 0: the buffer address registers (AFF0_SRC .. STITCH_LIST) are not in cfg_o
+  // (they read there as 0) but in a memory: buf_sel_i (the register's index from AFF0_SRC)
+  // gives its word address (the byte address >> 3) on buf_addr_o at the next clock.
+  input  logic [3:0]           buf_sel_i,
+  output logic [AddrBits-4:0]  buf_addr_o
 );
 
   localparam int unsigned First = gv_reg_pkg::CFG_FIRST, Last = gv_reg_pkg::CFG_LAST;
@@ -43,9 +49,11 @@ module gv_core_regs #(
   // sets that register's `far` flag, which START reports as RANGE).
   localparam logic [31:0] AddrMask = AddrBits >= 32 ? 32'hFFFF_FFFF : (32'd1 << AddrBits) - 32'd1;
 
-  // The configuration registers, word First at the bottom.
-  logic [CfgBits-1:0] cfg_q;
+  // The configuration registers, word First at the bottom (a net: each word drives its bits).
+  wire logic [CfgBits-1:0] cfg_q;
   assign cfg_o = cfg_q;  // the struct's layout is the words', word First lowest
+  localparam int unsigned BufFirst = gv_reg_pkg::R_AFF0_SRC, BufLast = gv_reg_pkg::R_STITCH_LIST;
+  localparam bit BufRam = !CfgReadable;
 
   logic [5:0] word;
   logic       reg_cfg;  // the port addresses a configuration register (bit 7: beyond the map)
@@ -58,18 +66,47 @@ module gv_core_regs #(
   assign slot = word - 6'(First);
 
   // One enable per word (a decoder, not a shifter over all of cfg_q).
-  logic [Last-First:0] far_q;  // an address register written with bits beyond AddrBits
+  logic [Last-First:0] far_q;    // an address register written with bits beyond AddrBits
+  wire logic [Last-First:0] align_q;  // a buffer address register (in the memory) not 8-byte aligned
+  logic [Last-First:0] wr_word;  // this clock writes word r
   for (genvar r = 0; r < Last - First + 1; r++) begin : g_word
     localparam logic [31:0] Keep = gv_reg_pkg::AddrRegs[First + r] ? AddrMask : 32'hFFFF_FFFF;
+    localparam bit InRam = BufRam && First + r >= BufFirst && First + r <= BufLast;
+    assign wr_word[r] = reg_we_i && !busy_i && reg_cfg && slot == 6'(r);
     always_ff @(posedge clk_i or negedge rst_ni) begin
-      if (!rst_ni) begin
-        cfg_q[32*r +: 32] <= '0;
-        far_q[r]          <= 1'b0;
-      end else if (reg_we_i && !busy_i && reg_cfg && slot == 6'(r)) begin
-        cfg_q[32*r +: 32] <= reg_wdata_i & Keep;
-        far_q[r]          <= (reg_wdata_i & ~Keep) != '0;
-      end
+      if (!rst_ni) far_q[r] <= 1'b0;
+      else if (wr_word[r]) far_q[r] <= (reg_wdata_i & ~Keep) != '0;
     end
+    if (InRam) begin : g_ram
+      logic a;
+      always_ff @(posedge clk_i or negedge rst_ni) begin
+        if (!rst_ni) a <= 1'b0;
+        else if (wr_word[r]) a <= reg_wdata_i[2:0] != 3'd0;
+      end
+      assign align_q[r]        = a;
+      assign cfg_q[32*r +: 32] = '0;
+    end else begin : g_reg
+      logic [31:0] q;
+      always_ff @(posedge clk_i or negedge rst_ni) begin
+        if (!rst_ni) q <= '0;
+        else if (wr_word[r]) q <= reg_wdata_i & Keep;
+      end
+      assign align_q[r]        = 1'b0;
+      assign cfg_q[32*r +: 32] = q;
+    end
+  end
+
+  // The buffer address registers' memory (CfgReadable = 0): written like the registers, read
+  // synchronously (EBR), only while the core is busy, when nothing writes it.
+  if (BufRam) begin : g_buf
+    (* no_rw_check *) logic [AddrBits-4:0] buf_mem [BufLast - BufFirst + 1];
+    always_ff @(posedge clk_i) begin
+      if (reg_we_i && !busy_i && reg_cfg && word >= 6'(BufFirst) && word <= 6'(BufLast))
+        buf_mem[4'(word - 6'(BufFirst))] <= reg_wdata_i[AddrBits-1:3];
+      if (busy_i) buf_addr_o <= buf_mem[buf_sel_i];
+    end
+  end else begin : g_no_buf
+    assign buf_addr_o = '0;
   end
 
   logic [31:0] cfg_word;  // the configuration word addressed, for reads
@@ -133,13 +170,13 @@ module gv_core_regs #(
       check_o[gv_reg_pkg::E_COUNT] = 1'b1;
     addr_or = '0;
     for (int r = First; r <= Last; r++) if (gv_reg_pkg::AddrRegs[r]) addr_or = addr_or | cfg_q[32*(r-First) +: 32];
-    if (addr_or[2:0] != 3'd0) check_o[gv_reg_pkg::E_ALIGN] = 1'b1;
+    if (addr_or[2:0] != 3'd0 || align_q != '0) check_o[gv_reg_pkg::E_ALIGN] = 1'b1;
     if (c.plane < 32'(area_o) * 2 || c.cplane < 32'(area_o) * 4) check_o[gv_reg_pkg::E_STRIDE] = 1'b1;
     if (far_q != '0) check_o[gv_reg_pkg::E_RANGE] = 1'b1;
   end
 
   logic unused_bits;  // byte offsets within a register; the address registers are checked as words
-  assign unused_bits = ^{reg_addr_i[1:0], c};
+  assign unused_bits = ^{reg_addr_i[1:0], c, buf_sel_i};
 
   // The configuration is what was written, and holds while a frame runs.
   `GV_ASSERT_NEXT(ConfigHeldWhileBusy, busy_i, cfg_q == $past(cfg_q))
