@@ -365,6 +365,9 @@ module gv_core #(
   logic                          aff_in_valid, aff_in_ready, aff_out_valid, aff_out_ready;
   logic signed [SampleWidth-1:0] aff_out;
   logic                          coef_we_aff, coef_we_blend;
+  logic                          gamma_word;  // loading a blend table's gamma (ld_sel_q 2)
+  logic                          gm_ready;    // Serial: its constant term is formed
+  assign gamma_word = step_q == S_LOADB && ld_sel_q == 2'd2;
   logic [PatchBits-1:0]          ld_patch_q;
   logic [1:0]                    ld_chan_q, ld_sel_q;
   assign aff_in_valid = (step_q == S_AFF0 || step_q == S_AFF1) && rec_valid_q;
@@ -379,6 +382,7 @@ module gv_core #(
   if (Serial) begin : g_serial
     localparam int unsigned AccWidth = 48;
     logic                          map_in_ready, map_out_valid;
+    logic signed [47:0]            gm_q;  // blend's constant term (below)
     logic signed [SampleWidth-1:0] map_out;
     patch_serial #(
       .SampleWidth(SampleWidth),
@@ -393,14 +397,14 @@ module gv_core #(
       .frac_i      (is_blend ? bfrac : afrac),
       .bit_depth_i (bit_depth),
       .terms_i     (is_blend ? 2'd2 : 2'd3),
-      .bias_shift_i(is_blend ? gshift : 5'd0),
-      .bias_round_i(is_blend ? AccWidth'(1) <<< (bfrac - 5'd1) : '0),
+      .bias_shift_i(5'd0),  // blend's constant term comes formed (g_gamma below)
+      .bias_round_i('0),
       .global_i    (map_global),
       .coef_we_i   (coef_we_aff || coef_we_blend),
       .coef_patch_i(ld_patch_q),
       .coef_chan_i (ld_chan_q),
       .coef_sel_i  (ld_sel_q),
-      .coef_data_i (coef_we_blend ? 48'($signed(a_data[31:0])) : a_data[47:0]),
+      .coef_data_i (!coef_we_blend ? a_data[47:0] : (gamma_word ? gm_q : 48'($signed(a_data[31:0])))),
       .in_valid_i  (aff_in_valid || bl_in_valid),
       .in_ready_o  (map_in_ready),
       .in_chan_i   (beat_q),
@@ -419,7 +423,37 @@ module gv_core #(
     assign bl_out        = map_out;
     // b_c fits the 48-bit rows (affine.sv): the upper bits of its word only extend its sign.
     `GV_ASSERT(BiasFits, !(coef_we_aff && ld_sel_q == 2'd3) || a_data[63:47] == '0 || a_data[63:47] == '1)
+
+    // Blend's constant term, formed as its table word (gamma) is loaded, so that the engine
+    // adds it as it is, like affine's b_c (§11): (gamma << (Fb - Fg)) + 2^(Fb-1), which is
+    // (gamma + 2^(Fg-1)) << (Fb - Fg) for Fg >= 1, and for Fg = 0 gamma << Fb with a 1 shifted
+    // in first. One shift per clock (at most 16) while the word waits at the queue's head;
+    // three of the nine words of a patch are gammas. |gamma| < 2^31, so the term fits 48 bits.
+    logic               gm_busy_q, gm_first_q;
+    logic [4:0]         gm_n_q;
+    logic [4:0]         gfrac;  // Fg
+    assign gfrac    = bfrac - gshift;
+    assign gm_ready = gm_busy_q && gm_n_q == '0;
+    always_ff @(posedge clk_i or negedge rst_ni) begin
+      if (!rst_ni) gm_busy_q <= 1'b0;
+      else if (hold || flush_q) gm_busy_q <= 1'b0;
+      else if (!gm_busy_q) begin
+        if (gamma_word && !a_empty) gm_busy_q <= 1'b1;
+      end else if (gm_n_q == '0 && a_pop) gm_busy_q <= 1'b0;  // written into the table
+    end
+    always_ff @(posedge clk_i) begin
+      if (!gm_busy_q) begin
+        gm_q       <= 48'($signed(a_data[31:0])) + (gfrac != '0 ? 48'(1) << (gfrac - 5'd1) : '0);
+        gm_n_q     <= gshift;
+        gm_first_q <= 1'b1;
+      end else if (gm_n_q != '0) begin
+        gm_q       <= {gm_q[46:0], gm_first_q && gfrac == '0};
+        gm_n_q     <= gm_n_q - 1'b1;
+        gm_first_q <= 1'b0;
+      end
+    end
   end else begin : g_fast
+    assign gm_ready = 1'b0;  // blend.sv shifts its gamma itself
     affine #(.SampleWidth(SampleWidth), .PatchBits(PatchBits), .WeightBits(WeightBits), .Serial(Serial)) u_affine (
       .clk_i, .rst_ni(rst_ni && !flush_q),
       .frac_i(afrac), .bit_depth_i(bit_depth),
@@ -748,9 +782,9 @@ module gv_core #(
     coef_we_blend = 1'b0;
     if (!a_empty && !hold) begin
       if (is_load) begin
-        a_pop         = 1'b1;
+        a_pop         = !(Serial && gamma_word) || gm_ready;
         coef_we_aff   = step_q != S_LOADB;
-        coef_we_blend = step_q == S_LOADB;
+        coef_we_blend = step_q == S_LOADB && a_pop;
       end else if (is_map) begin
         a_pop = !rec_last || rec_free;
       end else if (step_q == S_IDWT) begin
