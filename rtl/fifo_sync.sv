@@ -7,7 +7,8 @@
 module fifo_sync #(
   parameter int unsigned Width = 8,
   parameter int unsigned Depth = 8,
-  // 0: the entries in flip-flops, read combinationally. 1: in a memory read synchronously, which
+  // 0: the entries in flip-flops, read combinationally (with Depth = 2 as a shift pair: the head
+  // always in one register, so there is no read mux). 1: in a memory read synchronously, which
   // Yosys maps to iCE40 EBR: the head is read one clock ahead (the entry after a pop), and a
   // push into the slot being read is forwarded. Same ports, same behaviour.
   parameter bit Ram = 1'b0
@@ -53,7 +54,7 @@ module fifo_sync #(
     end
   end
 
-  always_ff @(posedge clk_i) begin
+  always_ff @(posedge clk_i) begin  // unread (and removed by synthesis) in the pair form
     if (push_i) mem_q[wr_q] <= data_i;
   end
 
@@ -69,6 +70,18 @@ module fifo_sync #(
       fwd_sel_q <= push_i && wr_q == (clr_i ? '0 : next_rd);
     end
     assign data_o = fwd_sel_q ? fwd_q : head_q;
+  end else if (Depth == 2) begin : g_pair
+    // Entry 0 is the head: a pop moves entry 1 up; a push fills the first free entry (entry 0
+    // when the pop empties it).
+    logic [Width-1:0] head_q, next_q;
+    logic             unused_mem;
+    assign unused_mem = ^{mem_q[0], mem_q[1], rd_q};
+    always_ff @(posedge clk_i) begin
+      if (cnt_q == 2'd2 ? pop_i : push_i && (cnt_q == 2'd0 || pop_i))
+        head_q <= cnt_q == 2'd2 ? next_q : data_i;
+      if (push_i && (cnt_q == 2'd2 || (cnt_q == 2'd1 && !pop_i))) next_q <= data_i;
+    end
+    assign data_o = head_q;
   end else begin : g_regs
     assign data_o = mem_q[rd_q];
   end
