@@ -197,39 +197,44 @@ done
 
 ## The 65² core and the UP5K
 
-The whole board does not fit the UP5K yet. Four parts of its core do, each closing 24 MHz in the
-harnesses above: `idwt`, `stitch`, and `affine` and `blend` in their serial form. The low-area
-configuration (MaxGrid 65, 16 patches, two responses queued per read stream, serial kernels,
-18-bit addresses, configuration registers without read-back) decodes every stream above
-bit-exactly, every frame inside the 800 000 clocks of 30 frames/s at 24 MHz; the board around it
-(SPI target and SPRAM arbiter, about 600 LUT4) decodes frames written over its pins; what is over
-the part is the core's sequencer. By Yosys's counts the fast core fits the larger
-family, an ECP5-85F (LUT4 and MULT18 above); Debian 12 packages no nextpnr for ECP5, so there is
-no timing for it here. What the numbers above say, and what the rest has to change for the UP5K:
+The whole board does not fit the UP5K yet: its packed logic cells are in the table above, against
+the part's 5 280. Its kernels do, each closing 24 MHz in the harnesses above: `idwt` in both
+forms, `stitch`, and `affine` and `blend` in their serial form. The low-area configuration
+(MaxGrid 65, 16 patches, two responses queued per read stream, serial kernels, 18-bit
+addresses, configuration registers without read-back) decodes every stream above bit-exactly,
+every frame inside the 800 000 clocks of 30 frames/s at 24 MHz; the board around it decodes
+frames written over its pins. By Yosys's counts the fast core fits the larger family, an
+ECP5-85F (LUT4 and MULT18 above); Debian 12 packages no nextpnr for ECP5, so there is no timing
+for it here. What the low-area core does to save area, and what is left:
 
-- **idwt** keeps no line memory: lines arrive in order and each lifting step reads a few
-  neighbours, so it holds a 16-sample ring of raw samples, a 16-sample ring of updated s'
-  samples and a queue of d samples, in EBR; the symmetric extension reads mirrored positions
-  through constant offset tables. The earlier line engine took 25 780 LUT4 at 65² (see the git
-  history of this file); this one needs about 1 900 LUT4 and 20 EBR at any grid size.
+- **idwt.** The fast engine (`rtl/idwt.sv`) keeps no line memory: a 16-sample ring of raw
+  samples, one of updated s' samples and a queue of d samples, read at five and four taps a
+  clock (copies of each ring in EBR), and two five-stage pipelines. The low-area core runs
+  `rtl/idwt_serial.sv` instead: each line is loaded whole into one half of ping-pong line
+  buffers while the other half's line is computed, the update and then the output phase read
+  one new tap a step into a four-tap window, and one four-stage datapath does both phases. It
+  sustains about half a sample per clock, as fast as the low-area core's single memory port
+  feeds it (a read and a write per sample), in 6 EBR and about half the logic cells.
 - **affine and blend** (`Serial=1`, `rtl/patch_serial.sv`; in the low-area core one engine
   serves both, as their passes never overlap) evaluate one term per clock: per
   weight entry a sample uses, the bias and then each product (a 29-bit affine coefficient or a
   19-bit blend weight times a sample, as two 16x16 products, one SB_MAC16 each), then the shift,
   the saturation and the entry's weight (a third SB_MAC16); their tables are one memory each
   (48-bit rows for affine, 32-bit for blend: 3 and 2 EBR). A global beat takes 4 (affine) or 3
-  (blend) clocks, a sample on a patch seam up to four times that. The fast forms (four entries per
+  (blend) clocks, a sample on a patch seam up to four times that. The low-area core forms blend's
+  constant term ((gamma << (Fb - Fg)) + 2^(Fb-1)) as its table word is loaded, one shift per
+  clock, so the engine adds it as it is, as it does affine's. The fast forms (four entries per
   clock, tables in flip-flops) take tens of thousands of LUT4 and 20–28 SB_MAC16.
-- **The sequencer** (registers, read queues, address arithmetic, 64-bit ports) is the part over
-  the UP5K: thousands of LUT4 by itself (the `gv_core` row is the fast configuration; two
-  responses per queue instead of eight save about 740 LUT4 and 940 flip-flops), against the
-  2 000-odd LUT4 left beside the kernels. Addresses of AddrBits bits (17 on the board, the
-  address registers storing only those) and no read mux over the 23 configuration words
-  (`CfgReadable=0`) took the low-area sequencer from 4 502 to 3 295 LUT4 by Yosys. The four SPRAMs
-  side by side make one 64-bit port of 16 K words (`rtl/spram_ctrl.sv`: Yosys maps its byte
-  strobes onto their nibble write masks; one access per clock, read latency 1), so the port width
-  can stay; what has to go next is the per-step address arithmetic and step sequencing, which the
-  firmware can precompute as per-pass descriptors.
+- **The sequencer** (registers, read queues, address arithmetic, 64-bit ports) is the largest
+  part left. In the low-area core the buffer address registers live in one EBR, from which the
+  four buffers of a step are fetched before it starts (five clocks a step or pass); its
+  two-entry response queues are shift pairs (no read mux); the saturation masks are one shift
+  each. What is left over the part is mostly flip-flops without a LUT of their own (queue
+  entries, the next sample record, the window and pipeline copies, configuration fields written
+  from the register port), which take a logic cell each, and the address and walk arithmetic
+  of the read and write streams. The four SPRAMs side by side make one 64-bit port of 16 K
+  words (`rtl/spram_ctrl.sv`: Yosys maps its byte strobes onto their nibble write masks; one
+  access per clock, read latency 1).
 - **Memory.** 128 KiB of SPRAM does not hold today's buffer plan at 65² (five frame buffers of
   25 350 B, three 16 900 B coefficient planes, a 33 800 B weight table: about 216 KB). Three frame
   buffers (two references and the output: 76 050 B), one coefficient plane at a time (16 900 B,
