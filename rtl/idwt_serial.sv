@@ -9,9 +9,9 @@
 //   P: the output in order, s'[i], then d'[i] = clamp(d[i] + P(s', i)) for i < m.
 // Each phase reads its taps in order, one new tap per step (d[md(i + 1)] for U, s'[ms(i + 2)]
 // for P; md and ms are the half- and whole-sample symmetric extensions of §5.2), into a
-// four-tap window, and one shared four-stage datapath does every step's arithmetic: the tap
-// sums (A1), the weighted sum (A2), the rounding shift (A3), the target plus or minus it,
-// clamped to the datapath range of §5.3 (A4). The whole compute side advances together, when
+// four-tap window, and one shared five-stage datapath does every step's arithmetic: the tap
+// sums (A1), the weighted sum (A2), the rounding shift (A3), the target plus or minus it (A4),
+// clamped to the datapath range of §5.3 (A5). The whole compute side advances together, when
 // the output register is free; the input side fills the other half meanwhile.
 `include "gv_assert.svh"
 
@@ -68,58 +68,56 @@ module idwt_serial #(
   typedef enum logic [1:0] {C_IDLE, C_U, C_DRAIN, C_P} cstate_e;
   cstate_e             cst_q;
   logic                ch_q;
-  logic [HalfBits-1:0] cm_q;      // m of the line being computed
   logic [LenBits-1:0]  r_q;       // the phase's read counter
   logic                sub_q;     // P: 0 reads (and issues d'[i-1]), 1 waits (and emits s'[i])
   logic [2:0]          drain_q;
   logic                adv;       // the compute side advances
 
-  // The extensions of §5.2 for taps within two samples of the ends (m >= 1): half-sample for d,
-  // whole-sample for s'; a line with m = 1 reflects twice.
-  /* verilator lint_off UNUSEDSIGNAL */  // v's top bits: a position, not an index
-  function automatic logic [HalfBits-1:0] md(input logic signed [IdxBits-1:0] k, input logic [HalfBits-1:0] m);
-    logic signed [IdxBits-1:0] mm, v;
-    mm = IdxBits'({1'b0, m});
-    if (k < 0) v = -k - 1;
-    else if (k >= mm) v = 2 * mm - 1 - k;
-    else v = k;
-    md = m == HalfBits'(1) ? '0 : HalfBits'(v);
-  endfunction
-  function automatic logic [HalfBits-1:0] ms(input logic signed [IdxBits-1:0] k, input logic [HalfBits-1:0] m);
-    logic signed [IdxBits-1:0] mm, v;
-    mm = IdxBits'({1'b0, m});
-    if (k < 0) v = -k;
-    else if (k > mm) v = 2 * mm - k;
-    else v = k;
-    ms = v < 0 ? HalfBits'(-v) : HalfBits'(v);
-  endfunction
-  /* verilator lint_on UNUSEDSIGNAL */
+  // The phase's tap position k (r - 2 for U, r - 1 for P) and step i (r - 3) are counters of
+  // their own, and the extensions of §5.2 at a line's ends (half-sample for d, whole-sample for
+  // s'; a line with m = 1 reflects twice) compare k with constants of the line, so that no
+  // adder lies between the counters and the memories' addresses:
+  //   md(k) = 1, 0 for k = -2, -1;  m - 1, m - 2 for k = m, m + 1;  0 throughout when m = 1;
+  //   ms(k) = 1 for k = -1;         m - 1, m - 2 for k = m + 1, m + 2 (1 when m = 1).
+  pos_t  k_q;
+  hidx_t ri;                        // the step i = r - 3 (a counter)
+  pos_t  cp0_q, cp1_q, cp2_q;       // m, m + 1, m + 2 as positions
+  hidx_t cm1_q, cm2_q;              // m - 1, and m - 2 (or 1 when m = 1)
+  logic  m1_q;                      // m = 1
+  hidx_t md_k, ms_k;
+  always_comb begin
+    if (m1_q || k_q == -IdxBits'(1)) md_k = '0;
+    else if (k_q == -IdxBits'(2)) md_k = HalfBits'(1);
+    else if (k_q == cp0_q) md_k = cm1_q;
+    else if (k_q == cp1_q) md_k = cm2_q;
+    else md_k = HalfBits'(k_q);
+    if (k_q == -IdxBits'(1)) ms_k = HalfBits'(1);
+    else if (k_q == cp1_q) ms_k = cm1_q;
+    else if (k_q == cp2_q) ms_k = cm2_q;
+    else ms_k = HalfBits'(k_q);
+  end
 
   logic   is_u, is_p;
   logic   rd_go;       // a read of this phase issues this clock
   logic   step;        // the read has a step (r >= 3)
-  pos_t   rk;          // its tap position
-  hidx_t  ri;          // its step i = r - 3
   logic   last_read;   // r = m + 3
   assign is_u      = cst_q == C_U;
   assign is_p      = cst_q == C_P;
   assign rd_go     = adv && (is_u || (is_p && !sub_q));
   assign step      = r_q >= LenBits'(3);
-  assign rk        = IdxBits'({1'b0, r_q}) - (is_u ? IdxBits'(2) : IdxBits'(1));
-  assign ri        = HalfBits'(r_q - LenBits'(3));
-  assign last_read = r_q == LenBits'(cm_q) + LenBits'(3);
+  assign last_read = k_q == (is_u ? cp1_q : cp2_q);
 
   // Reads, registered (the memories' own output registers, held while the compute side waits):
   // U reads its tap from d and its target from s, P its tap from s' and its target from d.
   logic signed [DataWidth-1:0] s_rd, d_rd, sp_rd;
   logic signed [DataWidth-1:0] tap_rd, tgt_rd;  // what arrived: the tap; s[i] (U) or d[i] (P)
   hidx_t d_at;
-  assign d_at = is_u ? md(rk, cm_q) : ri;
+  assign d_at = is_u ? md_k : ri;
   always_ff @(posedge clk_i) begin
     if (rd_go) begin
       s_rd  <= s_mem[{ch_q, ri}];
       d_rd  <= d_mem[{ch_q, d_at}];
-      sp_rd <= sp_mem[ms(rk, cm_q)];
+      sp_rd <= sp_mem[ms_k];
     end
   end
 
@@ -146,12 +144,12 @@ module idwt_serial #(
 
   // The datapath (§5.1): U = (d[i-1] + d[i] + 2) >> 2, or (9(d[i-1] + d[i]) - d[i-2] - d[i+1] + 16) >> 5;
   // P = (s'[i] + s'[i+1]) >> 1, or (9(s'[i] + s'[i+1]) - s'[i-1] - s'[i+2] + 8) >> 4.
-  logic                        a1_v_q, a2_v_q, a3_v_q;
-  op_e                         a1_op_q, a2_op_q, a3_op_q;
-  hidx_t                       a1_i_q, a2_i_q, a3_i_q;
+  logic                        a1_v_q, a2_v_q, a3_v_q, a4_v_q;
+  op_e                         a1_op_q, a2_op_q, a3_op_q, a4_op_q;
+  hidx_t                       a1_i_q, a2_i_q, a3_i_q, a4_i_q;
   logic                        a1_four_q, a2_four_q;
   logic signed [DataWidth:0]   a1_p_q, a1_e_q;          // t1 + t2, t0 + t3
-  logic signed [AccWidth-1:0]  a2_sum_q, a3_u_q;
+  logic signed [AccWidth-1:0]  a2_sum_q, a3_u_q, a4_val_q;
   logic signed [DataWidth-1:0] a1_tgt_q, a2_tgt_q, a3_tgt_q;
   logic                        four;
   function automatic logic signed [DataWidth:0] tap(input logic [4*DataWidth-1:0] w, input int k);
@@ -170,6 +168,7 @@ module idwt_serial #(
   // The rounding of A3: 16 and 2 for U's four and two taps, 8 and 0 for P's; one adder.
   logic [4:0]                  a2_rnd;
   logic signed [AccWidth-1:0]  a2_rsum;
+  localparam logic signed [AccWidth-1:0] Zero = '0;  // A3 passes s' through with u = 0
   always_comb begin
     unique case ({a2_op_q == OP_U, a2_four_q})
       2'b11:   a2_rnd = 5'd16;
@@ -180,13 +179,12 @@ module idwt_serial #(
     a2_rsum = a2_sum_q + AccWidth'(a2_rnd);
   end
 
-  logic signed [AccWidth-1:0]  a4_v;
-  logic signed [DataWidth-1:0] a4_out;
+  // A5: the clamp (a passed-through s', already in range, is unchanged).
+  logic signed [DataWidth-1:0] a5_out;
   always_comb begin
     logic over;
-    a4_v   = a3_op_q == OP_U ? AccWidth'(a3_tgt_q) - a3_u_q : AccWidth'(a3_tgt_q) + a3_u_q;
-    over   = ((a4_v ^ {AccWidth{a4_v[AccWidth-1]}}) & sat_mask_q) != '0;
-    a4_out = a3_op_q == OP_PASS ? a3_tgt_q : (!over ? a4_v[DataWidth-1:0] : (a4_v[AccWidth-1] ? lim_lo : lim_hi));
+    over   = ((a4_val_q ^ {AccWidth{a4_val_q[AccWidth-1]}}) & sat_mask_q) != '0;
+    a5_out = !over ? a4_val_q[DataWidth-1:0] : (a4_val_q[AccWidth-1] ? lim_lo : lim_hi);
   end
 
   logic signed [DataWidth-1:0] out_q;
@@ -216,14 +214,17 @@ module idwt_serial #(
       unique case ({a2_op_q == OP_U, a2_four_q})  // the shift, after the rounding (a2_rnd)
         2'b11:   a3_u_q <= a2_rsum >>> 5;
         2'b10:   a3_u_q <= a2_rsum >>> 2;
-        2'b01:   a3_u_q <= a2_rsum >>> 4;
-        default: a3_u_q <= a2_rsum >>> 1;
+        2'b01:   a3_u_q <= a2_op_q == OP_PASS ? Zero : a2_rsum >>> 4;  // a signed zero: the shift stays arithmetic
+        default: a3_u_q <= a2_op_q == OP_PASS ? Zero : a2_rsum >>> 1;
       endcase
       a3_op_q   <= a2_op_q;
       a3_i_q    <= a2_i_q;
       a3_tgt_q  <= a2_tgt_q;
-      if (a3_v_q && a3_op_q == OP_U) sp_mem[a3_i_q] <= a4_out;
-      if (a3_v_q && a3_op_q != OP_U) out_q <= a4_out;
+      a4_val_q  <= a3_op_q == OP_U ? AccWidth'(a3_tgt_q) - a3_u_q : AccWidth'(a3_tgt_q) + a3_u_q;
+      a4_op_q   <= a3_op_q;
+      a4_i_q    <= a3_i_q;
+      if (a4_v_q && a4_op_q == OP_U) sp_mem[a4_i_q] <= a5_out;
+      if (a4_v_q && a4_op_q != OP_U) out_q <= a5_out;
     end
   end
 
@@ -234,7 +235,14 @@ module idwt_serial #(
       full_q      <= '0;
       cst_q       <= C_IDLE;
       ch_q        <= 1'b0;
-      cm_q        <= '0;
+      k_q         <= '0;
+      ri          <= '0;
+      cp0_q       <= '0;
+      cp1_q       <= '0;
+      cp2_q       <= '0;
+      cm1_q       <= '0;
+      cm2_q       <= '0;
+      m1_q        <= 1'b0;
       r_q         <= '0;
       sub_q       <= 1'b0;
       drain_q     <= '0;
@@ -251,6 +259,7 @@ module idwt_serial #(
       a1_v_q      <= 1'b0;
       a2_v_q      <= 1'b0;
       a3_v_q      <= 1'b0;
+      a4_v_q      <= 1'b0;
       out_valid_q <= 1'b0;
     end else begin
       // Input.
@@ -279,32 +288,48 @@ module idwt_serial #(
         a1_v_q  <= a0_valid;
         a2_v_q  <= a1_v_q;
         a3_v_q  <= a2_v_q;
-        if (a3_v_q && a3_op_q != OP_U) out_valid_q <= 1'b1;
+        a4_v_q  <= a3_v_q;
+        if (a4_v_q && a4_op_q != OP_U) out_valid_q <= 1'b1;
         else if (out_ready_i) out_valid_q <= 1'b0;
         unique case (cst_q)
           C_IDLE: if (full_q[ch_q]) begin
             cst_q <= C_U;
-            cm_q  <= m_q[ch_q];
+            cp0_q <= IdxBits'(m_q[ch_q]);
+            cp1_q <= IdxBits'(m_q[ch_q]) + IdxBits'(1);
+            cp2_q <= IdxBits'(m_q[ch_q]) + IdxBits'(2);
+            cm1_q <= m_q[ch_q] - 1'b1;
+            cm2_q <= m_q[ch_q] == HalfBits'(1) ? HalfBits'(1) : m_q[ch_q] - HalfBits'(2);
+            m1_q  <= m_q[ch_q] == HalfBits'(1);
             r_q   <= '0;
+            k_q   <= -IdxBits'(2);
+            ri    <= -HalfBits'(3);
           end
           C_U: begin
             r_q <= r_q + 1'b1;
+            k_q <= k_q + 1'b1;
+            ri  <= ri + 1'b1;
             if (last_read) begin
               cst_q   <= C_DRAIN;
               drain_q <= '0;
             end
           end
-          C_DRAIN: begin  // the last s' is written by A4 as P's first read issues
+          C_DRAIN: begin  // the last s' is written by A5 as P's first read issues
             drain_q <= drain_q + 1'b1;
-            if (drain_q == 3'd4) begin
+            if (drain_q == 3'd5) begin
               cst_q <= C_P;
               r_q   <= '0;
+              k_q   <= -IdxBits'(1);
+              ri    <= -HalfBits'(3);
               sub_q <= 1'b0;
             end
           end
           default: begin  // C_P
             sub_q <= !sub_q;
-            if (sub_q) r_q <= r_q + 1'b1;
+            if (sub_q) begin
+              r_q <= r_q + 1'b1;
+              k_q <= k_q + 1'b1;
+              ri  <= ri + 1'b1;
+            end
             if (sub_q && last_read) begin
               cst_q        <= C_IDLE;
               full_q[ch_q] <= 1'b0;  // the input may fill the other half in this clock

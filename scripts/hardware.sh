@@ -212,7 +212,7 @@ for it here. What the low-area core does to save area, and what is left:
   clock (copies of each ring in EBR), and two five-stage pipelines. The low-area core runs
   `rtl/idwt_serial.sv` instead: each line is loaded whole into one half of ping-pong line
   buffers while the other half's line is computed, the update and then the output phase read
-  one new tap a step into a four-tap window, and one four-stage datapath does both phases. It
+  one new tap a step into a four-tap window, and one five-stage datapath does both phases. It
   sustains about half a sample per clock, as fast as the low-area core's single memory port
   feeds it (a read and a write per sample), in 6 EBR and about half the logic cells.
 - **affine and blend** (`Serial=1`, `rtl/patch_serial.sv`; in the low-area core one engine
