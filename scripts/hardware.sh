@@ -188,6 +188,8 @@ done
   echo "|---|---|---|---|---|"
   while read -r k l m r; do
     if [ "$l" -le 5280 ] && [ "$m" -le 8 ] && [ "$r" -le 30 ]; then fits=yes; else fits="no: $l LUT4, $m SB_MAC16, $r EBR"; fi
+    # Yosys's LUT4 count is a lower bound: a design nextpnr could not place does not fit.
+    case "${PNR[$k]:-}" in *"not placed"*) fits="no: $l LUT4 by Yosys, but more logic cells than the part once packed" ;; esac
     name="\`$k\`"; case $k in *_serial) name="\`${k%_serial}\`, serial" ;; core_lowarea) name="the low-area core" ;; board) name="the board" ;; esac
     if [ -n "${PNR[$k]:-}" ]; then echo "| $name | $fits | ${PNR[$k]} |"; else echo "| $name | $fits | | | |"; fi
   done < $W/fit.txt

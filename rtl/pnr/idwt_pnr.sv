@@ -12,44 +12,31 @@ module idwt_pnr #(
 );
 
   logic [38:0] in_q;
-  logic        in_ready, out_valid;
-  logic [23:0] out_data;
   logic [25:0] out_q;
+
+  // The engine's ports, by name (both forms have the same).
+  logic [1:0]  filter_i;
+  logic [4:0]  bit_depth_i;
+  logic [6:0]  len_i;
+  logic        in_valid_i, in_ready_o, out_valid_o, out_ready_i;
+  logic [23:0] in_data_i, out_data_o;
+  assign filter_i    = in_q[1:0];
+  assign bit_depth_i = in_q[6:2];
+  assign len_i       = in_q[13:7];
+  assign in_valid_i  = in_q[14];
+  assign in_data_i   = in_q[38:15];
+  assign out_ready_i = in_q[0] ^ in_q[38];
 
   always_ff @(posedge clk_i) begin
     in_q   <= {in_q[37:0], scan_i};
-    out_q  <= {in_ready, out_valid, out_data};
+    out_q  <= {in_ready_o, out_valid_o, out_data_o};
     fold_o <= ^out_q;
   end
 
   if (Serial) begin : g_serial
-    idwt_serial #(.DataWidth(24), .LenBits(7)) u_idwt (
-      .clk_i,
-      .rst_ni,
-      .filter_i   (in_q[1:0]),
-      .bit_depth_i(in_q[6:2]),
-      .len_i      (in_q[13:7]),
-      .in_valid_i (in_q[14]),
-      .in_ready_o (in_ready),
-      .in_data_i  (in_q[38:15]),
-      .out_valid_o(out_valid),
-      .out_ready_i(in_q[0] ^ in_q[38]),
-      .out_data_o (out_data)
-    );
+    idwt_serial #(.DataWidth(24), .LenBits(7)) u_idwt (.*);
   end else begin : g_fast
-    idwt #(.DataWidth(24), .LenBits(7)) u_idwt (
-      .clk_i,
-      .rst_ni,
-      .filter_i   (in_q[1:0]),
-      .bit_depth_i(in_q[6:2]),
-      .len_i      (in_q[13:7]),
-      .in_valid_i (in_q[14]),
-      .in_ready_o (in_ready),
-      .in_data_i  (in_q[38:15]),
-      .out_valid_o(out_valid),
-      .out_ready_i(in_q[0] ^ in_q[38]),
-      .out_data_o (out_data)
-    );
+    idwt #(.DataWidth(24), .LenBits(7)) u_idwt (.*);
   end
 
 endmodule
