@@ -493,7 +493,7 @@ module gv_core #(
   logic                        eng_in_valid, eng_in_ready, eng_out_valid, eng_out_ready;
   logic signed [CoefWidth-1:0] eng_out;
   assign eng_in_valid = step_q == S_IDWT && !bypass && !a_empty && !hold;
-  // Serial = 1: idwt's low-area form (idwt_serial.sv), three clocks per two samples, which the
+  // Serial = 1: idwt's low-area form (idwt_serial.sv), about half a sample per clock, which the
   // single memory port of the low-area core (a read and a write per sample) never outruns.
   if (Serial) begin : g_idwt_serial
     idwt_serial #(.DataWidth(CoefWidth), .LenBits(LenBits)) u_idwt (

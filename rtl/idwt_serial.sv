@@ -1,7 +1,8 @@
 // Kernel `idwt` in its low-area form (the decoder core's Serial = 1): the same line engine as
-// idwt.sv, port for port and bit for bit (docs/bitstream.md §5, model/idwt.cpp), at about three
-// clocks per two samples instead of one per clock, which the low-area core's single memory port
-// (one read and one write per sample of an idwt pass) never outruns.
+// idwt.sv, port for port and bit for bit (docs/bitstream.md §5, model/idwt.cpp), at about half a
+// sample per clock (a line of 2m + 1 samples takes about 3m + 20 clocks) instead of one, which
+// the low-area core's single memory port (one read and one write per sample of an idwt pass)
+// never outruns.
 //
 // A line x[0..g-1] (g = 2m + 1, s[i] = x[2i], d[i] = x[2i+1]) is loaded whole into one half of
 // two ping-pong line buffers (s and d apart) while the other half's line is computed:
