@@ -101,7 +101,7 @@ module gv_core_regs #(
   if (BufRam) begin : g_buf
     (* no_rw_check *) logic [AddrBits-4:0] buf_mem [BufLast - BufFirst + 1];
     always_ff @(posedge clk_i) begin
-      if (reg_we_i && !busy_i && reg_cfg && word >= 6'(BufFirst) && word <= 6'(BufLast))
+      if (wr_word[BufFirst - First +: BufLast - BufFirst + 1] != '0)
         buf_mem[4'(word - 6'(BufFirst))] <= reg_wdata_i[AddrBits-1:3];
       if (busy_i) buf_addr_o <= buf_mem[buf_sel_i];
     end
