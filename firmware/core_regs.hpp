@@ -89,6 +89,7 @@ inline constexpr Field kCapsAddrBits{0, 6};
 inline constexpr Field kCapsPatchBits{8, 4};
 inline constexpr Field kCapsSerial{12, 1};
 inline constexpr Field kCapsCfgReadable{13, 1};
+inline constexpr Field kCapsBeat{14, 2};
 inline constexpr Field kCapsMaxGrid{16, 13};
 inline constexpr Field kWeightPatch0{0, 8};  // weight table
 inline constexpr Field kWeightPatch1{8, 8};  // weight table

@@ -10,7 +10,8 @@ module gv_board #(
   parameter int unsigned AddrBits = 17,   // the memory: 2^17 bytes, the UP5K's SPRAM
   parameter int unsigned MaxGrid = 65,
   parameter int unsigned PatchBits = 4,
-  parameter int unsigned RspDepth = 2
+  parameter int unsigned RspDepth = 2,
+  parameter int unsigned BeatBits = 16    // the memory port: the SPRAM's 16 bits (or 64: the four side by side)
 ) (
   input  logic             clk_i,
   input  logic             rst_ni,   // from the MCU (or tied high: the flops start at 0)
@@ -36,9 +37,9 @@ module gv_board #(
   logic [31:0]         reg_wdata, reg_rdata;
   logic                s_rd_valid, s_rd_ready, s_rsp_valid, s_wr_valid, s_wr_ready;
   logic [AddrBits-1:0] s_rd_addr, s_wr_addr;
-  logic [63:0]         s_wr_data, rsp_data;
-  logic [7:0]          s_wr_strb;
-  spi_target #(.Lanes(Lanes), .AddrBits(AddrBits)) u_spi (
+  logic [BeatBits-1:0]   s_wr_data, rsp_data;
+  logic [BeatBits/8-1:0] s_wr_strb;
+  spi_target #(.Lanes(Lanes), .AddrBits(AddrBits), .BeatBits(BeatBits)) u_spi (
     .clk_i, .rst_ni(rst_n),
     .sck_i, .csn_i, .sdi_i, .sdo_o, .sdo_oe_o,
     .reg_we_o(reg_we), .reg_addr_o(reg_addr), .reg_wdata_o(reg_wdata), .reg_rdata_i(reg_rdata),
@@ -51,11 +52,11 @@ module gv_board #(
   // The core.
   logic                c_rd_valid, c_rd_ready, c_rsp_valid, c_wr_valid, c_wr_ready;
   logic [AddrBits-1:0] c_rd_addr, c_wr_addr;
-  logic [63:0]         c_wr_data;
-  logic [7:0]          c_wr_strb;
+  logic [BeatBits-1:0]   c_wr_data;
+  logic [BeatBits/8-1:0] c_wr_strb;
   gv_core #(
     .MaxGrid(MaxGrid), .PatchBits(PatchBits), .RspDepth(RspDepth), .Serial(1'b1), .AddrBits(AddrBits),
-    .CfgReadable(1'b0)
+    .CfgReadable(1'b0), .BeatBits(BeatBits)
   ) u_core (
     .clk_i, .rst_ni(rst_n),
     .reg_we_i(reg_we), .reg_addr_i(reg_addr), .reg_wdata_i(reg_wdata), .reg_rdata_o(reg_rdata),
@@ -67,7 +68,7 @@ module gv_board #(
   );
 
   // The memory.
-  spram_ctrl #(.AddrBits(AddrBits)) u_mem (
+  spram_ctrl #(.AddrBits(AddrBits), .BeatBits(BeatBits)) u_mem (
     .clk_i, .rst_ni(rst_n),
     .s_rd_valid_i(s_rd_valid), .s_rd_ready_o(s_rd_ready), .s_rd_addr_i(s_rd_addr), .s_rsp_valid_o(s_rsp_valid),
     .s_wr_valid_i(s_wr_valid), .s_wr_ready_o(s_wr_ready), .s_wr_addr_i(s_wr_addr), .s_wr_data_i(s_wr_data),

@@ -12,9 +12,12 @@
 //      instead of writing coefficients back (§12.2);
 //   3. per channel, `stitch` over the member list, in place in REC (§9).
 //
-// Memory is reached through one 64-bit read port (requests and in-order responses) and one
-// 64-bit write port with byte strobes, both valid/ready; docs/registers.md documents the
-// formats of every buffer. Two read streams share the read port, each with its own response
+// Memory is reached through one read port (requests and in-order responses) and one write port
+// with byte strobes, both valid/ready, of BeatBits-bit beats: 64 for external memory, 16 for the
+// UP5K's SPRAM. The read and write generators speak in elements of the buffer formats
+// (docs/registers.md: 16-bit samples, 32-bit coefficients and member entries, 64-bit table and
+// weight words); an element narrower than a beat is a lane of it, a wider one several beats,
+// assembled in one register (asm_q) on the way in and split on the way out. Two read streams share the read port, each with its own response
 // queue and credit, so a slow stream (the prediction read by the last idwt pass, the member list)
 // never blocks the other.
 //
@@ -28,7 +31,8 @@ module gv_core #(
   parameter int unsigned RspDepth = 8,    // responses queued per read stream: full rate up to a latency of RspDepth / 2
   parameter bit          Serial = 1'b0,  // affine and blend in their low-area form (patch_serial.sv)
   parameter int unsigned AddrBits = 32,   // the memory is 2^AddrBits bytes (17 for the UP5K's 128 KiB SPRAM)
-  parameter bit          CfgReadable = 1'b1  // 0: the configuration registers read as 0 (CAPS.CFG_READABLE)
+  parameter bit          CfgReadable = 1'b1,  // 0: the configuration registers read as 0 (CAPS.CFG_READABLE)
+  parameter int unsigned BeatBits = 64   // the memory port's beat: 64 or 16 bits (CAPS.BEAT)
 ) (
   input  logic        clk_i,
   input  logic        rst_ni,
@@ -38,19 +42,25 @@ module gv_core #(
   input  logic [31:0] reg_wdata_i,
   output logic [31:0] reg_rdata_o,
   output logic        irq_o,           // STATUS.DONE
-  // Memory read port: byte addresses, 8-byte aligned; responses in request order, never stalled.
+  // Memory read port: byte addresses of beats (aligned); responses in request order, never stalled.
   output logic        rd_req_valid_o,
   input  logic        rd_req_ready_i,
   output logic [AddrBits-1:0] rd_req_addr_o,
   input  logic        rd_rsp_valid_i,
-  input  logic [63:0] rd_rsp_data_i,
-  // Memory write port: byte strobes select the bytes of the aligned 64-bit word.
+  input  logic [BeatBits-1:0] rd_rsp_data_i,
+  // Memory write port: byte strobes select the bytes of the aligned beat.
   output logic        wr_valid_o,
   input  logic        wr_ready_i,
   output logic [AddrBits-1:0] wr_addr_o,
-  output logic [63:0] wr_data_o,
-  output logic [7:0]  wr_strb_o
+  output logic [BeatBits-1:0] wr_data_o,
+  output logic [BeatBits/8-1:0] wr_strb_o
 );
+
+  // The beat: Lanes16 16-bit lanes, ByteBits address bits within it. Narrow (16 bits): every
+  // element but a sample takes several beats, counted by a sub-beat index (the generators' *_s_q).
+  localparam int unsigned Lanes16 = BeatBits / 16;
+  localparam int unsigned ByteBits = $clog2(BeatBits / 8);
+  localparam bit          Narrow = BeatBits == 16;
 
   localparam int unsigned SampleWidth = 16;   // B <= 16
   localparam int unsigned CoefWidth = 24;     // B + 8, the idwt datapath (§5.3)
@@ -93,16 +103,16 @@ module gv_core #(
   logic               aff0_en, aff0_local, aff1_en, aff1_local, blend_en, blend_local, recon_pred;
   logic [4:0]         afrac, bfrac, gshift;
   logic [8:0]         count0, count1, bcount;
-  // Inside the core, addresses are of 64-bit words: START checked that every address register
-  // is 8-byte aligned (ERROR.ALIGN), and the bits above AddrBits are stored as 0 (gv_core_regs).
-  localparam int unsigned WordBits = AddrBits - 3;
+  // Inside the core, addresses are of beats: START checked that every address register is
+  // 8-byte aligned (ERROR.ALIGN), and the bits above AddrBits are stored as 0 (gv_core_regs).
+  localparam int unsigned WordBits = AddrBits - ByteBits;
   typedef logic [WordBits-1:0] waddr_t;
   /* verilator lint_off UNUSEDSIGNAL */
   function automatic waddr_t wa(input logic [31:0] a);
-    wa = a[AddrBits-1:3];
+    wa = a[AddrBits-1:ByteBits];
   endfunction
   /* verilator lint_on UNUSEDSIGNAL */
-  waddr_t             plane, cplane;  // plane strides, in words
+  waddr_t             plane, cplane;  // plane strides, in beats
   logic [IdxBits-1:0] stitch_count;
   assign m            = cfg.grid.m[LenBits-1:0];  // START checked m <= MaxGrid
   assign levels       = cfg.grid.levels;
@@ -127,7 +137,8 @@ module gv_core #(
 
   assign busy = step_q != S_IDLE;
   gv_core_regs #(
-    .MaxGrid(MaxGrid), .PatchBits(PatchBits), .AddrBits(AddrBits), .Serial(Serial), .CfgReadable(CfgReadable)
+    .MaxGrid(MaxGrid), .PatchBits(PatchBits), .AddrBits(AddrBits), .Serial(Serial), .CfgReadable(CfgReadable),
+    .BeatBits(BeatBits)
   ) u_regs (
     .clk_i, .rst_ni, .reg_we_i, .reg_addr_i, .reg_wdata_i, .reg_rdata_o,
     .busy_i(busy), .done_i(done_q), .err_i(err_q), .step_i(step_q),
@@ -175,8 +186,8 @@ module gv_core #(
     end
   endfunction
 
-  // Buffers of this step, in words. Each stream has a base register, loaded when a step or pass
-  // starts (init_q) and moved from plane to plane in the sample-major passes, and adds a word
+  // Buffers of this step, in beats. Each stream has a base register, loaded when a step or pass
+  // starts (init_q) and moved from plane to plane in the sample-major passes, and adds a beat
   // offset from its counters: one adder for the base and one for the address per stream, not one
   // per buffer (docs/registers.md gives the buffers and their formats).
   waddr_t poff_q, coff_q;  // channel chan_q's plane: chan_q * PLANE and chan_q * CPLANE
@@ -282,7 +293,7 @@ module gv_core #(
   assign b_go = b_req_valid && b_credit && !a_hold_q;
   assign a_go = a_req_valid && a_credit && !b_go;
   assign rd_req_valid_o = a_go || b_go;
-  assign rd_req_addr_o  = {b_go ? b_req_addr : a_req_addr, 3'b000};
+  assign rd_req_addr_o  = {b_go ? b_req_addr : a_req_addr, ByteBits'(0)};
   assign rd_fire = rd_req_valid_o && rd_req_ready_i;
   assign a_fire  = rd_fire && !b_go;
   assign b_fire  = rd_fire && b_go;
@@ -300,15 +311,15 @@ module gv_core #(
     .count_o(unused_pend_count)
   );
 
-  logic [71:0] a_head;
-  logic [63:0] b_head;
-  logic        a_empty, b_empty, a_pop, b_pop;
-  fifo_sync #(.Width(72), .Depth(RspDepth)) u_rsp_a (
+  logic [BeatBits+7:0] a_head;
+  logic [BeatBits-1:0] b_head;
+  logic                a_empty, b_empty, a_pop, b_pop;
+  fifo_sync #(.Width(BeatBits + 8), .Depth(RspDepth)) u_rsp_a (
     .clk_i, .rst_ni, .clr_i(flush_q),
     .push_i(rd_rsp_valid_i && !pend_head[8]), .data_i({pend_head[7:0], rd_rsp_data_i}),
     .pop_i(a_pop), .data_o(a_head), .empty_o(a_empty), .full_o(unused_a_full), .count_o(a_count)
   );
-  fifo_sync #(.Width(64), .Depth(RspDepth)) u_rsp_b (
+  fifo_sync #(.Width(BeatBits), .Depth(RspDepth)) u_rsp_b (
     .clk_i, .rst_ni, .clr_i(flush_q),
     .push_i(rd_rsp_valid_i && pend_head[8]), .data_i(rd_rsp_data_i),
     .pop_i(b_pop), .data_o(b_head), .empty_o(b_empty), .full_o(unused_b_full), .count_o(b_count)
@@ -326,10 +337,35 @@ module gv_core #(
     end
   end
 
-  logic [7:0]  a_tag;
-  logic [63:0] a_data;
-  assign a_tag  = a_head[71:64];
-  assign a_data = a_head[63:0];
+  logic [7:0]          a_tag;
+  logic [BeatBits-1:0] a_data;
+  assign a_tag  = a_head[BeatBits +: 8];
+  assign a_data = a_head[BeatBits-1:0];
+
+  // Narrow: the assembly register of the elements wider than a beat, shifted in a beat at a time
+  // (the head's lower beats popped into it): a table word's first three beats (load), a weight
+  // word's (sample-major passes), a coefficient's low beat (idwt), a member entry's (stitch, from
+  // stream B). The element is complete when its last beat is at the head: {head, asm_q}, or
+  // {head, asm_q[47:32]} for a two-beat element.
+  logic        asm_in;  // a lower beat is popped into asm_q
+  logic [47:0] asm_q;
+  if (Narrow) begin : g_asm
+    always_ff @(posedge clk_i) begin
+      if (asm_in) asm_q <= {step_q == S_STITCH ? b_head[15:0] : a_data[15:0], asm_q[47:16]};
+    end
+  end else begin : g_no_asm
+    assign asm_q = '0;
+    logic unused_asm;
+    assign unused_asm = asm_in;
+  end
+  // The 64-bit element completed by the head (a table or weight word), and the beats as 64 bits.
+  logic [63:0] word64, a_word, b_word;
+  assign a_word = 64'(a_data);
+  assign b_word = 64'(b_head);
+  assign word64 = Narrow ? {a_data[15:0], asm_q} : a_word;
+  // Narrow: the head is a lower beat of its element (tag bit 5; stitch's tags are single beats).
+  logic a_more;
+  assign a_more = Narrow && step_q != S_STITCH && a_tag[5];
 
   // ------------------------------------------------------------------------------------------
   // Kernels.
@@ -337,9 +373,10 @@ module gv_core #(
 
   // Sample records of the sample-major passes: up to six samples (affine: x0..x2 of the
   // source; blend: three of each source) and the packed weights, held for three channel beats.
-  // Serial = 0 reads each source word once per four samples and keeps it in xw_q; Serial = 1
-  // (several clocks per channel-sample) reads the words again for every sample and keeps only
-  // the sample's lane, in nx_x_q, while the record before it is still in the engine.
+  // The fast core (Serial = 0, 64-bit beats) reads each source word once per four samples and
+  // keeps it in xw_q; Serial = 1 (several clocks per channel-sample) or a 16-bit beat reads every
+  // sample's own (PerSample) and keeps it, in nx_x_q, while the record before it is in the engine.
+  localparam bit PerSample = Serial || Narrow;
   logic [63:0]            xw_q [6];    // Serial = 0: the current four-sample words of each source plane
   logic [SampleWidth-1:0] nx_x_q [6];  // Serial = 1: the next record's samples
   logic                   rec_valid_q;
@@ -359,7 +396,7 @@ module gv_core #(
   end
 
   function automatic logic [SampleWidth-1:0] lane16(input logic [63:0] w, input logic [1:0] l);
-    lane16 = w[16*l +: 16];
+    lane16 = Narrow ? w[15:0] : w[16*l +: 16];
   endfunction
 
   logic                          aff_in_valid, aff_in_ready, aff_out_valid, aff_out_ready;
@@ -404,7 +441,7 @@ module gv_core #(
       .coef_patch_i(ld_patch_q),
       .coef_chan_i (ld_chan_q),
       .coef_sel_i  (ld_sel_q),
-      .coef_data_i (!coef_we_blend ? a_data[47:0] : (gamma_word ? gm_q : 48'($signed(a_data[31:0])))),
+      .coef_data_i (!coef_we_blend ? word64[47:0] : (gamma_word ? gm_q : 48'($signed(word64[31:0])))),
       .in_valid_i  (aff_in_valid || bl_in_valid),
       .in_ready_o  (map_in_ready),
       .in_chan_i   (beat_q),
@@ -422,7 +459,7 @@ module gv_core #(
     assign aff_out       = map_out;
     assign bl_out        = map_out;
     // b_c fits the 48-bit rows (affine.sv): the upper bits of its word only extend its sign.
-    `GV_ASSERT(BiasFits, !(coef_we_aff && ld_sel_q == 2'd3) || a_data[63:47] == '0 || a_data[63:47] == '1)
+    `GV_ASSERT(BiasFits, !(coef_we_aff && ld_sel_q == 2'd3) || word64[63:47] == '0 || word64[63:47] == '1)
 
     // Blend's constant term, formed as its table word (gamma) is loaded, so that the engine
     // adds it as it is, like affine's b_c (§11): (gamma << (Fb - Fg)) + 2^(Fb-1), which is
@@ -438,12 +475,12 @@ module gv_core #(
       if (!rst_ni) gm_busy_q <= 1'b0;
       else if (hold || flush_q) gm_busy_q <= 1'b0;
       else if (!gm_busy_q) begin
-        if (gamma_word && !a_empty) gm_busy_q <= 1'b1;
+        if (gamma_word && !a_empty && !a_more) gm_busy_q <= 1'b1;
       end else if (gm_n_q == '0 && a_pop) gm_busy_q <= 1'b0;  // written into the table
     end
     always_ff @(posedge clk_i) begin
       if (!gm_busy_q) begin
-        gm_q       <= 48'($signed(a_data[31:0])) + (gfrac != '0 ? 48'(1) << (gfrac - 5'd1) : '0);
+        gm_q       <= 48'($signed(word64[31:0])) + (gfrac != '0 ? 48'(1) << (gfrac - 5'd1) : '0);
         gm_n_q     <= gshift;
         gm_first_q <= 1'b1;
       end else if (gm_n_q != '0) begin
@@ -459,7 +496,7 @@ module gv_core #(
       .frac_i(afrac), .bit_depth_i(bit_depth),
       .global_i(step_q == S_AFF0 ? !aff0_local : !aff1_local),
       .coef_we_i(coef_we_aff), .coef_patch_i(ld_patch_q), .coef_chan_i(ld_chan_q), .coef_sel_i(ld_sel_q),
-      .coef_data_i(a_data),
+      .coef_data_i(word64),
       .in_valid_i(aff_in_valid), .in_ready_o(aff_in_ready), .in_chan_i(beat_q),
       .in_x0_i(rec_x_q[0]), .in_x1_i(rec_x_q[1]), .in_x2_i(rec_x_q[2]),
       .in_patch_i(rec_patch), .in_weight_i(rec_weight),
@@ -469,7 +506,7 @@ module gv_core #(
       .clk_i, .rst_ni(rst_ni && !flush_q),
       .frac_i(bfrac), .bit_depth_i(bit_depth), .gshift_i(gshift), .global_i(!blend_local),
       .coef_we_i(coef_we_blend), .coef_patch_i(ld_patch_q), .coef_chan_i(ld_chan_q), .coef_sel_i(ld_sel_q),
-      .coef_data_i(a_data[31:0]),
+      .coef_data_i(word64[31:0]),
       .in_valid_i(bl_in_valid), .in_ready_o(bl_in_ready), .in_chan_i(beat_q),
       .in_p0_i(rec_x_q[3'(beat_q)]), .in_p1_i(rec_x_q[3'd3 + 3'(beat_q)]),
       .in_patch_i(rec_patch), .in_weight_i(rec_weight),
@@ -480,19 +517,21 @@ module gv_core #(
   logic                        map_fire;  // a channel beat enters affine or blend
   assign map_fire = (aff_in_valid && aff_in_ready) || (bl_in_valid && bl_in_ready);
 
-  // idwt: the lane of the response word. Single coefficients carry their lane in tag bit 0; the
-  // last pass reads whole words, two coefficients (tag bit 1) but the last of an odd plane.
+  // idwt: the coefficient at the head. 64-bit beats: its lane of the word; single coefficients
+  // carry their lane in tag bit 0, the last pass reads whole words, two coefficients (tag bit 1)
+  // but the last of an odd plane. 16-bit beats: the high beat, after the low one went to asm_q.
   logic                        pair_lane_q;
   logic                        cw_lane;
   logic signed [CoefWidth-1:0] cw_coef;
   logic                        cw_last;  // this coefficient finishes the head word
   assign cw_lane = final_pass ? pair_lane_q : a_tag[0];
-  assign cw_coef = cw_lane ? a_data[32 +: CoefWidth] : a_data[CoefWidth-1:0];
+  assign cw_coef = Narrow ? {a_data[CoefWidth-17:0], asm_q[47:32]}
+                 : (cw_lane ? a_word[32 +: CoefWidth] : a_word[CoefWidth-1:0]);
   assign cw_last = !final_pass || !a_tag[1] || pair_lane_q;
 
   logic                        eng_in_valid, eng_in_ready, eng_out_valid, eng_out_ready;
   logic signed [CoefWidth-1:0] eng_out;
-  assign eng_in_valid = step_q == S_IDWT && !bypass && !a_empty && !hold;
+  assign eng_in_valid = step_q == S_IDWT && !bypass && !a_empty && !a_more && !hold;
   // Serial = 1: idwt's low-area form (idwt_serial.sv), about half a sample per clock, which the
   // single memory port of the low-area core (a read and a write per sample) never outruns.
   if (Serial) begin : g_idwt_serial
@@ -517,19 +556,20 @@ module gv_core #(
   assign st_in_valid = step_q == S_STITCH && !a_empty;
   stitch #(.SampleWidth(SampleWidth)) u_stitch (
     .clk_i, .rst_ni(rst_ni && !flush_q),
-    .in_valid_i(st_in_valid), .in_ready_o(st_in_ready), .in_data_i(lane16(a_data, a_tag[1:0])),
+    .in_valid_i(st_in_valid), .in_ready_o(st_in_ready), .in_data_i(lane16(a_word, a_tag[1:0])),
     .in_last_i(a_tag[7]), .in_count_i(a_tag[6:2]),
     .out_valid_o(st_out_valid), .out_ready_i(st_out_ready), .out_data_o(st_out), .out_count_o(st_out_count)
   );
 
-  // Stitch: the member list (stream B, two 32-bit entries per word) feeds the member reads
-  // (stream A); each member's sample index waits in `members` until its group's average is out.
-  logic        half_q;           // which entry of the list word is next
+  // Stitch: the member list (stream B, 32-bit entries: two per 64-bit beat, or two 16-bit beats
+  // each) feeds the member reads (stream A); each member's sample index waits in `members` until
+  // its group's average is out.
+  logic        half_q;           // 64-bit beats: which entry of the word is next; 16-bit: the head is an entry's high beat
   logic [31:0] entry;
   logic        entry_valid;
   logic [IdxBits-1:0] mem_head;
   logic        mem_full, mem_empty, mem_pop;
-  assign entry = half_q ? b_head[63:32] : b_head[31:0];
+  assign entry = Narrow ? {b_head[15:0], asm_q[47:32]} : (half_q ? b_word[63:32] : b_word[31:0]);
   // The entry's fields (MEMBER, docs/registers.md).
   localparam int unsigned SizeAt = gv_reg_pkg::MEMBER_SIZE_LSB, SizeW = gv_reg_pkg::MEMBER_SIZE_W;
   logic [IdxBits-1:0] entry_index;
@@ -548,27 +588,42 @@ module gv_core #(
   );
 
   // ------------------------------------------------------------------------------------------
-  // Read generators.
+  // Read generators. Each walks the elements of its step and issues their beats: a_nb + 1 beats
+  // of a 16-bit port for a wider element, one beat (one lane of it) of a 64-bit port.
   logic [IdxBits-1:0] ga_i_q;                // sample, word or entry index
   logic [2:0]         ga_j_q;                // sample-major passes: source word j, 7 = weights
+  logic [1:0]         ga_s_q;                // Narrow: the beat of the element
   logic               ga_done_q;
   logic [WalkBits-1:0] ga_walk_q;           // idwt line walk of the reads
   logic [IdxBits-1:0]  ga_pos;
   assign ga_pos = ga_walk_q[PosAt +: IdxBits];
-  logic [IdxBits-1:0] gb_w_q;
+  logic [IdxBits:0]   gb_w_q;                // stream B's beats
   logic               gb_done_q;
   logic [2:0]         nsrc;                  // source words per record (Serial = 0: per four samples)
   assign nsrc       = is_blend ? 3'd6 : 3'd3;
 
+  // Stream A's element size, in beats - 1: 64-bit table and weight words 3, 32-bit coefficients
+  // 1, samples 0 (Narrow only; a 64-bit beat holds any element).
+  logic [1:0] a_nb;
+  logic       a_elem_end;  // the request is its element's last beat
+  always_comb begin
+    a_nb = 2'd0;
+    if (Narrow) begin
+      if (is_load || (is_map && ga_j_q == 3'd7)) a_nb = 2'd3;
+      else if (step_q == S_IDWT) a_nb = 2'd1;
+    end
+  end
+  assign a_elem_end = ga_s_q == a_nb;
+
   // Stream A's base: at init the step's buffer (for idwt and stitch, the channel's plane); in a
-  // sample-major pass, after each request, the plane of the next word (source planes j = 0..5,
+  // sample-major pass, after each element, the plane of the next word (source planes j = 0..5,
   // 7 the weights).
   logic [2:0] ga_j_next;
   logic       map_last_word;  // the sample's last word: its weights, or its last source if none
   waddr_t     a_base_q, a_bx, a_by;
   always_comb begin
     map_last_word = ga_j_q == 3'd7 || (skip_w && ga_j_q + 1'b1 == nsrc);
-    if (map_last_word) ga_j_next = Serial || ga_i_q[1:0] == 2'd3 ? 3'd0 : 3'd7;
+    if (map_last_word) ga_j_next = PerSample || ga_i_q[1:0] == 2'd3 ? 3'd0 : 3'd7;
     else ga_j_next = ga_j_q + 1'b1 == nsrc ? 3'd7 : ga_j_q + 1'b1;
     a_bx = a_base_q;
     a_by = '0;
@@ -586,15 +641,20 @@ module gv_core #(
     end
   end
   always_ff @(posedge clk_i) begin
-    if (init_q || (is_map && a_fire)) a_base_q <= a_bx + a_by;
+    if (init_q || (is_map && a_fire && a_elem_end)) a_base_q <= a_bx + a_by;
   end
 
+  // The beat of element n of 2^esz bytes in the base's buffer, and its sub-beat s (Narrow).
+  function automatic waddr_t beat_of(input logic [IdxBits-1:0] n, input logic [1:0] esz, input logic [1:0] s);
+    beat_of = Narrow ? (WordBits'(n) << (esz - 2'd1)) + WordBits'(s) : WordBits'(n) >> (2'd3 - esz);
+  endfunction
+
   always_comb begin
-    logic [IdxBits-1:0] off;  // the word in the base's buffer
+    waddr_t off;  // the beat in the base's buffer
     a_req_valid = 1'b0;
     a_req_tag   = '0;
-    off         = ga_i_q;
-    entry_valid = step_q == S_STITCH && !b_empty && !ga_done_q && !hold;
+    off         = beat_of(ga_i_q, 2'd3, ga_s_q);
+    entry_valid = step_q == S_STITCH && !b_empty && !ga_done_q && !hold && (!Narrow || half_q);
     if (!hold && !ga_done_q) begin
       if (is_load) begin
         a_req_valid = 1'b1;
@@ -603,27 +663,32 @@ module gv_core #(
         if (ga_j_q == 3'd7) begin
           a_req_tag = 8'd7;
         end else begin
-          off       = ga_i_q >> 2;
-          a_req_tag = {3'd0, ga_i_q[1:0], ga_j_q};  // the sample's lane, the source word
+          off       = beat_of(ga_i_q, 2'd1, 2'd0);
+          a_req_tag = {3'd0, Narrow ? 2'd0 : ga_i_q[1:0], ga_j_q};  // the sample's lane, the source word
         end
       end else if (step_q == S_IDWT) begin
         a_req_valid = 1'b1;
-        if (final_pass) begin  // whole words of the plane, in raster order
+        if (Narrow) begin  // each coefficient, low beat then high
+          off = beat_of(final_pass ? ga_i_q : ga_pos, 2'd2, ga_s_q);
+        end else if (final_pass) begin  // whole words of the plane, in raster order
+          off       = WordBits'(ga_i_q);
           a_req_tag = {6'd0, {ga_i_q, 1'b1} < {1'b0, area}, 1'b0};
         end else begin
-          off       = ga_pos >> 1;
+          off       = beat_of(ga_pos, 2'd2, 2'd0);
           a_req_tag = {7'd0, ga_pos[0]};
         end
       end else if (step_q == S_STITCH) begin
         a_req_valid = entry_valid && !mem_full;
-        off         = entry_index >> 2;
-        a_req_tag   = {entry_last, entry_size, entry_index[1:0]};
+        off         = beat_of(entry_index, 2'd1, 2'd0);
+        a_req_tag   = {entry_last, entry_size, Narrow ? 2'd0 : entry_index[1:0]};
       end
+      // Narrow: the beat within its element, and whether more follow (a_more at the head).
+      if (Narrow && step_q != S_STITCH) a_req_tag[5:3] = {!a_elem_end, ga_s_q};
     end
-    a_req_addr = a_base_q + WordBits'(off);
+    a_req_addr = a_base_q + off;
   end
 
-  // Stream B: the prediction (the last idwt pass) or the member list, word by word.
+  // Stream B: the prediction (the last idwt pass) or the member list, beat by beat.
   waddr_t b_bx, b_by;
   always_comb begin
     b_bx = b_req_addr;
@@ -642,6 +707,17 @@ module gv_core #(
       if (step_q == S_IDWT && final_pass && recon_pred) b_req_valid = 1'b1;
       else if (step_q == S_STITCH) b_req_valid = 1'b1;
     end
+  end
+  // Stream B's last beat: of m^2 samples (four to a 64-bit beat) or of the entries (two to a
+  // 64-bit beat, two beats each on a 16-bit port).
+  logic               gb_last;
+  logic [IdxBits-1:0] last_entry;
+  assign last_entry = stitch_count - 1'b1;
+  always_comb begin
+    if (step_q == S_IDWT)
+      gb_last = Narrow ? gb_w_q == (IdxBits+1)'(last_sample) : {gb_w_q, 2'b11} >= (IdxBits+3)'(last_sample);
+    else
+      gb_last = Narrow ? gb_w_q == {last_entry, 1'b1} : {gb_w_q, 1'b1} >= (IdxBits+2)'(last_entry);
   end
 
   // Stitch list checks: a group closes with `last` and its member count, 2..16.
@@ -672,10 +748,11 @@ module gv_core #(
   logic [4:0]         wb_k_q;          // member of the group being written
   logic               w_done_q;
   logic               w_valid, w_ready, w_fire, w_last;
-  logic [IdxBits-1:0] w_off;           // the word in the base's buffer
+  waddr_t             w_off;           // the beat in the base's buffer
   waddr_t             w_addr;
-  logic [63:0]        w_data;
-  logic [7:0]         w_strb;
+  logic [BeatBits-1:0]   w_data;
+  logic [BeatBits/8-1:0] w_strb;
+  logic               ww_s_q;          // Narrow: a coefficient's high beat is next
   logic               wr_valid_q;
 
   assign w_ready = !wr_valid_q || wr_ready_i;
@@ -685,7 +762,7 @@ module gv_core #(
   logic                   rc_valid;
   logic signed [CoefWidth-1:0] rc_res;
   logic signed [SampleWidth-1:0] rc_out;
-  assign rc_valid = step_q == S_IDWT && final_pass && !hold && (bypass ? !a_empty : eng_out_valid);
+  assign rc_valid = step_q == S_IDWT && final_pass && !hold && (bypass ? !a_empty && !a_more : eng_out_valid);
   assign rc_res   = bypass ? cw_coef : eng_out;
   // v lies in [-2^(B-1), 2^(B-1) - 1] when its bits from B - 1 up all equal its sign: sat_mask_q
   // marks those bits (held in a register: B is configuration); the bounds are its low bits,
@@ -698,7 +775,7 @@ module gv_core #(
   always_comb begin
     logic signed [CoefWidth+1:0] v;
     logic                        over;
-    v    = (CoefWidth+2)'(rc_res) + (recon_pred ? (CoefWidth+2)'($signed(lane16(b_head, pl_q))) : '0);
+    v    = (CoefWidth+2)'(rc_res) + (recon_pred ? (CoefWidth+2)'($signed(lane16(b_word, pl_q))) : '0);
     over = ((v ^ {(CoefWidth+2){v[CoefWidth+1]}}) & sat_mask_q) != '0;
     rc_out = !over ? v[SampleWidth-1:0] : (v[CoefWidth+1] ? sat_lo : sat_hi);
   end
@@ -723,13 +800,22 @@ module gv_core #(
     if (init_q || (is_map && w_fire)) w_base_q <= w_bx + w_by;
   end
 
-  function automatic logic [7:0] strb16(input logic [1:0] lane);
-    strb16 = 8'b11 << {lane, 1'b0};
+  // The strobes of a sample's lane, of a coefficient's half (64-bit beats; a 16-bit beat is whole).
+  function automatic logic [BeatBits/8-1:0] strb16(input logic [1:0] lane);
+    strb16 = Narrow ? '1 : (BeatBits/8)'(8'b11 << {lane, 1'b0});
+  endfunction
+  function automatic logic [BeatBits/8-1:0] strb32(input logic half);
+    strb32 = Narrow ? '1 : (BeatBits/8)'(half ? 8'hF0 : 8'h0F);
+  endfunction
+  function automatic logic [BeatBits-1:0] rep16(input logic [15:0] v);
+    rep16 = {Lanes16{v}};
   endfunction
 
+  logic [31:0] eng32;  // a coefficient as its int32 (docs/registers.md)
+  assign eng32 = 32'(eng_out);
   always_comb begin
     w_valid       = 1'b0;
-    w_off         = wi_q >> 2;
+    w_off         = beat_of(wi_q, 2'd1, 2'd0);
     w_data        = '0;
     w_strb        = '0;
     w_last        = 1'b0;
@@ -740,48 +826,52 @@ module gv_core #(
     mem_pop       = 1'b0;
     if (step_q == S_AFF0 || step_q == S_AFF1 || step_q == S_BLEND) begin
       w_valid = is_blend ? bl_out_valid : aff_out_valid;
-      w_data  = {4{is_blend ? bl_out : aff_out}};
+      w_data  = rep16(is_blend ? bl_out : aff_out);
       w_strb  = strb16(wi_q[1:0]);
       w_last  = wi_q == last_sample && wc_q == 2'd2;
       aff_out_ready = !is_blend && w_ready;
       bl_out_ready  = is_blend && w_ready;
     end else if (step_q == S_IDWT && !final_pass) begin
       w_valid = eng_out_valid;
-      w_off   = ww_pos >> 1;
-      w_data  = {2{32'(eng_out)}};
-      w_strb  = ww_pos[0] ? 8'hF0 : 8'h0F;
-      w_last  = ww_walk_q[2*LenBits-1:0] == {2{g - 1'b1}};
-      eng_out_ready = w_ready;
+      w_off   = beat_of(ww_pos, 2'd2, {1'b0, ww_s_q});
+      w_data  = Narrow ? rep16(ww_s_q ? eng32[31:16] : eng32[15:0]) : BeatBits'({2{eng32}});
+      w_strb  = strb32(ww_pos[0]);
+      w_last  = ww_walk_q[2*LenBits-1:0] == {2{g - 1'b1}} && (!Narrow || ww_s_q);
+      eng_out_ready = w_ready && (!Narrow || ww_s_q);  // a 16-bit port writes the low beat, then the high
     end else if (step_q == S_IDWT) begin
       w_valid = rc_valid && pred_ok;
-      w_data  = {4{rc_out}};
+      w_data  = rep16(rc_out);
       w_strb  = strb16(wi_q[1:0]);
       w_last  = wi_q == last_sample;
       eng_out_ready = !bypass && w_ready && pred_ok;
     end else if (step_q == S_STITCH) begin
       w_valid = st_out_valid && !mem_empty;
-      w_off   = mem_head >> 2;
-      w_data  = {4{st_out}};
+      w_off   = beat_of(mem_head, 2'd1, 2'd0);
+      w_data  = rep16(st_out);
       w_strb  = strb16(mem_head[1:0]);
       w_last  = ws_q == stitch_count - 1'b1;
       st_out_ready = w_ready && !mem_empty && wb_k_q == st_out_count - 5'd1;
       mem_pop = w_ready && w_valid;
     end
     if (w_done_q) w_valid = 1'b0;
-    w_addr = w_base_q + WordBits'(w_off);
+    w_addr = w_base_q + w_off;
   end
   assign w_fire = w_valid && w_ready;
 
   // Stream A pops, per step.
   logic rec_free, rec_last;
   assign rec_free = !rec_valid_q || (map_fire && beat_q == 2'd2);
-  assign rec_last = a_tag[2:0] == 3'd7 || (skip_w && a_tag[2:0] == nsrc - 1'b1);  // completes a record
+  assign rec_last = (a_tag[2:0] == 3'd7 && !a_more) || (skip_w && a_tag[2:0] == nsrc - 1'b1);  // completes a record
+  // A lower beat of an element is popped into asm_q as soon as it is at the head; the element
+  // is used when its last beat is.
   always_comb begin
     a_pop         = 1'b0;
     coef_we_aff   = 1'b0;
     coef_we_blend = 1'b0;
     if (!a_empty && !hold) begin
-      if (is_load) begin
+      if (a_more) begin
+        a_pop = 1'b1;
+      end else if (is_load) begin
         a_pop         = !(Serial && gamma_word) || gm_ready;
         coef_we_aff   = step_q != S_LOADB;
         coef_we_blend = step_q == S_LOADB && a_pop;
@@ -794,15 +884,19 @@ module gv_core #(
       end
     end
   end
-  // Stream B pops: the prediction word after its fourth sample (or the plane's last), the list
-  // word after its second entry (or the list's last).
+  // Stream B pops: the prediction beat after its last sample (the fourth of a 64-bit beat, or the
+  // plane's last), the list beat after its last entry (the second of a 64-bit beat, or the
+  // list's last); on a 16-bit port an entry's low beat goes to asm_q first.
+  logic b_low;  // Narrow, stitch: the head is an entry's low beat
+  assign b_low = Narrow && step_q == S_STITCH && !half_q && !b_empty && !hold;
   always_comb begin
     b_pop = 1'b0;
     if (step_q == S_IDWT && final_pass && recon_pred)
-      b_pop = w_fire && (pl_q == 2'd3 || wi_q == last_sample);
+      b_pop = w_fire && (Narrow || pl_q == 2'd3 || wi_q == last_sample);
     else if (step_q == S_STITCH)
-      b_pop = a_fire && (half_q || se_q == stitch_count - 1'b1);
+      b_pop = b_low || (a_fire && (Narrow || half_q || se_q == stitch_count - 1'b1));
   end
+  assign asm_in = (a_pop && a_more) || b_low;
 
   // ------------------------------------------------------------------------------------------
   // Sequencing.
@@ -933,17 +1027,19 @@ module gv_core #(
   // advanced by the read, consume and write fires.
   always_ff @(posedge clk_i) begin
     if (init_q || flush_q) begin
-      ga_i_q <= '0; ga_j_q <= '0; ga_done_q <= 1'b0;
+      ga_i_q <= '0; ga_j_q <= '0; ga_s_q <= '0; ga_done_q <= 1'b0;
       ga_walk_q <= '0;
       gb_w_q <= '0; gb_done_q <= 1'b0;
       ca_i_q <= '0; ld_patch_q <= '0; ld_chan_q <= '0; ld_sel_q <= '0;
       rec_valid_q <= 1'b0; beat_q <= '0; pair_lane_q <= 1'b0; pl_q <= '0;
       half_q <= 1'b0; grp_q <= '0; se_q <= '0;
-      wi_q <= '0; wc_q <= '0; ww_walk_q <= '0;
+      wi_q <= '0; wc_q <= '0; ww_walk_q <= '0; ww_s_q <= 1'b0;
       ws_q <= '0; wb_k_q <= '0; w_done_q <= 1'b0;
     end else begin
-      // Stream A requests.
-      if (a_fire) begin
+      // Stream A requests: the element's beats, then the element.
+      if (a_fire && !a_elem_end) ga_s_q <= ga_s_q + 1'b1;
+      if (a_fire && a_elem_end) begin
+        ga_s_q <= '0;
         if (is_load) begin
           ga_i_q <= ga_i_q + 1'b1;
           if (ga_i_q == table_words - 1'b1) ga_done_q <= 1'b1;
@@ -955,13 +1051,13 @@ module gv_core #(
           end
         end else if (step_q == S_IDWT && final_pass) begin
           ga_i_q <= ga_i_q + 1'b1;
-          if ({ga_i_q, 1'b1} >= (IdxBits+1)'(last_sample)) ga_done_q <= 1'b1;
+          if (Narrow ? ga_i_q == last_sample : {ga_i_q, 1'b1} >= (IdxBits+1)'(last_sample)) ga_done_q <= 1'b1;
         end else if (step_q == S_IDWT) begin
           ga_walk_q <= walk_next(ga_walk_q, g, line_step, elem_step);
           if (ga_walk_q[2*LenBits-1:0] == {2{g - 1'b1}}) ga_done_q <= 1'b1;
         end else if (step_q == S_STITCH) begin
           se_q   <= se_q + 1'b1;
-          half_q <= !half_q;
+          if (!Narrow) half_q <= !half_q;
           grp_q  <= entry_last ? 5'd0 : grp_q + 5'd1;
           if (se_q == stitch_count - 1'b1) ga_done_q <= 1'b1;
         end
@@ -969,12 +1065,11 @@ module gv_core #(
       // Stream B requests.
       if (b_fire) begin
         gb_w_q <= gb_w_q + 1'b1;
-        if (step_q == S_IDWT ? {gb_w_q, 2'b11} >= (IdxBits+2)'(last_sample)
-                             : {gb_w_q, 1'b1} >= (IdxBits+1)'(stitch_count - 1'b1))
-          gb_done_q <= 1'b1;
+        if (gb_last) gb_done_q <= 1'b1;
       end
+      if (Narrow && step_q == S_STITCH && b_pop) half_q <= !half_q;  // the entry's other beat
       // Stream A consumption.
-      if (a_pop && is_load) begin
+      if (a_pop && is_load && !a_more) begin
         ca_i_q <= ca_i_q + 1'b1;
         if (ld_sel_q == (step_q == S_LOADB ? 2'd2 : 2'd3)) begin
           ld_sel_q <= '0;
@@ -990,15 +1085,15 @@ module gv_core #(
       end
       if (is_map) begin
         if (a_pop && a_tag[2:0] != 3'd7) begin
-          if (Serial) nx_x_q[a_tag[2:0]] <= lane16(a_data, a_tag[4:3]);
-          else xw_q[a_tag[2:0]] <= a_data;
+          if (PerSample) nx_x_q[a_tag[2:0]] <= lane16(a_word, a_tag[4:3]);
+          else xw_q[a_tag[2:0]] <= a_word;
         end
         if (a_pop && rec_last) begin
           rec_valid_q <= 1'b1;
           for (int k = 0; k < 6; k++)  // Serial: the word completing a global record is its last sample
-            rec_x_q[k] <= !Serial ? lane16(xw_q[k], ca_i_q[1:0])
-                        : (a_tag[2:0] == 3'(k) ? lane16(a_data, a_tag[4:3]) : nx_x_q[k]);
-          rec_w_q <= a_data;
+            rec_x_q[k] <= !PerSample ? lane16(xw_q[k], ca_i_q[1:0])
+                        : (a_tag[2:0] == 3'(k) ? lane16(a_word, a_tag[4:3]) : nx_x_q[k]);
+          rec_w_q <= word64;
           ca_i_q  <= ca_i_q + 1'b1;
         end else if (map_fire && beat_q == 2'd2) begin
           rec_valid_q <= 1'b0;
@@ -1022,7 +1117,8 @@ module gv_core #(
           wi_q <= wi_q + 1'b1;
           pl_q <= pl_q + 1'b1;
         end else if (step_q == S_IDWT) begin
-          ww_walk_q <= walk_next(ww_walk_q, g, line_step, elem_step);
+          if (Narrow) ww_s_q <= !ww_s_q;
+          if (!Narrow || ww_s_q) ww_walk_q <= walk_next(ww_walk_q, g, line_step, elem_step);
         end else if (step_q == S_STITCH) begin
           ws_q   <= ws_q + 1'b1;
           wb_k_q <= wb_k_q == st_out_count - 5'd1 ? 5'd0 : wb_k_q + 5'd1;
@@ -1041,7 +1137,7 @@ module gv_core #(
     end else if (w_ready) begin
       wr_valid_q <= w_fire;
       if (w_fire) begin
-        wr_addr_o <= {w_addr, 3'b000};
+        wr_addr_o <= {w_addr, ByteBits'(0)};
         wr_data_o <= w_data;
         wr_strb_o <= w_strb;
       end

@@ -9,6 +9,7 @@ module gv_core_regs #(
   parameter int unsigned PatchBits = gv_reg_pkg::PatchBitsDefault,
   parameter int unsigned AddrBits = 32,   // the memory is 2^AddrBits bytes
   parameter bit          Serial = 1'b0,   // reported in CAPS
+  parameter int unsigned BeatBits = 64,   // reported in CAPS
   parameter bit          CfgReadable = 1'b1,  // 0: the configuration registers read as 0 (no read mux), and
                                               // the buffer address registers live in a memory (buf_*)
   localparam int unsigned NumErrors = gv_reg_pkg::NumErrors,
@@ -38,9 +39,9 @@ module gv_core_regs #(
   output logic                 busy_write_o,  // a register written while busy (refused)
   // CfgReadable = 0: the buffer address registers (AFF0_SRC .. STITCH_LIST) are not in cfg_o
   // (they read there as 0) but in a memory: buf_sel_i (the register's index from AFF0_SRC)
-  // gives its word address (the byte address >> 3) on buf_addr_o at the next clock.
+  // gives its beat address (the byte address >> log2(BeatBits / 8)) on buf_addr_o at the next clock.
   input  logic [3:0]           buf_sel_i,
-  output logic [AddrBits-4:0]  buf_addr_o
+  output logic [AddrBits-$clog2(BeatBits/8)-1:0] buf_addr_o
 );
 
   localparam int unsigned First = gv_reg_pkg::CFG_FIRST, Last = gv_reg_pkg::CFG_LAST;
@@ -99,10 +100,10 @@ module gv_core_regs #(
   // The buffer address registers' memory (CfgReadable = 0): written like the registers, read
   // synchronously (EBR), only while the core is busy, when nothing writes it.
   if (BufRam) begin : g_buf
-    (* no_rw_check *) logic [AddrBits-4:0] buf_mem [BufLast - BufFirst + 1];
+    (* no_rw_check *) logic [AddrBits-$clog2(BeatBits/8)-1:0] buf_mem [BufLast - BufFirst + 1];
     always_ff @(posedge clk_i) begin
       if (wr_word[BufFirst - First +: BufLast - BufFirst + 1] != '0)
-        buf_mem[4'(word - 6'(BufFirst))] <= reg_wdata_i[AddrBits-1:3];
+        buf_mem[4'(word - 6'(BufFirst))] <= reg_wdata_i[AddrBits-1:$clog2(BeatBits/8)];
       if (busy_i) buf_addr_o <= buf_mem[buf_sel_i];
     end
   end else begin : g_no_buf
@@ -136,6 +137,7 @@ module gv_core_regs #(
         reg_rdata_o[gv_reg_pkg::CAPS_PATCH_BITS_LSB +: gv_reg_pkg::CAPS_PATCH_BITS_W] = gv_reg_pkg::CAPS_PATCH_BITS_W'(PatchBits);
         reg_rdata_o[gv_reg_pkg::CAPS_SERIAL_LSB]                                      = Serial;
         reg_rdata_o[gv_reg_pkg::CAPS_CFG_READABLE_LSB]                                = CfgReadable;
+        reg_rdata_o[gv_reg_pkg::CAPS_BEAT_LSB +: gv_reg_pkg::CAPS_BEAT_W]             = BeatBits == 16 ? 2'd0 : 2'd2;
         reg_rdata_o[gv_reg_pkg::CAPS_MAX_GRID_LSB +: gv_reg_pkg::CAPS_MAX_GRID_W]     = gv_reg_pkg::CAPS_MAX_GRID_W'(MaxGrid);
       end
       default:                      reg_rdata_o = CfgReadable && reg_cfg ? cfg_word : 32'd0;

@@ -79,6 +79,7 @@ package gv_reg_pkg;
   localparam int unsigned CAPS_PATCH_BITS_LSB = 8, CAPS_PATCH_BITS_W = 4;
   localparam int unsigned CAPS_SERIAL_LSB = 12, CAPS_SERIAL_W = 1;
   localparam int unsigned CAPS_CFG_READABLE_LSB = 13, CAPS_CFG_READABLE_W = 1;
+  localparam int unsigned CAPS_BEAT_LSB = 14, CAPS_BEAT_W = 2;
   localparam int unsigned CAPS_MAX_GRID_LSB = 16, CAPS_MAX_GRID_W = 13;
 
   // ERROR bits.

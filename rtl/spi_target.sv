@@ -8,15 +8,16 @@
 // domain, SCK up to clk_i / 4. The target changes its output lines just after it sees a rising
 // SCK edge, so the master samples them at the next one.
 //
-// Memory port: the core's (64-bit words, byte strobes, byte addresses 8-aligned, one read in
+// Memory port: the core's (BeatBits-bit words, byte strobes, byte addresses of words, one read in
 // flight); the board's arbiter gives this port priority, so a word is taken long before the
-// next is complete (at most one word every 8 / Lanes SCK periods). If it is not, STATUS reports
+// next is complete (at most one word of BeatBits / 8 bytes every 8 / Lanes SCK periods a byte). If it is not, STATUS reports
 // OVERRUN (a word dropped) or UNDERRUN (a read byte sent before its word came: sent as 0).
 `include "gv_assert.svh"
 
 module spi_target #(
   parameter int unsigned Lanes = 1,       // data lines: 1 or 4
-  parameter int unsigned AddrBits = 17    // the memory is 2^AddrBits bytes (8 to 24: three address bytes)
+  parameter int unsigned AddrBits = 17,   // the memory is 2^AddrBits bytes (8 to 24: three address bytes)
+  parameter int unsigned BeatBits = 64    // the memory port's word: 16 or 64 bits
 ) (
   input  logic                clk_i,
   input  logic                rst_ni,
@@ -36,13 +37,17 @@ module spi_target #(
   input  logic                rd_req_ready_i,
   output logic [AddrBits-1:0] rd_req_addr_o,
   input  logic                rd_rsp_valid_i,
-  input  logic [63:0]         rd_rsp_data_i,
+  input  logic [BeatBits-1:0] rd_rsp_data_i,
   output logic                wr_valid_o,
   input  logic                wr_ready_i,
   output logic [AddrBits-1:0] wr_addr_o,
-  output logic [63:0]         wr_data_o,
-  output logic [7:0]          wr_strb_o
+  output logic [BeatBits-1:0] wr_data_o,
+  output logic [BeatBits/8-1:0] wr_strb_o
 );
+
+  localparam int unsigned Bytes = BeatBits / 8;     // bytes per memory word
+  localparam int unsigned ByteBits = $clog2(Bytes);  // the byte's address bits within it
+  localparam logic [ByteBits-1:0] LastLane = ByteBits'(Bytes - 1);
 
   localparam int unsigned Edges = 8 / Lanes;  // SCK edges per byte
   localparam int unsigned EdgeBits = Edges > 1 ? $clog2(Edges) : 1;
@@ -96,8 +101,8 @@ module spi_target #(
   logic [23:0]  addr_next;  // the address with this byte shifted in
   logic [23:0]  addr_inc;   // the next byte's address
   logic [31:0]  rword_q;    // REG_READ: the register; MEM_READ: see word_q
-  logic [63:0]  word_q;     // MEM_WRITE: the word being filled; MEM_READ: the word being sent
-  logic [7:0]   strb_q;     // MEM_WRITE: its bytes filled
+  logic [BeatBits-1:0] word_q;  // MEM_WRITE: the word being filled; MEM_READ: the word being sent
+  logic [Bytes-1:0]    strb_q;  // MEM_WRITE: its bytes filled
   logic         word_ok_q;  // MEM_READ: word_q holds the word of addr_q
   logic [3:0]   flags_q;
   logic [7:0]   out_q;      // the byte being sent, most significant lanes first
@@ -116,8 +121,8 @@ module spi_target #(
   logic                rd_busy;
   assign rd_busy = rd_valid_q || rd_wait_q;
   logic [AddrBits-1:0] rd_addr_q, wr_addr_q;
-  logic [63:0]         wr_data_q;
-  logic [7:0]          wr_strb_q;
+  logic [BeatBits-1:0] wr_data_q;
+  logic [Bytes-1:0]    wr_strb_q;
   assign rd_req_valid_o = rd_valid_q;
   assign rd_req_addr_o  = rd_addr_q;
   assign wr_valid_o     = wr_valid_q;
@@ -131,7 +136,7 @@ module spi_target #(
   assign reg_addr_o  = addr_q[7:0];
   assign reg_wdata_o = reg_wdata_q;
 
-  function automatic logic [7:0] lane8(input logic [63:0] w, input logic [2:0] l);
+  function automatic logic [7:0] lane8(input logic [BeatBits-1:0] w, input logic [ByteBits-1:0] l);
     lane8 = w[8*l +: 8];
   endfunction
 
@@ -144,7 +149,7 @@ module spi_target #(
     unique case (cmd_q)
       CmdRegRead: send = state_q == SDummy ? reg_rdata_i[7:0] : (cnt_q == 2'd3 ? 8'd0 : rword_q[8*k +: 8]);
       CmdStatus:  send = state_q == SDummy ? {4'd0, flags_q} : 8'd0;
-      CmdMemRead: send = lane8(word_q, state_q == SDummy ? addr_q[2:0] : addr_inc[2:0]);
+      CmdMemRead: send = lane8(word_q, state_q == SDummy ? addr_q[ByteBits-1:0] : addr_inc[ByteBits-1:0]);
       default:    send = 8'd0;
     endcase
   end
@@ -241,7 +246,7 @@ module spi_target #(
                 else if (rd_busy) flags_q[FUnderrun] <= 1'b1;  // the last transaction's read is still out
                 else begin
                   rd_valid_q <= 1'b1;
-                  rd_addr_q  <= {addr_next[AddrBits-1:3], 3'b000};
+                  rd_addr_q  <= {addr_next[AddrBits-1:ByteBits], ByteBits'(0)};
                 end
               end
             end
@@ -258,11 +263,11 @@ module spi_target #(
                 out_q <= 8'd0;
               end
               // The last byte of a word is being sent: fetch the next word.
-              if (addr_q[2:0] == 3'd7 && !beyond(addr_inc)) begin
+              if (addr_q[ByteBits-1:0] == LastLane && !beyond(addr_inc)) begin
                 if (rd_busy) flags_q[FUnderrun] <= 1'b1;
                 else begin
                   rd_valid_q <= 1'b1;
-                  rd_addr_q  <= {addr_inc[AddrBits-1:3], 3'b000};
+                  rd_addr_q  <= {addr_inc[AddrBits-1:ByteBits], ByteBits'(0)};
                 end
                 word_ok_q <= 1'b0;
               end
@@ -276,12 +281,12 @@ module spi_target #(
               if (beyond(addr_inc)) begin
                 flags_q[FRange] <= 1'b1;
                 out_q <= 8'd0;
-              end else if (addr_inc[2:0] == 3'd0 && !word_ok_q) begin  // the byte opens a word not yet fetched
+              end else if (addr_inc[ByteBits-1:0] == '0 && !word_ok_q) begin  // the byte opens a word not yet fetched
                 flags_q[FUnderrun] <= 1'b1;
                 out_q <= 8'd0;
               end
               // The byte sent is its word's last: fetch the next word.
-              if (addr_inc[2:0] == 3'd7 && !beyond(addr_inc + 24'd1)) begin
+              if (addr_inc[ByteBits-1:0] == LastLane && !beyond(addr_inc + 24'd1)) begin
                 if (rd_busy) flags_q[FUnderrun] <= 1'b1;
                 else begin
                   rd_valid_q <= 1'b1;
@@ -304,16 +309,16 @@ module spi_target #(
               if (far) begin
                 flags_q[FRange] <= 1'b1;
               end else begin
-                word_q[8*addr_q[2:0] +: 8] <= byte_in;
-                strb_q <= addr_q[2:0] == 3'd7 ? 8'd0 : strb_q | (8'd1 << addr_q[2:0]);
-                if (addr_q[2:0] == 3'd7) begin
+                word_q[8*addr_q[ByteBits-1:0] +: 8] <= byte_in;
+                strb_q <= addr_q[ByteBits-1:0] == LastLane ? '0 : strb_q | (Bytes'(1) << addr_q[ByteBits-1:0]);
+                if (addr_q[ByteBits-1:0] == LastLane) begin
                   if (wr_valid_q && !wr_ready_i) flags_q[FOverrun] <= 1'b1;
                   else begin
                     wr_valid_q <= 1'b1;
-                    wr_addr_q  <= {addr_q[AddrBits-1:3], 3'b000};
+                    wr_addr_q  <= {addr_q[AddrBits-1:ByteBits], ByteBits'(0)};
                     wr_data_q  <= word_q;
-                    wr_data_q[63:56] <= byte_in;
-                    wr_strb_q  <= strb_q | 8'h80;
+                    wr_data_q[BeatBits-1 -: 8] <= byte_in;
+                    wr_strb_q  <= strb_q | {1'b1, (Bytes-1)'(0)};
                   end
                 end
               end
@@ -335,7 +340,7 @@ module spi_target #(
           if (wr_valid_q && !wr_ready_i) flags_q[FOverrun] <= 1'b1;
           else begin
             wr_valid_q <= 1'b1;
-            wr_addr_q  <= {addr_q[AddrBits-1:3], 3'b000};  // strb_q != 0: addr_q is still in the word
+            wr_addr_q  <= {addr_q[AddrBits-1:ByteBits], ByteBits'(0)};  // strb_q != 0: addr_q is still in the word
             wr_data_q  <= word_q;
             wr_strb_q  <= strb_q;
           end

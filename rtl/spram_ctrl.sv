@@ -1,9 +1,9 @@
-// The board's memory: 2^AddrBits bytes as one port of 64-bit words with byte strobes, and the
-// arbiter that shares it between the SPI target (the MCU) and the decoder core. On the iCE40
-// UP5K, Yosys (`synth_ice40 -spram`) maps the 16 K x 64 array below onto the four SB_SPRAM256KA
-// side by side, the byte strobes onto their nibble write masks: one access per clock, a read's
-// data the clock after (the core's and the SPI target's read ports both take responses in
-// order, never stalled).
+// The board's memory: 2^AddrBits bytes as one port of BeatBits-bit words with byte strobes, and
+// the arbiter that shares it between the SPI target (the MCU) and the decoder core. On the iCE40
+// UP5K, Yosys (`synth_ice40 -spram`) maps the array below onto the four SB_SPRAM256KA (64 K x 16:
+// one at a time, chosen by the top address bits; 16 K x 64: side by side), the byte strobes onto
+// their nibble write masks: one access per clock, a read's data the clock after (the core's and
+// the SPI target's read ports both take responses in order, never stalled).
 //
 // One access per clock, granted in this order: the SPI target's write, its read, the core's
 // write, the core's read. The SPI target moves at most a word every 8 SCK edges, so it never
@@ -11,7 +11,8 @@
 `include "gv_assert.svh"
 
 module spram_ctrl #(
-  parameter int unsigned AddrBits = 17  // 17: the UP5K's 128 KiB
+  parameter int unsigned AddrBits = 17,  // 17: the UP5K's 128 KiB
+  parameter int unsigned BeatBits = 16   // the word: 16 (the SPRAM's own width) or 64
 ) (
   input  logic                clk_i,
   input  logic                rst_ni,
@@ -23,8 +24,8 @@ module spram_ctrl #(
   input  logic                s_wr_valid_i,
   output logic                s_wr_ready_o,
   input  logic [AddrBits-1:0] s_wr_addr_i,
-  input  logic [63:0]         s_wr_data_i,
-  input  logic [7:0]          s_wr_strb_i,
+  input  logic [BeatBits-1:0] s_wr_data_i,
+  input  logic [BeatBits/8-1:0] s_wr_strb_i,
   // Requester 1: the core.
   input  logic                c_rd_valid_i,
   output logic                c_rd_ready_o,
@@ -33,13 +34,15 @@ module spram_ctrl #(
   input  logic                c_wr_valid_i,
   output logic                c_wr_ready_o,
   input  logic [AddrBits-1:0] c_wr_addr_i,
-  input  logic [63:0]         c_wr_data_i,
-  input  logic [7:0]          c_wr_strb_i,
+  input  logic [BeatBits-1:0] c_wr_data_i,
+  input  logic [BeatBits/8-1:0] c_wr_strb_i,
   // The read data of both (valid with s_rsp_valid_o or c_rsp_valid_o).
-  output logic [63:0]         rsp_data_o
+  output logic [BeatBits-1:0] rsp_data_o
 );
 
-  localparam int unsigned WordBits = AddrBits - 3;
+  localparam int unsigned Bytes = BeatBits / 8;
+  localparam int unsigned ByteBits = $clog2(Bytes);
+  localparam int unsigned WordBits = AddrBits - ByteBits;
 
   // The grant: one of the four, in priority order.
   assign s_wr_ready_o = 1'b1;
@@ -49,25 +52,25 @@ module spram_ctrl #(
 
   logic                s_rd, c_rd, wr, en;
   logic [WordBits-1:0] word;
-  logic [63:0]         wdata;
-  logic [7:0]          strb;
+  logic [BeatBits-1:0] wdata;
+  logic [Bytes-1:0]    strb;
   assign s_rd  = s_rd_valid_i && s_rd_ready_o;
   assign c_rd  = c_rd_valid_i && c_rd_ready_o;
   assign wr    = s_wr_valid_i || (c_wr_valid_i && c_wr_ready_o);
   assign en    = wr || s_rd || c_rd;
-  assign word  = s_wr_valid_i ? s_wr_addr_i[AddrBits-1:3]
-               : (s_rd_valid_i ? s_rd_addr_i[AddrBits-1:3]
-               : (c_wr_valid_i ? c_wr_addr_i[AddrBits-1:3] : c_rd_addr_i[AddrBits-1:3]));
+  assign word  = s_wr_valid_i ? s_wr_addr_i[AddrBits-1:ByteBits]
+               : (s_rd_valid_i ? s_rd_addr_i[AddrBits-1:ByteBits]
+               : (c_wr_valid_i ? c_wr_addr_i[AddrBits-1:ByteBits] : c_rd_addr_i[AddrBits-1:ByteBits]));
   assign wdata = s_wr_valid_i ? s_wr_data_i : c_wr_data_i;
   assign strb  = s_wr_valid_i ? s_wr_strb_i : c_wr_strb_i;
 
   // The array (no reset: SPRAM), written with byte strobes; the read port holds its data while
   // a write goes on (the SPRAM's behaviour).
-  logic [63:0] mem [1 << WordBits];
+  logic [BeatBits-1:0] mem [1 << WordBits];
   always_ff @(posedge clk_i) begin
     if (en) begin
       if (wr) begin
-        for (int b = 0; b < 8; b++) if (strb[b]) mem[word][8*b +: 8] <= wdata[8*b +: 8];
+        for (int b = 0; b < Bytes; b++) if (strb[b]) mem[word][8*b +: 8] <= wdata[8*b +: 8];
       end else begin
         rsp_data_o <= mem[word];
       end
@@ -85,11 +88,12 @@ module spram_ctrl #(
   end
 
   logic unused_addr;  // byte offsets within a word (the requesters send words)
-  assign unused_addr = ^{s_rd_addr_i[2:0], s_wr_addr_i[2:0], c_rd_addr_i[2:0], c_wr_addr_i[2:0]};
+  assign unused_addr = ^{s_rd_addr_i[ByteBits-1:0], s_wr_addr_i[ByteBits-1:0], c_rd_addr_i[ByteBits-1:0],
+                         c_wr_addr_i[ByteBits-1:0]};
 
   // One access per clock; aligned requests.
   `GV_ASSERT(OneAccess, 32'(s_rd) + 32'(c_rd) + 32'(wr) <= 1)
-  `GV_ASSERT(Aligned, !(s_rd_valid_i && s_rd_addr_i[2:0] != '0) && !(c_rd_valid_i && c_rd_addr_i[2:0] != '0) &&
-                      !(s_wr_valid_i && s_wr_addr_i[2:0] != '0) && !(c_wr_valid_i && c_wr_addr_i[2:0] != '0))
+  `GV_ASSERT(Aligned, !(s_rd_valid_i && s_rd_addr_i[ByteBits-1:0] != '0) && !(c_rd_valid_i && c_rd_addr_i[ByteBits-1:0] != '0) &&
+                      !(s_wr_valid_i && s_wr_addr_i[ByteBits-1:0] != '0) && !(c_wr_valid_i && c_wr_addr_i[ByteBits-1:0] != '0))
 
 endmodule

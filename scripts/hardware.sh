@@ -48,11 +48,13 @@ build/tests/core_lowarea_cosim_test --gtest_filter='CoreCosim.Cycles*:CoreCosim.
   echo
   echo "### The low-area configuration"
   echo
-  echo "The same streams through the core built with \`MaxGrid=65 PatchBits=4 RspDepth=2 Serial=1\`"
-  echo "(\`rtl/CMakeLists.txt\`, GV_LOWAREA_PARAMS): \`affine\` and \`blend\` through one serial engine"
-  echo "(\`rtl/patch_serial.sv\`), 4 and 3 clocks per weight entry a sample uses, and two responses"
-  echo "queued per read stream (so the 4-clock read latency of the memory model costs it more than"
-  echo "the SPRAM's 1 would); the rest as above. Every frame matched the model. Its"
+  echo "The same streams through the core built with \`MaxGrid=65 PatchBits=4 RspDepth=2 Serial=1"
+  echo "CfgReadable=0 BeatBits=16\` (\`rtl/CMakeLists.txt\`, GV_LOWAREA_PARAMS): \`affine\` and \`blend\`"
+  echo "through one serial engine (\`rtl/patch_serial.sv\`), 4 and 3 clocks per weight entry a sample"
+  echo "uses; the SPRAM's 16-bit memory port (a coefficient two beats, a table or weight word four);"
+  echo "two responses queued per read stream, so the 4-clock read latency of the memory model costs it"
+  echo "more than the SPRAM's 1: the 65² ball runs at the SPRAM's latency of 1, as on the board; the"
+  echo "rest as above. Every frame matched the model. Its"
   echo "budget is a frame rate, 30 frames/s at 24 MHz (800 000 clocks per frame); the ratio to the ideal"
   echo "is against the fast kernels' one sample per clock. The frame rates leave out the SPI traffic"
   echo "of a frame's coefficients."
@@ -116,7 +118,7 @@ for k in idwt idwt_serial affine affine_serial blend blend_serial stitch gv_core
              P="chparam -set PatchBits 4 -set MaxGrid 65 $k;" ;;
     core|core_lowarea) F="read_verilog -sv -Irtl rtl/gv_reg_pkg.sv rtl/gv_core.sv rtl/gv_core_regs.sv rtl/fifo_sync.sv rtl/affine.sv rtl/blend.sv rtl/patch_mix.sv rtl/patch_serial.sv rtl/idwt.sv rtl/idwt_serial.sv rtl/stitch.sv"
           P="chparam -set PatchBits 4 -set MaxGrid 65 gv_core;"
-          [ $k = core_lowarea ] && P="chparam -set PatchBits 4 -set MaxGrid 65 -set RspDepth 2 -set Serial 1 -set AddrBits 18 -set CfgReadable 0 gv_core;" ;;
+          [ $k = core_lowarea ] && P="chparam -set PatchBits 4 -set MaxGrid 65 -set RspDepth 2 -set Serial 1 -set AddrBits 18 -set CfgReadable 0 -set BeatBits 16 gv_core;" ;;
     board) F="read_verilog -sv -Irtl rtl/gv_reg_pkg.sv rtl/pnr/gv_board_pnr.sv rtl/gv_board.sv rtl/spi_target.sv rtl/spram_ctrl.sv rtl/gv_core.sv rtl/gv_core_regs.sv rtl/fifo_sync.sv rtl/affine.sv rtl/blend.sv rtl/patch_mix.sv rtl/patch_serial.sv rtl/idwt.sv rtl/idwt_serial.sv rtl/stitch.sv"
            P="" ;;
     *) F="read_verilog -sv rtl/$k.sv"; P="" ;;

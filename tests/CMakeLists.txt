@@ -125,6 +125,7 @@ gv_cosim(blend patch_mix patch_serial VARIANT serial PARAMS Serial=1'b1)
 gv_cosim(stitch)
 gv_cosim(spi_target)
 gv_cosim(spi_target VARIANT quad PARAMS Lanes=4)
+gv_cosim(spi_target VARIANT narrow PARAMS Lanes=4 BeatBits=16)
 # The board top level (SPI target, memory, the low-area core) through its pins.
 set(GV_BOARD_SV ${PROJECT_SOURCE_DIR}/rtl/gv_reg_pkg.sv ${PROJECT_SOURCE_DIR}/rtl/gv_board.sv
     ${PROJECT_SOURCE_DIR}/rtl/spi_target.sv ${PROJECT_SOURCE_DIR}/rtl/spram_ctrl.sv ${GV_CORE_SV})

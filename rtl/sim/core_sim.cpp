@@ -3,6 +3,7 @@
 
 #include <cstdio>
 #include <cstring>
+#include <type_traits>
 
 #include "Vgv_core.h"
 #include "verilated.h"
@@ -33,6 +34,8 @@ CoreSim::CoreSim(size_t mem_bytes, const MemoryOptions& opt)
   for (int i = 0; i < 4; ++i) tick();
   dut_->rst_ni = 1;
   tick();
+  // The port's beat (CAPS.BEAT): 16 << BEAT bits.
+  beat_ = (16u << fw::field::kCapsBeat.get(read_reg(fw::kCaps))) / 8;
 }
 
 CoreSim::~CoreSim() { dut_->final(); }
@@ -42,7 +45,7 @@ void CoreSim::drive() {
   dut_->wr_ready_i = wr_rdy_(rng_);
   const bool rsp = queue_head_ < queue_.size() && queue_[queue_head_].due <= cycles_;
   dut_->rd_rsp_valid_i = rsp;
-  dut_->rd_rsp_data_i = rsp ? queue_[queue_head_].data : 0;
+  dut_->rd_rsp_data_i = static_cast<std::remove_reference_t<decltype(dut_->rd_rsp_data_i)>>(rsp ? queue_[queue_head_].data : 0);
 }
 
 void CoreSim::tick() {
@@ -54,13 +57,13 @@ void CoreSim::tick() {
   const bool rsp = dut_->rd_rsp_valid_i;
   const uint32_t raddr = dut_->rd_req_addr_o, waddr = dut_->wr_addr_o;
   const uint64_t wdata = dut_->wr_data_o;
-  const uint8_t strb = dut_->wr_strb_o;
+  const uint32_t strb = dut_->wr_strb_o;
   dut_->clk_i = 1;
   dut_->eval();
   dut_->clk_i = 0;
   dut_->eval();
   auto check = [&](uint32_t addr, const char* port) {
-    if (addr % 8 == 0 && addr + 8ull <= mem_len_) return true;
+    if (addr % beat_ == 0 && addr + uint64_t{beat_} <= mem_len_) return true;
     if (fault_.empty()) {
       char buf[96];
       std::snprintf(buf, sizeof buf, "%s port: address 0x%08x outside the %zu-byte memory or unaligned", port, addr,
@@ -72,12 +75,18 @@ void CoreSim::tick() {
   if (ctx_->gotError() && fault_.empty())
     fault_ = "an RTL assertion failed at cycle " + std::to_string(cycles_) + " (Verilator's message above names it)";
   if (rsp) ++queue_head_;
+  // Beats are little-endian: byte b of the beat at address a is memory byte a + b.
+  uint8_t* const bytes = mem();
   if (wr && check(waddr, "write")) {
-    uint64_t& w = mem_[waddr / 8];
-    for (int b = 0; b < 8; ++b)
-      if (strb & (1u << b)) w = (w & ~(0xFFull << (8 * b))) | (wdata & (0xFFull << (8 * b)));
+    for (uint32_t b = 0; b < beat_; ++b)
+      if (strb & (1u << b)) bytes[waddr + b] = static_cast<uint8_t>(wdata >> (8 * b));
   }
-  if (rd) queue_.push_back({cycles_ + static_cast<uint64_t>(opt_.latency), check(raddr, "read") ? mem_[raddr / 8] : 0});
+  if (rd) {
+    uint64_t data = 0;
+    if (check(raddr, "read"))
+      for (uint32_t b = 0; b < beat_; ++b) data |= uint64_t{bytes[raddr + b]} << (8 * b);
+    queue_.push_back({cycles_ + static_cast<uint64_t>(opt_.latency), data});
+  }
   if (queue_head_ > 4096 && queue_head_ == queue_.size()) {
     queue_.clear();
     queue_head_ = 0;

@@ -72,6 +72,7 @@ class CoreSim {
   std::function<void(fw::Step)> on_step_;
   uint32_t step_ = 0;
   uint32_t written_[64] = {};
+  uint32_t beat_ = 8;  // bytes per beat of the memory port (CAPS.BEAT)
 };
 
 // One frame decoded through the core beside the model.

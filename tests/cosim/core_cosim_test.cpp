@@ -155,7 +155,12 @@ TEST(CoreCosim, CyclesPerFrameWithinBudgetAt65And129And257) {
     c.patches = 4;
     c.bpv = 4;
     const EncodeResult e = encode_video(synth::ball(n, c.frames), c);
-    const sim::Lockstep r = sim::run_lockstep(e.stream, 0);
+    // The low-area core's budget is measured on the board's memory: the SPRAM answers a read
+    // the clock after it (rtl/spram_ctrl.sv), the ports always ready; the fast core's at
+    // the memory model's default latency.
+    sim::MemoryOptions mo;
+    if (kLowArea) mo.latency = 1;
+    const sim::Lockstep r = sim::run_lockstep(e.stream, 0, mo);
     const std::string name = "ball " + std::to_string(n) + "x" + std::to_string(n);
     if (kLowArea && n > 65) {  // beyond CAPS.MAX_GRID: the firmware refuses the sequence
       EXPECT_TRUE(r.frames.empty()) << name;
@@ -211,6 +216,7 @@ TEST(CoreCosim, BadRegisterWritesAreRefused) {
   const bool readable = f::kCapsCfgReadable.get(caps);  // the low-area core has no configuration read mux
   EXPECT_EQ(readable, !kLowArea);
   EXPECT_EQ(f::kCapsMaxGrid.get(caps), kLowArea ? 65u : fw::kMaxGridDefault);
+  EXPECT_EQ(f::kCapsBeat.get(caps), kLowArea ? 0u : 2u);  // 16-bit beats (the SPRAM) or 64-bit
   auto program = [&](uint32_t grid) {
     s.write_reg(fw::kGrid, grid);
     s.write_reg(fw::kOps, 0);

@@ -3,6 +3,7 @@
 // short by CS at any bit, against a register file and a memory with random latency and
 // back-pressure; every register write, every byte written and every byte read back must be what
 // docs/spi.md says, independently of the RTL. Built for one data line and for four (GV_QUAD).
+#include <type_traits>
 #include <gtest/gtest.h>
 
 #include <cstdint>
@@ -19,7 +20,13 @@
 namespace gv {
 namespace {
 
-#ifdef GV_QUAD
+// The memory port's word: 64 bits, or 16 (GV_NARROW, the board's: the SPRAM's width).
+#ifdef GV_NARROW
+constexpr uint32_t kBeat = 2;
+#else
+constexpr uint32_t kBeat = 8;
+#endif
+#if defined(GV_QUAD) || defined(GV_NARROW)
 constexpr int kLanes = 4;
 #else
 constexpr int kLanes = 1;
@@ -68,7 +75,7 @@ struct Board {
     d->rd_rsp_valid_i = 0;
     if (!rsp.empty() && rsp.front().due <= h.cycles) {
       d->rd_rsp_valid_i = 1;
-      d->rd_rsp_data_i = rsp.front().data;
+      d->rd_rsp_data_i = static_cast<std::remove_reference_t<decltype(d->rd_rsp_data_i)>>(rsp.front().data);
     }
     d->eval();
     const bool rd = d->rd_req_valid_o && d->rd_req_ready_i, wr = d->wr_valid_o && d->wr_ready_i;
@@ -83,15 +90,15 @@ struct Board {
       ++reg_writes;
     }
     if (wr) {
-      EXPECT_EQ(waddr % 8, 0u);
+      EXPECT_EQ(waddr % kBeat, 0u);
       EXPECT_LT(waddr, kMemBytes);
-      for (int k = 0; k < 8; ++k)
+      for (uint32_t k = 0; k < kBeat; ++k)
         if (strb >> k & 1) mem[(waddr + k) % kMemBytes] = static_cast<uint8_t>(wd >> (8 * k));
     }
     if (rd) {
-      EXPECT_EQ(raddr % 8, 0u);
+      EXPECT_EQ(raddr % kBeat, 0u);
       uint64_t v = 0;
-      for (int k = 0; k < 8; ++k) v |= static_cast<uint64_t>(mem[(raddr + k) % kMemBytes]) << (8 * k);
+      for (uint32_t k = 0; k < kBeat; ++k) v |= static_cast<uint64_t>(mem[(raddr + k) % kMemBytes]) << (8 * k);
       const uint64_t lat = 1 + rng() % static_cast<uint32_t>(max_latency);
       const uint64_t due = std::max<uint64_t>(h.cycles + lat - 1, rsp.empty() ? 0 : rsp.back().due);
       rsp.push_back({due, v});  // in order
