@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "model/affine.hpp"
+#include "model/blend.hpp"
 #include "model/entropy.hpp"
 #include "model/idwt.hpp"
 
@@ -209,7 +210,10 @@ Status CoreDriver::decode_frame(const uint8_t* payload, size_t len, DecodedFrame
   if (nrefs == 2) {
     const int count = blend_count(h_, fh.bmode);
     uint8_t* p = bus_.mem + blend_;
-    for (int i = 0; i < count * kBlendCoefs; ++i, p += 8) put64(p, blendc_[i]);
+    // Per patch and channel alpha, beta and the folded constant (gv::blend_bias), as for affine.
+    const BlendParams bp{blendc_, count, fh.blend_frac, fh.gamma_frac};
+    for (int i = 0; i < count * kBlendCoefs; ++i, p += 8)
+      put64(p, i % 3 == 2 ? blend_bias(bp, i / kBlendCoefs, (i % kBlendCoefs) / 3) : int64_t{blendc_[i]});
     ops |= field::kOpsBlend.put(1) | field::kOpsBlendLocal.put(count > 1);
     bus_.write(bus_.ctx, kBcount, static_cast<uint32_t>(field::kBcountCount.put(static_cast<uint32_t>(count))));
     bus_.write(bus_.ctx, kBlendSrc0, src[0]);
@@ -229,8 +233,7 @@ Status CoreDriver::decode_frame(const uint8_t* payload, size_t len, DecodedFrame
   bus_.write(bus_.ctx, kOps, static_cast<uint32_t>(ops));
   bus_.write(bus_.ctx, kFrac,
              static_cast<uint32_t>(field::kFracAffine.put(static_cast<uint32_t>(fh.affine_frac)) |
-                                   field::kFracBlend.put(static_cast<uint32_t>(fh.blend_frac)) |
-                                   field::kFracGshift.put(static_cast<uint32_t>(fh.blend_frac - fh.gamma_frac))));
+                                   field::kFracBlend.put(static_cast<uint32_t>(fh.blend_frac))));
   bus_.write(bus_.ctx, kCounts, static_cast<uint32_t>(counts));
   bus_.write(bus_.ctx, kPlane, plane_);
   bus_.write(bus_.ctx, kCplane, cplane_);

@@ -81,7 +81,6 @@ inline constexpr Field kOpsBlendLocal{5, 1};
 inline constexpr Field kOpsReconPred{6, 1};
 inline constexpr Field kFracAffine{0, 5};
 inline constexpr Field kFracBlend{8, 5};
-inline constexpr Field kFracGshift{16, 5};
 inline constexpr Field kCountsAff0{0, 9};
 inline constexpr Field kCountsAff1{16, 9};
 inline constexpr Field kBcountCount{0, 9};

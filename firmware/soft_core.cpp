@@ -11,7 +11,7 @@ namespace gv::fw {
 namespace {
 
 constexpr uint32_t kPatchBits = kPatchBitsDefault;  // up to 2^8 patches per table (CAPS.PATCH_BITS)
-constexpr size_t kChunk = 64;                       // samples per call into affine_rows / blend_samples
+constexpr size_t kChunk = 64;                       // samples per call into affine_rows / blend_rows
 
 int64_t word64(const uint8_t* p) {
   uint64_t v = 0;
@@ -73,7 +73,6 @@ uint32_t SoftCore::check() const {
   const bool aff0 = field::kOpsAff0.get(ops), aff1 = field::kOpsAff1.get(ops), bl = field::kOpsBlend.get(ops);
   const uint32_t fa = static_cast<uint32_t>(field::kFracAffine.get(frac));
   const uint32_t fb = static_cast<uint32_t>(field::kFracBlend.get(frac));
-  const uint32_t gs = static_cast<uint32_t>(field::kFracGshift.get(frac));
   const uint32_t c0 = static_cast<uint32_t>(field::kCountsAff0.get(counts));
   const uint32_t c1 = static_cast<uint32_t>(field::kCountsAff1.get(counts));
   const uint32_t cb = static_cast<uint32_t>(field::kBcountCount.get(cfg(kBcount)));
@@ -84,7 +83,7 @@ uint32_t SoftCore::check() const {
       (levels != 0 && (((m - 1) & ((1u << levels) - 1)) != 0 || ((m - 1) >> levels) == 0)))
     e |= kErrGrid;
   if (field::kGridFilter.get(grid) == 3 || bd < 8 || bd > 16) e |= kErrFormat;
-  if (((aff0 || aff1) && (fa < 8 || fa > 24)) || (bl && (fb < 6 || fb > 16 || gs > fb))) e |= kErrFrac;
+  if (((aff0 || aff1) && (fa < 8 || fa > 24)) || (bl && (fb < 6 || fb > 16))) e |= kErrFrac;
   const uint32_t max_count = 1u << kPatchBits;
   if ((aff0 && (c0 == 0 || c0 > max_count)) || (aff1 && (c1 == 0 || c1 > max_count)) ||
       (bl && (cb == 0 || cb > max_count)) || cfg(kStitchCount) >= (1u << kStitchCountBits) ||
@@ -173,19 +172,20 @@ uint32_t SoftCore::map_blend() {
   const uint32_t count = static_cast<uint32_t>(field::kBcountCount.get(cfg(kBcount)));
   const bool local = field::kOpsBlendLocal.get(cfg(kOps));
   const uint8_t* tab = mem_ + cfg(kBlendTab);
-  for (uint32_t k = 0; k < count * kBlendWordsPerPatch; ++k)
-    blend_[k] = static_cast<int32_t>(static_cast<uint32_t>(word64(tab + 8 * k)));  // the word's low 32 bits
+  for (uint32_t p = 0; p < count; ++p)
+    for (int c = 0; c < kChannels; ++c) {
+      const uint8_t* w = tab + 8 * (p * kBlendWordsPerPatch + 3 * static_cast<uint32_t>(c));
+      blend_rows_[p * kChannels + c] = BlendRow{word64(w), word64(w + 8), word64(w + 16)};
+    }
   const uint32_t m = static_cast<uint32_t>(field::kGridM.get(cfg(kGrid)));
   const int fb = static_cast<int>(field::kFracBlend.get(cfg(kFrac)));
-  const int gs = static_cast<int>(field::kFracGshift.get(cfg(kFrac)));
-  const BlendParams bp{blend_, static_cast<int>(count), fb, fb - gs};
   const int bd = static_cast<int>(field::kGridBitDepth.get(cfg(kGrid)));
   const uint32_t s0 = cfg(kBlendSrc0), s1 = cfg(kBlendSrc1), dst = cfg(kBlendDst);
   return chunks(static_cast<size_t>(m) * m, local, count, [&](size_t i, size_t n, const WeightEntry* w) {
     const Sample* p0[kChannels] = {plane(s0, 0) + i, plane(s0, 1) + i, plane(s0, 2) + i};
     const Sample* p1[kChannels] = {plane(s1, 0) + i, plane(s1, 1) + i, plane(s1, 2) + i};
     Sample* out[kChannels] = {plane(dst, 0) + i, plane(dst, 1) + i, plane(dst, 2) + i};
-    blend_samples(p0, p1, out, n, bd, bp, w);
+    blend_rows(p0, p1, out, n, bd, fb, blend_rows_, w);
   });
 }
 

@@ -55,7 +55,7 @@ class SoftCore {
   uint32_t error_ = 0;
   bool done_ = false;
   AffineRow rows_[256 * kChannels] = {};
-  int32_t blend_[256 * kBlendCoefs] = {};
+  BlendRow blend_rows_[256 * kChannels] = {};
 };
 
 }  // namespace gv::fw

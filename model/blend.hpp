@@ -25,4 +25,18 @@ void blend(const Sample* const p0[kChannels], const Sample* const p1[kChannels],
 void blend_samples(const Sample* const p0[kChannels], const Sample* const p1[kChannels], Sample* const out[kChannels],
                    size_t samples, int bit_depth, const BlendParams& b, const WeightEntry* weights);
 
+// One patch's blend of one channel with its constant folded (blend_bias), as the core's blend
+// table holds it: y_c = clamp((alpha p0 + beta p1 + b) >> Fb).
+struct BlendRow {
+  int64_t alpha, beta, b;
+};
+// The same blend over `samples` consecutive samples from folded rows (rows[3 p + c]: patch p,
+// channel c). weights == nullptr: global, row 0 for every sample; else the samples' K entries.
+void blend_rows(const Sample* const p0[kChannels], const Sample* const p1[kChannels], Sample* const out[kChannels],
+                size_t samples, int bit_depth, int frac, const BlendRow* rows, const WeightEntry* weights);
+
+// The per-patch constant of §11, folded once per frame: what the RTL kernel takes as b_c.
+//   (gamma_c << (Fb - Fg)) + 2^(Fb-1)
+int64_t blend_bias(const BlendParams& b, int patch, int channel);
+
 }  // namespace gv

@@ -59,8 +59,6 @@ module affine #(
       .frac_i,
       .bit_depth_i,
       .terms_i     (2'd3),
-      .bias_shift_i(5'd0),
-      .bias_round_i(48'sd0),
       .global_i,
       .coef_we_i,
       .coef_patch_i,

@@ -1,14 +1,16 @@
 // Kernel `blend`: the B-frame predictor, one channel-sample per clock (docs/bitstream.md §11).
-//   y_k   = sat((alpha * p0 + beta * p1 + (gamma << gshift) + 2^(frac-1)) >>> frac)  per entry k
+//   y_k   = sat((alpha * p0 + beta * p1 + b) >>> frac)  per entry k
 //   out   = global ? y_0 : (sum_k w_k * y_k + 128) >>> 8
-// Mirrors gv::blend in model/blend.cpp: same formula, same widths, same saturation.
+// with b the constant folded by the firmware, (gamma << (Fb - Fg)) + 2^(Fb-1) (gv::blend_bias),
+// as affine takes its b_c. Mirrors gv::blend_rows in model/blend.cpp: same formula, same widths,
+// same saturation.
 //
 // Stream: in_* carries one channel-sample with its four (patch, weight) entries; out_* one
 // result. The whole pipe stalls while out_valid_o is held without out_ready_i.
 //
 // Serial = 0: one channel-sample per clock, eight products in parallel, the table in flip-flops.
 // Serial = 1: the low-area form (patch_serial.sv): 3 clocks per weight entry used (3 for a
-// global beat), three 16x16 multipliers, the table in one memory of 32-bit rows.
+// global beat), three 16x16 multipliers, the table in one memory of AccWidth-bit rows.
 `include "gv_assert.svh"
 
 module blend #(
@@ -22,14 +24,14 @@ module blend #(
   // Configuration, stable while samples stream.
   input  logic [4:0]                    frac_i,     // Fb, 6..16
   input  logic [4:0]                    bit_depth_i,  // B, 8..SampleWidth: outputs saturate to B bits
-  input  logic [4:0]                    gshift_i,   // Fb - Fg, 0..16
   input  logic                          global_i,   // one blend for the whole frame
-  // Coefficient write port: coefficient sel (0 alpha, 1 beta, 2 gamma) of channel chan, patch.
+  // Coefficient write port: coefficient sel (0 alpha, 1 beta, 2 the constant b) of channel chan,
+  // patch, sign-extended to 64 bits (the table's words, docs/registers.md).
   input  logic                          coef_we_i,
   input  logic [PatchBits-1:0]          coef_patch_i,
   input  logic [1:0]                    coef_chan_i,
   input  logic [1:0]                    coef_sel_i,
-  input  logic signed [31:0]            coef_data_i,
+  input  logic signed [63:0]            coef_data_i,
   // Input stream.
   input  logic                          in_valid_i,
   output logic                          in_ready_o,
@@ -44,7 +46,11 @@ module blend #(
   output logic signed [SampleWidth-1:0] out_data_o
 );
 
-  localparam int unsigned AccWidth = SampleWidth + 24;   // the sum of two products, gamma, rounding
+  localparam int unsigned AccWidth = SampleWidth + 24;   // the sum of two products and b
+
+  // b fits AccWidth bits (the syntax bounds gamma, §6.2): the word's upper bits only extend its sign.
+  `GV_ASSERT(BiasFits, !(coef_we_i && coef_sel_i == 2'd2) ||
+                       coef_data_i[63:AccWidth-1] == '0 || coef_data_i[63:AccWidth-1] == '1)
 
   if (Serial) begin : g_serial
     patch_serial #(
@@ -52,7 +58,7 @@ module blend #(
       .PatchBits  (PatchBits),
       .WeightBits (WeightBits),
       .Terms      (2),
-      .CoefWidth  (32),
+      .CoefWidth  (AccWidth),
       .AccWidth   (AccWidth)
     ) u_serial (
       .clk_i,
@@ -60,14 +66,12 @@ module blend #(
       .frac_i,
       .bit_depth_i,
       .terms_i     (2'd2),
-      .bias_shift_i(gshift_i),
-      .bias_round_i(AccWidth'(1) <<< (frac_i - 5'd1)),
       .global_i,
       .coef_we_i,
       .coef_patch_i,
       .coef_chan_i,
       .coef_sel_i,
-      .coef_data_i,
+      .coef_data_i (coef_data_i[AccWidth-1:0]),
       .in_valid_i,
       .in_ready_o,
       .in_chan_i,
@@ -82,17 +86,17 @@ module blend #(
     localparam int unsigned NumPatches = 1 << PatchBits;
     localparam int unsigned ProdWidth = SampleWidth + 20;  // |alpha|, |beta| < 2^18: 19 bits + sign
 
-    // Coefficients: alpha, beta, gamma per channel and patch.
-    logic signed [31:0] alpha_q [NumPatches][3];
-    logic signed [31:0] beta_q  [NumPatches][3];
-    logic signed [31:0] gamma_q [NumPatches][3];
+    // Coefficients: alpha, beta, b per channel and patch.
+    logic signed [31:0]         alpha_q [NumPatches][3];
+    logic signed [31:0]         beta_q  [NumPatches][3];
+    logic signed [AccWidth-1:0] bias_q  [NumPatches][3];
 
     always_ff @(posedge clk_i) begin
       if (coef_we_i && coef_chan_i != 2'd3) begin
         unique case (coef_sel_i)
-          2'd0:    alpha_q[coef_patch_i][coef_chan_i] <= coef_data_i;
-          2'd1:    beta_q[coef_patch_i][coef_chan_i]  <= coef_data_i;
-          2'd2:    gamma_q[coef_patch_i][coef_chan_i] <= coef_data_i;
+          2'd0:    alpha_q[coef_patch_i][coef_chan_i] <= coef_data_i[31:0];
+          2'd1:    beta_q[coef_patch_i][coef_chan_i]  <= coef_data_i[31:0];
+          2'd2:    bias_q[coef_patch_i][coef_chan_i]  <= coef_data_i[AccWidth-1:0];
           default: ;
         endcase
       end
@@ -115,7 +119,7 @@ module blend #(
           p = global_i ? '0 : in_patch_i[k*PatchBits +: PatchBits];
           s1_a_q[k] <= ProdWidth'(alpha_q[p][in_chan_i]) * ProdWidth'(in_p0_i);
           s1_b_q[k] <= ProdWidth'(beta_q[p][in_chan_i]) * ProdWidth'(in_p1_i);
-          s1_g_q[k] <= AccWidth'(gamma_q[p][in_chan_i]) <<< gshift_i;
+          s1_g_q[k] <= bias_q[p][in_chan_i];
         end
       end
     end
@@ -125,7 +129,7 @@ module blend #(
     logic [4*AccWidth-1:0]   acc;
     always_comb begin
       for (int k = 0; k < 4; k++) begin
-        acc[k*AccWidth +: AccWidth] = AccWidth'(s1_a_q[k]) + AccWidth'(s1_b_q[k]) + s1_g_q[k] + (AccWidth'(1) <<< (frac_i - 5'd1));
+        acc[k*AccWidth +: AccWidth] = AccWidth'(s1_a_q[k]) + AccWidth'(s1_b_q[k]) + s1_g_q[k];
       end
     end
 

@@ -101,7 +101,7 @@ module gv_core #(
   logic [1:0]         filter;
   logic [4:0]         bit_depth;
   logic               aff0_en, aff0_local, aff1_en, aff1_local, blend_en, blend_local, recon_pred;
-  logic [4:0]         afrac, bfrac, gshift;
+  logic [4:0]         afrac, bfrac;
   logic [8:0]         count0, count1, bcount;
   // Inside the core, addresses are of beats: START checked that every address register is
   // 8-byte aligned (ERROR.ALIGN), and the bits above AddrBits are stored as 0 (gv_core_regs).
@@ -127,7 +127,6 @@ module gv_core #(
   assign recon_pred   = cfg.ops.recon_pred;
   assign afrac        = cfg.frac.affine;
   assign bfrac        = cfg.frac.blend;
-  assign gshift       = cfg.frac.gshift;
   assign count0       = cfg.counts.aff0;
   assign count1       = cfg.counts.aff1;
   assign bcount       = cfg.bcount.count;
@@ -402,9 +401,6 @@ module gv_core #(
   logic                          aff_in_valid, aff_in_ready, aff_out_valid, aff_out_ready;
   logic signed [SampleWidth-1:0] aff_out;
   logic                          coef_we_aff, coef_we_blend;
-  logic                          gamma_word;  // loading a blend table's gamma (ld_sel_q 2)
-  logic                          gm_ready;    // Serial: its constant term is formed
-  assign gamma_word = step_q == S_LOADB && ld_sel_q == 2'd2;
   logic [PatchBits-1:0]          ld_patch_q;
   logic [1:0]                    ld_chan_q, ld_sel_q;
   assign aff_in_valid = (step_q == S_AFF0 || step_q == S_AFF1) && rec_valid_q;
@@ -415,11 +411,10 @@ module gv_core #(
   // Serial = 0: the kernels as they are, one channel-sample per clock each. Serial = 1: their
   // low-area form, one engine (patch_serial.sv) for both: affine and blend passes never overlap,
   // and each loads its table before it runs, so they share the engine, its table memory and its
-  // three multipliers (the blend's 32-bit coefficients sign-extended into the 48-bit rows).
+  // three multipliers (both tables' words sign-extended into the 48-bit rows).
   if (Serial) begin : g_serial
     localparam int unsigned AccWidth = 48;
     logic                          map_in_ready, map_out_valid;
-    logic signed [47:0]            gm_q;  // blend's constant term (below)
     logic signed [SampleWidth-1:0] map_out;
     patch_serial #(
       .SampleWidth(SampleWidth),
@@ -434,14 +429,12 @@ module gv_core #(
       .frac_i      (is_blend ? bfrac : afrac),
       .bit_depth_i (bit_depth),
       .terms_i     (is_blend ? 2'd2 : 2'd3),
-      .bias_shift_i(5'd0),  // blend's constant term comes formed (g_gamma below)
-      .bias_round_i('0),
       .global_i    (map_global),
       .coef_we_i   (coef_we_aff || coef_we_blend),
       .coef_patch_i(ld_patch_q),
       .coef_chan_i (ld_chan_q),
       .coef_sel_i  (ld_sel_q),
-      .coef_data_i (!coef_we_blend ? word64[47:0] : (gamma_word ? gm_q : 48'($signed(word64[31:0])))),
+      .coef_data_i (word64[47:0]),  // both tables' words are sign-extended: their low 48 bits
       .in_valid_i  (aff_in_valid || bl_in_valid),
       .in_ready_o  (map_in_ready),
       .in_chan_i   (beat_q),
@@ -458,39 +451,11 @@ module gv_core #(
     assign bl_out_valid  = is_blend && map_out_valid;
     assign aff_out       = map_out;
     assign bl_out        = map_out;
-    // b_c fits the 48-bit rows (affine.sv): the upper bits of its word only extend its sign.
-    `GV_ASSERT(BiasFits, !(coef_we_aff && ld_sel_q == 2'd3) || word64[63:47] == '0 || word64[63:47] == '1)
-
-    // Blend's constant term, formed as its table word (gamma) is loaded, so that the engine
-    // adds it as it is, like affine's b_c (§11): (gamma << (Fb - Fg)) + 2^(Fb-1), which is
-    // (gamma + 2^(Fg-1)) << (Fb - Fg) for Fg >= 1, and for Fg = 0 gamma << Fb with a 1 shifted
-    // in first. One shift per clock (at most 16) while the word waits at the queue's head;
-    // three of the nine words of a patch are gammas. |gamma| < 2^31, so the term fits 48 bits.
-    logic               gm_busy_q, gm_first_q;
-    logic [4:0]         gm_n_q;
-    logic [4:0]         gfrac;  // Fg
-    assign gfrac    = bfrac - gshift;
-    assign gm_ready = gm_busy_q && gm_n_q == '0;
-    always_ff @(posedge clk_i or negedge rst_ni) begin
-      if (!rst_ni) gm_busy_q <= 1'b0;
-      else if (hold || flush_q) gm_busy_q <= 1'b0;
-      else if (!gm_busy_q) begin
-        if (gamma_word && !a_empty && !a_more) gm_busy_q <= 1'b1;
-      end else if (gm_n_q == '0 && a_pop) gm_busy_q <= 1'b0;  // written into the table
-    end
-    always_ff @(posedge clk_i) begin
-      if (!gm_busy_q) begin
-        gm_q       <= 48'($signed(word64[31:0])) + (gfrac != '0 ? 48'(1) << (gfrac - 5'd1) : '0);
-        gm_n_q     <= gshift;
-        gm_first_q <= 1'b1;
-      end else if (gm_n_q != '0) begin
-        gm_q       <= {gm_q[46:0], gm_first_q && gfrac == '0};
-        gm_n_q     <= gm_n_q - 1'b1;
-        gm_first_q <= 1'b0;
-      end
-    end
+    // Affine's and blend's b_c fit the 48-bit rows (affine.sv, blend.sv): the upper bits of
+    // their words only extend their sign.
+    `GV_ASSERT(BiasFits, !((coef_we_aff && ld_sel_q == 2'd3) || (coef_we_blend && ld_sel_q == 2'd2)) ||
+                         word64[63:47] == '0 || word64[63:47] == '1)
   end else begin : g_fast
-    assign gm_ready = 1'b0;  // blend.sv shifts its gamma itself
     affine #(.SampleWidth(SampleWidth), .PatchBits(PatchBits), .WeightBits(WeightBits), .Serial(Serial)) u_affine (
       .clk_i, .rst_ni(rst_ni && !flush_q),
       .frac_i(afrac), .bit_depth_i(bit_depth),
@@ -504,9 +469,9 @@ module gv_core #(
     );
     blend #(.SampleWidth(SampleWidth), .PatchBits(PatchBits), .WeightBits(WeightBits), .Serial(Serial)) u_blend (
       .clk_i, .rst_ni(rst_ni && !flush_q),
-      .frac_i(bfrac), .bit_depth_i(bit_depth), .gshift_i(gshift), .global_i(!blend_local),
+      .frac_i(bfrac), .bit_depth_i(bit_depth), .global_i(!blend_local),
       .coef_we_i(coef_we_blend), .coef_patch_i(ld_patch_q), .coef_chan_i(ld_chan_q), .coef_sel_i(ld_sel_q),
-      .coef_data_i(word64[31:0]),
+      .coef_data_i(word64),
       .in_valid_i(bl_in_valid), .in_ready_o(bl_in_ready), .in_chan_i(beat_q),
       .in_p0_i(rec_x_q[3'(beat_q)]), .in_p1_i(rec_x_q[3'd3 + 3'(beat_q)]),
       .in_patch_i(rec_patch), .in_weight_i(rec_weight),
@@ -872,7 +837,7 @@ module gv_core #(
       if (a_more) begin
         a_pop = 1'b1;
       end else if (is_load) begin
-        a_pop         = !(Serial && gamma_word) || gm_ready;
+        a_pop         = 1'b1;
         coef_we_aff   = step_q != S_LOADB;
         coef_we_blend = step_q == S_LOADB && a_pop;
       end else if (is_map) begin

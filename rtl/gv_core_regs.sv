@@ -163,7 +163,7 @@ module gv_core_regs #(
     if (c.grid.filter == 2'd3 || c.grid.bit_depth < 5'd8 || c.grid.bit_depth > 5'd16)
       check_o[gv_reg_pkg::E_FORMAT] = 1'b1;
     if ((aff_en && (c.frac.affine < 5'd8 || c.frac.affine > 5'd24)) ||
-        (c.ops.blend && (c.frac.blend < 5'd6 || c.frac.blend > 5'd16 || c.frac.gshift > c.frac.blend)))
+        (c.ops.blend && (c.frac.blend < 5'd6 || c.frac.blend > 5'd16)))
       check_o[gv_reg_pkg::E_FRAC] = 1'b1;
     if ((c.ops.aff0 && (c.counts.aff0 == '0 || c.counts.aff0 > 9'((1 << PatchBits)))) ||
         (c.ops.aff1 && (c.counts.aff1 == '0 || c.counts.aff1 > 9'((1 << PatchBits)))) ||

@@ -71,7 +71,6 @@ package gv_reg_pkg;
   localparam int unsigned OPS_RECON_PRED_LSB = 6, OPS_RECON_PRED_W = 1;
   localparam int unsigned FRAC_AFFINE_LSB = 0, FRAC_AFFINE_W = 5;
   localparam int unsigned FRAC_BLEND_LSB = 8, FRAC_BLEND_W = 5;
-  localparam int unsigned FRAC_GSHIFT_LSB = 16, FRAC_GSHIFT_W = 5;
   localparam int unsigned COUNTS_AFF0_LSB = 0, COUNTS_AFF0_W = 9;
   localparam int unsigned COUNTS_AFF1_LSB = 16, COUNTS_AFF1_W = 9;
   localparam int unsigned BCOUNT_COUNT_LSB = 0, BCOUNT_COUNT_W = 9;
@@ -130,9 +129,7 @@ package gv_reg_pkg;
     logic aff0;
   } ops_t;
   typedef struct packed {
-    logic [10:0] rsvd_31_21;
-    logic [4:0] gshift;
-    logic [2:0] rsvd_15_13;
+    logic [18:0] rsvd_31_13;
     logic [4:0] blend;
     logic [2:0] rsvd_7_5;
     logic [4:0] affine;

@@ -3,12 +3,13 @@
 // §11), one term per clock through three 16x16 multipliers, with the coefficient table in
 // one synchronously read memory (iCE40 EBR). Per weight entry k that is used (entry 0 always,
 // and unless global every entry with a non-zero weight; an entry of weight 0 adds 0):
-//   acc_k = (bias_k <<< bias_shift) + bias_round + sum_t c_k,t * x_t       (Terms + 1 clocks)
+//   acc_k = bias_k + sum_t c_k,t * x_t                                     (Terms + 1 clocks)
 //   y_k   = sat(acc_k >>> frac)
 //   out   = (sum_k w_k * y_k + 128) >>> 8                                 (global: w_0 = 256)
 // so a beat takes (terms + 1) clocks per entry used, back to back, with no bubble between beats.
-// affine: terms 3, c = a_c0..a_c2, bias = b_c, no shift or rounding (folded into b_c);
-// blend:  terms 2, c = alpha, beta, bias = gamma, shift Fb - Fg, rounding 2^(Fb-1).
+// affine: terms 3, c = a_c0..a_c2, bias = b_c (gv::affine_bias: the centres, the translation
+// and the rounding folded in); blend: terms 2, c = alpha, beta, bias = b_c (gv::blend_bias:
+// gamma << (Fb - Fg) and the rounding).
 // The number of terms is an input (at most the parameter Terms), so one engine can serve both
 // kernels: the low-area core runs its affine and blend passes through a single instance.
 //
@@ -32,8 +33,6 @@ module patch_serial #(
   input  logic [4:0]                       frac_i,
   input  logic [4:0]                       bit_depth_i,   // B <= SampleWidth: y_k saturates to B bits
   input  logic [1:0]                       terms_i,       // products per entry, 1..Terms
-  input  logic [4:0]                       bias_shift_i,
-  input  logic signed [AccWidth-1:0]       bias_round_i,
   input  logic                             global_i,
   input  logic                             coef_we_i,
   input  logic [PatchBits-1:0]             coef_patch_i,
@@ -180,7 +179,7 @@ module patch_serial #(
     if (advance && s1_valid_q) begin
       s2_lo_q          <= $signed(s1_x_q) * lo;
       s2_hi_q          <= $signed(s1_x_q) * hi;
-      s2_b_q           <= (AccWidth'($signed(s1_row_q)) <<< bias_shift_i) + bias_round_i;
+      s2_b_q           <= AccWidth'($signed(s1_row_q));
       s2_bias_q        <= s1_bias_q;
       s2_last_term_q   <= s1_last_term_q;
       s2_first_entry_q <= s1_first_entry_q;

@@ -224,10 +224,10 @@ for it here. What the low-area core does to save area, and what is left:
   weight entry a sample uses, the bias and then each product (a 29-bit affine coefficient or a
   19-bit blend weight times a sample, as two 16x16 products, one SB_MAC16 each), then the shift,
   the saturation and the entry's weight (a third SB_MAC16); their tables are one memory each
-  (48-bit rows for affine, 32-bit for blend: 3 and 2 EBR). A global beat takes 4 (affine) or 3
-  (blend) clocks, a sample on a patch seam up to four times that. The low-area core forms blend's
-  constant term ((gamma << (Fb - Fg)) + 2^(Fb-1)) as its table word is loaded, one shift per
-  clock, so the engine adds it as it is, as it does affine's. The fast forms (four entries per
+  (48-bit rows for affine, 40-bit for blend: 3 EBR each). A global beat takes 4 (affine) or 3
+  (blend) clocks, a sample on a patch seam up to four times that. Both tables hold their
+  constant term folded by the firmware (affine's b_c, blend's (gamma << (Fb - Fg)) + 2^(Fb-1)),
+  which the engine adds as it is. The fast forms (four entries per
   clock, tables in flip-flops) take tens of thousands of LUT4 and 20–28 SB_MAC16.
 - **The sequencer** (registers, read queues, address arithmetic, 64-bit ports) is the largest
   part left. In the low-area core the buffer address registers live in one EBR, from which the

@@ -8,13 +8,12 @@ module blend_fv #(
   input logic               rst_ni,
   input logic [4:0]         frac_i,
   input logic [4:0]         bit_depth_i,
-  input logic [4:0]         gshift_i,
   input logic               global_i,
   input logic               coef_we_i,
   input logic [1:0]         coef_patch_i,
   input logic [1:0]         coef_chan_i,
   input logic [1:0]         coef_sel_i,
-  input logic signed [31:0] coef_data_i,
+  input logic signed [63:0] coef_data_i,
   input logic               in_valid_i,
   input logic [1:0]         in_chan_i,
   input logic signed [7:0]  in_p0_i,
@@ -30,7 +29,9 @@ module blend_fv #(
   `FV_RESET
   `FV_COVER_STALL(out_valid_o, out_ready_i)
   `FV_INPUT(in_valid_i, in_ready_o, {in_chan_i, in_p0_i, in_p1_i, in_patch_i, in_weight_i})
-  `FV_STABLE({frac_i, bit_depth_i, gshift_i, global_i})
+  `FV_STABLE({frac_i, bit_depth_i, global_i})
   always @(posedge clk_i)
-    assume (frac_i >= 5'd6 && frac_i <= 5'd16 && gshift_i <= frac_i && bit_depth_i == 5'd8 && in_chan_i != 2'd3);
+    assume (frac_i >= 5'd6 && frac_i <= 5'd16 && bit_depth_i == 5'd8 && in_chan_i != 2'd3);
+  // b fits the kernel's accumulator (SampleWidth + 24 bits), as the firmware's tables do.
+  always @(posedge clk_i) if (coef_we_i && coef_sel_i == 2'd2) assume (coef_data_i[63:31] == '0 || coef_data_i[63:31] == '1);
 endmodule

@@ -8,17 +8,17 @@ module blend_pnr (
   output logic fold_o
 );
 
-  logic [4:0]         frac, bit_depth, gshift;
+  logic [4:0]         frac, bit_depth;
   logic               global_mode, coef_we, in_valid, out_ready;
   logic [3:0]         coef_patch;
   logic [1:0]         coef_chan, coef_sel, in_chan;
-  logic signed [31:0] coef_data;
+  logic signed [63:0] coef_data;
   logic signed [15:0] p0, p1;
   logic [15:0]        in_patch;
   logic [35:0]        in_weight;
-  localparam int unsigned InBits = 5 + 5 + 5 + 1 + 1 + 4 + 2 + 2 + 32 + 1 + 2 + 32 + 16 + 36 + 1;
+  localparam int unsigned InBits = 5 + 5 + 1 + 1 + 4 + 2 + 2 + 64 + 1 + 2 + 32 + 16 + 36 + 1;
   logic [InBits-1:0]  in_q;
-  assign {frac, bit_depth, gshift, global_mode, coef_we, coef_patch, coef_chan, coef_sel, coef_data, in_valid,
+  assign {frac, bit_depth, global_mode, coef_we, coef_patch, coef_chan, coef_sel, coef_data, in_valid,
           in_chan, p0, p1, in_patch, in_weight, out_ready} = in_q;
 
   logic               in_ready, out_valid;
@@ -36,7 +36,6 @@ module blend_pnr (
     .rst_ni,
     .frac_i      (frac),
     .bit_depth_i (bit_depth),
-    .gshift_i    (gshift),
     .global_i    (global_mode),
     .coef_we_i   (coef_we),
     .coef_patch_i(coef_patch),

@@ -73,7 +73,6 @@ void run_case(const Case& c, uint32_t seed, int bd = 16) {
   Vblend& d = *h.dut;
   d.frac_i = static_cast<uint8_t>(c.frac);
   d.bit_depth_i = static_cast<uint8_t>(bd);
-  d.gshift_i = static_cast<uint8_t>(c.frac - c.gfrac);
   d.global_i = count == 1;
   for (int p = 0; p < count; ++p)
     for (int k = 0; k < 9; ++k) {
@@ -81,7 +80,8 @@ void run_case(const Case& c, uint32_t seed, int bd = 16) {
       d.coef_patch_i = static_cast<uint8_t>(p);
       d.coef_chan_i = static_cast<uint8_t>(k / 3);
       d.coef_sel_i = static_cast<uint8_t>(k % 3);
-      d.coef_data_i = coef[p * 9 + k];
+      // The table's words: alpha, beta and the folded constant (gv::blend_bias), as the firmware writes them.
+      d.coef_data_i = static_cast<uint64_t>(k % 3 == 2 ? blend_bias(bp, p, k / 3) : int64_t{coef[p * 9 + k]});
       h.tick();
     }
   d.coef_we_i = 0;
