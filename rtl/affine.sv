@@ -46,6 +46,8 @@ module affine #(
 );
 
   if (Serial) begin : g_serial
+    logic       unused_x_re;
+    logic [1:0] unused_x_term, unused_x_chan;
     patch_serial #(
       .SampleWidth(SampleWidth),
       .PatchBits  (PatchBits),
@@ -69,6 +71,10 @@ module affine #(
       .in_ready_o,
       .in_chan_i,
       .in_x_i      ({in_x2_i, in_x1_i, in_x0_i}),
+      .x_re_o      (unused_x_re),  // the operands come with the beat (XMem = 0)
+      .x_term_o    (unused_x_term),
+      .x_chan_o    (unused_x_chan),
+      .x_i         ('0),
       .in_patch_i,
       .in_weight_i,
       .out_valid_o,

@@ -53,6 +53,8 @@ module blend #(
                        coef_data_i[63:AccWidth-1] == '0 || coef_data_i[63:AccWidth-1] == '1)
 
   if (Serial) begin : g_serial
+    logic       unused_x_re;
+    logic [1:0] unused_x_term, unused_x_chan;
     patch_serial #(
       .SampleWidth(SampleWidth),
       .PatchBits  (PatchBits),
@@ -76,6 +78,10 @@ module blend #(
       .in_ready_o,
       .in_chan_i,
       .in_x_i      ({in_p1_i, in_p0_i}),
+      .x_re_o      (unused_x_re),  // the operands come with the beat (XMem = 0)
+      .x_term_o    (unused_x_term),
+      .x_chan_o    (unused_x_chan),
+      .x_i         ('0),
       .in_patch_i,
       .in_weight_i,
       .out_valid_o,

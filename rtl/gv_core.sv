@@ -372,14 +372,15 @@ module gv_core #(
 
   // Sample records of the sample-major passes: up to six samples (affine: x0..x2 of the
   // source; blend: three of each source) and the packed weights, held for three channel beats.
-  // The fast core (Serial = 0, 64-bit beats) reads each source word once per four samples and
-  // keeps it in xw_q; Serial = 1 (several clocks per channel-sample) or a 16-bit beat reads every
-  // sample's own (PerSample) and keeps it, in nx_x_q, while the record before it is in the engine.
+  // The fast core (Serial = 0, 64-bit beats) reads each source word once per four samples;
+  // Serial = 1 (several clocks per channel-sample) or a 16-bit beat reads every sample's own
+  // (PerSample). The fast kernels take a record's samples from registers (g_fast), the serial
+  // engine from a memory of records (g_serial).
   localparam bit PerSample = Serial || Narrow;
-  logic [63:0]            xw_q [6];    // Serial = 0: the current four-sample words of each source plane
-  logic [SampleWidth-1:0] nx_x_q [6];  // Serial = 1: the next record's samples
   logic                   rec_valid_q;
-  logic [SampleWidth-1:0] rec_x_q [6];
+  logic                   smp_pop;   // a source sample's word leaves the queue
+  logic                   rec_take;  // the word completing a record leaves it: the record is valid
+  logic                   rec_free, rec_last;
   logic [63:0]            rec_w_q;
   logic [1:0]             beat_q;
   logic [4*PatchBits-1:0] rec_patch;
@@ -416,13 +417,33 @@ module gv_core #(
     localparam int unsigned AccWidth = 48;
     logic                          map_in_ready, map_out_valid;
     logic signed [SampleWidth-1:0] map_out;
+    // The records' samples, in a memory (EBR) of four slots: record r (ca_i_q when its words
+    // arrive) in slot r mod 4, sample j at {slot, j}. The engine reads a beat's operands as it
+    // issues its terms, from the slot of the record whose beat it took (eslot_q). Record r + 2's
+    // samples may arrive while the engine still issues record r's last beat (record r + 1 became
+    // valid when that beat was taken), record r + 4's only after record r + 1's beats were taken,
+    // so no slot is written while it is read.
+    (* no_rw_check *) logic [SampleWidth-1:0] rec_mem [32];
+    logic [1:0]             rslot_q, eslot_q;  // the slot of the valid record, of the engine's beat
+    logic                   x_re;
+    logic [1:0]             x_term, x_chan;
+    logic [2:0]             x_j;               // the term's sample in the record
+    logic [SampleWidth-1:0] x_q;
+    assign x_j = !is_blend ? 3'(x_term) : (x_term[0] ? 3'd3 + 3'(x_chan) : 3'(x_chan));
+    always_ff @(posedge clk_i) begin
+      if (smp_pop) rec_mem[{ca_i_q[1:0], a_tag[2:0]}] <= lane16(a_word, a_tag[4:3]);
+      if (x_re) x_q <= rec_mem[{eslot_q, x_j}];
+      if (rec_take) rslot_q <= ca_i_q[1:0];
+      if (map_fire) eslot_q <= rslot_q;
+    end
     patch_serial #(
       .SampleWidth(SampleWidth),
       .PatchBits  (PatchBits),
       .WeightBits (WeightBits),
       .Terms      (3),
       .CoefWidth  (48),
-      .AccWidth   (AccWidth)
+      .AccWidth   (AccWidth),
+      .XMem       (1'b1)
     ) u_map (
       .clk_i,
       .rst_ni      (rst_ni && !flush_q),
@@ -438,7 +459,11 @@ module gv_core #(
       .in_valid_i  (aff_in_valid || bl_in_valid),
       .in_ready_o  (map_in_ready),
       .in_chan_i   (beat_q),
-      .in_x_i      (is_blend ? {16'd0, rec_x_q[3'd3 + 3'(beat_q)], rec_x_q[3'(beat_q)]} : {rec_x_q[2], rec_x_q[1], rec_x_q[0]}),
+      .in_x_i      ('0),
+      .x_re_o      (x_re),
+      .x_term_o    (x_term),
+      .x_chan_o    (x_chan),
+      .x_i         (x_q),
       .in_patch_i  (rec_patch),
       .in_weight_i (rec_weight),
       .out_valid_o (map_out_valid),
@@ -456,6 +481,21 @@ module gv_core #(
     `GV_ASSERT(BiasFits, !((coef_we_aff && ld_sel_q == 2'd3) || (coef_we_blend && ld_sel_q == 2'd2)) ||
                          word64[63:47] == '0 || word64[63:47] == '1)
   end else begin : g_fast
+    // The record in registers: xw_q (64-bit beats: each source plane's current four-sample word)
+    // or nx_x_q (16-bit beats: the next record's samples), and rec_x_q the record in the kernels.
+    logic [63:0]            xw_q [6];
+    logic [SampleWidth-1:0] nx_x_q [6];
+    logic [SampleWidth-1:0] rec_x_q [6];
+    always_ff @(posedge clk_i) begin
+      if (smp_pop) begin
+        if (PerSample) nx_x_q[a_tag[2:0]] <= lane16(a_word, a_tag[4:3]);
+        else xw_q[a_tag[2:0]] <= a_word;
+      end
+      if (rec_take)
+        for (int k = 0; k < 6; k++)  // 16-bit beats: the word completing a global record is its last sample
+          rec_x_q[k] <= !PerSample ? lane16(xw_q[k], ca_i_q[1:0])
+                      : (a_tag[2:0] == 3'(k) ? lane16(a_word, a_tag[4:3]) : nx_x_q[k]);
+    end
     affine #(.SampleWidth(SampleWidth), .PatchBits(PatchBits), .WeightBits(WeightBits), .Serial(Serial)) u_affine (
       .clk_i, .rst_ni(rst_ni && !flush_q),
       .frac_i(afrac), .bit_depth_i(bit_depth),
@@ -824,9 +864,10 @@ module gv_core #(
   assign w_fire = w_valid && w_ready;
 
   // Stream A pops, per step.
-  logic rec_free, rec_last;
   assign rec_free = !rec_valid_q || (map_fire && beat_q == 2'd2);
   assign rec_last = (a_tag[2:0] == 3'd7 && !a_more) || (skip_w && a_tag[2:0] == nsrc - 1'b1);  // completes a record
+  assign smp_pop  = is_map && a_pop && a_tag[2:0] != 3'd7;
+  assign rec_take = is_map && a_pop && rec_last;
   // A lower beat of an element is popped into asm_q as soon as it is at the head; the element
   // is used when its last beat is.
   always_comb begin
@@ -1049,15 +1090,8 @@ module gv_core #(
         end
       end
       if (is_map) begin
-        if (a_pop && a_tag[2:0] != 3'd7) begin
-          if (PerSample) nx_x_q[a_tag[2:0]] <= lane16(a_word, a_tag[4:3]);
-          else xw_q[a_tag[2:0]] <= a_word;
-        end
-        if (a_pop && rec_last) begin
+        if (rec_take) begin
           rec_valid_q <= 1'b1;
-          for (int k = 0; k < 6; k++)  // Serial: the word completing a global record is its last sample
-            rec_x_q[k] <= !PerSample ? lane16(xw_q[k], ca_i_q[1:0])
-                        : (a_tag[2:0] == 3'(k) ? lane16(a_word, a_tag[4:3]) : nx_x_q[k]);
           rec_w_q <= word64;
           ca_i_q  <= ca_i_q + 1'b1;
         end else if (map_fire && beat_q == 2'd2) begin

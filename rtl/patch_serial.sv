@@ -13,6 +13,11 @@
 // The number of terms is an input (at most the parameter Terms), so one engine can serve both
 // kernels: the low-area core runs its affine and blend passes through a single instance.
 //
+// XMem = 0: a beat's samples x_t come with it (in_x_i) and are held for its terms. XMem = 1: the
+// caller keeps them (the low-area core, in a memory of its sample records): as each term is
+// issued (x_re_o) the engine names it (x_term_o: t - 1, or 0 for the bias, of the beat's channel
+// x_chan_o), and x_i is the operand the clock after, read only when x_re_o is high.
+//
 // Table row {patch, channel, sel}: sel 0..terms-1 are the multiplicands, sel terms the bias.
 // A multiplicand c is split as c = hi * 2^15 + lo, lo = c[14:0] (unsigned), hi = c >>> 15, so
 // each product is two 16x16 signed products (one SB_MAC16 each):
@@ -26,7 +31,8 @@ module patch_serial #(
   parameter int unsigned WeightBits = 9,
   parameter int unsigned Terms = 3,         // the most products per entry, 1..3
   parameter int unsigned CoefWidth = 48,    // table row: the bias's width, >= 31
-  parameter int unsigned AccWidth = 48      // acc_k
+  parameter int unsigned AccWidth = 48,     // acc_k
+  parameter bit          XMem = 1'b0        // the operands from the caller's memory (x_*), not in_x_i
 ) (
   input  logic                             clk_i,
   input  logic                             rst_ni,
@@ -42,7 +48,11 @@ module patch_serial #(
   input  logic                             in_valid_i,
   output logic                             in_ready_o,
   input  logic [1:0]                       in_chan_i,
-  input  logic [Terms*SampleWidth-1:0]     in_x_i,        // x_t at [t*SampleWidth +: SampleWidth]
+  input  logic [Terms*SampleWidth-1:0]     in_x_i,        // XMem = 0: x_t at [t*SampleWidth +: SampleWidth]
+  output logic                             x_re_o,        // XMem = 1: a term is issued
+  output logic [1:0]                       x_term_o,      //   its operand: x_(x_term_o)
+  output logic [1:0]                       x_chan_o,      //   of the beat's channel
+  input  logic [SampleWidth-1:0]           x_i,           //   the clock after x_re_o
   input  logic [4*PatchBits-1:0]           in_patch_i,
   input  logic [4*WeightBits-1:0]          in_weight_i,
   output logic                             out_valid_o,
@@ -73,7 +83,6 @@ module patch_serial #(
   // Stage 0: the beat being issued, one term per clock.
   logic                   busy_q;
   logic [1:0]             chan_q;
-  logic [Terms*SampleWidth-1:0] x_q;
   logic [PatchBits-1:0]   patch_q [4];
   logic [WeightBits-1:0]  w_q [4];
   logic [3:0]             used_q;     // entries that are evaluated
@@ -122,7 +131,6 @@ module patch_serial #(
   always_ff @(posedge clk_i) begin
     if (advance && in_valid_i && in_ready_o) begin
       chan_q <= in_chan_i;
-      x_q    <= in_x_i;
       for (int k = 0; k < 4; k++) begin
         patch_q[k] <= global_i ? '0 : in_patch_i[k*PatchBits +: PatchBits];
         w_q[k]     <= global_i ? ((k == 0) ? WeightBits'(256) : '0) : in_weight_i[k*WeightBits +: WeightBits];
@@ -133,17 +141,28 @@ module patch_serial #(
 
   // Stage 1: the table row, read with the term's tag.
   logic                   s1_valid_q, s1_bias_q, s1_last_term_q, s1_first_entry_q, s1_last_entry_q;
-  logic [SampleWidth-1:0] s1_x_q;
+  logic [SampleWidth-1:0] s1_x;       // the term's multiplier operand (any for the bias)
   logic [WeightBits-1:0]  s1_w_q;
   logic [CoefWidth-1:0]   s1_row_q;
   logic [1:0]             sel;
-  logic [SampleWidth-1:0] x_term;     // the term's multiplier operand (0 for the bias)
   assign sel = (t_q == '0) ? terms_i : 2'(t_q - 1'b1);
-  always_comb begin
-    x_term = '0;
-    for (int t = 0; t < Terms; t++) begin
-      if (t_q == TermBits'(t + 1)) x_term = x_q[t*SampleWidth +: SampleWidth];
+  assign x_re_o   = advance && busy_q;
+  assign x_term_o = t_q == '0 ? 2'd0 : 2'(t_q - 1'b1);
+  assign x_chan_o = chan_q;
+  if (XMem) begin : g_xmem
+    assign s1_x = x_i;
+    logic unused_x;
+    assign unused_x = ^in_x_i;
+  end else begin : g_xreg
+    logic [Terms*SampleWidth-1:0] x_q;
+    logic [SampleWidth-1:0]       s1_x_q;
+    always_ff @(posedge clk_i) begin
+      if (advance && in_valid_i && in_ready_o) x_q <= in_x_i;
+      if (x_re_o) s1_x_q <= x_q[x_term_o*SampleWidth +: SampleWidth];
     end
+    assign s1_x = s1_x_q;
+    logic unused_x;
+    assign unused_x = ^x_i;
   end
 
   always_ff @(posedge clk_i or negedge rst_ni) begin
@@ -157,7 +176,6 @@ module patch_serial #(
       s1_last_term_q   <= last_term;
       s1_first_entry_q <= k_q == '0;
       s1_last_entry_q  <= last_entry;
-      s1_x_q           <= x_term;
       s1_w_q           <= w_q[k_q];
     end
   end
@@ -177,8 +195,8 @@ module patch_serial #(
   end
   always_ff @(posedge clk_i) begin
     if (advance && s1_valid_q) begin
-      s2_lo_q          <= $signed(s1_x_q) * lo;
-      s2_hi_q          <= $signed(s1_x_q) * hi;
+      s2_lo_q          <= $signed(s1_x) * lo;
+      s2_hi_q          <= $signed(s1_x) * hi;
       s2_b_q           <= AccWidth'($signed(s1_row_q));
       s2_bias_q        <= s1_bias_q;
       s2_last_term_q   <= s1_last_term_q;
