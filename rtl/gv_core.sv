@@ -932,11 +932,6 @@ module gv_core #(
       fetch_q      <= 1'b0;
       fk_q         <= '0;
       flush_q      <= 1'b0;
-      chan_q       <= '0;
-      poff_q       <= '0;
-      coff_q       <= '0;
-      lv_q         <= '0;
-      row_q        <= 1'b0;
     end else begin
       logic go;  // a step or pass begins: its buffers are fetched (BufRam), then init_q
       go      = 1'b0;
@@ -956,11 +951,6 @@ module gv_core #(
         if (check == '0) begin
           step_q       <= aff0_en ? S_LOAD0 : after(S_IDLE, aff1_en, blend_en, stitch_count != '0);
           go           = 1'b1;
-          chan_q       <= '0;
-          poff_q       <= '0;
-          coff_q       <= '0;
-          lv_q         <= levels;
-          row_q        <= 1'b0;
         end
       end else if (list_bad) begin
         err_q[gv_reg_pkg::E_STITCH] <= 1'b1;
@@ -974,23 +964,7 @@ module gv_core #(
         end
       end else if (busy && step_done) begin
         go = 1'b1;
-        if (step_q == S_IDWT && !final_pass) begin
-          if (row_q) begin
-            lv_q  <= lv_q - 1'b1;
-            row_q <= 1'b0;
-          end else begin
-            row_q <= 1'b1;
-          end
-        end else if ((step_q == S_IDWT || step_q == S_STITCH) && chan_q != 2'd2) begin
-          chan_q <= chan_q + 1'b1;
-          poff_q <= poff_q + plane;
-          coff_q <= coff_q + cplane;
-          lv_q   <= levels;
-          row_q  <= 1'b0;
-        end else begin
-          chan_q <= '0;
-          poff_q <= '0;
-          coff_q <= '0;
+        if (adv_step) begin
           step_q <= after(step_q, aff1_en, blend_en, stitch_count != '0);
           if (after(step_q, aff1_en, blend_en, stitch_count != '0) == S_IDLE) begin
             done_q <= 1'b1;
@@ -1009,6 +983,36 @@ module gv_core #(
     end
   end
   assign hold = init_q || fetch_q;
+
+  // The pass, channel and level of a step: cleared when a frame starts (run) or a step ends
+  // (adv_step), advanced when a pass ends (adv_pass: the next idwt pass) or a channel's passes
+  // do (adv_chan). Kept out of the reset block above, so that the clears are the flip-flops' own
+  // synchronous reset and the advances their enable.
+  logic run, adv, adv_pass, adv_chan, adv_step, pass_clr;
+  assign run      = start && !busy && check == '0;
+  assign pass_clr = !rst_ni || run || adv_step;
+  assign adv      = !(start && !busy) && !list_bad && step_q != S_ABORT && busy && step_done;
+  assign adv_pass = adv && step_q == S_IDWT && !final_pass;
+  assign adv_chan = adv && !adv_pass && (step_q == S_IDWT || step_q == S_STITCH) && chan_q != 2'd2;
+  assign adv_step = adv && !adv_pass && !adv_chan;
+  always_ff @(posedge clk_i) begin
+    if (pass_clr) begin
+      chan_q <= '0;
+      poff_q <= '0;
+      coff_q <= '0;
+    end else if (adv_chan) begin
+      chan_q <= chan_q + 1'b1;
+      poff_q <= poff_q + plane;
+      coff_q <= coff_q + cplane;
+    end
+    if (run || adv_chan) begin
+      lv_q  <= levels;
+      row_q <= 1'b0;
+    end else if (adv_pass) begin
+      if (row_q) lv_q <= lv_q - 1'b1;
+      row_q <= !row_q;
+    end
+  end
 
   // The cycle counters (CYCLES, CYC_*): cleared by reset and by a START that runs, advanced
   // while busy. The reset is taken synchronously so that both clears map onto the flip-flops'
