@@ -10,7 +10,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 for t in yosys nextpnr-ice40 icepack; do command -v $t >/dev/null || { echo "hardware: $t missing (scripts/setup.sh installs it)"; exit 1; }; done
 for t in build/tests/core_cosim_test build/tests/core_lowarea_cosim_test build/tests/idwt_cosim_test \
-         build/tests/board_cosim_test build/tests/spi_target_cosim_test build/tests/spi_target_quad_cosim_test; do [ -x $t ] || { echo "hardware: $t missing: run scripts/test.sh first"; exit 1; }; done
+         build/tests/board_cosim_test build/tests/spi_target_cosim_test build/tests/spi_target_quad_cosim_test \
+         build/tests/spi_target_narrow_cosim_test; do [ -x $t ] || { echo "hardware: $t missing: run scripts/test.sh first"; exit 1; }; done
 W=build/hardware
 mkdir -p "$W"
 OUT=$W/hardware.md.part
@@ -72,7 +73,7 @@ build/tests/core_lowarea_cosim_test --gtest_filter='CoreCosim.Cycles*:CoreCosim.
   echo
   echo '```'
   build/tests/board_cosim_test 2>/dev/null | grep -E '^board:'
-  for t in spi_target spi_target_quad; do build/tests/${t}_cosim_test --gtest_filter='*WriteRate' 2>/dev/null | grep -E '^spi_target'; done
+  for t in spi_target spi_target_quad spi_target_narrow; do build/tests/${t}_cosim_test --gtest_filter='*WriteRate' 2>/dev/null | grep -E '^spi_target'; done
   echo '```'
   echo
   echo "## Kernel throughput in co-simulation"
@@ -204,8 +205,8 @@ done
 The whole board does not fit the UP5K yet: its packed logic cells are in the table above, against
 the part's 5 280. Its kernels do, each closing 24 MHz in the harnesses above: `idwt` in both
 forms, `stitch`, and `affine` and `blend` in their serial form. The low-area configuration
-(MaxGrid 65, 16 patches, two responses queued per read stream, serial kernels, 18-bit
-addresses, configuration registers without read-back) decodes every stream above bit-exactly,
+(MaxGrid 65, 16 patches, two responses queued per read stream, serial kernels, a 16-bit memory
+port, 18-bit addresses, configuration registers without read-back) decodes every stream above bit-exactly,
 every frame inside the 800 000 clocks of 30 frames/s at 24 MHz; the board around it decodes
 frames written over its pins. By Yosys's counts the fast core fits the larger family, an
 ECP5-85F (LUT4 and MULT18 above); Debian 12 packages no nextpnr for ECP5, so there is no timing
@@ -227,18 +228,27 @@ for it here. What the low-area core does to save area, and what is left:
   (48-bit rows for affine, 40-bit for blend: 3 EBR each). A global beat takes 4 (affine) or 3
   (blend) clocks, a sample on a patch seam up to four times that. Both tables hold their
   constant term folded by the firmware (affine's b_c, blend's (gamma << (Fb - Fg)) + 2^(Fb-1)),
-  which the engine adds as it is. The fast forms (four entries per
-  clock, tables in flip-flops) take tens of thousands of LUT4 and 20–28 SB_MAC16.
-- **The sequencer** (registers, read queues, address arithmetic, 64-bit ports) is the largest
-  part left. In the low-area core the buffer address registers live in one EBR, from which the
-  four buffers of a step are fetched before it starts (five clocks a step or pass); its
-  two-entry response queues are shift pairs (no read mux); the saturation masks are one shift
-  each. What is left over the part is mostly flip-flops without a LUT of their own (queue
-  entries, the next sample record, the window and pipeline copies, configuration fields written
-  from the register port), which take a logic cell each, and the address and walk arithmetic
-  of the read and write streams. The four SPRAMs side by side make one 64-bit port of 16 K
-  words (`rtl/spram_ctrl.sv`: Yosys maps its byte strobes onto their nibble write masks; one
-  access per clock, read latency 1).
+  which the engine adds as it is. In the low-area core the engine reads a sample record's
+  operands as it issues each term from a memory of four record slots (one EBR), not from
+  flip-flops. The fast forms (four entries per clock, tables in flip-flops) take tens of
+  thousands of LUT4 and 20–28 SB_MAC16.
+- **The memory port** of the low-area core is the SPRAM's own 16 bits (`BeatBits=16`, CAPS.BEAT):
+  the read and write generators walk elements of the buffer formats, a sample one beat, a
+  coefficient or member entry two, a table or weight word four, assembled in one 48-bit register
+  on the way in; the response queues, the write register, the SPI target's words and the SPRAM
+  arbiter are 16 bits wide. The four SPRAMs make one port of 64 K beats (`rtl/spram_ctrl.sv`:
+  Yosys picks one by the top address bits and maps the byte strobes onto their nibble write
+  masks; one access per clock, read latency 1). An idwt pass then reads and writes two beats per
+  coefficient, which is what bounds it (about a quarter of a sample per clock); the fast core's
+  64-bit port keeps its cycles.
+- **The sequencer** (registers, read queues, address arithmetic) is the largest part left. In the
+  low-area core the buffer address registers live in one EBR, from which the four buffers of a
+  step are fetched before it starts (five clocks a step or pass); its two-entry response queues
+  are shift pairs (no read mux); the saturation masks are one shift each. What is left over the
+  part is mostly flip-flops without a LUT of their own (the fetched buffer addresses, the
+  configuration fields written from the register port, the idwt's window and pipeline copies,
+  the serial engine's bias and masks, queue entries), which take a logic cell each, the cycle
+  counters, and the address and walk arithmetic of the read and write streams.
 - **Memory.** 128 KiB of SPRAM does not hold today's buffer plan at 65² (five frame buffers of
   25 350 B, three 16 900 B coefficient planes, a 33 800 B weight table: about 216 KB). Three frame
   buffers (two references and the output: 76 050 B), one coefficient plane at a time (16 900 B,

@@ -215,8 +215,8 @@ TEST(SpiTarget, WriteRate) {
   const uint64_t clocks = b.h.cycles - start;
   for (size_t k = 0; k < bytes; ++k) ASSERT_EQ(b.mem[k], out[4 + k]) << k;
   const double mbs = static_cast<double>(bytes) / (static_cast<double>(clocks) / 24e6) / 1e6;
-  std::printf("spi_target x%d: %zu bytes in %llu clocks (%.2f clocks/byte): %.2f MB/s at 24 MHz, SCK 6 MHz\n", kLanes,
-              bytes, static_cast<unsigned long long>(clocks), static_cast<double>(clocks) / bytes, mbs);
+  std::printf("spi_target x%d, %u-bit port: %zu bytes in %llu clocks (%.2f clocks/byte): %.2f MB/s at 24 MHz, SCK 6 MHz\n",
+              kLanes, 8 * kBeat, bytes, static_cast<unsigned long long>(clocks), static_cast<double>(clocks) / bytes, mbs);
   EXPECT_LE(clocks, bytes * 8 / kLanes * 4 + 200) << "one SCK edge per 4 clocks, nothing lost to the memory port";
   EXPECT_EQ(b.m.status(), 0);
 }
