@@ -67,9 +67,11 @@ build/tests/core_lowarea_cosim_test --gtest_filter='CoreCosim.Cycles*:CoreCosim.
   echo "### The board"
   echo
   echo "The board top level (\`rtl/gv_board.sv\`: the SPI target of \`docs/spi.md\`, the SPRAM and its"
-  echo "arbiter, the low-area core with \`AddrBits=17 CfgReadable=0\`) through its pins, an SPI master"
-  echo "modelled pin by pin at SCK = clk/4: I-frames written, decoded and read back over SPI, equal to"
-  echo "the model; and the SPI target's write rate (a frame's three 65² coefficient planes, 50 700 B):"
+  echo "arbiter, the low-area core with \`AddrBits=17 CfgReadable=0 BeatBits=16\`) through its pins, an"
+  echo "SPI master modelled pin by pin at SCK = clk/4: I-frames written, decoded and read back over SPI,"
+  echo "equal to the model, one of them at 65² while the next frame's coefficient planes are written"
+  echo "over SPI into a second area of the 128 KiB; and the SPI target's write rate (a frame's three 65²"
+  echo "coefficient planes, 50 700 B):"
   echo
   echo '```'
   build/tests/board_cosim_test 2>/dev/null | grep -E '^board:'
