@@ -769,19 +769,19 @@ module gv_core #(
   logic signed [SampleWidth-1:0] rc_out;
   assign rc_valid = step_q == S_IDWT && final_pass && !hold && (bypass ? !a_empty && !a_more : eng_out_valid);
   assign rc_res   = bypass ? cw_coef : eng_out;
-  // v lies in [-2^(B-1), 2^(B-1) - 1] when its bits from B - 1 up all equal its sign: sat_mask_q
-  // marks those bits (held in a register: B is configuration); the bounds are its low bits,
-  // -2^(B-1) = sat_mask_q[15:0] and 2^(B-1) - 1 = ~sat_mask_q[15:0] (B <= 16).
-  logic [CoefWidth+1:0]          sat_mask_q;
+  // v lies in [-2^(B-1), 2^(B-1) - 1] when its bits from B - 1 up all equal its sign: sat_mask
+  // marks those bits (a function of the configuration, B); the bounds are its low bits,
+  // -2^(B-1) = sat_mask[15:0] and 2^(B-1) - 1 = ~sat_mask[15:0] (B <= 16).
+  logic [CoefWidth+1:0]          sat_mask;
   logic signed [SampleWidth-1:0] sat_lo, sat_hi;
-  always_ff @(posedge clk_i) sat_mask_q <= {(CoefWidth+2){1'b1}} << (bit_depth - 5'd1);
-  assign sat_lo = sat_mask_q[SampleWidth-1:0];
+  assign sat_mask = {(CoefWidth+2){1'b1}} << (bit_depth - 5'd1);
+  assign sat_lo = sat_mask[SampleWidth-1:0];
   assign sat_hi = ~sat_lo;
   always_comb begin
     logic signed [CoefWidth+1:0] v;
     logic                        over;
     v    = (CoefWidth+2)'(rc_res) + (recon_pred ? (CoefWidth+2)'($signed(lane16(b_word, pl_q))) : '0);
-    over = ((v ^ {(CoefWidth+2){v[CoefWidth+1]}}) & sat_mask_q) != '0;
+    over = ((v ^ {(CoefWidth+2){v[CoefWidth+1]}}) & sat_mask) != '0;
     rc_out = !over ? v[SampleWidth-1:0] : (v[CoefWidth+1] ? sat_lo : sat_hi);
   end
 

@@ -10,10 +10,14 @@
 //   P: the output in order, s'[i], then d'[i] = clamp(d[i] + P(s', i)) for i < m.
 // Each phase reads its taps in order, one new tap per step (d[md(i + 1)] for U, s'[ms(i + 2)]
 // for P; md and ms are the half- and whole-sample symmetric extensions of §5.2), into a
-// four-tap window, and one shared five-stage datapath does every step's arithmetic: the tap
-// sums (A1), the weighted sum (A2), the rounding shift (A3), the target plus or minus it (A4),
-// clamped to the datapath range of §5.3 (A5). The whole compute side advances together, when
-// the output register is free; the input side fills the other half meanwhile.
+// four-tap window, and one shared datapath does every step's arithmetic: the tap sums (A1), the
+// weighted sum scaled to a shift of 5 (A2), the target scaled likewise plus or minus it (A3),
+// clamped to the datapath range of §5.3 (A4). The target is folded in before one fixed shift,
+// exactly: with w the weighted sum, r its rounding, n its shift (5, 2, 4, 1), >> the floor and
+// k = 2^(5-n),
+//   U: t - ((w + r) >> n) = (32 t + k (2^n - 1 - r) - k w) >> 5,   P: t + ((w + r) >> n) = (32 t + k r + k w) >> 5,
+// so the target needs no copy past A2, no adder of its own, and no step has a shift of its own. The whole compute side advances together, when the output
+// register is free; the input side fills the other half meanwhile.
 `include "gv_assert.svh"
 
 module idwt_serial #(
@@ -33,7 +37,7 @@ module idwt_serial #(
   output logic signed [DataWidth-1:0] out_data_o
 );
 
-  localparam int unsigned AccWidth = DataWidth + 6;
+  localparam int unsigned AccWidth = DataWidth + 8;  // 32 t plus or minus 2 (9 (t1 + t2) - t0 - t3)
   localparam int unsigned HalfBits = LenBits - 1;  // m + 1 <= 2^HalfBits entries of s per line
   localparam int unsigned IdxBits = LenBits + 1;   // signed tap positions -2 .. m + 2
 
@@ -145,13 +149,13 @@ module idwt_serial #(
 
   // The datapath (§5.1): U = (d[i-1] + d[i] + 2) >> 2, or (9(d[i-1] + d[i]) - d[i-2] - d[i+1] + 16) >> 5;
   // P = (s'[i] + s'[i+1]) >> 1, or (9(s'[i] + s'[i+1]) - s'[i-1] - s'[i+2] + 8) >> 4.
-  logic                        a1_v_q, a2_v_q, a3_v_q, a4_v_q;
-  op_e                         a1_op_q, a2_op_q, a3_op_q, a4_op_q;
-  hidx_t                       a1_i_q, a2_i_q, a3_i_q, a4_i_q;
+  logic                        a1_v_q, a2_v_q, a3_v_q;
+  op_e                         a1_op_q, a2_op_q, a3_op_q;
+  hidx_t                       a1_i_q, a2_i_q, a3_i_q;
   logic                        a1_four_q, a2_four_q;
   logic signed [DataWidth:0]   a1_p_q, a1_e_q;          // t1 + t2, t0 + t3
-  logic signed [AccWidth-1:0]  a2_sum_q, a3_u_q, a4_val_q;
-  logic signed [DataWidth-1:0] a1_tgt_q, a2_tgt_q, a3_tgt_q;
+  logic signed [AccWidth-1:0]  a2_sum_q, a3_val_q;
+  logic signed [DataWidth-1:0] a1_tgt_q;
   logic                        four;
   function automatic logic signed [DataWidth:0] tap(input logic [4*DataWidth-1:0] w, input int k);
     tap = (DataWidth+1)'($signed(w[k*DataWidth +: DataWidth]));
@@ -166,27 +170,33 @@ module idwt_serial #(
   assign lim_lo = sat_mask_q[DataWidth-1:0];
   assign lim_hi = ~lim_lo;
 
-  // The rounding of A3: 16 and 2 for U's four and two taps, 8 and 0 for P's; one adder.
-  logic [4:0]                  a2_rnd;
-  logic signed [AccWidth-1:0]  a2_rsum;
-  localparam logic signed [AccWidth-1:0] Zero = '0;  // A3 passes s' through with u = 0
+  // The target scaled by 32, its rounding term k (2^n - 1 - r) (U) or k r (P) in the five bits
+  // below it: U four taps n = 5, r = 16: 15; U two n = 2, r = 2: 8; P four n = 4, r = 8: 16; P two
+  // n = 1, r = 0: 0. A passed-through s' is a P step with w = 0 (any r < 2^n leaves t).
+  logic [4:0]                  a2_c;
+  logic signed [DataWidth-1:0] a2_tgt_q;
   always_comb begin
     unique case ({a2_op_q == OP_U, a2_four_q})
-      2'b11:   a2_rnd = 5'd16;
-      2'b10:   a2_rnd = 5'd2;
-      2'b01:   a2_rnd = 5'd8;
-      default: a2_rnd = 5'd0;
+      2'b11:   a2_c = 5'd15;
+      2'b10:   a2_c = 5'd8;
+      2'b01:   a2_c = 5'd16;
+      default: a2_c = 5'd0;
     endcase
-    a2_rsum = a2_sum_q + AccWidth'(a2_rnd);
   end
 
-  // A5: the clamp (a passed-through s', already in range, is unchanged).
-  logic signed [DataWidth-1:0] a5_out;
+  // A4: the clamp (a passed-through s', already in range, is unchanged).
+  logic signed [DataWidth-1:0] a4_out;
   always_comb begin
     logic over;
-    over   = ((a4_val_q ^ {AccWidth{a4_val_q[AccWidth-1]}}) & sat_mask_q) != '0;
-    a5_out = !over ? a4_val_q[DataWidth-1:0] : (a4_val_q[AccWidth-1] ? lim_lo : lim_hi);
+    over   = ((a3_val_q ^ {AccWidth{a3_val_q[AccWidth-1]}}) & sat_mask_q) != '0;
+    a4_out = !over ? a3_val_q[DataWidth-1:0] : (a3_val_q[AccWidth-1] ? lim_lo : lim_hi);
   end
+  logic signed [AccWidth-1:0] a2_w;   // A3's operand: k w, or 0 for a passed-through s'
+  logic signed [AccWidth-1:0] a2_tc;  // 32 t plus the rounding term
+  logic signed [AccWidth-1:0] a2_tw;  // the scaled target minus (U) or plus k w
+  assign a2_w  = a2_op_q == OP_PASS ? '0 : a2_sum_q;
+  assign a2_tc = {(AccWidth-5)'(a2_tgt_q), a2_c};
+  assign a2_tw = a2_op_q == OP_U ? a2_tc - a2_w : a2_tc + a2_w;
 
   logic signed [DataWidth-1:0] out_q;
   logic                        out_valid_q;
@@ -206,26 +216,18 @@ module idwt_serial #(
       a1_op_q   <= a0_op;
       a1_i_q    <= ei_q;
       a1_tgt_q  <= a0_tgt;
-      a2_sum_q  <= a1_four_q ? (AccWidth'(a1_p_q) <<< 3) + AccWidth'(a1_p_q) - AccWidth'(a1_e_q)
-                             : AccWidth'(a1_p_q);
+      // k w: U four taps k = 1, P four k = 2 (of 9 (t1 + t2) - t0 - t3); U two k = 8, P two k = 16.
+      if (a1_four_q) a2_sum_q <= ((AccWidth'(a1_p_q) <<< 3) + AccWidth'(a1_p_q) - AccWidth'(a1_e_q)) <<< (a1_op_q == OP_U ? 0 : 1);
+      else a2_sum_q <= AccWidth'(a1_p_q) <<< (a1_op_q == OP_U ? 3 : 4);
+      a2_tgt_q  <= a1_tgt_q;
       a2_four_q <= a1_four_q;
       a2_op_q   <= a1_op_q;
       a2_i_q    <= a1_i_q;
-      a2_tgt_q  <= a1_tgt_q;
-      unique case ({a2_op_q == OP_U, a2_four_q})  // the shift, after the rounding (a2_rnd)
-        2'b11:   a3_u_q <= a2_rsum >>> 5;
-        2'b10:   a3_u_q <= a2_rsum >>> 2;
-        2'b01:   a3_u_q <= a2_op_q == OP_PASS ? Zero : a2_rsum >>> 4;  // a signed zero: the shift stays arithmetic
-        default: a3_u_q <= a2_op_q == OP_PASS ? Zero : a2_rsum >>> 1;
-      endcase
+      a3_val_q  <= a2_tw >>> 5;
       a3_op_q   <= a2_op_q;
       a3_i_q    <= a2_i_q;
-      a3_tgt_q  <= a2_tgt_q;
-      a4_val_q  <= a3_op_q == OP_U ? AccWidth'(a3_tgt_q) - a3_u_q : AccWidth'(a3_tgt_q) + a3_u_q;
-      a4_op_q   <= a3_op_q;
-      a4_i_q    <= a3_i_q;
-      if (a4_v_q && a4_op_q == OP_U) sp_mem[a4_i_q] <= a5_out;
-      if (a4_v_q && a4_op_q != OP_U) out_q <= a5_out;
+      if (a3_v_q && a3_op_q == OP_U) sp_mem[a3_i_q] <= a4_out;
+      if (a3_v_q && a3_op_q != OP_U) out_q <= a4_out;
     end
   end
 
@@ -260,7 +262,6 @@ module idwt_serial #(
       a1_v_q      <= 1'b0;
       a2_v_q      <= 1'b0;
       a3_v_q      <= 1'b0;
-      a4_v_q      <= 1'b0;
       out_valid_q <= 1'b0;
     end else begin
       // Input.
@@ -289,8 +290,7 @@ module idwt_serial #(
         a1_v_q  <= a0_valid;
         a2_v_q  <= a1_v_q;
         a3_v_q  <= a2_v_q;
-        a4_v_q  <= a3_v_q;
-        if (a4_v_q && a4_op_q != OP_U) out_valid_q <= 1'b1;
+        if (a3_v_q && a3_op_q != OP_U) out_valid_q <= 1'b1;
         else if (out_ready_i) out_valid_q <= 1'b0;
         unique case (cst_q)
           C_IDLE: if (full_q[ch_q]) begin
@@ -314,9 +314,9 @@ module idwt_serial #(
               drain_q <= '0;
             end
           end
-          C_DRAIN: begin  // the last s' is written by A5 as P's first read issues
+          C_DRAIN: begin  // the last s' is written by A4 as P's first read issues
             drain_q <= drain_q + 1'b1;
-            if (drain_q == 3'd5) begin
+            if (drain_q == 3'd4) begin
               cst_q <= C_P;
               r_q   <= '0;
               k_q   <= -IdxBits'(1);

@@ -229,14 +229,15 @@ module patch_serial #(
   end
 
   // Stage 4: the shift, of the bits the sample keeps only: acc >>> frac fits B bits when acc's
-  // bits from frac + B - 1 up all equal its sign, so a mask of those bits (a register: frac and
-  // B are configuration) finds the overflow, and the sample is acc[frac +: SampleWidth].
+  // bits from frac + B - 1 up all equal its sign, so a mask of those bits (a function of the
+  // configuration only, frac and B, so no register) finds the overflow, and the sample is
+  // acc[frac +: SampleWidth].
   localparam int unsigned KBits = $clog2(AccWidth + 1);
   logic                          s4_valid_q, s4_first_entry_q, s4_last_entry_q, s4_over_q, s4_neg_q;
   logic [WeightBits-1:0]         s4_w_q;
   logic signed [SampleWidth-1:0] s4_shifted_q;
-  logic [AccWidth-1:0]           over_mask_q;
-  always_ff @(posedge clk_i) over_mask_q <= {AccWidth{1'b1}} << (KBits'(frac_i) + KBits'(bit_depth_i) - 1'b1);
+  logic [AccWidth-1:0]           over_mask;
+  assign over_mask = {AccWidth{1'b1}} << (KBits'(frac_i) + KBits'(bit_depth_i) - 1'b1);
   always_ff @(posedge clk_i or negedge rst_ni) begin
     if (!rst_ni) s4_valid_q <= 1'b0;
     else if (advance) s4_valid_q <= s3_valid_q;
@@ -244,7 +245,7 @@ module patch_serial #(
   always_ff @(posedge clk_i) begin
     if (advance && s3_valid_q) begin
       s4_shifted_q     <= SampleWidth'(acc_q >>> frac_i);
-      s4_over_q        <= ((acc_q ^ {AccWidth{acc_q[AccWidth-1]}}) & over_mask_q) != '0;
+      s4_over_q        <= ((acc_q ^ {AccWidth{acc_q[AccWidth-1]}}) & over_mask) != '0;
       s4_neg_q         <= acc_q[AccWidth-1];
       s4_first_entry_q <= s3_first_entry_q;
       s4_last_entry_q  <= s3_last_entry_q;
@@ -253,15 +254,15 @@ module patch_serial #(
   end
 
   // Stage 4b: saturate to B bits: -2^(B-1) and 2^(B-1) - 1 from a mask of the bits from B - 1
-  // up (B <= SampleWidth), held in a register.
-  logic [SampleWidth-1:0]        sample_min_q;  // -2^(B-1)
+  // up (B <= SampleWidth), a function of the configuration.
+  logic [SampleWidth-1:0]        sample_min;  // -2^(B-1)
   logic signed [SampleWidth-1:0] sample_max, y;  // 2^(B-1) - 1
   logic                          s4b_valid_q, s4b_first_entry_q, s4b_last_entry_q;
   logic [WeightBits-1:0]         s4b_w_q;
   logic signed [SampleWidth-1:0] s4b_y_q;
-  always_ff @(posedge clk_i) sample_min_q <= {SampleWidth{1'b1}} << (bit_depth_i - 5'd1);
-  assign sample_max = ~sample_min_q;
-  assign y = !s4_over_q ? s4_shifted_q : (s4_neg_q ? sample_min_q : sample_max);
+  assign sample_min = {SampleWidth{1'b1}} << (bit_depth_i - 5'd1);
+  assign sample_max = ~sample_min;
+  assign y = !s4_over_q ? s4_shifted_q : (s4_neg_q ? sample_min : sample_max);
 
   always_ff @(posedge clk_i or negedge rst_ni) begin
     if (!rst_ni) s4b_valid_q <= 1'b0;
