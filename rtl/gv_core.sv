@@ -158,14 +158,19 @@ module gv_core #(
   assign bypass     = levels == 4'd0;  // no inverse level: the coefficients are the residual
   assign final_pass = bypass || (lv_q == 4'd1 && row_q);
 
-  // The level grid: g samples a side at stride st, so st * m between its rows.
+  // The level grid: g samples a side at stride st, so st * m between its rows. Registered: the
+  // pass's level and direction change a clock before its walks start (init_q, hold), and the
+  // shifts stay off the walks' paths.
   logic [LenBits-1:0] g;
-  logic [IdxBits-1:0] st, stm, line_step, elem_step;
-  assign g         = final_pass ? m : ((m - 1'b1) >> (lv_q - 4'd1)) + 1'b1;
-  assign st        = IdxBits'(1) << (lv_q - 4'd1);
-  assign stm       = IdxBits'(m) << (lv_q - 4'd1);
-  assign line_step = row_q ? stm : st;
-  assign elem_step = row_q ? st : stm;
+  logic [IdxBits-1:0] line_step, elem_step;
+  always_ff @(posedge clk_i) begin
+    logic [IdxBits-1:0] st, stm;
+    st        = IdxBits'(1) << (lv_q - 4'd1);
+    stm       = IdxBits'(m) << (lv_q - 4'd1);
+    g         <= final_pass ? m : ((m - 1'b1) >> (lv_q - 4'd1)) + 1'b1;
+    line_step <= row_q ? stm : st;
+    elem_step <= row_q ? st : stm;
+  end
 
   // A pass over the level grid as a walk: g lines of g samples, sample k of line l at index pos;
   // lines start line_step apart, samples elem_step apart (no multiplier). The state packs

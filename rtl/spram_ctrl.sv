@@ -2,8 +2,11 @@
 // the arbiter that shares it between the SPI target (the MCU) and the decoder core. On the iCE40
 // UP5K, Yosys (`synth_ice40 -spram`) maps the array below onto the four SB_SPRAM256KA (64 K x 16:
 // one at a time, chosen by the top address bits; 16 K x 64: side by side), the byte strobes onto
-// their nibble write masks: one access per clock, a read's data the clock after (the core's and
-// the SPI target's read ports both take responses in order, never stalled).
+// their nibble write masks: one access per clock. The granted access is registered before it
+// reaches the SPRAM (the requesters' address arithmetic then ends at a flip-flop, not at the
+// SPRAM's pins), so a read's data comes two clocks after it is taken; the core's and the SPI
+// target's read ports both take responses in order, never stalled, and a read taken after a
+// write still sees it.
 //
 // One access per clock, granted in this order: the SPI target's write, its read, the core's
 // write, the core's read. The SPI target moves at most a word every 8 SCK edges, so it never
@@ -64,26 +67,45 @@ module spram_ctrl #(
   assign wdata = s_wr_valid_i ? s_wr_data_i : c_wr_data_i;
   assign strb  = s_wr_valid_i ? s_wr_strb_i : c_wr_strb_i;
 
+  // The granted access, registered.
+  logic                en_q, wr_q, s_rd_q, c_rd_q;
+  logic [WordBits-1:0] word_q;
+  logic [BeatBits-1:0] wdata_q;
+  logic [Bytes-1:0]    strb_q;
+  always_ff @(posedge clk_i) begin
+    word_q  <= word;
+    wdata_q <= wdata;
+    strb_q  <= strb;
+  end
+
   // The array (no reset: SPRAM), written with byte strobes; the read port holds its data while
   // a write goes on (the SPRAM's behaviour).
   logic [BeatBits-1:0] mem [1 << WordBits];
   always_ff @(posedge clk_i) begin
-    if (en) begin
-      if (wr) begin
-        for (int b = 0; b < Bytes; b++) if (strb[b]) mem[word][8*b +: 8] <= wdata[8*b +: 8];
+    if (en_q) begin
+      if (wr_q) begin
+        for (int b = 0; b < Bytes; b++) if (strb_q[b]) mem[word_q][8*b +: 8] <= wdata_q[8*b +: 8];
       end else begin
-        rsp_data_o <= mem[word];
+        rsp_data_o <= mem[word_q];
       end
     end
   end
 
   always_ff @(posedge clk_i or negedge rst_ni) begin
     if (!rst_ni) begin
+      en_q          <= 1'b0;
+      wr_q          <= 1'b0;
+      s_rd_q        <= 1'b0;
+      c_rd_q        <= 1'b0;
       s_rsp_valid_o <= 1'b0;
       c_rsp_valid_o <= 1'b0;
     end else begin
-      s_rsp_valid_o <= s_rd;
-      c_rsp_valid_o <= c_rd;
+      en_q          <= en;
+      wr_q          <= wr;
+      s_rd_q        <= s_rd;
+      c_rd_q        <= c_rd;
+      s_rsp_valid_o <= s_rd_q;
+      c_rsp_valid_o <= c_rd_q;
     end
   end
 

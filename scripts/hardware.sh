@@ -54,7 +54,7 @@ build/tests/core_lowarea_cosim_test --gtest_filter='CoreCosim.Cycles*:CoreCosim.
   echo "through one serial engine (\`rtl/patch_serial.sv\`), 4 and 3 clocks per weight entry a sample"
   echo "uses; the SPRAM's 16-bit memory port (a coefficient two beats, a table or weight word four);"
   echo "two responses queued per read stream, so the 4-clock read latency of the memory model costs it"
-  echo "more than the SPRAM's 1: the 65² ball runs at the SPRAM's latency of 1, as on the board; the"
+  echo "more than the board's 2: the 65² ball runs at the board's latency of 2, as rtl/spram_ctrl.sv; the"
   echo "rest as above. Every frame matched the model. Its"
   echo "budget is a frame rate, 30 frames/s at 24 MHz (800 000 clocks per frame); the ratio to the ideal"
   echo "is against the fast kernels' one sample per clock. The frame rates leave out the SPI traffic"
@@ -172,8 +172,15 @@ for k in idwt idwt_serial stitch affine_serial blend_serial board; do
   ram=$(grep -m1 'ICESTORM_RAM:' $W/${k}_pnr_1.log | sed -E 's/.*ICESTORM_RAM: *([0-9]+).*/\1/' || true)
   PNR[$k]="$lc of 5280 | $ram of 30 | $f MHz"
   if [ $k = board ]; then
-    if [ -s $W/board_pnr_1.asc ] && icepack $W/board_pnr_1.asc $W/gv_board.bin; then
-      BITSTREAM="icepack wrote build/hardware/gv_board.bin ($(stat -c %s $W/gv_board.bin) bytes) from seed 1"
+    # nextpnr writes its routing even when timing fails: a bitstream only from a seed that met 24 MHz.
+    good=""
+    for seed in 1 2 3; do
+      if [ -s $W/board_pnr_$seed.asc ] && ! grep -q 'FAIL at 24.00 MHz' $W/board_pnr_$seed.log; then good=$seed; break; fi
+    done
+    if [ -n "$good" ] && icepack $W/board_pnr_$good.asc $W/gv_board.bin; then
+      BITSTREAM="icepack wrote build/hardware/gv_board.bin ($(stat -c %s $W/gv_board.bin) bytes) from seed $good"
+    elif [ -s $W/board_pnr_1.asc ]; then
+      BITSTREAM="none: the board places and routes, but no seed meets 24 MHz ($f MHz), so icepack is not run"
     else
       BITSTREAM="nextpnr-ice40 did not place it: $(grep -m1 -E 'ERROR' $W/board_pnr_1.log | sed -E 's/^ERROR: //' || true)"
       PNR[$k]="$lc of 5280 (packed, before placement) | $ram of 30 | not placed"
@@ -204,8 +211,11 @@ done
 
 ## The 65² core and the UP5K
 
-The whole board does not fit the UP5K yet: its packed logic cells are in the table above, against
-the part's 5 280. Its kernels do, each closing 24 MHz in the harnesses above: `idwt` in both
+The whole board now fits the UP5K's logic cells with almost none to spare (the table above): it
+places and routes, but at that fill no seed closes 24 MHz yet (the fmax above): most of each
+critical path is routing across a full part, and the paths move from one part of the sequencer
+to another as each is registered. Its kernels fit with room, each closing 24 MHz in the
+harnesses above: `idwt` in both
 forms, `stitch`, and `affine` and `blend` in their serial form. The low-area configuration
 (MaxGrid 65, 16 patches, two responses queued per read stream, serial kernels, a 16-bit memory
 port, 18-bit addresses, configuration registers without read-back) decodes every stream above bit-exactly,
@@ -219,9 +229,10 @@ for it here. What the low-area core does to save area, and what is left:
   clock (copies of each ring in EBR), and two five-stage pipelines. The low-area core runs
   `rtl/idwt_serial.sv` instead: each line is loaded whole into one half of ping-pong line
   buffers while the other half's line is computed, the update and then the output phase read
-  one new tap a step into a four-tap window, and one five-stage datapath does both phases. It
-  sustains about half a sample per clock, as fast as the low-area core's single memory port
-  feeds it (a read and a write per sample), in 6 EBR and about half the logic cells.
+  one new tap a step into a four-tap window, and one four-stage datapath does both phases, the
+  target folded into the weighted sum before a single fixed shift. It sustains about half a
+  sample per clock, more than the low-area core's 16-bit memory port feeds it (two beats read
+  and two written per coefficient), in 6 EBR and about half the logic cells.
 - **affine and blend** (`Serial=1`, `rtl/patch_serial.sv`; in the low-area core one engine
   serves both, as their passes never overlap) evaluate one term per clock: per
   weight entry a sample uses, the bias and then each product (a 29-bit affine coefficient or a
@@ -240,7 +251,7 @@ for it here. What the low-area core does to save area, and what is left:
   on the way in; the response queues, the write register, the SPI target's words and the SPRAM
   arbiter are 16 bits wide. The four SPRAMs make one port of 64 K beats (`rtl/spram_ctrl.sv`:
   Yosys picks one by the top address bits and maps the byte strobes onto their nibble write
-  masks; one access per clock, read latency 1). An idwt pass then reads and writes two beats per
+  masks; one access per clock, registered before the SPRAM: read latency 2). An idwt pass then reads and writes two beats per
   coefficient, which is what bounds it (about a quarter of a sample per clock); the fast core's
   64-bit port keeps its cycles.
 - **The sequencer** (registers, read queues, address arithmetic) is the largest part left. In the

@@ -155,11 +155,11 @@ TEST(CoreCosim, CyclesPerFrameWithinBudgetAt65And129And257) {
     c.patches = 4;
     c.bpv = 4;
     const EncodeResult e = encode_video(synth::ball(n, c.frames), c);
-    // The low-area core's budget is measured on the board's memory: the SPRAM answers a read
-    // the clock after it (rtl/spram_ctrl.sv), the ports always ready; the fast core's at
-    // the memory model's default latency.
+    // The low-area core's budget is measured on the board's memory: a read's data two clocks
+    // after it is taken (rtl/spram_ctrl.sv registers the access, the SPRAM answers the clock
+    // after), the ports always ready; the fast core's at the memory model's default latency.
     sim::MemoryOptions mo;
-    if (kLowArea) mo.latency = 1;
+    if (kLowArea) mo.latency = 2;
     const sim::Lockstep r = sim::run_lockstep(e.stream, 0, mo);
     const std::string name = "ball " + std::to_string(n) + "x" + std::to_string(n);
     if (kLowArea && n > 65) {  // beyond CAPS.MAX_GRID: the firmware refuses the sequence
