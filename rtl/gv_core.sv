@@ -17,9 +17,9 @@
 // UP5K's SPRAM. The read and write generators speak in elements of the buffer formats
 // (docs/registers.md: 16-bit samples, 32-bit coefficients and member entries, 64-bit table and
 // weight words); an element narrower than a beat is a lane of it, a wider one several beats,
-// assembled in one register (asm_q) on the way in and split on the way out. Two read streams share the read port, each with its own response
-// queue and credit, so a slow stream (the prediction read by the last idwt pass, the member list)
-// never blocks the other.
+// assembled in one register (asm_q) on the way in and split on the way out. Two read streams
+// share the read port, each with its own response queue and credit, so a slow stream (the
+// prediction read by the last idwt pass, the member list) never blocks the other.
 //
 // Serial = 1 is the low-area configuration's choice: affine and blend through one serial engine
 // (patch_serial.sv), several clocks per channel-sample, instead of one pipe each at one per clock.
