@@ -183,7 +183,8 @@ DecodeReport decode_bytes(const std::string& name, const uint8_t* data, size_t l
 
 DecodeReport decode_file(const std::string& path, int lod, const DecodeLimits& limits, FrameConsumer& out,
                          Progress* progress) {
-  std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
+  auto close = [](std::FILE* h) { return h == stdin ? 0 : std::fclose(h); };
+  std::unique_ptr<std::FILE, decltype(close)> f(is_stdio(path) ? stdin : std::fopen(path.c_str(), "rb"), close);
   if (!f) throw std::runtime_error(path + ": cannot open: " + std::strerror(errno));
   DecodeReport r;
   r.path = path;

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <chrono>
 #include <cstring>
+#include <deque>
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -22,6 +23,7 @@
 #include "host/metric.hpp"
 #include "host/prepare.hpp"
 #include "host/synth.hpp"
+#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 #include <unistd.h>
 #include "model/decoder.hpp"
@@ -40,6 +42,15 @@ using json = nlohmann::json;
 
 char** g_argv = nullptr;  // for gv play --emulated, which re-runs itself under umockdev's preload
 
+// A command line the verb cannot take (a value out of range, options that conflict): exit status 2.
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// The values of one verb's options as given on the command line (text), read by the verb with
+// has/str and, for numbers, num/real: parsed completely and range-checked, errors naming the
+// option. Which options a verb takes, their forms and conflicts are declared once, in its table
+// (verbs(), below), and CLI11 refuses anything else.
 struct Args {
   std::vector<std::string> pos;
   std::map<std::string, std::string> opt;
@@ -48,7 +59,6 @@ struct Args {
     auto it = opt.find(k);
     return it == opt.end() ? d : it->second;
   }
-  // An integer option, parsed completely and range-checked: errors name the option.
   long long num(const std::string& k, long long d, long long lo, long long hi) const {
     auto it = opt.find(k);
     if (it == opt.end()) return d;
@@ -57,9 +67,9 @@ struct Args {
     errno = 0;
     const long long v = std::strtoll(t.c_str(), &end, 10);
     if (t.empty() || !end || *end || std::isspace(static_cast<unsigned char>(t[0])))
-      throw std::runtime_error("--" + k + " wants an integer, got '" + t + "'");
+      throw UsageError("--" + k + " wants an integer, got '" + t + "'");
     if (errno == ERANGE || v < lo || v > hi)
-      throw std::runtime_error("--" + k + " " + t + ": must be " + std::to_string(lo) + ".." + std::to_string(hi));
+      throw UsageError("--" + k + " " + t + ": must be " + std::to_string(lo) + ".." + std::to_string(hi));
     return v;
   }
   // A finite real option in [lo, hi] (or (lo, hi] when open_lo).
@@ -70,39 +80,16 @@ struct Args {
     char* end = nullptr;
     const double v = std::strtod(t.c_str(), &end);
     if (t.empty() || !end || *end || std::isspace(static_cast<unsigned char>(t[0])))
-      throw std::runtime_error("--" + k + " wants a number, got '" + t + "'");
+      throw UsageError("--" + k + " wants a number, got '" + t + "'");
     if (!std::isfinite(v) || v < lo || v > hi || (open_lo && v == lo)) {
       char b[128];
       std::snprintf(b, sizeof b, "must be a finite number in %s%g, %g]", open_lo ? "(" : "[", lo, hi);
-      throw std::runtime_error("--" + k + " " + t + ": " + b);
+      throw UsageError("--" + k + " " + t + ": " + b);
     }
     return v;
   }
   bool overwrite() const { return has("overwrite"); }
 };
-
-// Parses "--key value", "--key=value", "-o value", "-y" (--overwrite) and flags listed in `flags`.
-Args parse(int argc, char** argv, int from, const std::vector<std::string>& flags) {
-  Args a;
-  for (int i = from; i < argc; ++i) {
-    std::string s = argv[i];
-    if (s == "-o") s = "--output";
-    if (s == "-y") s = "--overwrite";
-    if (s == "-h") s = "--help";
-    if (s.rfind("--", 0) == 0) {
-      std::string k = s.substr(2), v;
-      const size_t eq = k.find('=');
-      if (eq != std::string::npos) { v = k.substr(eq + 1); k = k.substr(0, eq); }
-      else if (std::find(flags.begin(), flags.end(), k) != flags.end()) v = "1";
-      else if (i + 1 < argc) v = argv[++i];
-      else throw std::runtime_error("option --" + k + " needs a value");
-      a.opt[k] = v;
-    } else {
-      a.pos.push_back(s);
-    }
-  }
-  return a;
-}
 
 // The decoding limits (host/decode.hpp), raised or lowered by --max-* options.
 DecodeLimits limits_from(const Args& a) {
@@ -136,13 +123,13 @@ const char* filter_name(Filter f) {
 Filter filter_by_name(const std::string& s) {
   for (int i = 0; i < kFilterCount; ++i)
     if (s == filter_name(static_cast<Filter>(i))) return static_cast<Filter>(i);
-  throw std::runtime_error("--filter: unknown filter '" + s + "' (legall53, dd97, dd137)");
+  throw UsageError("--filter: unknown filter '" + s + "' (legall53, dd97, dd137)");
 }
 TransformMode mode_by_name(const std::string& s) {
   if (s == "identity") return TransformMode::kIdentity;
   if (s == "global") return TransformMode::kGlobal;
   if (s == "local") return TransformMode::kLocal;
-  throw std::runtime_error("--predict: unknown predictor '" + s + "' (identity, global, local)");
+  throw UsageError("--predict: unknown predictor '" + s + "' (identity, global, local)");
 }
 
 EncodeConfig synth_config(const Args& a, EncodeConfig c) {
@@ -158,13 +145,13 @@ EncodeConfig synth_config(const Args& a, EncodeConfig c) {
   if (a.has("predict")) c.pmode = mode_by_name(a.str("predict", ""));
   if (a.has("blend")) c.bmode = a.str("blend", "") == "global" ? BlendMode::kGlobal : BlendMode::kLocal;
   if (c.n < 9 || c.n > kMaxGrid || default_levels(c.n) < 1)
-    throw std::runtime_error("--size " + std::to_string(c.n) + ": the grid must be c*2^L+1, 9..4097");
-  if (c.frames < 1 || c.frames > 100000) throw std::runtime_error("--frames must be 1..100000");
+    throw UsageError("--size " + std::to_string(c.n) + ": the grid must be c*2^L+1, 9..4097");
+  if (c.frames < 1 || c.frames > 100000) throw UsageError("--frames must be 1..100000");
   if (c.patches < 1 || c.patches > kMaxPatchGrid || c.patches > c.n)
-    throw std::runtime_error("--patches must be 1..16");
-  if (c.gop < 1) throw std::runtime_error("--gop must be >= 1");
-  if (c.bframes < 0 || c.bframes > 16) throw std::runtime_error("--bframes must be 0..16");
-  if (c.bpv <= 0) throw std::runtime_error("--bpv must be positive");
+    throw UsageError("--patches must be 1..16");
+  if (c.gop < 1) throw UsageError("--gop must be >= 1");
+  if (c.bframes < 0 || c.bframes > 16) throw UsageError("--bframes must be 0..16");
+  if (c.bpv <= 0) throw UsageError("--bpv must be positive");
   return c;
 }
 
@@ -187,13 +174,13 @@ int rtl_check(const std::string& path, const std::vector<uint8_t>& stream, int l
   opt.latency = static_cast<int>(a.num("latency", 4, 1, 64));
   opt.read_ready = a.real("read-ready", 1.0, 0, 1, true);
   opt.write_ready = a.real("write-ready", 1.0, 0, 1, true);
-  if (opt.latency < 1 || opt.latency > 64) throw std::runtime_error("--latency must be 1..64 clocks");
+  if (opt.latency < 1 || opt.latency > 64) throw UsageError("--latency must be 1..64 clocks");
   if (!(opt.read_ready > 0 && opt.read_ready <= 1) || !(opt.write_ready > 0 && opt.write_ready <= 1))
-    throw std::runtime_error("--read-ready and --write-ready must be in (0, 1]");
+    throw UsageError("--read-ready and --write-ready must be in (0, 1]");
   SequenceHeader h;
   const Status hs = peek_sequence_header(stream.data(), stream.size(), &h);
   if (hs != Status::kOk) throw std::runtime_error(path + ": first packet: " + status_text(hs));
-  if (lod > h.levels) throw std::runtime_error("--lod " + std::to_string(lod) + ": the stream has " + std::to_string(h.levels) + " levels");
+  if (lod > h.levels) throw UsageError("--lod " + std::to_string(lod) + ": the stream has " + std::to_string(h.levels) + " levels");
   uint32_t count = 0;
   for (PacketReader rd;;) {
     const PacketEvent e = rd.next(stream.data() + rd.offset(), stream.size() - rd.offset(), true);
@@ -227,44 +214,15 @@ int rtl_check(const std::string& path, const std::vector<uint8_t>& stream, int l
 }
 
 int cmd_rtl(const Args& a) {
-  if (a.has("help") || a.pos.size() != 1) {
-    std::puts(
-        "usage: gv rtl FILE [--lod K] [--latency N] [--read-ready P] [--write-ready P]\n"
-        "Decodes FILE through the RTL decoder core (rtl/gv_core.sv under Verilator, driven by the\n"
-        "firmware in firmware/core_driver.cpp over a simulated memory) in lockstep with the\n"
-        "reference model, and prints whether every frame matched bit for bit and the core's\n"
-        "cycles per frame beside the kernels' ideal of one sample per clock. The memory answers\n"
-        "reads after N clocks (default 4); its ports take a request with probability P per clock\n"
-        "(default 1). The first mismatch names the kernel, frame, sample and both values. A corrupt\n"
-        "packet is reported and decoding resumes at the next I-frame, as gv decode does; the\n"
-        "frames and events are checked against the model's stream decoder. Exit status 1 on a\n"
-        "mismatch, an error or a damaged stream.");
-    return a.has("help") ? 0 : 2;
-  }
   const std::string path = a.pos[0];
   return rtl_check(path, read_file(path), static_cast<int>(a.num("lod", 0, 0, kMaxLevels)), a);
 }
 
 int cmd_demo(const Args& a) {
-  if (a.has("help")) {
-    std::puts(
-        "usage: gv demo [-o FILE] [--sequence ball|torus|tube] [--frames F] [--size N] [--bpv X]\n"
-        "The main job on the bundled default input: synthesizes a mesh animation (default: the\n"
-        "thesis' squash-and-stretch Ball, an icosphere of 642 vertices, 48 frames), prepares it\n"
-        "(global cut, stretch-minimizing parametrization, 65x65 geometry images), encodes it\n"
-        "closed-loop through the model (I, P, B frames, predictors chosen per frame, 4 bits per\n"
-        "vertex), writes FILE (default build/gv-demo.gv or gv-demo.gv), decodes the file back\n"
-        "through the model's stream decoder, and prints the rate, the L2 shape distance to the\n"
-        "original meshes and whether every decoded frame matched the encoder's reconstruction bit\n"
-        "for bit; then decodes it again through the RTL decoder core under Verilator (gv rtl)\n"
-        "and prints that it matched the model and the core's cycles per frame. Exit status 1 if\n"
-        "any frame differs. An existing FILE is replaced only with --overwrite (-y).");
-    return 0;
-  }
   const std::string seq = a.str("sequence", "ball");
   const int frames = static_cast<int>(a.num("frames", 48, 2, 1000));
   const int n = static_cast<int>(a.num("size", 65, 9, kMaxGrid));
-  if (frames < 2 || frames > 1000) throw std::runtime_error("--frames must be 2..1000");
+  if (frames < 2 || frames > 1000) throw UsageError("--frames must be 2..1000");
   const std::string out = a.str("output", std::filesystem::is_directory("build") ? "build/gv-demo.gv" : "gv-demo.gv");
   check_output(out, {}, a.overwrite());
   const MeshAnimation m = synth::mesh_by_name(seq, frames);
@@ -272,7 +230,7 @@ int cmd_demo(const Args& a) {
   std::printf("gv demo: %s, %zu vertices, %d frames -> %dx%d geometry images\n", m.name.c_str(), m.vertex_count(), frames, n, n);
   PrepareOptions po;
   po.gim.n = n;
-  if (default_levels(n) < po.gim.lod) throw std::runtime_error("--size " + std::to_string(n) + ": the grid must be c*2^L+1 with L >= 2");
+  if (default_levels(n) < po.gim.lod) throw UsageError("--size " + std::to_string(n) + ": the grid must be c*2^L+1 with L >= 2");
   const auto t0 = std::chrono::steady_clock::now();
   const Prepared p = prepare(m, po);
   const double t_prep = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -324,21 +282,20 @@ int cmd_demo(const Args& a) {
   return exact == frames && d.summary.errors == 0 && rtl == 0 ? 0 : 1;
 }
 
+// A verb's result line: on stdout, or, when the output itself goes to stdout ("-"), on stderr
+// (and not with -q).
+void summary(const std::string& output, const std::string& line) {
+  if (is_stdio(output)) inform(line);
+  else std::printf("%s\n", line.c_str());
+}
+
 int cmd_synth(const Args& a) {
-  if (a.has("help") || !a.has("output")) {
-    std::puts(
-        "usage: gv synth -o FILE [--sequence ball|torus|tube] [--size N] [--frames F] [--gop G]\n"
-        "                [--bframes B] [--patches P] [--predict identity|global|local]\n"
-        "                [--blend global|local] [--bpv X | --lossless] [--filter NAME]\n"
-        "Encodes a synthetic geometry video (exact geometry and stitch table) to FILE. An existing\n"
-        "FILE is replaced only with --overwrite (-y).");
-    return a.has("help") ? 0 : 2;
-  }
   const EncodeConfig c = synth_config(a, EncodeConfig{});
   check_output(a.str("output", ""), {}, a.overwrite());
   SynthResult r = encode_synthetic(c);
   write_file_atomic(a.str("output", ""), r.stream);
-  std::printf("%s: %zu bytes, %d frames\n", a.str("output", "").c_str(), r.stream.size(), c.frames);
+  summary(a.str("output", ""), a.str("output", "") + ": " + std::to_string(r.stream.size()) + " bytes, " +
+                                   std::to_string(c.frames) + " frames");
   return 0;
 }
 
@@ -353,15 +310,6 @@ json header_json(const SequenceHeader& h) {
 }
 
 int cmd_info(const Args& a) {
-  if (a.has("help") || a.pos.size() != 1) {
-    std::puts(
-        "usage: gv info FILE [--json]\n"
-        "Prints every sequence header and every packet: type, frame, references, predictor, sizes;\n"
-        "the index and the footer, whose index_offset must point at the index packet. --json prints\n"
-        "the same as one JSON document (docs/formats.md). Exit status 1 if FILE is empty, does not\n"
-        "start with a sequence header, holds a corrupt packet or a bad footer.");
-    return a.has("help") ? 0 : 2;
-  }
   const std::string path = a.pos[0];
   const std::vector<uint8_t> d = read_file(path);
   if (d.empty()) throw std::runtime_error(path + ": empty file (no sequence header)");
@@ -584,20 +532,12 @@ void parse_id(const std::string& t, usb::Link::Options* o) {
   unsigned vid = 0, pid = 0;
   char tail = 0;
   if (std::sscanf(t.c_str(), "%x:%x%c", &vid, &pid, &tail) != 2 || vid > 0xFFFF || pid > 0xFFFF)
-    throw std::runtime_error("--id wants VID:PID in hex, e.g. 1209:0001, got '" + t + "'");
+    throw UsageError("--id wants VID:PID in hex, e.g. 1209:0001, got '" + t + "'");
   o->vid = static_cast<uint16_t>(vid);
   o->pid = static_cast<uint16_t>(pid);
 }
 
 int cmd_device(const Args& a) {
-  if (a.has("help") || a.pos.size() != 1 || a.pos[0] != "list") {
-    std::puts(
-        "usage: gv device list [--id VID:PID]\n"
-        "Lists the gv boards attached over USB (docs/usb.md; default ID 1209:0001): bus and\n"
-        "address, protocol and firmware versions, the decoder core's ID and capabilities, and the\n"
-        "device's buffers. A board that cannot be opened needs the udev rule of docs/usb.md.");
-    return a.has("help") ? 0 : 2;
-  }
   usb::Link::Options o;
   if (a.has("id")) parse_id(a.str("id", ""), &o);
   const std::vector<usb::BoardInfo> boards = usb::Link::list(o);
@@ -611,25 +551,7 @@ int cmd_device(const Args& a) {
 }
 
 int cmd_play(const Args& a) {
-  if (a.has("help") || a.pos.size() != 1 || a.has("emulated") == a.has("device")) {
-    std::puts(
-        "usage: gv play FILE.gv (--device [--id VID:PID] | --emulated) [--lod K] [--readback OUT [-y]]\n"
-        "               [--timeout MS] [--wait MS]\n"
-        "Streams FILE.gv to a gv board over USB (docs/usb.md) and prints, per frame, whether the\n"
-        "board's MD5 equals the reference model's decode of the same file, the core's cycles, and at\n"
-        "the end frames/s and the link's throughput. --device: the first board attached with the ID\n"
-        "(default 1209:0001). --emulated: the emulated board, the real firmware on the RTL decoder\n"
-        "core under Verilator behind a USB device that libusb reaches through umockdev (gv re-runs\n"
-        "itself under umockdev's preload library for this). --lod K decodes at level of detail K.\n"
-        "--readback OUT has the board send every decoded frame back (SAMPLES) and writes them as gv\n"
-        "decode -o OUT does (frame_%%04d.obj/.ply, .raw, .gltf/.glb), only if every frame arrived.\n"
-        "A corrupt packet is reported by the board and playback resumes at the next I-frame. A board\n"
-        "that goes away (unplugged, reset) is waited for up to --wait MS (default 10000); playback\n"
-        "then resumes at the next I-frame, the frames before it reported as skipped. A transfer not\n"
-        "completed within --timeout MS (default 10000) ends playback with a message.\n"
-        "Exit status 1 when a frame differs from the model or the board reports an error.");
-    return a.has("help") ? 0 : 2;
-  }
+  if (!a.has("device") && !a.has("emulated")) throw UsageError("say which board: --device (a board over USB) or --emulated");
   const std::string path = a.pos[0];
   const int lod = static_cast<int>(a.num("lod", 0, 0, 15));
   usb::Link::Options o;
@@ -652,7 +574,7 @@ int cmd_play(const Args& a) {
     board = std::make_unique<UsbBoard>(core->bus());
   }
 #else
-  if (a.has("emulated")) throw std::runtime_error("--emulated: not built with the RTL core (-DGV_BUILD_RTL=ON)");
+  if (a.has("emulated")) throw UsageError("--emulated: not built with the RTL core (-DGV_BUILD_RTL=ON)");
 #endif
   {
     usb::Link probe(o);  // which board, before the stream starts
@@ -746,31 +668,8 @@ int cmd_play(const Args& a) {
 }
 
 int cmd_decode(const Args& a) {
-  if (a.has("help") || a.pos.size() != 1) {
-    std::printf(
-        "usage: gv decode FILE [--lod K] [--md5] [--json] [-o OUT] [--overwrite | -y] [--keep-going]\n"
-        "                 [--sequence K | --per-sequence] [--gltf-meshes] [--max-* LIMIT]\n"
-        "Decodes FILE through the reference model, streaming: memory holds the reference frames and\n"
-        "the frame being written, whatever the length of the stream.\n"
-        "--md5 prints one line per decoded frame (decode order): display index and the MD5 of its\n"
-        "samples (x, y, z planes, int16 little-endian, row-major).\n"
-        "-o writes the frames: frame_%%04d.obj or .ply one mesh per frame, the field filled with the\n"
-        "display index + 1 (%%%% for a literal %%); OUT.raw the samples of each frame at its display\n"
-        "position; OUT.gltf or .glb one glTF file with a morph target per frame (--gltf-meshes: one\n"
-        "mesh per frame). An existing file is never replaced without --overwrite, and the outputs\n"
-        "appear together, complete, or not at all: if any packet is corrupt or any frame is\n"
-        "missing, nothing is written unless --keep-going, which writes the frames that decoded at\n"
-        "their display positions and lists the missing ones on stderr (and in --json).\n"
-        "A stream with several sequences: --sequence K decodes sequence K (0-based) to OUT;\n"
-        "--per-sequence writes each sequence K to OUT with .sK before the extension.\n"
-        "--json prints a report: sequences, errors, missing frames (and the MD5s with --md5).\n"
-        "--lod K decodes at reduced level of detail ((N-1)/2^K + 1 samples a side).\n%s"
-        "Exit status 1 if any packet was corrupt or any frame could not be decoded.\n",
-        kLimitsHelp);
-    return a.has("help") ? 0 : 2;
-  }
   const std::string path = a.pos[0];
-  if (a.has("sequence") && a.has("per-sequence")) throw std::runtime_error("--sequence and --per-sequence exclude each other");
+  if (a.has("sequence") && a.has("per-sequence")) throw UsageError("--sequence and --per-sequence exclude each other");
   const int lod = static_cast<int>(a.num("lod", 0, 0, kMaxLevels));
   DecodeOutput out(a, path);
   Progress bar("decode", 0);
@@ -803,9 +702,9 @@ int cmd_decode(const Args& a) {
     if (a.has("md5")) doc["frames"] = out.frames_json();
     std::printf("%s\n", doc.dump().c_str());
   }
-  std::fprintf(stderr, "%s: %u frames decoded in %zu sequences, %u errors, %u frames skipped, %llu missing\n", path.c_str(),
-               rep.summary.frames, rep.sequences.size(), rep.summary.errors, rep.summary.skipped,
-               static_cast<unsigned long long>(missing));
+  inform(path + ": " + std::to_string(rep.summary.frames) + " frames decoded in " + std::to_string(rep.sequences.size()) +
+         " sequences, " + std::to_string(rep.summary.errors) + " errors, " + std::to_string(rep.summary.skipped) +
+         " frames skipped, " + std::to_string(missing) + " missing");
   return clean ? 0 : 1;
 }
 
@@ -883,21 +782,6 @@ size_t original_vertices(const std::string& input, const Surfaces& s) {
 }
 
 int cmd_encode(const Args& a) {
-  if (a.has("help") || a.pos.size() != 1 || !a.has("output")) {
-    std::puts(
-        "usage: gv encode INPUT -o FILE.gv [--bpv X | --quality Q | --lossless] [--size N] [--gop G]\n"
-        "                 [--bframes B] [--patches P] [--predict auto|identity|global|local]\n"
-        "                 [--blend global|local] [--pbits R] [--bbits R] [--filter legall53|dd97|dd137]\n"
-        "INPUT: a mesh animation (as for gv prepare; it is prepared first) or a folder written by\n"
-        "gv prepare. --bpv: bits per original vertex per frame, averaged over a GOP (default 4).\n"
-        "I-frames get 1 share and P/B-frames --pbits/--bbits shares (default 0.3, thesis Table 6.2).\n"
-        "--predict auto (default) tries every predictor per frame and codes a P-frame as an\n"
-        "I-frame when that is better. --quality Q: constant quality, each frame cut to the fewest\n"
-        "bytes with an RMS sample error of Q quantization steps. Defaults: GOP 20, 0 B-frames,\n"
-        "4x4 patches, DD 13/7, size 257. An existing FILE.gv is replaced only with --overwrite (-y);\n"
-        "FILE.gv may not be an input.");
-    return a.has("help") ? 0 : 2;
-  }
   EncodeConfig c;
   c.gop = static_cast<int>(a.num("gop", 20, 1, 100000));
   c.bframes = static_cast<int>(a.num("bframes", 0, 0, 16));
@@ -914,7 +798,7 @@ int cmd_encode(const Args& a) {
   if (a.has("blend")) c.bmode = a.str("blend", "") == "global" ? BlendMode::kGlobal : BlendMode::kLocal;
   if (c.gop < 1 || c.bframes < 0 || c.bframes > 16 || c.patches < 1 || c.patches > kMaxPatchGrid || c.bpv <= 0 ||
       c.quality < 0 || c.p_share <= 0 || c.b_share <= 0)
-    throw std::runtime_error("option out of range (--gop >= 1, --bframes 0..16, --patches 1..16, --bpv > 0, --quality >= 0, --pbits/--bbits > 0)");
+    throw UsageError("option out of range (--gop >= 1, --bframes 0..16, --patches 1..16, --bpv > 0, --quality >= 0, --pbits/--bbits > 0)");
   const std::string input = a.pos[0];
   check_output(a.str("output", ""), input_paths(input), a.overwrite());
   GeometryVideo video;
@@ -923,14 +807,17 @@ int cmd_encode(const Args& a) {
   if (is_prepared_dir(input)) {
     video = read_prepared(input);
     verts = prepared_vertices(input);
+    if (a.has("size") && a.num("size", 0, 3, kMaxGrid) != video.n)
+      throw UsageError("--size " + a.str("size", "") + ": " + input + " is a prepared folder of " + std::to_string(video.n) + "x" +
+                       std::to_string(video.n) + " geometry images; --size applies to mesh input (run gv prepare again to resample)");
   } else {
     MeshAnimation m = load_animation(input);
-    for (const std::string& note : m.notes) std::fprintf(stderr, "note: %s\n", note.c_str());
+    for (const std::string& note : m.notes) inform("note: " + note);
     validate(m);
     PrepareOptions opt;
     opt.gim.n = static_cast<int>(a.num("size", 257, 3, kMaxGrid));
-    if (default_levels(opt.gim.n) < opt.gim.lod) throw std::runtime_error("--size " + std::to_string(opt.gim.n) + ": the grid must be c*2^L+1 with L >= 2");
-    Prepared p = prepare(m, opt, [](const std::string& st) { std::fprintf(stderr, "prepare: %s\n", st.c_str()); });
+    if (default_levels(opt.gim.n) < opt.gim.lod) throw UsageError("--size " + std::to_string(opt.gim.n) + ": the grid must be c*2^L+1 with L >= 2");
+    Prepared p = prepare(m, opt, [](const std::string& st) { inform("prepare: " + st); });
     video = std::move(p.video);
     verts = m.vertex_count();
   }
@@ -945,28 +832,19 @@ int cmd_encode(const Args& a) {
   write_file_atomic(a.str("output", ""), r.stream);
   int ni = 0, np = 0, nb = 0;
   for (const auto& i : r.info) (i.type == FrameType::kI ? ni : i.type == FrameType::kP ? np : nb)++;
-  std::printf("%s: %zu bytes, %d frames (%d I, %d P, %d B), %.3f bits per vertex per frame (%zu vertices)\n"
-              "  prepare %.1f s, encode %.1f s (%.1f frames/s)\n",
-              a.str("output", "").c_str(), r.stream.size(), c.frames, ni, np, nb,
-              8.0 * r.stream.size() / (static_cast<double>(verts) * c.frames), verts, t_prep, t_enc, c.frames / t_enc);
+  char b[512];
+  std::snprintf(b, sizeof b,
+                "%s: %zu bytes, %d frames (%d I, %d P, %d B), %.3f bits per vertex per frame (%zu vertices)\n"
+                "  prepare %.1f s, encode %.1f s (%.1f frames/s)",
+                a.str("output", "").c_str(), r.stream.size(), c.frames, ni, np, nb,
+                8.0 * r.stream.size() / (static_cast<double>(verts) * c.frames), verts, t_prep, t_enc, c.frames / t_enc);
+  summary(a.str("output", ""), b);
   return 0;
 }
 
 int cmd_eval(const Args& a) {
-  if (a.has("help") || a.pos.size() != 2) {
-    std::printf(
-        "usage: gv eval ORIGINAL FILE.gv [--csv | --json] [--samples K] [--lod K] [--max-* LIMIT]\n"
-        "Decodes FILE.gv through the model and measures it against ORIGINAL (a mesh animation or a\n"
-        "prepared folder): per frame the L2 shape distance and Hausdorff distance (x 1e-4 of the\n"
-        "first frame's bounding-box diagonal, as gv compare), the mean, and the rate in bits per\n"
-        "original vertex per frame (bpvf, every byte of the file counted) and decode frames/s.\n"
-        "Frames are measured as they decode; FILE.gv must hold one sequence whose display indices\n"
-        "are ORIGINAL's frames.\n%s",
-        kLimitsHelp);
-    return a.has("help") ? 0 : 2;
-  }
-  if (a.has("csv") && a.has("json")) throw std::runtime_error("--csv and --json exclude each other");
   const Surfaces orig = load_surfaces(a.pos[0]);
+  const bool prepared = is_prepared_dir(a.pos[0]);
   const size_t verts = original_vertices(a.pos[0], orig);
   const double diag = bbox_diagonal(orig.frames[0].v);
   const int samples = static_cast<int>(a.num("samples", 40000, 1, 100000000));
@@ -1016,17 +894,23 @@ int cmd_eval(const Args& a) {
   const double bpvf = 8.0 * static_cast<double>(rep.bytes) / (static_cast<double>(verts) * n);
   double sl2 = 0, sh = 0;
   json fr = json::array();
-  if (csv) std::printf("frame,l2_e4,hausdorff_e4\n");
+  if (csv) std::printf("frame,l2_e4,hausdorff_e4,bpvf\n");
   for (const auto& [d, v] : m.rows) {
     sl2 += v.first;
     sh += v.second;
-    if (csv) std::printf("%u,%.4f,%.4f\n", d + 1, v.first, v.second);
+    if (csv) std::printf("%u,%.4f,%.4f,\n", d + 1, v.first, v.second);
     fr.push_back({{"frame", d + 1}, {"l2_e4", v.first}, {"hausdorff_e4", v.second}});
   }
-  if (csv) std::printf("mean,%.4f,%.4f\nbpvf,%.4f\n", sl2 / n, sh / n, bpvf);
+  if (prepared)
+    inform(a.pos[1] + ": measured against the geometry images of " + a.pos[0] +
+           ", a prepared folder: the resampling error of gv prepare is not included");
+  if (csv) std::printf("mean,%.4f,%.4f,%.4f\n", sl2 / n, sh / n, bpvf);
   else if (js)
     std::printf("%s\n", json({{"frames", fr}, {"mean_l2_e4", sl2 / n}, {"mean_hausdorff_e4", sh / n}, {"bpvf", bpvf},
-                              {"bytes", rep.bytes}, {"decode_fps", n / t_dec}}).dump().c_str());
+                              {"bytes", rep.bytes}, {"decode_fps", n / t_dec},
+                              {"reference", prepared ? "geometry images (resampling error not included)" : "original meshes"}})
+                          .dump()
+                          .c_str());
   else
     std::printf("%s: L2 %.4f x 1e-4 (mean over %zu frames), Hausdorff %.4f x 1e-4, %.3f bpvf, %zu bytes, decode and measure %.1f frames/s\n",
                 a.pos[1].c_str(), sl2 / n, m.rows.size(), sh / n, bpvf, rep.bytes, n / t_dec);
@@ -1034,26 +918,13 @@ int cmd_eval(const Args& a) {
 }
 
 int cmd_prepare(const Args& a) {
-  if (a.has("help") || a.pos.size() != 1 || !a.has("output")) {
-    std::puts(
-        "usage: gv prepare INPUT -o DIR [--size N] [--lod K] [--cut-frames F] [--stretch-all-frames]\n"
-        "INPUT: a folder of per-frame .obj/.ply files (natural numeric order), one file, or a\n"
-        "comma-separated list. Validates the animation, computes one global cut over all frames,\n"
-        "maps it to the square (cut-nodes on multiples of 2^K, default K = 2: N, (N-1)/2+1 and\n"
-        "(N-1)/4+1 decimate without cracks), minimizes the L2 stretch, resamples every frame on the\n"
-        "N x N grid (default 257) and writes DIR: prepare.json, stitch.txt, cut.txt, param.obj,\n"
-        "frames/NNNN.gim (docs/formats.md) and preview.png. DIR is written beside its place and\n"
-        "swapped in when complete; an existing DIR is replaced only with --overwrite (-y) and only\n"
-        "if gv prepare wrote it. DIR may not be INPUT or hold it.");
-    return a.has("help") ? 0 : 2;
-  }
   PrepareOptions opt;
   opt.gim.n = static_cast<int>(a.num("size", 257, 3, kMaxGrid));
   opt.gim.lod = static_cast<int>(a.num("lod", 2, 0, kMaxLevels));
   opt.cut.frames = static_cast<int>(a.num("cut-frames", 0, 0, 1000000));
   opt.gim.stretch.all_frames = a.has("stretch-all-frames");
   if (opt.gim.n < 9 || opt.gim.n > kMaxGrid || default_levels(opt.gim.n) < opt.gim.lod || opt.gim.lod < 0)
-    throw std::runtime_error("--size " + std::to_string(opt.gim.n) + " with --lod " + std::to_string(opt.gim.lod) +
+    throw UsageError("--size " + std::to_string(opt.gim.n) + " with --lod " + std::to_string(opt.gim.lod) +
                              ": the grid must be c*2^L+1 (L >= lod), 9..4097");
   const auto t0 = std::chrono::steady_clock::now();
   auto since = [](std::chrono::steady_clock::time_point t) {
@@ -1061,15 +932,16 @@ int cmd_prepare(const Args& a) {
   };
   const std::vector<std::string> inputs = input_paths(a.pos[0]);
   check_prepared_output(a.str("output", ""), inputs, a.overwrite());
-  std::fprintf(stderr, "prepare: loading %s\n", a.pos[0].c_str());
+  inform("prepare: loading " + a.pos[0]);
   MeshAnimation m = load_animation(a.pos[0]);
   const double t_load = since(t0);
-  for (const std::string& note : m.notes) std::fprintf(stderr, "note: %s\n", note.c_str());
+  for (const std::string& note : m.notes) inform("note: " + note);
   const auto t1 = std::chrono::steady_clock::now();
   validate(m);
   const double t_val = since(t1);
-  std::fprintf(stderr, "prepare: %zu frames, %zu vertices, %zu faces\n", m.frame_count(), m.vertex_count(), m.faces.size());
-  Prepared p = prepare(m, opt, [](const std::string& st) { std::fprintf(stderr, "prepare: %s\n", st.c_str()); });
+  inform("prepare: " + std::to_string(m.frame_count()) + " frames, " + std::to_string(m.vertex_count()) + " vertices, " +
+         std::to_string(m.faces.size()) + " faces");
+  Prepared p = prepare(m, opt, [](const std::string& st) { inform("prepare: " + st); });
   p.times.load = t_load;
   p.times.validate = t_val;
   write_prepared(a.str("output", ""), m, p, inputs, a.overwrite());
@@ -1084,16 +956,6 @@ int cmd_prepare(const Args& a) {
 }
 
 int cmd_compare(const Args& a) {
-  if (a.has("help") || a.pos.size() != 2) {
-    std::puts(
-        "usage: gv compare A B [--samples K] [--csv | --json]\n"
-        "A, B: mesh animations (folder, file or list of .obj/.ply) or folders written by gv prepare.\n"
-        "Prints per frame the thesis' L2 shape distance (section 7.1: symmetric RMS point-to-surface\n"
-        "distance over K area-uniform samples per direction, default 40000) and the Hausdorff\n"
-        "distance, both x 1e-4 of the bounding-box diagonal of A's first frame; and, where A and B\n"
-        "share connectivity, vertex RMS (x 1e-4) and the KG error (percent).");
-    return a.has("help") ? 0 : 2;
-  }
   const Surfaces A = load_surfaces(a.pos[0]), B = load_surfaces(a.pos[1]);
   if (A.frames.size() != B.frames.size())
     throw std::runtime_error(a.pos[1] + ": " + std::to_string(B.frames.size()) + " frames, " + a.pos[0] + " has " +
@@ -1102,12 +964,12 @@ int cmd_compare(const Args& a) {
   const double diag = bbox_diagonal(A.frames[0].v);
   bool same = A.shared_connectivity && B.shared_connectivity;
   for (size_t f = 0; f < A.frames.size() && same; ++f) same = A.frames[f].f == B.frames[f].f && A.frames[f].v.size() == B.frames[f].v.size();
-  const bool csv = a.has("csv"), json = a.has("json");
+  const bool csv = a.has("csv"), js = a.has("json");
   if (csv) std::printf("frame,l2_e4,hausdorff_e4%s\n", same ? ",vertex_rms_e4,kg_percent" : "");
-  else if (!json) std::printf("%6s %10s %12s%s\n", "frame", "L2 e-4", "Hausdorff e-4", same ? "  vertexRMS e-4     KG %" : "");
+  else if (!js) std::printf("%6s %10s %12s%s\n", "frame", "L2 e-4", "Hausdorff e-4", same ? "  vertexRMS e-4     KG %" : "");
   double sl2 = 0, sh = 0, sv = 0;
   double kg_num = 0, kg_den = 0;
-  std::string js = "{\"frames\":[";
+  json rows = json::array();
   Progress bar("compare", A.frames.size());
   for (size_t f = 0; f < A.frames.size(); ++f) {
     const SurfaceDistance d = surface_distance(A.frames[f], B.frames[f], samples);
@@ -1137,12 +999,10 @@ int cmd_compare(const Args& a) {
       std::printf("%zu,%.4f,%.4f", f + 1, l2, h);
       if (same) std::printf(",%.4f,%.5f", vr, kg);
       std::printf("\n");
-    } else if (json) {
-      char buf[200];
-      std::snprintf(buf, sizeof buf, "%s{\"frame\":%zu,\"l2_e4\":%.4f,\"hausdorff_e4\":%.4f", f ? "," : "", f + 1, l2, h);
-      js += buf;
-      if (same) { std::snprintf(buf, sizeof buf, ",\"vertex_rms_e4\":%.4f,\"kg_percent\":%.5f", vr, kg); js += buf; }
-      js += "}";
+    } else if (js) {
+      json r = {{"frame", f + 1}, {"l2_e4", l2}, {"hausdorff_e4", h}};
+      if (same) { r["vertex_rms_e4"] = vr; r["kg_percent"] = kg; }
+      rows.push_back(r);
     } else {
       std::printf("%6zu %10.4f %12.4f", f + 1, l2, h);
       if (same) std::printf("  %13.4f %10.5f", vr, kg);
@@ -1156,13 +1016,10 @@ int cmd_compare(const Args& a) {
     std::printf("mean,%.4f,%.4f", sl2 / n, sh / n);
     if (same) std::printf(",%.4f,%.5f", sv / n, kg_all);
     std::printf("\n");
-  } else if (json) {
-    char buf[200];
-    std::snprintf(buf, sizeof buf, "],\"mean\":{\"l2_e4\":%.4f,\"hausdorff_e4\":%.4f", sl2 / n, sh / n);
-    js += buf;
-    if (same) { std::snprintf(buf, sizeof buf, ",\"vertex_rms_e4\":%.4f,\"kg_percent\":%.5f", sv / n, kg_all); js += buf; }
-    js += "}}";
-    std::puts(js.c_str());
+  } else if (js) {
+    json mean = {{"l2_e4", sl2 / n}, {"hausdorff_e4", sh / n}};
+    if (same) { mean["vertex_rms_e4"] = sv / n; mean["kg_percent"] = kg_all; }
+    std::printf("%s\n", json({{"frames", rows}, {"mean", mean}, {"shared_connectivity", same}}).dump().c_str());
   } else {
     std::printf("%6s %10.4f %12.4f", "mean", sl2 / n, sh / n);
     if (same) std::printf("  %13.4f %10.5f", sv / n, kg_all);
@@ -1171,51 +1028,389 @@ int cmd_compare(const Args& a) {
   return 0;
 }
 
-void usage() {
-  std::puts(
-      "usage: gv <verb> [options]   (gv <verb> --help for each)\n"
-      "  demo     encode, decode and verify the bundled synthetic animation\n"
-      "  synth    encode a synthetic geometry video (ball, torus, tube)\n"
-      "  info     print a stream's header and packets\n"
-      "  decode   decode a stream through the reference model\n"
-      "  encode   mesh animation or prepared folder -> .gv stream\n"
-      "  eval     L2 shape distance and bits per vertex of a stream against its original\n"
-      "  prepare  mesh animation -> cut, parametrization, stitch table, geometry images\n"
-      "  compare  surface distance (L2, Hausdorff) between two sequences, per frame\n"
-      "  rtl      decode a stream through the RTL decoder core (Verilator) against the model\n"
-      "  play     stream a file to a gv board over USB (or the emulated board) against the model\n"
-      "  device   list the gv boards attached over USB");
+// ---- The verbs' option tables ------------------------------------------------------------------
+
+// Declares one verb's options on its CLI11 subcommand; after parsing, args() gives their values.
+class Options {
+ public:
+  explicit Options(CLI::App* app) : app_(app) {}
+  // A positional argument, in order; `required` ones must be given.
+  CLI::Option* pos(const std::string& name, const std::string& help, bool required = true) {
+    Slot& s = slots_.emplace_back(Slot{name, {}, nullptr, true});
+    s.opt = app_->add_option(name, s.text, help)->type_name("");
+    if (required) s.opt->required();
+    return s.opt;
+  }
+  // A flag; `names` like "-y,--overwrite", the value's key is the long name ("overwrite").
+  CLI::Option* flag(const std::string& names, const std::string& help) {
+    Slot& s = slots_.emplace_back(Slot{key_of(names), {}, nullptr, false});
+    s.opt = app_->add_flag(names, help);
+    return s.opt;
+  }
+  // An option with a value, of the type named `type` (shown in the help).
+  CLI::Option* value(const std::string& names, const std::string& type, const std::string& help) {
+    Slot& s = slots_.emplace_back(Slot{key_of(names), {}, nullptr, false});
+    s.opt = app_->add_option(names, s.text, help)->type_name(type);
+    return s.opt;
+  }
+  // An option whose value is one of `set`.
+  CLI::Option* choice(const std::string& names, const std::vector<std::string>& set, const std::string& help) {
+    std::string t;
+    for (const std::string& v : set) t += (t.empty() ? "" : "|") + v;
+    return value(names, t, help)->check(CLI::IsMember(set));
+  }
+  CLI::Option* get(const std::string& key) const {
+    for (const Slot& s : slots_)
+      if (s.key == key) return s.opt;
+    throw std::logic_error("gv: no option " + key);
+  }
+  // Two options that may not be given together.
+  void exclusive(const std::string& a, const std::string& b) { get(a)->excludes(get(b)); }
+  Args args() const {
+    Args a;
+    for (const Slot& s : slots_) {
+      if (s.opt->count() == 0) continue;
+      if (s.positional) a.pos.push_back(s.text);
+      else a.opt[s.key] = s.text;
+    }
+    return a;
+  }
+
+ private:
+  struct Slot {
+    std::string key, text;
+    CLI::Option* opt;
+    bool positional;
+  };
+  static std::string key_of(const std::string& names) {
+    std::string k;
+    size_t at = 0;
+    while (at <= names.size()) {
+      const size_t comma = std::min(names.find(',', at), names.size());
+      const std::string n = names.substr(at, comma - at);
+      if (k.empty() || n.rfind("--", 0) == 0) k = n.substr(n.find_first_not_of('-'));
+      at = comma + 1;
+    }
+    return k;
+  }
+  CLI::App* app_;
+  std::deque<Slot> slots_;  // stable addresses: CLI11 writes into each slot's text
+};
+
+void limit_options(Options& o) {
+  o.value("--max-grid", "N", "largest grid accepted (default 1025)");
+  o.value("--max-patches", "P", "largest patch grid accepted (default 16)");
+  o.value("--max-overlap", "O", "largest patch overlap accepted (default 256)");
+  o.value("--max-setup", "W", "patch-weight work of a sequence header, P^2 min(N, N/P + 2 O)^2 (default 2^24)");
+  o.value("--max-frames", "F", "frames of a sequence; display indices stay below it (default 1000000)");
+  o.value("--max-samples", "S", "decoded samples in all (default 2^34)");
+  o.value("--max-packet", "BYTES", "bytes of one packet (default 64 MiB)");
 }
+
+void rtl_options(Options& o) {
+  o.value("--latency", "N", "clocks the simulated memory takes to answer a read (1..64, default 4)");
+  o.value("--read-ready", "P", "probability per clock that the memory takes a read request (0..1], default 1");
+  o.value("--write-ready", "P", "probability per clock that the memory takes a write request (0..1], default 1");
+}
+
+// The options gv synth and gv encode share; `bframes` and `bpv` are the verb's defaults.
+void encoding_options(Options& o, int bframes, double bpv) {
+  o.value("--gop", "G", "frames from one I-frame to the next (default 20)");
+  o.value("--bframes", "B", "B-frames between reference frames, 0..16 (default " + std::to_string(bframes) + ")");
+  o.value("--patches", "P", "patch grid of the affine prediction, PxP, 1..16 (default 4)");
+  o.choice("--blend", {"global", "local"}, "the B-frames' blend weights: one per frame or one per patch (default local)");
+  o.choice("--filter", {"legall53", "dd97", "dd137"}, "the wavelet (default dd137, DD 13/7)");
+  char b[96];
+  std::snprintf(b, sizeof b, "bits per vertex per frame, > 0 (default %g)", bpv);
+  o.value("--bpv", "X", b);
+  o.flag("--lossless", "code every coefficient bit plane");
+  o.exclusive("bpv", "lossless");
+}
+
+struct Verb {
+  const char* name;
+  const char* summary;
+  const char* details;  // the help's closing paragraph
+  void (*options)(Options&);
+  int (*run)(const Args&);
+};
+
+const char* kLimitsDetails =
+    "Limits on what a stream may ask for (docs/formats.md): a sequence header past a --max-* limit\n"
+    "is refused before anything is allocated for it.\n";
+
+const std::vector<Verb>& verbs() {
+  static const std::vector<Verb> v = {
+      {"demo", "encode, decode and verify the bundled synthetic animation",
+       "The main job on the bundled default input: synthesizes a mesh animation (default: the\n"
+       "thesis' squash-and-stretch Ball, an icosphere of 642 vertices, 48 frames), prepares it\n"
+       "(global cut, stretch-minimizing parametrization, 65x65 geometry images), encodes it\n"
+       "closed-loop through the model (I, P, B frames, predictors chosen per frame, 4 bits per\n"
+       "vertex), writes FILE, decodes the file back through the model's stream decoder, and prints\n"
+       "the rate, the L2 shape distance to the original meshes and whether every decoded frame\n"
+       "matched the encoder's reconstruction bit for bit; then decodes it again through the RTL\n"
+       "decoder core under Verilator (gv rtl) and prints that it matched the model and the core's\n"
+       "cycles per frame. Exit status 1 if any frame differs.",
+       [](Options& o) {
+         o.value("-o,--output", "FILE", "the stream to write (default build/gv-demo.gv, or gv-demo.gv without build/)");
+         o.flag("-y,--overwrite", "replace FILE if it exists");
+         o.choice("--sequence", {"ball", "torus", "tube"}, "the synthetic animation (default ball)");
+         o.value("--frames", "F", "frames, 2..1000 (default 48)");
+         o.value("--size", "N", "geometry-image size, c*2^L+1 (default 65)");
+         o.value("--bpv", "X", "bits per vertex per frame (default 4)");
+         rtl_options(o);
+       },
+       cmd_demo},
+      {"synth", "encode a synthetic geometry video (ball, torus, tube)",
+       "Encodes a synthetic geometry video (exact geometry and stitch table) to FILE (- for\n"
+       "standard output).",
+       [](Options& o) {
+         o.value("-o,--output", "FILE", "the stream to write (- for standard output)")->required();
+         o.flag("-y,--overwrite", "replace FILE if it exists");
+         o.choice("--sequence", {"ball", "torus", "tube"}, "the synthetic geometry video (default ball)");
+         o.value("--size", "N", "geometry-image size, c*2^L+1 (default 129)");
+         o.value("--frames", "F", "frames, 1..100000 (default 40)");
+         encoding_options(o, EncodeConfig{}.bframes, EncodeConfig{}.bpv);  // synth: vertices are the N^2 samples
+         o.choice("--predict", {"identity", "global", "local"}, "the P- and B-frames' predictor (default local)");
+       },
+       cmd_synth},
+      {"info", "print a stream's header and packets",
+       "Prints every sequence header and every packet: type, frame, references, predictor, sizes;\n"
+       "the index and the footer, whose index_offset must point at the index packet. --json prints\n"
+       "the same as one JSON document (schema in docs/formats.md). Exit status 1 if FILE is empty,\n"
+       "does not start with a sequence header, holds a corrupt packet or a bad footer.",
+       [](Options& o) {
+         o.pos("FILE", "the stream (- for standard input)");
+         o.flag("--json", "print one JSON document");
+       },
+       cmd_info},
+      {"decode", "decode a stream through the reference model",
+       "Decodes FILE through the reference model, streaming: memory holds the reference frames and\n"
+       "the frame being written, whatever the length of the stream.\n"
+       "--md5 prints one line per decoded frame (decode order): display index and the MD5 of its\n"
+       "samples (x, y, z planes, int16 little-endian, row-major).\n"
+       "-o writes the frames: frame_%04d.obj or .ply one mesh per frame, the field filled with the\n"
+       "display index + 1 (%% for a literal %); OUT.raw the samples of each frame at its display\n"
+       "position; OUT.gltf (with OUT.bin beside it) or OUT.glb one glTF file with a morph target\n"
+       "per frame (--gltf-meshes: one mesh per frame). An existing file is never replaced without\n"
+       "--overwrite, and the outputs appear together, complete, or not at all: if any packet is\n"
+       "corrupt or any frame is missing, nothing is written unless --keep-going, which writes the\n"
+       "frames that decoded at their display positions and lists the missing ones on stderr (and\n"
+       "in --json). A stream with several sequences: --sequence K decodes sequence K (0-based) to\n"
+       "OUT; --per-sequence writes each sequence K to OUT with .sK before the extension.\n"
+       "Exit status 1 if any packet was corrupt or any frame could not be decoded.",
+       [](Options& o) {
+         o.pos("FILE", "the stream (- for standard input)");
+         o.value("-o,--output", "OUT", "frame_%04d.obj, frame_%04d.ply, OUT.raw, OUT.gltf or OUT.glb");
+         o.flag("-y,--overwrite", "replace existing outputs");
+         o.value("--lod", "K", "decode at level of detail K: (N-1)/2^K + 1 samples a side (default 0)");
+         o.flag("--md5", "print each frame's display index and MD5");
+         o.flag("--json", "print a JSON report: sequences, errors, missing frames (and the MD5s with --md5)");
+         o.flag("--keep-going", "write the frames that decoded even when the stream is damaged");
+         o.value("--sequence", "K", "decode sequence K only (0-based)");
+         o.flag("--per-sequence", "write every sequence, OUT with .sK before the extension");
+         o.exclusive("sequence", "per-sequence");
+         o.flag("--gltf-meshes", "glTF: one mesh per frame instead of morph targets")->needs(o.get("output"));
+         o.flag("--weld", "glTF: one vertex per surface point (the cut's copies merged)")->needs(o.get("output"));
+         o.flag("--normals", "glTF: per-vertex normals of every frame")->needs(o.get("output"));
+         limit_options(o);
+       },
+       cmd_decode},
+      {"encode", "mesh animation or prepared folder -> .gv stream",
+       "INPUT: a mesh animation (as for gv prepare; it is prepared first) or a folder written by\n"
+       "gv prepare. --bpv: bits per original vertex per frame, averaged over a GOP (default 4).\n"
+       "I-frames get 1 share and P/B-frames --pbits/--bbits shares (default 0.3, thesis Table 6.2).\n"
+       "--predict auto (default) tries every predictor per frame and codes a P-frame as an\n"
+       "I-frame when that is better. --quality Q: constant quality, each frame cut to the fewest\n"
+       "bytes with an RMS sample error of Q quantization steps. FILE.gv may not be an input.",
+       [](Options& o) {
+         o.pos("INPUT", "meshes (folder, file, list, glob, .gltf/.glb) or a prepared folder");
+         o.value("-o,--output", "FILE.gv", "the stream to write (- for standard output)")->required();
+         o.flag("-y,--overwrite", "replace FILE.gv if it exists");
+         o.value("--size", "N", "geometry-image size for mesh input, c*2^L+1 (default 257)");
+         encoding_options(o, 0, 4.0);
+         o.value("--quality", "Q", "constant quality: RMS sample error in quantization steps");
+         o.exclusive("quality", "bpv");
+         o.exclusive("quality", "lossless");
+         o.choice("--predict", {"auto", "identity", "global", "local"}, "the predictor (default auto: chosen per frame)");
+         o.value("--pbits", "R", "a P-frame's share of the bits, an I-frame's being 1 (default 0.3)");
+         o.value("--bbits", "R", "a B-frame's share of the bits (default 0.3)");
+       },
+       cmd_encode},
+      {"eval", "L2 shape distance and bits per vertex of a stream against its original",
+       "Decodes FILE.gv through the model and measures it against ORIGINAL (a mesh animation or a\n"
+       "prepared folder): per frame the L2 shape distance and Hausdorff distance (x 1e-4 of the\n"
+       "first frame's bounding-box diagonal, as gv compare), the mean, and the rate in bits per\n"
+       "original vertex per frame (bpvf, every byte of the file counted) and decode frames/s.\n"
+       "Against a prepared folder the distance is to its geometry images, so the resampling\n"
+       "error of gv prepare is left out (said on stderr and in the JSON). Frames are measured as\n"
+       "they decode; FILE.gv must hold one sequence whose display indices are ORIGINAL's frames.",
+       [](Options& o) {
+         o.pos("ORIGINAL", "the original meshes or a prepared folder");
+         o.pos("FILE.gv", "the stream (- for standard input)");
+         o.flag("--csv", "CSV: frame, l2_e4, hausdorff_e4, bpvf; the last row is the mean");
+         o.flag("--json", "one JSON document");
+         o.exclusive("csv", "json");
+         o.value("--samples", "K", "surface samples per direction (default 40000)");
+         o.value("--lod", "K", "decode at level of detail K (default 0)");
+         limit_options(o);
+       },
+       cmd_eval},
+      {"prepare", "mesh animation -> cut, parametrization, stitch table, geometry images",
+       "INPUT: a folder of per-frame .obj/.ply files (natural numeric order), one file, a\n"
+       "comma-separated list, a quoted glob ('frames/*.obj', natural order), or a glTF 2.0\n"
+       "animation (.gltf/.glb: morph targets or skinning). Validates the animation, computes one\n"
+       "global cut over all frames, maps it to the square (cut-nodes on multiples of 2^K, default\n"
+       "K = 2: N, (N-1)/2+1 and (N-1)/4+1 decimate without cracks), minimizes the L2 stretch,\n"
+       "resamples every frame on the N x N grid (default 257) and writes DIR: prepare.json,\n"
+       "stitch.txt, cut.txt, param.obj, frames/NNNN.gim (docs/formats.md) and preview.png. DIR is\n"
+       "written beside its place and swapped in when complete; an existing DIR is replaced only\n"
+       "with --overwrite (-y) and only if gv prepare wrote it. DIR may not be INPUT or hold it.",
+       [](Options& o) {
+         o.pos("INPUT", "meshes: folder, file, comma-separated list, quoted glob, .gltf/.glb");
+         o.value("-o,--output", "DIR", "the folder to write")->required();
+         o.flag("-y,--overwrite", "replace DIR if gv prepare wrote it");
+         o.value("--size", "N", "geometry-image size, c*2^L+1 (default 257)");
+         o.value("--lod", "K", "cut-nodes on multiples of 2^K (default 2)");
+         o.value("--cut-frames", "F", "frames the cut is chosen over (default 0: all)");
+         o.flag("--stretch-all-frames", "minimize the stretch over every frame, not the first");
+       },
+       cmd_prepare},
+      {"compare", "surface distance (L2, Hausdorff) between two sequences, per frame",
+       "A, B: mesh animations (folder, file or list of .obj/.ply, glTF) or folders written by gv\n"
+       "prepare. Prints per frame the thesis' L2 shape distance (section 7.1: symmetric RMS\n"
+       "point-to-surface distance over K area-uniform samples per direction) and the Hausdorff\n"
+       "distance, both x 1e-4 of the bounding-box diagonal of A's first frame; and, where A and B\n"
+       "share connectivity, vertex RMS (x 1e-4) and the KG error (percent).",
+       [](Options& o) {
+         o.pos("A", "the first sequence");
+         o.pos("B", "the second sequence");
+         o.value("--samples", "K", "surface samples per direction (default 40000)");
+         o.flag("--csv", "CSV, one row per frame and a last row of means");
+         o.flag("--json", "one JSON document");
+         o.exclusive("csv", "json");
+       },
+       cmd_compare},
+      {"rtl", "decode a stream through the RTL decoder core (Verilator) against the model",
+       "Decodes FILE through the RTL decoder core (rtl/gv_core.sv under Verilator, driven by the\n"
+       "firmware in firmware/core_driver.cpp over a simulated memory) in lockstep with the\n"
+       "reference model, and prints whether every frame matched bit for bit and the core's\n"
+       "cycles per frame beside the kernels' ideal of one sample per clock. The first mismatch\n"
+       "names the kernel, frame, sample and both values. A corrupt packet is reported and\n"
+       "decoding resumes at the next I-frame, as gv decode does; the frames and events are\n"
+       "checked against the model's stream decoder. Exit status 1 on a mismatch, an error or a\n"
+       "damaged stream.",
+       [](Options& o) {
+         o.pos("FILE", "the stream (- for standard input)");
+         o.value("--lod", "K", "decode at level of detail K (default 0)");
+         rtl_options(o);
+       },
+       cmd_rtl},
+      {"play", "stream a file to a gv board over USB (or the emulated board) against the model",
+       "Streams FILE.gv to a gv board over USB (docs/usb.md) and prints, per frame, whether the\n"
+       "board's MD5 equals the reference model's decode of the same file, the core's cycles, and at\n"
+       "the end frames/s and the link's throughput. --emulated: the real firmware on the RTL\n"
+       "decoder core under Verilator behind a USB device that libusb reaches through umockdev (gv\n"
+       "re-runs itself under umockdev's preload library for this). --readback OUT writes the\n"
+       "frames only if every frame arrived equal to the model's. A corrupt packet is reported by\n"
+       "the board and playback resumes at the next I-frame. A board that goes away (unplugged,\n"
+       "reset) is waited for up to --wait MS; playback then resumes at the next I-frame, the\n"
+       "frames before it reported as skipped. Exit status 1 when a frame differs from the model\n"
+       "or the board reports an error.",
+       [](Options& o) {
+         o.pos("FILE.gv", "the stream");
+         o.flag("--device", "the first board attached with the ID");
+         o.flag("--emulated", "the emulated board (firmware on the RTL core, over umockdev)");
+         o.exclusive("device", "emulated");
+         o.value("--id", "VID:PID", "the board's USB ID in hex (default 1209:0001)");
+         o.value("--lod", "K", "decode at level of detail K (default 0)");
+         o.value("--readback", "OUT", "have the board send every frame back and write them as gv decode -o OUT");
+         o.flag("-y,--overwrite", "replace --readback's outputs")->needs(o.get("readback"));
+         o.value("--timeout", "MS", "a transfer's time limit, 100..600000 (default 10000)");
+         o.value("--wait", "MS", "how long to wait for a board that went away (default 10000)");
+       },
+       cmd_play},
+      {"device", "list the gv boards attached over USB",
+       "Lists the gv boards attached over USB (docs/usb.md): bus and address, protocol and\n"
+       "firmware versions, the decoder core's ID and capabilities, and the device's buffers. A\n"
+       "board that cannot be opened needs the udev rule of docs/usb.md.",
+       [](Options& o) {
+         o.pos("ACTION", "list")->check(CLI::IsMember({"list"}));
+         o.value("--id", "VID:PID", "the boards' USB ID in hex (default 1209:0001)");
+       },
+       cmd_device},
+  };
+  return v;
+}
+
+std::string version_text() {
+  return "gv " GV_VERSION " (bitstream version " + std::to_string(kVersion) + ")";
+}
+
+const char* kExitCodes =
+    "Exit status: 0 done; 1 the job failed (a damaged stream, a mismatch, a file or input at\n"
+    "fault: the message names it); 2 the command line is wrong (unknown or conflicting options,\n"
+    "a value out of range or missing).";
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h")) {
-    usage();
-    return argc < 2 ? 2 : 0;
-  }
-  const std::string verb = argv[1];
   g_argv = argv;
-  try {
-    const std::vector<std::string> flags = {"help", "json", "csv", "md5", "lossless", "stretch-all-frames", "gltf-meshes",
-                                             "overwrite", "keep-going", "per-sequence", "emulated", "device"};
-    const Args a = parse(argc, argv, 2, flags);
-    if (verb == "demo") return cmd_demo(a);
-    if (verb == "synth") return cmd_synth(a);
-    if (verb == "info") return cmd_info(a);
-    if (verb == "decode") return cmd_decode(a);
-    if (verb == "prepare") return cmd_prepare(a);
-    if (verb == "encode") return cmd_encode(a);
-    if (verb == "eval") return cmd_eval(a);
-    if (verb == "compare") return cmd_compare(a);
-    if (verb == "rtl") return cmd_rtl(a);
-    if (verb == "play") return cmd_play(a);
-    if (verb == "device") return cmd_device(a);
-    std::fprintf(stderr, "gv: unknown verb '%s'\n", verb.c_str());
-    usage();
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "gv %s: %s\n", verb.c_str(), e.what());
-    return 1;
+  CLI::App app("gv: geometry videos with a hardware decoder (docs/formats.md, docs/bitstream.md)", "gv");
+  app.set_version_flag("--version", version_text());
+  app.require_subcommand(1);
+  app.footer(kExitCodes);
+  struct Entry {
+    const Verb* verb;
+    CLI::App* app;
+    std::unique_ptr<Options> opts;
+  };
+  std::vector<Entry> entries;
+  for (const Verb& v : verbs()) {
+    CLI::App* sub = app.add_subcommand(v.name, v.summary);
+    sub->footer(std::string(v.details) + (sub->get_name() == "decode" || sub->get_name() == "eval" ? "\n" + std::string(kLimitsDetails) : "\n") +
+                kExitCodes);
+    auto o = std::make_unique<Options>(sub);
+    v.options(*o);
+    o->flag("-q,--quiet", "errors only: no progress or summary on stderr");
+    o->flag("-v,--verbose", "progress as plain lines, and each step");
+    o->exclusive("quiet", "verbose");
+    entries.push_back({&v, sub, std::move(o)});
   }
+  if (argc > 1 && argv[1][0] != '-' &&
+      std::none_of(verbs().begin(), verbs().end(), [&](const Verb& v) { return !std::strcmp(v.name, argv[1]); })) {
+    std::fprintf(stderr, "gv: unknown verb '%s'\nRun 'gv --help' for the verbs.\n", argv[1]);
+    return 2;
+  }
+  std::string verb;
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::string where = "gv";
+    for (const CLI::App* s : app.get_subcommands()) where += " " + s->get_name();
+    std::fprintf(stderr, "%s: %s\nRun '%s --help' for the options.\n", where.c_str(), e.what(), where.c_str());
+    return 2;
+  }
+  for (const Entry& en : entries) {
+    if (!en.app->parsed()) continue;
+    verb = en.verb->name;
+    try {
+      const Args a = en.opts->args();
+      set_verbosity(a.has("quiet") ? Verbosity::kQuiet : a.has("verbose") ? Verbosity::kVerbose : Verbosity::kNormal);
+      return en.verb->run(a);
+    } catch (const UsageError& e) {
+      std::fprintf(stderr, "gv %s: %s\nRun 'gv %s --help' for the options.\n", verb.c_str(), e.what(), verb.c_str());
+      return 2;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "gv %s: %s\n", verb.c_str(), e.what());
+      return 1;
+    }
+  }
+  return 2;
 }

@@ -4,7 +4,9 @@
 #include <openssl/evp.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
+#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -16,6 +18,14 @@
 namespace gv {
 
 std::vector<uint8_t> read_file(const std::string& path) {
+  if (is_stdio(path)) {
+    std::vector<uint8_t> d;
+    uint8_t b[1 << 16];
+    size_t got;
+    while ((got = std::fread(b, 1, sizeof b, stdin)) > 0) d.insert(d.end(), b, b + got);
+    if (std::ferror(stdin)) throw std::runtime_error("standard input: read error: " + std::string(std::strerror(errno)));
+    return d;
+  }
   std::ifstream f(path, std::ios::binary);
   if (!f) throw std::runtime_error(path + ": cannot open: " + std::strerror(errno));
   std::vector<uint8_t> d((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
@@ -24,6 +34,11 @@ std::vector<uint8_t> read_file(const std::string& path) {
 }
 
 void write_file_atomic(const std::string& path, const std::vector<uint8_t>& data) {
+  if (is_stdio(path)) {
+    if (std::fwrite(data.data(), 1, data.size(), stdout) != data.size() || std::fflush(stdout) != 0)
+      throw std::runtime_error("standard output: write error: " + std::string(std::strerror(errno)));
+    return;
+  }
   const std::filesystem::path p(path);
   std::string tmp_name = ".";
   tmp_name.append(p.filename().string()).append(".part");  // (GCC 12 -Wrestrict misfires on a + chain)
@@ -76,6 +91,7 @@ bool path_within(const std::string& inner, const std::string& outer) {
 }
 
 void check_output(const std::string& out, const std::vector<std::string>& inputs, bool overwrite) {
+  if (is_stdio(out)) return;
   std::error_code ec;
   for (const std::string& in : inputs) {
     if (in.empty()) continue;
@@ -166,27 +182,63 @@ void StagedFiles::commit(bool overwrite) {
   files_.clear();
 }
 
+namespace {
+Verbosity g_verbosity = Verbosity::kNormal;
+double now_seconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+}  // namespace
+
+void set_verbosity(Verbosity v) { g_verbosity = v; }
+Verbosity verbosity() { return g_verbosity; }
+void inform(const std::string& line) {
+  if (g_verbosity != Verbosity::kQuiet) std::fprintf(stderr, "%s\n", line.c_str());
+}
+
 Progress::Progress(std::string label, uint64_t total)
-    : label_(std::move(label)), total_(total ? total : 1), tty_(isatty(STDERR_FILENO)) {}
+    : label_(std::move(label)),
+      total_(total ? total : 1),
+      tty_(isatty(STDERR_FILENO) && g_verbosity == Verbosity::kNormal),
+      quiet_(g_verbosity == Verbosity::kQuiet),
+      start_(now_seconds()),
+      last_line_(start_) {}
 
 Progress::~Progress() { finish(); }
 
 void Progress::tick(uint64_t done) {
-  if (!tty_ || done_) return;
-  const int pct = static_cast<int>(100 * done / total_);
+  if (quiet_ || done_) return;
+  at_ = done;
+  const int pct = static_cast<int>(100 * std::min(done, total_) / total_);
   if (pct == last_) return;
+  if (tty_) {
+    last_ = pct;
+    const int width = 30, fill = pct * width / 100;
+    std::fprintf(stderr, "\r%s [%.*s%*s] %3d%% (%llu/%llu)", label_.c_str(), fill,
+                 "##############################", width - fill, "", pct,
+                 static_cast<unsigned long long>(done), static_cast<unsigned long long>(total_));
+    std::fflush(stderr);
+    return;
+  }
+  const double t = now_seconds();
+  // Quarters once the work has taken a second (or always with -v), else every 5 seconds.
+  const bool quarter = pct / 25 != (last_ < 0 ? 0 : last_ / 25) && pct < 100 &&
+                       (t - start_ >= 1.0 || g_verbosity == Verbosity::kVerbose);
+  if (!quarter && t - last_line_ < 5.0) return;
   last_ = pct;
-  const int width = 30, fill = pct * width / 100;
-  std::fprintf(stderr, "\r%s [%.*s%*s] %3d%% (%llu/%llu)", label_.c_str(), fill,
-               "##############################", width - fill, "", pct,
-               static_cast<unsigned long long>(done), static_cast<unsigned long long>(total_));
-  std::fflush(stderr);
+  last_line_ = t;
+  std::fprintf(stderr, "%s: %llu of %llu (%d %%), %.1f s\n", label_.c_str(), static_cast<unsigned long long>(done),
+               static_cast<unsigned long long>(total_), pct, t - start_);
 }
 
 void Progress::finish() {
-  if (!tty_ || done_) return;
+  if (quiet_ || done_) return;
   done_ = true;
-  if (last_ >= 0) std::fprintf(stderr, "\n");
+  if (tty_) {
+    if (last_ >= 0) std::fprintf(stderr, "\n");
+    return;
+  }
+  if (at_ > 0 && (last_ >= 0 || g_verbosity == Verbosity::kVerbose))  // work that said nothing ends quietly
+    std::fprintf(stderr, "%s: %llu done in %.1f s\n", label_.c_str(), static_cast<unsigned long long>(at_), now_seconds() - start_);
 }
 
 }  // namespace gv

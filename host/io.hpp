@@ -7,10 +7,13 @@
 
 namespace gv {
 
-// Reads a whole file; throws std::runtime_error naming the file on failure.
+// "-" names standard input (read_file, decode_file) or standard output (write_file_atomic).
+inline bool is_stdio(const std::string& path) { return path == "-"; }
+// Reads a whole file ("-": standard input); throws std::runtime_error naming the file on failure.
 std::vector<uint8_t> read_file(const std::string& path);
 // Writes `path` through a temporary file in the same folder and renames it into place, so a
-// failed or interrupted write never leaves a partial file under the final name.
+// failed or interrupted write never leaves a partial file under the final name. "-" writes
+// standard output.
 void write_file_atomic(const std::string& path, const std::vector<uint8_t>& data);
 std::string md5_hex(const void* data, size_t len);
 
@@ -55,7 +58,17 @@ class StagedFiles {
   std::vector<std::pair<std::string, std::string>> dirs_;  // final folder, staging folder
 };
 
-// A one-line progress bar on stderr, drawn only when stderr is a terminal.
+// How much the command line says on stderr besides errors: -q quiet (errors only), normal
+// (progress and a summary), -v verbose (also each step, progress as plain lines).
+enum class Verbosity { kQuiet, kNormal, kVerbose };
+void set_verbosity(Verbosity v);
+Verbosity verbosity();
+// A line of information on stderr ("label: text"), dropped when quiet.
+void inform(const std::string& line);
+
+// Progress on stderr: a one-line bar on a terminal; elsewhere (a log, a pipe, or -v) a plain
+// line at most every 5 seconds and at 25 %, 50 %, 75 %, and a last line with the time taken;
+// nothing when quiet.
 class Progress {
  public:
   Progress(std::string label, uint64_t total);
@@ -67,9 +80,11 @@ class Progress {
  private:
   std::string label_;
   uint64_t total_;
-  bool tty_;
+  bool tty_, quiet_;
   bool done_ = false;
   int last_ = -1;
+  uint64_t at_ = 0;
+  double start_, last_line_;
 };
 
 }  // namespace gv

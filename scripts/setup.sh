@@ -14,6 +14,7 @@ PACKAGES=(
   libpng-dev                      # geometry-image previews
   libtinygltf-dev                 # glTF 2.0 input
   nlohmann-json3-dev              # JSON files and --json output
+  libcli11-dev                    # the command line's option tables
   clang libclang-rt-14-dev        # libFuzzer targets and the sanitizer build (tests/fuzz)
   draco                           # the per-frame baseline of scripts/results.sh
   python3                         # scripts/regtool.py (register contract), yosys-smtbmc

@@ -67,6 +67,9 @@ set_tests_properties(cli_test PROPERTIES LABELS cli)
 add_test(NAME safety_cli_test COMMAND ${CMAKE_COMMAND} -DGV=$<TARGET_FILE:gv> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/safety -DRTL=${GV_BUILD_RTL}
          -P ${CMAKE_CURRENT_SOURCE_DIR}/safety_cli_test.cmake)
 set_tests_properties(safety_cli_test PROPERTIES LABELS cli)
+add_test(NAME cli_options_test COMMAND ${CMAKE_COMMAND} -DGV=$<TARGET_FILE:gv> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_options
+         -DREADME=${PROJECT_SOURCE_DIR}/README.md -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_options_test.cmake)
+set_tests_properties(cli_options_test PROPERTIES LABELS cli)
 
 # The decoder compiles freestanding (firmware): no allocation, exceptions or C++ runtime.
 add_test(NAME freestanding_check COMMAND ${CMAKE_COMMAND} "-DOBJECTS=$<JOIN:$<TARGET_OBJECTS:gv_model_freestanding>;$<TARGET_OBJECTS:gv_firmware_freestanding>, >"

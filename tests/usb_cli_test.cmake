@@ -7,12 +7,12 @@ file(MAKE_DIRECTORY ${WORK})
 include(${CMAKE_CURRENT_LIST_DIR}/cli_common.cmake)
 
 run(0 ${GV} play --help)
-expect_in("${LAST_OUT}" "usage: gv play")
+expect_in("${LAST_OUT}" "Usage: gv play")
 run(0 ${GV} device --help)
-expect_in("${LAST_OUT}" "usage: gv device")
+expect_in("${LAST_OUT}" "Usage: gv device")
 run(2 ${GV} play ${WORK}/x.gv)                        # neither --device nor --emulated
 run(2 ${GV} play ${WORK}/x.gv --device --emulated)    # both
-run(1 ${GV} play ${WORK}/x.gv --emulated --id 12:zz)
+run(2 ${GV} play ${WORK}/x.gv --emulated --id 12:zz)
 expect_in("${LAST_ERR}" "--id wants VID:PID")
 run(0 ${GV} device list --id 1209:7fff)
 expect_in("${LAST_OUT}" "no gv board 1209:7fff attached")
