@@ -3,10 +3,13 @@
 
 #include <tiny_gltf.h>
 
+#include <nlohmann/json.hpp>
+
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 
@@ -142,7 +145,100 @@ std::vector<uint8_t> mesh_file(const FloatImage& f, const std::string& ext, uint
   return out;
 }
 
-void write_gltf(const DecodedVideo& v, const std::string& path, bool morph) {
+std::string gltf_bin_name(const std::string& path) {
+  const std::filesystem::path p(path);
+  if (p.extension() != ".gltf") return "";
+  return (p.parent_path() / (p.stem().string() + ".bin")).string();
+}
+
+namespace {
+
+// The triangulated grid of a glTF export: which sample each vertex is, and the triangles.
+struct GltfTopology {
+  std::vector<size_t> sample;  // vertex -> grid sample
+  std::vector<uint32_t> index;  // triangles, three vertices each
+};
+
+// The grid triangulation; with `weld`, border samples equal in every frame (the cut's copies,
+// equal after stitching) become one vertex, and the triangles that then have no surface (where
+// the border turns back at a corner, drop_folds) go with the vertices only they used.
+GltfTopology gltf_topology(const DecodedVideo& v, bool weld) {
+  const int n = v.n;
+  const size_t area = static_cast<size_t>(n) * n;
+  std::vector<uint32_t> vertex(area);
+  GltfTopology t;
+  std::map<std::vector<double>, uint32_t> seen;
+  for (size_t i = 0; i < area; ++i) {
+    const size_t r = i / n, c = i % n;
+    const bool border = r == 0 || c == 0 || r + 1 == static_cast<size_t>(n) || c + 1 == static_cast<size_t>(n);
+    if (weld && border) {
+      std::vector<double> key;
+      for (const FloatImage& f : v.frames)
+        for (int ch = 0; ch < 3; ++ch) key.push_back(f.c[ch][i]);
+      const auto [it, fresh] = seen.emplace(std::move(key), static_cast<uint32_t>(t.sample.size()));
+      if (!fresh) {
+        vertex[i] = it->second;
+        continue;
+      }
+    }
+    vertex[i] = static_cast<uint32_t>(t.sample.size());
+    t.sample.push_back(i);
+  }
+  std::vector<Tri> tris = grid_triangles(n);
+  for (Tri& tri : tris)
+    for (int& x : tri) x = static_cast<int>(vertex[x]);
+  if (weld) {
+    drop_folds(tris);
+    std::vector<int> used(t.sample.size(), -1);  // a fold's tip is left without triangles
+    for (const Tri& tri : tris)
+      for (int x : tri) used[x] = 0;
+    std::vector<size_t> sample;
+    for (size_t w = 0; w < used.size(); ++w)
+      if (used[w] == 0) {
+        used[w] = static_cast<int>(sample.size());
+        sample.push_back(t.sample[w]);
+      }
+    for (Tri& tri : tris)
+      for (int& x : tri) x = used[x];
+    t.sample.swap(sample);
+  }
+  for (const Tri& tri : tris)
+    for (int x : tri) t.index.push_back(static_cast<uint32_t>(x));
+  return t;
+}
+
+// Area-weighted vertex normals of frame `f`, unit length; a vertex whose triangles have no area
+// keeps `fallback`'s normal (the frame before) or +z.
+std::vector<float> vertex_normals(const FloatImage& f, const GltfTopology& t, const std::vector<float>* fallback) {
+  const size_t nv = t.sample.size();
+  std::vector<double> acc(nv * 3, 0.0);
+  auto pos = [&](uint32_t v, int ch) { return f.c[ch][t.sample[v]]; };
+  for (size_t k = 0; k + 2 < t.index.size(); k += 3) {
+    const uint32_t a = t.index[k], b = t.index[k + 1], c = t.index[k + 2];
+    double e1[3], e2[3];
+    for (int ch = 0; ch < 3; ++ch) {
+      e1[ch] = pos(b, ch) - pos(a, ch);
+      e2[ch] = pos(c, ch) - pos(a, ch);
+    }
+    const double nrm[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+    for (uint32_t w : {a, b, c})
+      for (int ch = 0; ch < 3; ++ch) acc[3 * w + ch] += nrm[ch];
+  }
+  std::vector<float> out(nv * 3);
+  for (size_t w = 0; w < nv; ++w) {
+    const double len = std::sqrt(acc[3 * w] * acc[3 * w] + acc[3 * w + 1] * acc[3 * w + 1] + acc[3 * w + 2] * acc[3 * w + 2]);
+    for (int ch = 0; ch < 3; ++ch)
+      out[3 * w + ch] = len > 1e-300 ? static_cast<float>(acc[3 * w + ch] / len)
+                        : fallback   ? (*fallback)[3 * w + ch]
+                                     : (ch == 2 ? 1.f : 0.f);
+  }
+  return out;
+}
+
+}  // namespace
+
+void write_gltf(const DecodedVideo& v, const std::string& path, const GltfExport& o, StagedFiles* staged) {
+  if (v.frames.empty()) throw std::runtime_error(path + ": no frames to write");
   tinygltf::Model m;
   m.asset.version = "2.0";
   m.asset.generator = "gv";
@@ -168,43 +264,59 @@ void write_gltf(const DecodedVideo& v, const std::string& path, bool morph) {
     m.accessors.push_back(a);
     return static_cast<int>(m.accessors.size() - 1);
   };
-  const size_t area = static_cast<size_t>(v.n) * v.n;
-  const std::vector<Tri> tris = grid_triangles(v.n);
-  std::vector<uint32_t> idx;
-  for (const Tri& t : tris)
-    for (int x : t) idx.push_back(static_cast<uint32_t>(x));
-  const int ia = add(idx.data(), idx.size() * 4, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, idx.size(), TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
-  std::vector<float> uv;
-  for (size_t i = 0; i < area; ++i) {
-    uv.push_back(static_cast<float>(i % v.n) / (v.n - 1));
-    uv.push_back(static_cast<float>(i / v.n) / (v.n - 1));
-  }
-  const int ta = add(uv.data(), uv.size() * 4, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC2, area, TINYGLTF_TARGET_ARRAY_BUFFER);
-  auto positions = [&](const FloatImage& f, const FloatImage* base) {
-    std::vector<float> p(area * 3);
-    std::vector<double> mn(3, 1e300), mx(3, -1e300);
-    for (size_t i = 0; i < area; ++i)
-      for (int c = 0; c < 3; ++c) {
-        const double x = f.c[c][i] - (base ? base->c[c][i] : 0.0);
-        p[3 * i + c] = static_cast<float>(x);
-        mn[c] = std::min(mn[c], static_cast<double>(p[3 * i + c]));
-        mx[c] = std::max(mx[c], static_cast<double>(p[3 * i + c]));
+  const GltfTopology topo = gltf_topology(v, o.weld);
+  const size_t nv = topo.sample.size();
+  const int ia = add(topo.index.data(), topo.index.size() * 4, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR,
+                     topo.index.size(), TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+  // A VEC3 attribute (positions or normals), less `base` for a morph target; POSITION needs bounds.
+  auto vec3 = [&](const std::vector<float>& x, const std::vector<float>* base, bool bounds) {
+    std::vector<float> p(x);
+    std::vector<double> mn, mx;
+    if (base)
+      for (size_t i = 0; i < p.size(); ++i) p[i] -= (*base)[i];
+    if (bounds) {
+      mn.assign(3, 1e300);
+      mx.assign(3, -1e300);
+      for (size_t i = 0; i < p.size(); ++i) {
+        mn[i % 3] = std::min(mn[i % 3], static_cast<double>(p[i]));
+        mx[i % 3] = std::max(mx[i % 3], static_cast<double>(p[i]));
       }
-    return add(p.data(), p.size() * 4, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, area, TINYGLTF_TARGET_ARRAY_BUFFER, mn, mx);
+    }
+    return add(p.data(), p.size() * 4, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, nv, TINYGLTF_TARGET_ARRAY_BUFFER, mn, mx);
+  };
+  auto positions = [&](const FloatImage& f) {
+    std::vector<float> p(nv * 3);
+    for (size_t w = 0; w < nv; ++w)
+      for (int ch = 0; ch < 3; ++ch) p[3 * w + ch] = static_cast<float>(f.c[ch][topo.sample[w]]);
+    return p;
   };
   const size_t F = v.frames.size();
-  std::vector<float> times(F);
+  std::vector<std::vector<float>> normals;
+  if (o.normals)
+    for (size_t k = 0; k < F; ++k) normals.push_back(vertex_normals(v.frames[k], topo, k ? &normals[k - 1] : nullptr));
+  // Frame k is shown from display[k] / fps; one more key at (last display + 1) / fps holds the last
+  // frame, so the clip lasts frames / fps and a looping player shows every frame for its time.
+  std::vector<float> times(F + 1);
   for (size_t k = 0; k < F; ++k) times[k] = static_cast<float>((k < v.display.size() ? v.display[k] : k) / v.fps);
-  const int tin = add(times.data(), F * 4, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR, F, 0, {0.0}, {static_cast<double>(times.back())});
+  times[F] = static_cast<float>(((F <= v.display.size() ? v.display[F - 1] : F - 1) + 1.0) / v.fps);
+  const int tin = F > 1 ? add(times.data(), times.size() * 4, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR, times.size(), 0,
+                              {static_cast<double>(times[0])}, {static_cast<double>(times[F])})
+                        : -1;
   tinygltf::Scene scene;
   tinygltf::Animation anim;
-  if (morph) {
+  anim.name = "gv";
+  if (o.morph) {
     tinygltf::Primitive prim;
     prim.mode = TINYGLTF_MODE_TRIANGLES;
     prim.indices = ia;
-    prim.attributes["POSITION"] = positions(v.frames[0], nullptr);
-    prim.attributes["TEXCOORD_0"] = ta;
-    for (size_t k = 1; k < F; ++k) prim.targets.push_back({{"POSITION", positions(v.frames[k], &v.frames[0])}});
+    const std::vector<float> base = positions(v.frames[0]);
+    prim.attributes["POSITION"] = vec3(base, nullptr, true);
+    if (o.normals) prim.attributes["NORMAL"] = vec3(normals[0], nullptr, false);
+    for (size_t k = 1; k < F; ++k) {
+      std::map<std::string, int> target{{"POSITION", vec3(positions(v.frames[k]), &base, true)}};
+      if (o.normals) target["NORMAL"] = vec3(normals[k], &normals[0], false);
+      prim.targets.push_back(target);
+    }
     tinygltf::Mesh mesh;
     mesh.primitives.push_back(prim);
     mesh.weights.assign(F - 1, 0.0);
@@ -215,9 +327,9 @@ void write_gltf(const DecodedVideo& v, const std::string& path, bool morph) {
     m.nodes.push_back(node);
     scene.nodes.push_back(0);
     if (F > 1) {
-      // Frame k shows target k-1 alone (frame 0: the base).
-      std::vector<float> w(F * (F - 1), 0.f);
-      for (size_t k = 1; k < F; ++k) w[k * (F - 1) + (k - 1)] = 1.f;
+      // Key k shows target k-1 alone (frame 0: the base); the last key repeats the last frame.
+      std::vector<float> w((F + 1) * (F - 1), 0.f);
+      for (size_t k = 1; k <= F; ++k) w[k * (F - 1) + (std::min(k, F - 1) - 1)] = 1.f;
       tinygltf::AnimationSampler s;
       s.input = tin;
       s.output = add(w.data(), w.size() * 4, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR, w.size(), 0);
@@ -235,8 +347,8 @@ void write_gltf(const DecodedVideo& v, const std::string& path, bool morph) {
       tinygltf::Primitive prim;
       prim.mode = TINYGLTF_MODE_TRIANGLES;
       prim.indices = ia;
-      prim.attributes["POSITION"] = positions(v.frames[k], nullptr);
-      prim.attributes["TEXCOORD_0"] = ta;
+      prim.attributes["POSITION"] = vec3(positions(v.frames[k]), nullptr, true);
+      if (o.normals) prim.attributes["NORMAL"] = vec3(normals[k], nullptr, false);
       tinygltf::Mesh mesh;
       mesh.primitives.push_back(prim);
       m.meshes.push_back(mesh);
@@ -246,11 +358,13 @@ void write_gltf(const DecodedVideo& v, const std::string& path, bool morph) {
       node.scale = {k == 0 ? 1.0 : 0.0, k == 0 ? 1.0 : 0.0, k == 0 ? 1.0 : 0.0};
       m.nodes.push_back(node);
       scene.nodes.push_back(static_cast<int>(k));
-      std::vector<float> sc(F * 3, 0.f);
-      for (int c = 0; c < 3; ++c) sc[k * 3 + c] = 1.f;
+      if (F == 1) continue;
+      std::vector<float> sc((F + 1) * 3, 0.f);
+      for (size_t key : {k, k + 1 == F ? F : k})
+        for (int c = 0; c < 3; ++c) sc[key * 3 + c] = 1.f;
       tinygltf::AnimationSampler s;
       s.input = tin;
-      s.output = add(sc.data(), sc.size() * 4, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, F, 0);
+      s.output = add(sc.data(), sc.size() * 4, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, F + 1, 0);
       s.interpolation = "STEP";
       anim.samplers.push_back(s);
       tinygltf::AnimationChannel ch;
@@ -267,8 +381,24 @@ void write_gltf(const DecodedVideo& v, const std::string& path, bool morph) {
   std::ostringstream os;
   tinygltf::TinyGLTF w;
   if (!w.WriteGltfSceneToStream(&m, os, !binary, binary)) throw std::runtime_error(path + ": glTF write failed");
-  const std::string s = os.str();
-  write_file_atomic(path, std::vector<uint8_t>(s.begin(), s.end()));
+  std::string s = os.str();
+  const std::string bin = gltf_bin_name(path);
+  std::vector<uint8_t> bin_bytes;
+  if (!bin.empty()) {
+    // tinygltf embeds the buffer as base64; it goes beside the .gltf instead, named by its URI.
+    nlohmann::json j = nlohmann::json::parse(s);
+    j["buffers"][0]["uri"] = std::filesystem::path(bin).filename().string();
+    s = j.dump(2) + "\n";
+    bin_bytes = std::move(m.buffers[0].data);
+  }
+  const std::vector<uint8_t> main_bytes(s.begin(), s.end());
+  if (staged) {
+    write_file_atomic(staged->stage(path), main_bytes);
+    if (!bin.empty()) write_file_atomic(staged->stage(bin), bin_bytes);
+  } else {
+    if (!bin.empty()) write_file_atomic(bin, bin_bytes);
+    write_file_atomic(path, main_bytes);
+  }
 }
 
 }  // namespace gv

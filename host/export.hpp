@@ -1,6 +1,6 @@
 // gv host: decoded output: a whole stream through the model's stream decoder, frame digests, and
 // decoded geometry videos as meshes (OBJ or PLY per frame, or one glTF 2.0 file with a morph
-// target per frame or a mesh per frame; texture coordinates are the grid position).
+// target per frame or a mesh per frame).
 #pragma once
 
 #include <map>
@@ -51,9 +51,21 @@ DecodedVideo coordinates(const StreamFrames& s, int lod);
 // One frame as a mesh file's bytes, by extension (.obj, .ply): the regular grid triangulation
 // of §14 with texture coordinates at the grid position; `number` goes into its comment line.
 std::vector<uint8_t> mesh_file(const FloatImage& f, const std::string& ext, uint64_t number);
-// One .gltf or .glb: the first frame as the base mesh and every frame as a morph target animated
-// with STEP weights (morph = true), or one mesh node per frame shown in turn (morph = false).
-// Frame k is shown from time display[k] / fps, so a missing frame holds the one before it.
-void write_gltf(const DecodedVideo& v, const std::string& path, bool morph);
+// How decoded frames become glTF (docs/formats.md).
+struct GltfExport {
+  bool morph = true;     // the first frame as the base mesh, every frame a morph target animated with
+                         // STEP weights; false: one mesh node per frame shown in turn (STEP scale)
+  bool weld = false;     // border samples equal in every frame (the cut's copies) become one vertex,
+                         // and the triangles that then repeat a vertex are dropped
+  bool normals = false;  // area-weighted unit vertex normals of every frame (NORMAL, in each target)
+};
+// Writes one .glb, or one .gltf with its buffer in gltf_bin_name(path) beside it. Frame k is shown
+// from time display[k] / fps (a missing frame holds the one before it) and the clip ends at
+// (last display index + 1) / fps. No texture coordinates: a geometry image's grid position is
+// not one per welded vertex, and no material would use them. With `staged`, both files are staged
+// there and appear on its commit; otherwise each is written atomically in place.
+void write_gltf(const DecodedVideo& v, const std::string& path, const GltfExport& o = {}, StagedFiles* staged = nullptr);
+// "DIR/anim.gltf" -> "DIR/anim.bin"; empty for a .glb.
+std::string gltf_bin_name(const std::string& path);
 
 }  // namespace gv

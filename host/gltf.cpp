@@ -246,7 +246,19 @@ MeshAnimation load_gltf(const std::string& path, const GltfOptions& opt) {
   if (anim && !(span >= 0 && span < kMaxFrames))
     fail(path, "glTF: the animation runs from " + std::to_string(t0) + " to " + std::to_string(t1) + " s: more than " +
                    std::to_string(static_cast<int>(kMaxFrames)) + " frames at " + std::to_string(opt.fps) + " frames/s");
-  const int frames = anim ? static_cast<int>(std::floor(span + 1e-9)) + 1 : 1;
+  int frames = anim ? static_cast<int>(std::floor(span + 1e-9)) + 1 : 1;
+  // A clip whose every channel ends with a STEP key repeating the key before it (a hold, as gv
+  // decode writes so that players show the last frame for its time) ends there: the sample at
+  // that time is the clip's end, not one more frame.
+  bool hold = anim && !chans.empty() && frames > 1 && std::fabs(t0 + (frames - 1) / opt.fps - t1) < 1e-6;
+  for (const Chan& c : chans) {
+    std::vector<double> flat;
+    for (const auto& o : c.out) flat.insert(flat.end(), o.begin(), o.end());
+    const size_t keys = c.in.size(), width = flat.size() / keys;
+    hold = hold && c.interp == "STEP" && keys >= 2 && std::fabs(c.in.back()[0] - t1) < 1e-6 &&
+           std::equal(flat.end() - static_cast<std::ptrdiff_t>(width), flat.end(), flat.end() - static_cast<std::ptrdiff_t>(2 * width));
+  }
+  if (hold) --frames;
   if (static_cast<double>(frames) * static_cast<double>(base.size() + model.nodes.size()) > opt.max_work)
     fail(path, "glTF: " + std::to_string(frames) + " frames of " + std::to_string(base.size()) + " vertices and " +
                    std::to_string(model.nodes.size()) + " nodes exceed the reader's limit of " +
@@ -306,6 +318,10 @@ MeshAnimation load_gltf(const std::string& path, const GltfOptions& opt) {
       }
       pos[v] = {h[0], h[1], h[2]};
     }
+    if (std::all_of(pos.begin(), pos.end(), [&](const Vec3& p) { return p == pos[0]; }))
+      fail(path, "glTF: frame " + std::to_string(f + 1) + " puts every vertex of the mesh at one point (its node is scaled "
+                 "to nothing: one mesh per frame, as gv decode --gltf-meshes writes, is not an animation of one mesh; "
+                 "gv reads morph targets, node transforms and skins of the first mesh)");
     out.positions.push_back(std::move(pos));
     out.frame_files.push_back(path + " frame " + std::to_string(f + 1));
   }
@@ -330,7 +346,12 @@ MeshAnimation load_gltf(const std::string& path, const GltfOptions& opt) {
   }
   for (Tri& t : faces)
     for (int& v : t) v = remap[v];
+  // Welding can leave triangles without surface (gv decode's own glTF, unwelded, folds at the
+  // corners where its border turns back); they go, and the vertices only they used.
+  if (const size_t folds = drop_folds(faces))
+    out.notes.push_back(std::to_string(folds) + " triangles without surface after welding dropped");
   out.faces = std::move(faces);
+  drop_unused_vertices(out);
   if (!warn.empty()) out.notes.push_back("glTF: " + warn);
   return out;
 }

@@ -401,7 +401,7 @@ class DecodeOutput : public FrameConsumer {
  public:
   DecodeOutput(const Args& a, const std::string& path)
       : path_(path), out_(a.str("output", "")), md5_(a.has("md5")), json_(a.has("json")), per_seq_(a.has("per-sequence")),
-        only_(a.has("sequence") ? static_cast<long long>(a.num("sequence", 0, 0, 0xFFFFFFFFll)) : -1), morph_(!a.has("gltf-meshes")) {
+        only_(a.has("sequence") ? static_cast<long long>(a.num("sequence", 0, 0, 0xFFFFFFFFll)) : -1), gltf_opt_{!a.has("gltf-meshes"), a.has("weld"), a.has("normals")} {
     ext_ = std::filesystem::path(out_).extension().string();
     if (out_.empty()) return;
     if (ext_ == ".obj" || ext_ == ".ply") {
@@ -411,7 +411,10 @@ class DecodeOutput : public FrameConsumer {
       throw std::runtime_error(out_ + ": unknown output format (use frame_%04d.obj, frame_%04d.ply, .gltf, .glb or .raw)");
     } else if (!per_seq_) {
       check_output(out_, {path}, a.overwrite());
+      if (ext_ == ".gltf") check_output(gltf_bin_name(out_), {path}, a.overwrite());
     }
+    if ((a.has("weld") || a.has("normals") || a.has("gltf-meshes")) && ext_ != ".gltf" && ext_ != ".glb")
+      throw UsageError("--weld, --normals and --gltf-meshes shape glTF output; " + out_ + " is not .gltf or .glb");
   }
   ~DecodeOutput() override {
     if (raw_) std::fclose(raw_);
@@ -499,13 +502,13 @@ class DecodeOutput : public FrameConsumer {
       }
       gltf_.clear();
       gltf_bytes_ = 0;
-      write_gltf(v, staged_.stage(gltf_name_), morph_);
+      write_gltf(v, gltf_name_, gltf_opt_, &staged_);
     }
   }
   std::string path_, out_, ext_;
   bool md5_, json_, per_seq_;
   long long only_;
-  bool morph_;
+  GltfExport gltf_opt_;
   std::unique_ptr<FramePattern> pattern_;
   StagedFiles staged_;
   SequenceHeader cur_{};

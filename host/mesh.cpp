@@ -310,27 +310,59 @@ MeshAnimation load_frames(const std::vector<std::string>& files, const std::stri
     a.positions.push_back(std::move(f.vertices));
     a.frame_files.push_back(files[k]);
   }
-  // Drop unused vertices.
-  const size_t nv = a.positions[0].size();
+  a.faces = std::move(faces0);
+  drop_unused_vertices(a);
+  return a;
+}
+
+void drop_unused_vertices(MeshAnimation& a) {
+  const size_t nv = a.positions.empty() ? 0 : a.positions[0].size();
   std::vector<int> remap(nv, -1);
-  for (const Tri& t : faces0)
+  for (const Tri& t : a.faces)
     for (int v : t) remap[v] = 0;
   int next = 0;
   for (size_t v = 0; v < nv; ++v)
     if (remap[v] == 0) remap[v] = next++;
-  if (static_cast<size_t>(next) != nv) {
-    a.notes.push_back(std::to_string(nv - next) + " unused vertices dropped");
-    for (auto& frame : a.positions) {
-      std::vector<Vec3> kept(next);
-      for (size_t v = 0; v < nv; ++v)
-        if (remap[v] >= 0) kept[remap[v]] = frame[v];
-      frame.swap(kept);
-    }
+  if (static_cast<size_t>(next) == nv) return;
+  a.notes.push_back(std::to_string(nv - next) + " unused vertices dropped");
+  for (auto& frame : a.positions) {
+    std::vector<Vec3> kept(next);
+    for (size_t v = 0; v < nv; ++v)
+      if (remap[v] >= 0) kept[remap[v]] = frame[v];
+    frame.swap(kept);
   }
-  for (Tri& t : faces0)
+  for (Tri& t : a.faces)
     for (int& v : t) v = remap[v];
-  a.faces = std::move(faces0);
-  return a;
+}
+
+size_t drop_folds(std::vector<Tri>& faces) {
+  std::map<std::array<int, 3>, std::vector<size_t>> by_set;
+  for (size_t i = 0; i < faces.size(); ++i) {
+    std::array<int, 3> k = faces[i];
+    std::sort(k.begin(), k.end());
+    by_set[k].push_back(i);
+  }
+  std::vector<char> drop(faces.size(), 0);
+  for (const auto& [k, list] : by_set) {
+    if (k[0] == k[1] || k[1] == k[2]) {
+      for (size_t i : list) drop[i] = 1;  // a repeated vertex
+      continue;
+    }
+    // Coincident pairs of opposite orientation are a fold; drop them two by two.
+    std::vector<size_t> even, odd;
+    for (size_t i : list) {
+      const Tri& t = faces[i];
+      const int lo = static_cast<int>(std::min_element(t.begin(), t.end()) - t.begin());
+      (t[(lo + 1) % 3] == k[1] ? even : odd).push_back(i);
+    }
+    for (size_t j = 0; j < std::min(even.size(), odd.size()); ++j) drop[even[j]] = drop[odd[j]] = 1;
+  }
+  std::vector<Tri> kept;
+  for (size_t i = 0; i < faces.size(); ++i)
+    if (!drop[i]) kept.push_back(faces[i]);
+  const size_t dropped = faces.size() - kept.size();
+  faces.swap(kept);
+  return dropped;
 }
 
 MeshAnimation load_animation(const std::string& input) {

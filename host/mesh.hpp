@@ -44,6 +44,13 @@ std::vector<std::string> frame_files(const std::string& input);
 MeshAnimation load_animation(const std::string& input);
 MeshAnimation load_frames(const std::vector<std::string>& files, const std::string& name);
 
+// Drops the vertices no face uses, renumbering the faces (with a note).
+void drop_unused_vertices(MeshAnimation& a);
+// Drops the triangles without surface that welding coincident vertices leaves: those repeating a
+// vertex, and coincident pairs of opposite orientation (a fold, as where a geometry image's
+// border turns back at a corner). Returns how many were dropped.
+size_t drop_folds(std::vector<Tri>& faces);
+
 // Validation of one connectivity with positions: non-manifold edges and vertices, degenerate
 // faces, NaN/Inf coordinates, several connected components. Throws with the element named.
 void validate(const MeshAnimation& m);

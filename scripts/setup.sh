@@ -41,6 +41,18 @@ if ((${#missing[@]})); then
 else
   echo "setup: all build dependencies present"
 fi
+# From npm: the Khronos glTF validator, which the glTF tests run on gv decode's output.
+if [ ! -f tests/gltf/node_modules/gltf-validator/package.json ]; then
+  if ! command -v npm >/dev/null; then
+    echo "setup: installing nodejs npm"
+    SUDO=""
+    if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+    $SUDO apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends nodejs npm
+  fi
+  echo "setup: installing the glTF validator (npm, tests/gltf/package-lock.json)"
+  npm ci --prefix tests/gltf --no-audit --no-fund --loglevel=error
+fi
 [ "${1:-}" = "--deps-only" ] && exit 0
 
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release

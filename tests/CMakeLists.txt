@@ -70,6 +70,12 @@ set_tests_properties(safety_cli_test PROPERTIES LABELS cli)
 add_test(NAME cli_options_test COMMAND ${CMAKE_COMMAND} -DGV=$<TARGET_FILE:gv> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_options
          -DREADME=${PROJECT_SOURCE_DIR}/README.md -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_options_test.cmake)
 set_tests_properties(cli_options_test PROPERTIES LABELS cli)
+# gv decode's glTF through the Khronos validator (npm, installed by scripts/setup.sh).
+find_program(GV_NODE node REQUIRED)
+add_test(NAME gltf_export_test COMMAND ${CMAKE_COMMAND} -DGV=$<TARGET_FILE:gv> -DNODE=${GV_NODE}
+         -DVALIDATOR=${CMAKE_CURRENT_SOURCE_DIR}/gltf/validate.mjs -DWORK=${CMAKE_CURRENT_BINARY_DIR}/gltf_export
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/gltf_export_test.cmake)
+set_tests_properties(gltf_export_test PROPERTIES LABELS "cli;gltf")
 
 # The decoder compiles freestanding (firmware): no allocation, exceptions or C++ runtime.
 add_test(NAME freestanding_check COMMAND ${CMAKE_COMMAND} "-DOBJECTS=$<JOIN:$<TARGET_OBJECTS:gv_model_freestanding>;$<TARGET_OBJECTS:gv_firmware_freestanding>, >"

@@ -139,8 +139,8 @@ TEST(Export, ObjPlyAndGltfReadBack) {
   for (size_t k = 0; k < dv.frames.size(); ++k)
     for (const char* ext : {".obj", ".ply"})
       write_file_atomic((d / FramePattern(std::string("f_%02d") + ext).name(k + 1)).string(), mesh_file(dv.frames[k], ext, k + 1));
-  write_gltf(dv, (d / "anim.glb").string(), true);
-  write_gltf(dv, (d / "anim.gltf").string(), true);
+  write_gltf(dv, (d / "anim.glb").string());
+  write_gltf(dv, (d / "anim.gltf").string());
   for (int k = 0; k < 3; ++k) {
     char name[16];
     std::snprintf(name, sizeof name, "f_%02d", k + 1);
