@@ -162,65 +162,111 @@ void check_first(const std::string& name, const uint8_t* data, size_t len, int l
 
 }  // namespace
 
-DecodeReport decode_bytes(const std::string& name, const uint8_t* data, size_t len, int lod, const DecodeLimits& limits,
-                          FrameConsumer& out, Progress* progress) {
-  DecodeReport r;
-  r.path = name;
-  r.bytes = len;
-  check_first(name, data, len, lod, progress);
-  Session s{limits, out, progress, r, {}, {}, 0, 0, nullptr};
-  StreamDecoder dec(lod, make_sink(s), limits.max_packet);
-  // In pieces as a file would arrive, so a limit or a consumer's failure stops the work at once.
-  for (size_t pos = 0; !dec.ended() && !s.failure;) {
-    const size_t give = std::min(len - pos, std::max(dec.need(), kChunk));
-    pos += dec.feed(data + pos, give, pos + give == len);
+struct StreamPump::State {
+  State(std::string name, int lod, const DecodeLimits& limits, FrameConsumer& out, Progress* progress)
+      : session{limits, out, progress, report, {}, {}, 0, 0, nullptr}, dec(lod, make_sink(session), limits.max_packet) {
+    report.path = std::move(name);
   }
-  if (s.failure) std::rethrow_exception(s.failure);
-  r.summary = dec.summary();
-  if (progress) progress->finish();
-  return r;
-}
-
-DecodeReport decode_file(const std::string& path, int lod, const DecodeLimits& limits, FrameConsumer& out,
-                         Progress* progress) {
-  auto close = [](std::FILE* h) { return h == stdin ? 0 : std::fclose(h); };
-  std::unique_ptr<std::FILE, decltype(close)> f(is_stdio(path) ? stdin : std::fopen(path.c_str(), "rb"), close);
-  if (!f) throw std::runtime_error(path + ": cannot open: " + std::strerror(errno));
-  DecodeReport r;
-  r.path = path;
-  std::vector<uint8_t> buf;  // the stream's bytes from dec.offset() on: at most a packet and a chunk
-  bool eof = false;
-  auto fill = [&](size_t want) {
+  // The next bytes of the stream into dst[0..n): from the file, or from memory.
+  size_t read(uint8_t* dst, size_t n) {
+    if (!file) {
+      const size_t k = std::min(n, len - pos);
+      if (k) std::memcpy(dst, data + pos, k);
+      pos += k;
+      return k;
+    }
+    const size_t k = std::fread(dst, 1, n, file);
+    if (k == 0 && std::ferror(file)) throw std::runtime_error(report.path + ": read error: " + std::strerror(errno));
+    return k;
+  }
+  // Holds at least `want` bytes from the decoder's offset on, or all that is left.
+  void fill(size_t want) {
     while (!eof && buf.size() < want) {
       const size_t old = buf.size();
       buf.resize(std::max(want, old + kChunk));
-      const size_t got = std::fread(buf.data() + old, 1, buf.size() - old, f.get());
+      const size_t got = read(buf.data() + old, buf.size() - old);
       buf.resize(old + got);
-      r.bytes += got;
-      if (got == 0) {
-        if (std::ferror(f.get())) throw std::runtime_error(path + ": read error: " + std::strerror(errno));
-        eof = true;
-      }
+      report.bytes += got;
+      eof = got == 0;
     }
-  };
-  fill(kChunk);
-  if (buf.size() >= kPacketHeaderBytes) {  // a sequence header longer than a chunk: all of it
-    ByteReader r(buf.data() + 6, 4);
+  }
+  DecodeReport report;
+  Session session;
+  StreamDecoder dec;
+  std::FILE* file = nullptr;
+  bool close = false;
+  const uint8_t* data = nullptr;
+  size_t len = 0, pos = 0;
+  std::vector<uint8_t> buf;  // the stream's bytes from dec.offset() on: at most a packet and a chunk
+  bool eof = false, done = false;
+};
+
+StreamPump::StreamPump(const std::string& path, int lod, const DecodeLimits& limits, FrameConsumer& out, Progress* progress)
+    : s_(std::make_unique<State>(path, lod, limits, out, progress)) {
+  s_->file = is_stdio(path) ? stdin : std::fopen(path.c_str(), "rb");
+  if (!s_->file) throw std::runtime_error(path + ": cannot open: " + std::strerror(errno));
+  s_->close = s_->file != stdin;
+  start(lod, progress);
+}
+
+StreamPump::StreamPump(const std::string& name, const uint8_t* data, size_t len, int lod, const DecodeLimits& limits,
+                       FrameConsumer& out, Progress* progress)
+    : s_(std::make_unique<State>(name, lod, limits, out, progress)) {
+  s_->data = data;
+  s_->len = len;
+  start(lod, progress);
+}
+
+StreamPump::~StreamPump() {
+  if (s_ && s_->close) std::fclose(s_->file);
+}
+
+void StreamPump::start(int lod, Progress* progress) {
+  State& s = *s_;
+  s.fill(kChunk);
+  if (s.buf.size() >= kPacketHeaderBytes) {  // a sequence header longer than a chunk: all of it
+    ByteReader r(s.buf.data() + 6, 4);
     const uint64_t total = uint64_t{r.u32()} + kPacketOverhead;
-    if (total <= limits.max_packet) fill(static_cast<size_t>(total));
+    if (total <= s.session.limits.max_packet) s.fill(static_cast<size_t>(total));
   }
-  check_first(path, buf.data(), buf.size(), lod, progress);
-  Session s{limits, out, progress, r, {}, {}, 0, 0, nullptr};
-  StreamDecoder dec(lod, make_sink(s), limits.max_packet);
-  while (!dec.ended() && !s.failure) {
-    fill(dec.need());  // need() always exceeds what the last feed left unconsumed
-    const size_t used = dec.feed(buf.data(), buf.size(), eof);
-    buf.erase(buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(used));
+  check_first(s.report.path, s.buf.data(), s.buf.size(), lod, progress);
+}
+
+bool StreamPump::step() {
+  State& s = *s_;
+  if (s.done) return false;
+  if (!s.dec.ended() && !s.session.failure) {
+    s.fill(s.dec.need());  // need() always exceeds what the last feed left unconsumed
+    const size_t used = s.dec.feed(s.buf.data(), s.buf.size(), s.eof, 1);
+    s.buf.erase(s.buf.begin(), s.buf.begin() + static_cast<std::ptrdiff_t>(used));
   }
-  if (s.failure) std::rethrow_exception(s.failure);
-  r.summary = dec.summary();
-  if (progress) progress->finish();
-  return r;
+  if (s.session.failure) {
+    s.done = true;
+    std::rethrow_exception(s.session.failure);
+  }
+  if (!s.dec.ended()) return true;
+  s.done = true;
+  s.report.summary = s.dec.summary();
+  if (s.session.progress) s.session.progress->finish();
+  return false;
+}
+
+const DecodeReport& StreamPump::report() const { return s_->report; }
+
+DecodeReport decode_file(const std::string& path, int lod, const DecodeLimits& limits, FrameConsumer& out,
+                         Progress* progress) {
+  StreamPump p(path, lod, limits, out, progress);
+  while (p.step()) {
+  }
+  return p.report();
+}
+
+DecodeReport decode_bytes(const std::string& name, const uint8_t* data, size_t len, int lod, const DecodeLimits& limits,
+                          FrameConsumer& out, Progress* progress) {
+  StreamPump p(name, data, len, lod, limits, out, progress);
+  while (p.step()) {
+  }
+  return p.report();
 }
 
 }  // namespace gv

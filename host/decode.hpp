@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <exception>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -72,6 +73,28 @@ struct DecodeReport {
   bool clean() const { return errors.empty(); }
   // "PATH: byte N: text" per error.
   std::vector<std::string> messages() const;
+};
+
+// The engine of decode_file and decode_bytes, driven a packet at a time: each step() decodes at
+// most one packet of the file (read in chunks; "-" standard input) or of the bytes in memory into
+// `out`. The constructor reads and checks the first packet, as decode_file does.
+class StreamPump {
+ public:
+  StreamPump(const std::string& path, int lod, const DecodeLimits& limits, FrameConsumer& out, Progress* progress = nullptr);
+  StreamPump(const std::string& name, const uint8_t* data, size_t len, int lod, const DecodeLimits& limits,
+             FrameConsumer& out, Progress* progress = nullptr);
+  ~StreamPump();
+  StreamPump(const StreamPump&) = delete;
+  StreamPump& operator=(const StreamPump&) = delete;
+  // Decodes the next packet; false once the stream has ended. Throws what decode_file throws.
+  bool step();
+  // What decoding found so far (the summary once step() has returned false).
+  const DecodeReport& report() const;
+
+ private:
+  struct State;
+  void start(int lod, Progress* progress);
+  std::unique_ptr<State> s_;
 };
 
 // Decodes the file at `path` (read in chunks) or `len` bytes in memory named `name`. Throws,
