@@ -31,9 +31,19 @@ if(GV_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# Python (the module in python/, scripts, tests) is Debian's, where python3-numpy and pybind11-dev
+# are installed, not an interpreter that comes earlier on PATH.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python interpreter")
+endif()
+
 add_subdirectory(model)
 add_subdirectory(firmware)
 add_subdirectory(host)
+add_subdirectory(lib)
+if(NOT GV_SANITIZE)  # a sanitized module cannot load into an unsanitized interpreter
+  add_subdirectory(python)
+endif()
 if(GV_BUILD_RTL)
   add_subdirectory(rtl)
 endif()

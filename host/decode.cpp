@@ -163,8 +163,8 @@ void check_first(const std::string& name, const uint8_t* data, size_t len, int l
 }  // namespace
 
 struct StreamPump::State {
-  State(std::string name, int lod, const DecodeLimits& limits, FrameConsumer& out, Progress* progress)
-      : session{limits, out, progress, report, {}, {}, 0, 0, nullptr}, dec(lod, make_sink(session), limits.max_packet) {
+  State(std::string name, int lod, const DecodeLimits& l, FrameConsumer& out, Progress* progress)
+      : limits(l), session{limits, out, progress, report, {}, {}, 0, 0, nullptr}, dec(lod, make_sink(session), limits.max_packet) {
     report.path = std::move(name);
   }
   // The next bytes of the stream into dst[0..n): from the file, or from memory.
@@ -190,6 +190,7 @@ struct StreamPump::State {
       eof = got == 0;
     }
   }
+  DecodeLimits limits;  // a copy: the pump may outlive the caller's
   DecodeReport report;
   Session session;
   StreamDecoder dec;

@@ -15,6 +15,8 @@ PACKAGES=(
   libtinygltf-dev                 # glTF 2.0 input
   nlohmann-json3-dev              # JSON files and --json output
   libcli11-dev                    # the command line's option tables
+  pybind11-dev python3-dev python3-numpy  # the Python module (python/) and its test
+  help2man man-db bash-completion # the installed man page and completion (lib/)
   clang libclang-rt-14-dev        # libFuzzer targets and the sanitizer build (tests/fuzz)
   draco                           # the per-frame baseline of scripts/results.sh
   python3                         # scripts/regtool.py (register contract), yosys-smtbmc

@@ -21,6 +21,12 @@ gv_test(encoder_test host encoder_test.cpp)
 gv_test(safety_test host safety_test.cpp)
 gv_test(firmware_test firmware firmware_test.cpp)
 target_link_libraries(firmware_test PRIVATE gv_firmware)
+# The public library alone, as a program outside the tree sees it (lib/gv/gv.hpp).
+add_executable(lib_test lib_test.cpp)
+target_link_libraries(lib_test PRIVATE gv_lib GTest::gtest_main)
+target_include_directories(lib_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(lib_test PRIVATE GV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(lib_test PROPERTIES LABELS host DISCOVERY_TIMEOUT 60)
 
 # The robustness suite links its own copy of the model built with AddressSanitizer and
 # UndefinedBehaviorSanitizer, so an out-of-bounds read or an overflow fails the test.
@@ -76,6 +82,18 @@ add_test(NAME gltf_export_test COMMAND ${CMAKE_COMMAND} -DGV=$<TARGET_FILE:gv> -
          -DVALIDATOR=${CMAKE_CURRENT_SOURCE_DIR}/gltf/validate.mjs -DWORK=${CMAKE_CURRENT_BINARY_DIR}/gltf_export
          -P ${CMAKE_CURRENT_SOURCE_DIR}/gltf_export_test.cmake)
 set_tests_properties(gltf_export_test PROPERTIES LABELS "cli;gltf")
+
+if(NOT GV_SANITIZE)  # Python and the installed example load libgv without a sanitizer runtime: once, in the first build
+# The installed package from outside the tree (find_package, pkg-config, Python, man, completion).
+add_test(NAME install_test COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR} -DSRC=${PROJECT_SOURCE_DIR}
+         -DWORK=${CMAKE_CURRENT_BINARY_DIR}/install -DPYTHON=${Python3_EXECUTABLE} -DPYDIR=${GV_PYTHON_DIR}
+         -DCXX=${CMAKE_CXX_COMPILER} -DGENERATOR=${CMAKE_GENERATOR} -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
+set_tests_properties(install_test PROPERTIES LABELS install TIMEOUT 600)
+# The Python module in the build tree: NumPy decode of every vector, encode, evaluate, errors.
+add_test(NAME python_test COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${PROJECT_BINARY_DIR}/python
+         ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_gv.py ${CMAKE_CURRENT_SOURCE_DIR}/vectors)
+set_tests_properties(python_test PROPERTIES LABELS python)
+endif()
 
 # The decoder compiles freestanding (firmware): no allocation, exceptions or C++ runtime.
 add_test(NAME freestanding_check COMMAND ${CMAKE_COMMAND} "-DOBJECTS=$<JOIN:$<TARGET_OBJECTS:gv_model_freestanding>;$<TARGET_OBJECTS:gv_firmware_freestanding>, >"

@@ -1,0 +1,121 @@
+# The installed package, used from outside the tree: cmake --install into a fresh prefix, then a
+# program (tests/install/) found with find_package(gv) and again with pkg-config decodes every
+# conformance vector at every level of detail it has digests for and prints the MD5s of
+# tests/vectors; the Python module imports from the prefix and decodes a vector to NumPy; the man
+# page and the bash completion are in place and work. Run by ctest as:
+# cmake -DBUILD=... -DSRC=... -DWORK=... -DPYTHON=... -DPYDIR=... -DCXX=... -DGENERATOR=... -P this.
+file(REMOVE_RECURSE ${WORK})
+file(MAKE_DIRECTORY ${WORK})
+include(${CMAKE_CURRENT_LIST_DIR}/cli_common.cmake)
+set(prefix ${WORK}/prefix)
+
+run(0 ${CMAKE_COMMAND} --install ${BUILD} --prefix ${prefix})
+foreach(f include/gv/gv.hpp lib/libgv.so lib/cmake/gv/gvConfig.cmake lib/cmake/gv/gvConfigVersion.cmake
+          lib/cmake/gv/gvTargets.cmake lib/pkgconfig/gv.pc bin/gv share/man/man1/gv.1
+          share/bash-completion/completions/gv ${PYDIR})
+  if(NOT EXISTS ${prefix}/${f})
+    message(FATAL_ERROR "cmake --install did not install ${f}")
+  endif()
+endforeach()
+file(GLOB sonames ${prefix}/lib/libgv.so.*)
+list(LENGTH sonames nso)
+if(nso LESS 2)  # libgv.so.MAJOR and libgv.so.MAJOR.MINOR.PATCH
+  message(FATAL_ERROR "libgv is not versioned: ${sonames}")
+endif()
+# The public header stands alone: nothing of gv's internals is installed or included.
+file(READ ${prefix}/include/gv/gv.hpp hdr)
+if(hdr MATCHES "#include \"")
+  message(FATAL_ERROR "gv/gv.hpp includes a project header")
+endif()
+
+# The example, by find_package(gv), outside the tree.
+run(0 ${CMAKE_COMMAND} -S ${SRC}/tests/install -B ${WORK}/example -G ${GENERATOR} -DCMAKE_PREFIX_PATH=${prefix}
+    -DCMAKE_BUILD_TYPE=Release)
+run(0 ${CMAKE_COMMAND} --build ${WORK}/example)
+# ... and by pkg-config, with a plain compiler command.
+execute_process(COMMAND ${CMAKE_COMMAND} -E env PKG_CONFIG_PATH=${prefix}/lib/pkgconfig pkg-config --cflags --libs gv
+                RESULT_VARIABLE rc OUTPUT_VARIABLE pc OUTPUT_STRIP_TRAILING_WHITESPACE)
+execute_process(COMMAND ${CMAKE_COMMAND} -E env PKG_CONFIG_PATH=${prefix}/lib/pkgconfig pkg-config --variable=libdir gv
+                OUTPUT_VARIABLE libdir OUTPUT_STRIP_TRAILING_WHITESPACE)
+if(NOT rc EQUAL 0 OR NOT pc MATCHES "-lgv")
+  message(FATAL_ERROR "pkg-config gv: exit ${rc}, '${pc}'")
+endif()
+separate_arguments(pc_args UNIX_COMMAND "${pc}")
+run(0 ${CXX} -O1 -o ${WORK}/decode_md5_pc ${SRC}/tests/install/decode_md5.cpp ${pc_args} -Wl,-rpath,${libdir})
+
+file(GLOB digests ${SRC}/tests/vectors/*.md5)
+set(checked 0)
+foreach(d ${digests})
+  get_filename_component(name ${d} NAME)
+  string(REGEX MATCH "^(.*)\\.lod([0-9]+)\\.md5$" m "${name}")
+  if(m)
+    set(stem ${CMAKE_MATCH_1})
+    set(lod ${CMAKE_MATCH_2})
+  else()
+    string(REGEX REPLACE "\\.md5$" "" stem "${name}")
+    set(lod 0)
+  endif()
+  file(READ ${d} want)
+  foreach(prog ${WORK}/example/decode_md5 ${WORK}/decode_md5_pc)
+    run(0 ${prog} ${SRC}/tests/vectors/${stem}.gv ${lod})
+    if(NOT LAST_OUT STREQUAL want)
+      message(FATAL_ERROR "${prog} ${stem}.gv ${lod} printed\n${LAST_OUT}\nthe vector's digests are\n${want}")
+    endif()
+    math(EXPR checked "${checked} + 1")
+  endforeach()
+endforeach()
+if(checked LESS 10)
+  message(FATAL_ERROR "only ${checked} vector decodes checked")
+endif()
+# A damaged stream: the library recovers and reports it, the program exits 1.
+file(READ ${SRC}/tests/vectors/gop_ball65_global_dd137.gv hex HEX)
+string(LENGTH "${hex}" len)
+math(EXPR mid "${len} / 2")
+string(SUBSTRING "${hex}" 0 ${mid} h0)
+math(EXPR rest "${mid} + 2")
+string(SUBSTRING "${hex}" ${rest} -1 h1)
+string(SUBSTRING "${hex}" ${mid} 2 b)
+if(b STREQUAL "00")
+  set(b "ff")
+else()
+  set(b "00")
+endif()
+file(WRITE ${WORK}/bad.hex "${h0}${b}${h1}")
+run(0 xxd -r -p ${WORK}/bad.hex ${WORK}/bad.gv)
+run(1 ${WORK}/example/decode_md5 ${WORK}/bad.gv)
+expect_in("${LAST_ERR}" "bad.gv: byte [0-9]+: ")
+
+# Python from the install: import, decode a vector to NumPy, the MD5s of its samples.
+file(READ ${SRC}/tests/vectors/gop_ball65_global_dd137.md5 want)
+execute_process(
+  COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${prefix}/${PYDIR} ${PYTHON} -c
+          "import gv, hashlib, sys; assert gv.__file__.startswith('${prefix}'), gv.__file__
+print(''.join('%d %s\\n' % (f.display, hashlib.md5(f.samples.astype('<i2').tobytes()).hexdigest()) for f in gv.Reader(sys.argv[1])), end='')"
+          ${SRC}/tests/vectors/gop_ball65_global_dd137.gv
+  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc EQUAL 0 OR NOT out STREQUAL want)
+  message(FATAL_ERROR "python3 -c 'import gv' from the install (exit ${rc}): ${err}\n${out}\nwanted\n${want}")
+endif()
+
+# The man page: help2man's, with every verb's options.
+file(READ ${prefix}/share/man/man1/gv.1 man)
+foreach(p "\\.TH GV" "\\.SS gv decode" "\\.SS gv encode" "\\\\-\\\\-keep\\\\-going|--keep-going" "Exit status")
+  expect_in("${man}" "${p}")
+endforeach()
+run(0 man -l -Tutf8 ${prefix}/share/man/man1/gv.1)
+expect_in("${LAST_OUT}" "gv decode")
+
+# The bash completion: verbs, then a verb's options from its help (a script: a command line of
+# CMake's would split at the semicolons).
+file(WRITE ${WORK}/complete.sh "source /usr/share/bash-completion/bash_completion
+source ${prefix}/share/bash-completion/completions/gv
+PATH=${prefix}/bin:\$PATH
+COMP_WORDS=(gv de); COMP_CWORD=1; COMP_LINE='gv de'; COMP_POINT=5
+_gv gv de gv; echo \"verbs: \${COMPREPLY[*]}\"
+COMP_WORDS=(gv decode --ke); COMP_CWORD=2; COMP_LINE='gv decode --ke'; COMP_POINT=14
+_gv gv --ke decode; echo \"options: \${COMPREPLY[*]}\"
+")
+run(0 bash ${WORK}/complete.sh)
+expect_in("${LAST_OUT}" "verbs: demo decode device\n")
+expect_in("${LAST_OUT}" "options: --keep-going\n")
+message(STATUS "install_test: all checks passed")
