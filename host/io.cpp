@@ -220,9 +220,8 @@ void Progress::tick(uint64_t done) {
     return;
   }
   const double t = now_seconds();
-  // Quarters once the work has taken a second (or always with -v), else every 5 seconds.
-  const bool quarter = pct / 25 != (last_ < 0 ? 0 : last_ / 25) && pct < 100 &&
-                       (t - start_ >= 1.0 || g_verbosity == Verbosity::kVerbose);
+  // A line at each quarter, and every 5 seconds between them.
+  const bool quarter = pct / 25 != (last_ < 0 ? 0 : last_ / 25) && pct < 100;
   if (!quarter && t - last_line_ < 5.0) return;
   last_ = pct;
   last_line_ = t;
@@ -237,7 +236,7 @@ void Progress::finish() {
     if (last_ >= 0) std::fprintf(stderr, "\n");
     return;
   }
-  if (at_ > 0 && (last_ >= 0 || g_verbosity == Verbosity::kVerbose))  // work that said nothing ends quietly
+  if (at_ > 0)
     std::fprintf(stderr, "%s: %llu done in %.1f s\n", label_.c_str(), static_cast<unsigned long long>(at_), now_seconds() - start_);
 }
 

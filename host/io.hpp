@@ -67,7 +67,7 @@ Verbosity verbosity();
 void inform(const std::string& line);
 
 // Progress on stderr: a one-line bar on a terminal; elsewhere (a log, a pipe, or -v) a plain
-// line at most every 5 seconds and at 25 %, 50 %, 75 %, and a last line with the time taken;
+// line at 25 %, 50 %, 75 % and every 5 seconds between, and a last line with the time taken;
 // nothing when quiet.
 class Progress {
  public:

@@ -89,7 +89,14 @@ if(NOT rc EQUAL 0 OR NOT h_file STREQUAL h_out OR NOT err STREQUAL "")
   message(FATAL_ERROR "gv synth -o - (exit ${rc}) wrote other bytes than gv synth -o FILE, or said '${err}' with -q")
 endif()
 
-# -q: errors only; -v: progress as plain lines even for short work.
+# Progress where stderr is not a terminal (a log): plain lines, no bar; -q: errors only; -v: the
+# same lines.
+run(0 ${GV} decode ${WORK}/b.gv)
+expect_in("${LAST_ERR}" "decode: [0-9]+ of 6 \\([0-9]+ %\\), [0-9.]+ s\n")
+expect_in("${LAST_ERR}" "decode: 6 done in [0-9.]+ s\n")
+expect_not_in("${LAST_ERR}" "\r")
+run(0 ${GV} synth --sequence ball --size 17 --frames 8 -o ${WORK}/p.gv)
+expect_in("${LAST_ERR}" "encode ball: [0-9]+ of 8 \\([0-9]+ %\\)")
 run(0 ${GV} decode ${WORK}/b.gv -q --md5)
 if(NOT "${LAST_ERR}" STREQUAL "")
   message(FATAL_ERROR "gv decode -q printed on stderr: ${LAST_ERR}")
