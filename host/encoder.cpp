@@ -119,6 +119,37 @@ Frame frame_of(const Sample* const* planes, int n) {
 
 }  // namespace
 
+const char* filter_name(Filter f) {
+  switch (f) {
+    case Filter::kLeGall53: return "legall53";
+    case Filter::kDD97: return "dd97";
+    case Filter::kDD137: return "dd137";
+  }
+  return "?";
+}
+
+bool parse_filter(const std::string& name, Filter* f) {
+  for (int i = 0; i < kFilterCount; ++i)
+    if (name == filter_name(static_cast<Filter>(i))) {
+      *f = static_cast<Filter>(i);
+      return true;
+    }
+  return false;
+}
+
+const char* predictor_name(TransformMode m) {
+  return m == TransformMode::kIdentity ? "identity" : m == TransformMode::kGlobal ? "global" : "local";
+}
+
+bool parse_predictor(const std::string& name, TransformMode* m) {
+  for (TransformMode t : {TransformMode::kIdentity, TransformMode::kGlobal, TransformMode::kLocal})
+    if (name == predictor_name(t)) {
+      *m = t;
+      return true;
+    }
+  return false;
+}
+
 int default_levels(int n) {
   int l = 0;
   while (l < kMaxLevels && grid_ok(n, l + 1) && ((n - 1) >> (l + 1)) >= 2) ++l;

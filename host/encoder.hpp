@@ -112,6 +112,13 @@ struct EncodeResult {
   std::vector<EncodedFrameInfo> info;
 };
 
+// The names of the command line, the library and the JSON outputs: legall53, dd97, dd137; identity,
+// global, local. parse_* return false for any other name.
+const char* filter_name(Filter f);
+bool parse_filter(const std::string& name, Filter* f);
+const char* predictor_name(TransformMode m);
+bool parse_predictor(const std::string& name, TransformMode* m);
+
 // Wavelet levels for an n-sample grid: as many as leave a coarsest band of >= 3 samples.
 int default_levels(int n);
 

@@ -104,32 +104,16 @@ DecodeLimits limits_from(const Args& a) {
                                            static_cast<long long>(kMaxPacketPayload + kPacketOverhead)));
   return l;
 }
-const char* kLimitsHelp =
-    "Limits on what a stream may ask for (docs/formats.md): --max-grid N (default 1025),\n"
-    "--max-patches P (16), --max-overlap O (256), --max-setup W (2^24: patch-weight work of a\n"
-    "sequence header, P^2 min(N, N/P + 2 O)^2), --max-frames F (1000000; display indices stay\n"
-    "below it), --max-samples S (2^34 decoded samples), --max-packet BYTES (64 MiB). A sequence\n"
-    "header past a limit is refused before anything is allocated for it.\n";
-
 const char* type_name(FrameType t) { return t == FrameType::kI ? "I" : t == FrameType::kP ? "P" : "B"; }
-const char* filter_name(Filter f) {
-  switch (f) {
-    case Filter::kLeGall53: return "legall53";
-    case Filter::kDD97: return "dd97";
-    case Filter::kDD137: return "dd137";
-  }
-  return "?";
-}
 Filter filter_by_name(const std::string& s) {
-  for (int i = 0; i < kFilterCount; ++i)
-    if (s == filter_name(static_cast<Filter>(i))) return static_cast<Filter>(i);
-  throw UsageError("--filter: unknown filter '" + s + "' (legall53, dd97, dd137)");
+  Filter f;
+  if (!parse_filter(s, &f)) throw UsageError("--filter: unknown filter '" + s + "' (legall53, dd97, dd137)");
+  return f;
 }
 TransformMode mode_by_name(const std::string& s) {
-  if (s == "identity") return TransformMode::kIdentity;
-  if (s == "global") return TransformMode::kGlobal;
-  if (s == "local") return TransformMode::kLocal;
-  throw UsageError("--predict: unknown predictor '" + s + "' (identity, global, local)");
+  TransformMode m;
+  if (!parse_predictor(s, &m)) throw UsageError("--predict: unknown predictor '" + s + "' (identity, global, local)");
+  return m;
 }
 
 EncodeConfig synth_config(const Args& a, EncodeConfig c) {
@@ -299,9 +283,6 @@ int cmd_synth(const Args& a) {
   return 0;
 }
 
-const char* tmode_name(TransformMode m) {
-  return m == TransformMode::kIdentity ? "identity" : m == TransformMode::kGlobal ? "global" : "local";
-}
 
 json header_json(const SequenceHeader& h) {
   return {{"grid", h.n}, {"levels", h.levels}, {"filter", filter_name(h.filter)}, {"bit_depth", h.bit_depth},
@@ -349,12 +330,12 @@ int cmd_info(const Args& a) {
       const Status fs = parse_frame_header(p.payload, p.payload_len, &f);
       if (fs != Status::kOk) throw std::runtime_error(path + ": frame packet at byte " + std::to_string(e.at) + ": " + status_text(fs));
       const int nrefs = f.type == FrameType::kI ? 0 : f.type == FrameType::kP ? 1 : 2;
-      std::string refs = nrefs ? std::to_string(f.ref[0]) : "-", pred = nrefs ? tmode_name(f.tmode[0]) : "-";
+      std::string refs = nrefs ? std::to_string(f.ref[0]) : "-", pred = nrefs ? predictor_name(f.tmode[0]) : "-";
       json rj = json::array(), pj = json::array();
-      for (int r = 0; r < nrefs; ++r) { rj.push_back(f.ref[r]); pj.push_back(tmode_name(f.tmode[r])); }
+      for (int r = 0; r < nrefs; ++r) { rj.push_back(f.ref[r]); pj.push_back(predictor_name(f.tmode[r])); }
       if (nrefs == 2) {
         refs += "," + std::to_string(f.ref[1]);
-        pred += "," + std::string(tmode_name(f.tmode[1])) + (f.bmode == BlendMode::kGlobal ? "/g" : "/l");
+        pred += "," + std::string(predictor_name(f.tmode[1])) + (f.bmode == BlendMode::kGlobal ? "/g" : "/l");
       }
       json fj = {{"offset", e.at}, {"display", f.display}, {"type", type_name(f.type)}, {"refs", rj}, {"transform", pj},
                  {"bytes", p.total_len}, {"side", f.side_len}, {"payload", {f.payload_len[0], f.payload_len[1], f.payload_len[2]}}};

@@ -33,15 +33,6 @@ auto guarded(F&& f) -> decltype(f()) {
   }
 }
 
-const char* filter_text(Filter f) {
-  switch (f) {
-    case Filter::kLeGall53: return "legall53";
-    case Filter::kDD97: return "dd97";
-    case Filter::kDD137: return "dd137";
-  }
-  return "?";
-}
-
 DecodeLimits internal_limits(const Limits& l) {
   DecodeLimits d;
   d.max_grid = l.max_grid;
@@ -111,7 +102,7 @@ struct Reader::Impl : FrameConsumer {
     q.offset = s.offset;
     q.grid = s.header.n;
     q.levels = s.header.levels;
-    q.filter = filter_text(s.header.filter);
+    q.filter = filter_name(s.header.filter);
     q.bit_depth = s.header.bit_depth;
     q.patch_grid = s.header.patch_grid;
     q.overlap = s.header.overlap;
@@ -237,14 +228,10 @@ std::vector<uint8_t> encode(const Animation& a, const EncodeOptions& o) {
     if (c.gop < 1 || c.bframes < 0 || c.bframes > 16 || c.patches < 1 || c.patches > kMaxPatchGrid || !(c.bpv > 0) ||
         !(c.quality >= 0))
       throw Error("encode options out of range (gop >= 1, bframes 0..16, patches 1..16, bpv > 0, quality >= 0)");
-    const std::map<std::string, Filter> filters{{"legall53", Filter::kLeGall53}, {"dd97", Filter::kDD97}, {"dd137", Filter::kDD137}};
-    const std::map<std::string, TransformMode> modes{
-        {"identity", TransformMode::kIdentity}, {"global", TransformMode::kGlobal}, {"local", TransformMode::kLocal}};
-    if (!filters.count(o.filter)) throw Error("filter '" + o.filter + "': legall53, dd97 or dd137");
-    c.filter = filters.at(o.filter);
+    if (!parse_filter(o.filter, &c.filter)) throw Error("filter '" + o.filter + "': legall53, dd97 or dd137");
     c.choose = o.predict == "auto";
-    if (!c.choose && !modes.count(o.predict)) throw Error("predict '" + o.predict + "': auto, identity, global or local");
-    if (!c.choose) c.pmode = modes.at(o.predict);
+    if (!c.choose && !parse_predictor(o.predict, &c.pmode))
+      throw Error("predict '" + o.predict + "': auto, identity, global or local");
     const Prepared p = prepare(m, po);
     c.n = p.video.n;
     c.frames = static_cast<int>(p.video.frames.size());

@@ -1,5 +1,5 @@
 # Helpers of the command-line tests (cli_test.cmake, safety_cli_test.cmake): run a command and
-# check its exit status, look for a pattern in its output.
+# check its exit status, look for a pattern in its output (or its absence), or a file's absence.
 function(run expect_rc)
   execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
   set(LAST_OUT "${out}" PARENT_SCOPE)
@@ -12,5 +12,17 @@ endfunction()
 function(expect_in text pattern)
   if(NOT "${text}" MATCHES "${pattern}")
     message(FATAL_ERROR "expected '${pattern}' in: ${text}")
+  endif()
+endfunction()
+
+function(expect_not_in text pattern)
+  if("${text}" MATCHES "${pattern}")
+    message(FATAL_ERROR "did not expect '${pattern}' in: ${text}")
+  endif()
+endfunction()
+
+function(expect_absent path)
+  if(EXISTS "${path}")
+    message(FATAL_ERROR "${path} should not exist")
   endif()
 endfunction()
