@@ -16,16 +16,6 @@ function(count_lines text regex out)
   list(LENGTH m n)
   set(${out} ${n} PARENT_SCOPE)
 endfunction()
-# Writes `path` as `src` with the byte at `offset` replaced by `hexbyte`.
-function(patch_byte src path offset hexbyte)
-  file(READ ${src} hex HEX)
-  math(EXPR at "${offset} * 2")
-  math(EXPR after "${at} + 2")
-  string(SUBSTRING "${hex}" 0 ${at} h0)
-  string(SUBSTRING "${hex}" ${after} -1 h1)
-  file(WRITE ${path}.hex "${h0}${hexbyte}${h1}")
-  run(0 xxd -r -p ${path}.hex ${path})
-endfunction()
 # Writes `path` as bytes [from, from + len) of `src` (len -1: to the end) after `prefix` bytes of
 # `prefix_src` (prefix -1: none).
 function(splice path src from len)
