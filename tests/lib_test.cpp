@@ -88,7 +88,7 @@ TEST(Lib, PositionsAreTheHeadersDequantization) {
   ASSERT_EQ(p.size(), 3 * area);
   for (size_t i = 0; i < area; i += 97)
     for (int c = 0; c < 3; ++c)
-      EXPECT_EQ(p[3 * i + c], static_cast<float>(std::ldexp(h.origin[c] + double{f.samples[c * area + i]} * h.step[c], -h.exponent)));
+      EXPECT_EQ(p[3 * i + c], static_cast<float>(std::ldexp(h.origin[c] + static_cast<double>(f.samples[c * area + i]) * h.step[c], -h.exponent)));
 }
 
 TEST(Lib, DecodeIsDisplayOrderAndRefusesDamage) {
