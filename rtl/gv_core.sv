@@ -277,6 +277,9 @@ module gv_core #(
     c = step_q == S_LOAD0 ? IdxBits'(count0) : (step_q == S_LOAD1 ? IdxBits'(count1) : IdxBits'(bcount));
     table_words = step_q == S_LOADB ? (c << 3) + c : (c << 3) + (c << 2);
   end
+  // The load's last word, a clock behind step_q: a step's first request comes after init_q.
+  logic [IdxBits-1:0] tw_last_q;
+  always_ff @(posedge clk_i) tw_last_q <= table_words - 1'b1;
 
   logic [IdxBits-1:0] last_sample;  // area - 1
   assign last_sample = IdxBits'(area) - 1'b1;
@@ -721,8 +724,8 @@ module gv_core #(
   // Stream B's last beat: of m^2 samples (four to a 64-bit beat) or of the entries (two to a
   // 64-bit beat, two beats each on a 16-bit port).
   logic               gb_last;
-  logic [IdxBits-1:0] last_entry;
-  assign last_entry = stitch_count - 1'b1;
+  logic [IdxBits-1:0] last_entry;  // registered: STITCH.COUNT is written before START
+  always_ff @(posedge clk_i) last_entry <= stitch_count - 1'b1;
   always_comb begin
     if (step_q == S_IDWT)
       gb_last = Narrow ? gb_w_q == (IdxBits+1)'(last_sample) : {gb_w_q, 2'b11} >= (IdxBits+3)'(last_sample);
@@ -738,7 +741,7 @@ module gv_core #(
     list_bad = 1'b0;
     if (step_q == S_STITCH && a_fire) begin
       if (entry_last) list_bad = entry_size != grp_q + 5'd1 || entry_size < 5'd2;
-      else list_bad = grp_q == 5'd15 || se_q == stitch_count - 1'b1;
+      else list_bad = grp_q == 5'd15 || se_q == last_entry;
       if (entry[gv_reg_pkg::MEMBER_INDEX_LSB +: gv_reg_pkg::MEMBER_INDEX_W] >= gv_reg_pkg::MEMBER_INDEX_W'(area))
         list_bad = 1'b1;  // a member outside the plane
     end
@@ -859,7 +862,7 @@ module gv_core #(
       w_off   = beat_of(mem_head, 2'd1, 2'd0);
       w_data  = rep16(st_out);
       w_strb  = strb16(mem_head[1:0]);
-      w_last  = ws_q == stitch_count - 1'b1;
+      w_last  = ws_q == last_entry;
       st_out_ready = w_ready && !mem_empty && wb_k_q == st_out_count - 5'd1;
       mem_pop = w_ready && w_valid;
     end
@@ -905,7 +908,7 @@ module gv_core #(
     if (step_q == S_IDWT && final_pass && recon_pred)
       b_pop = w_fire && (Narrow || pl_q == 2'd3 || wi_q == last_sample);
     else if (step_q == S_STITCH)
-      b_pop = b_low || (a_fire && (Narrow || half_q || se_q == stitch_count - 1'b1));
+      b_pop = b_low || (a_fire && (Narrow || half_q || se_q == last_entry));
   end
   assign asm_in = (a_pop && a_more) || b_low;
 
@@ -1057,7 +1060,7 @@ module gv_core #(
         ga_s_q <= '0;
         if (is_load) begin
           ga_i_q <= ga_i_q + 1'b1;
-          if (ga_i_q == table_words - 1'b1) ga_done_q <= 1'b1;
+          if (ga_i_q == tw_last_q) ga_done_q <= 1'b1;
         end else if (is_map) begin
           ga_j_q <= ga_j_next;
           if (map_last_word) begin
@@ -1074,7 +1077,7 @@ module gv_core #(
           se_q   <= se_q + 1'b1;
           if (!Narrow) half_q <= !half_q;
           grp_q  <= entry_last ? 5'd0 : grp_q + 5'd1;
-          if (se_q == stitch_count - 1'b1) ga_done_q <= 1'b1;
+          if (se_q == last_entry) ga_done_q <= 1'b1;
         end
       end
       // Stream B requests.
