@@ -12,12 +12,6 @@
 
 namespace gv {
 
-uint64_t setup_work(const SequenceHeader& h) {
-  const uint64_t p = static_cast<uint64_t>(h.patch_grid);
-  const uint64_t side = std::min<uint64_t>(h.n, (h.n + p - 1) / p + 2 * static_cast<uint64_t>(h.overlap));
-  return p * p * side * side;
-}
-
 uint32_t SequenceInfo::expected() const {
   uint32_t last = 0;
   for (size_t d = seen.size(); d > 0; --d)

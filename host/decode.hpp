@@ -31,8 +31,6 @@ struct DecodeLimits {
 };
 
 // One sequence of the stream, as decoding found it.
-// The setup work of a sequence header, as DecodeLimits::max_setup counts it.
-uint64_t setup_work(const SequenceHeader& h);
 
 struct SequenceInfo {
   uint32_t index = 0;       // 0-based position among the stream's sequences

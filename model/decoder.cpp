@@ -60,6 +60,13 @@ Layout carve(const SequenceHeader& h, int lod, uint8_t* base) {
 
 }  // namespace
 
+uint64_t setup_work(const SequenceHeader& h) {
+  const uint64_t p = h.patch_grid;
+  const uint64_t ceil_block = (h.n + p - 1) / p;
+  const uint64_t side = ceil_block + 2u * h.overlap < h.n ? ceil_block + 2u * h.overlap : h.n;
+  return p * p * side * side;
+}
+
 size_t Decoder::workspace_bytes(const SequenceHeader& h, int lod) {
   return carve(h, lod, nullptr).total;
 }

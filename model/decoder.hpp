@@ -55,6 +55,11 @@ struct DecodedFrame {
   ChannelStats stats[kChannels];
 };
 
+// The work of Decoder::start for header `h`, the patch-weight derivation of §8: each of the P^2
+// patches visits its block and the band O samples around it, P^2 * min(N, ceil(N/P) + 2 O)^2
+// samples. An application bounds it before it accepts a sequence (§13.1).
+uint64_t setup_work(const SequenceHeader& h);
+
 class Decoder {
  public:
   // Workspace for decoding sequences with header `h` at level of detail `lod` (0 = full).
