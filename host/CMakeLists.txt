@@ -17,8 +17,12 @@ pkg_check_modules(UMOCKDEV REQUIRED IMPORTED_TARGET umockdev-1.0)
 add_library(gv_usb STATIC usb.cpp usb_board.cpp)
 target_link_libraries(gv_usb PUBLIC gv_firmware PkgConfig::LIBUSB PkgConfig::UMOCKDEV Threads::Threads)
 
-add_executable(gv gv.cpp)
-target_link_libraries(gv PRIVATE gv_host gv_usb CLI11::CLI11)
+# gv view's web server (cpp-httplib); the site it serves is built by web/ into build/web/site.
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+
+add_executable(gv gv.cpp view.cpp)
+target_link_libraries(gv PRIVATE gv_host gv_usb CLI11::CLI11 PkgConfig::HTTPLIB)
+target_compile_definitions(gv PRIVATE GV_SITE_DIR="${CMAKE_BINARY_DIR}/web/site")
 target_compile_definitions(gv PRIVATE GV_VERSION="${PROJECT_VERSION}")
 if(GV_BUILD_RTL)
   target_link_libraries(gv PRIVATE gv_core_sim)

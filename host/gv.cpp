@@ -23,6 +23,7 @@
 #include "host/metric.hpp"
 #include "host/prepare.hpp"
 #include "host/synth.hpp"
+#include "host/view.hpp"
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 #include <unistd.h>
@@ -531,6 +532,31 @@ int cmd_device(const Args& a) {
                 "replies %u B, core memory %u B\n",
                 b.bus, b.address, o.vid, o.pid, b.protocol, b.firmware, b.core_id, b.core_caps, b.stream_buffer,
                 b.reply_buffer, b.core_memory);
+  return 0;
+}
+
+int cmd_view(const Args& a) {
+  ViewOptions v;
+  v.file = a.pos.at(0);
+  v.root = a.str("root", "");
+  v.host = a.str("host", v.host);
+  v.port = static_cast<int>(a.num("port", v.port, 0, 65535));
+  v.throttle = static_cast<uint64_t>(a.num("throttle", 0, 0, 1ll << 40));
+  v.seconds = a.real("seconds", 0, 0, 1e9, true);
+  std::string q;
+  if (a.has("lod")) {
+    const std::string l = a.str("lod", "auto");
+    if (l != "auto") a.num("lod", 0, 0, kMaxLevels);  // a number in range, or a usage error
+    q += "lod=" + l;
+  }
+  if (a.has("frame")) q += std::string(q.empty() ? "" : "&") + "frame=" + std::to_string(a.num("frame", 0, 0, 0xFFFFFFFFll));
+  v.query = q;
+  serve_view(v, [&](const std::string& url) {
+    inform("gv view: " + v.file + " and the player (" + web_root(v.root) + ") on " + url.substr(0, url.find('/', 7)) +
+           (v.seconds > 0 ? " for " + std::to_string(static_cast<long long>(std::ceil(v.seconds))) + " s" : "; Ctrl-C stops"));
+    std::printf("%s\n", url.c_str());
+    std::fflush(stdout);
+  });
   return 0;
 }
 
@@ -1290,6 +1316,25 @@ const std::vector<Verb>& verbs() {
          rtl_options(o);
        },
        cmd_rtl},
+      {"view", "play a stream in the web browser: serves the web player and the file on localhost",
+       "Serves the web player (docs/web.md: the model compiled to WebAssembly, drawn with three.js)\n"
+       "and FILE.gv on this machine, and prints the page's address on standard output: open it in a\n"
+       "browser. The page decodes the stream as it arrives, in a worker, and plays it; its controls\n"
+       "play, pause, step, scrub, loop and change the level of detail. --throttle sends the file at\n"
+       "that many bytes/s, as a slow link would (the page starts at a coarse level of detail until\n"
+       "the whole file is there). Only FILE.gv and the player's own files are served, on\n"
+       "127.0.0.1 unless --host says otherwise. Serves until interrupted, or for --seconds.",
+       [](Options& o) {
+         o.pos("FILE.gv", "the stream");
+         o.value("--port", "N", "the port, 0..65535; 0 takes any free port (default 8470)");
+         o.value("--host", "ADDR", "the address to listen on (default 127.0.0.1, this machine only)");
+         o.value("--root", "DIR", "the player's folder (default: found beside gv, or $GV_WEB_ROOT)");
+         o.value("--throttle", "BYTES/S", "send the stream at this rate (default: as fast as possible)");
+         o.value("--lod", "K|auto", "the level of detail the page starts with (default auto)");
+         o.value("--frame", "N", "start paused at display index N");
+         o.value("--seconds", "S", "stop serving after S seconds (default: when interrupted)");
+       },
+       cmd_view},
       {"play", "stream a file to a gv board over USB (or the emulated board) against the model",
        "Streams FILE.gv to a gv board over USB (docs/usb.md) and prints, per frame, whether the\n"
        "board's MD5 equals the reference model's decode of the same file, the core's cycles, and at\n"

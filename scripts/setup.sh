@@ -25,6 +25,9 @@ PACKAGES=(
   z3                              # the SMT solver of the formal checks (yosys-smtbmc)
   verilator libsystemc-dev        # RTL and HLS co-simulation
   libusb-1.0-0-dev                # device transport
+  emscripten                      # the model in WebAssembly for the web player (web/)
+  libcpp-httplib-dev              # gv view's web server
+  chromium                        # the web player's browser tests (tests/web)
   libumockdev-dev umockdev        # the emulated board (host/usb_board.cpp)
   gcc-riscv64-unknown-elf picolibc-riscv64-unknown-elf qemu-system-misc  # the firmware on RV32 under QEMU
   time                            # peak memory in scripts/memory.sh
@@ -43,8 +46,11 @@ if ((${#missing[@]})); then
 else
   echo "setup: all build dependencies present"
 fi
-# From npm: the Khronos glTF validator, which the glTF tests run on gv decode's output.
-if [ ! -f tests/gltf/node_modules/gltf-validator/package.json ]; then
+# From npm: the Khronos glTF validator, which the glTF tests run on gv decode's output, and the web
+# player's three.js and spark-md5 (vendored into the site by the build) with playwright-core, which
+# drives Chromium in its tests.
+if [ ! -f tests/gltf/node_modules/gltf-validator/package.json ] || [ ! -f web/node_modules/three/package.json ] ||
+   [ ! -f web/node_modules/playwright-core/package.json ] || [ ! -f web/node_modules/spark-md5/package.json ]; then
   if ! command -v npm >/dev/null; then
     echo "setup: installing nodejs npm"
     SUDO=""
@@ -54,6 +60,8 @@ if [ ! -f tests/gltf/node_modules/gltf-validator/package.json ]; then
   fi
   echo "setup: installing the glTF validator (npm, tests/gltf/package-lock.json)"
   npm ci --prefix tests/gltf --no-audit --no-fund --loglevel=error
+  echo "setup: installing three, spark-md5 and playwright-core (npm, web/package-lock.json)"
+  npm ci --prefix web --no-audit --no-fund --loglevel=error
 fi
 [ "${1:-}" = "--deps-only" ] && exit 0
 
@@ -63,3 +71,5 @@ echo
 build/host/gv demo -o build/gv-demo.gv --overwrite  # the demo replaces its own earlier output
 echo
 build/host/gv play build/gv-demo.gv --emulated  # the same file through libusb, the firmware and the RTL core
+echo
+echo "setup: to watch it in a browser, run: build/host/gv view build/gv-demo.gv (docs/web.md)"

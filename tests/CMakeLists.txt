@@ -15,6 +15,8 @@ gv_test(model_kernels_test model model_kernels_test.cpp)
 gv_test(model_syntax_test model model_syntax_test.cpp)
 gv_test(decoder_test model decoder_test.cpp)
 gv_test(vectors_test vectors vectors_test.cpp)
+gv_test(web_decoder_test web web_decoder_test.cpp)
+target_link_libraries(web_decoder_test PRIVATE gv_web_decoder)
 gv_test(geometry_test host geometry_test.cpp)
 gv_test(gltf_test host gltf_test.cpp)
 gv_test(encoder_test host encoder_test.cpp)
@@ -83,11 +85,23 @@ add_test(NAME gltf_export_test COMMAND ${CMAKE_COMMAND} -DGV=$<TARGET_FILE:gv> -
          -P ${CMAKE_CURRENT_SOURCE_DIR}/gltf_export_test.cmake)
 set_tests_properties(gltf_export_test PROPERTIES LABELS "cli;gltf")
 
+# The web player in headless Chromium (tests/web/web_test.mjs; playwright-core from web/node_modules):
+# the WebAssembly decoder's MD5s against gv decode's on every vector and level, a damaged and a
+# throttled stream through gv view, and a drawn frame against a reference rendering.
+if(GV_WEB AND NOT GV_SANITIZE)
+  find_program(GV_CHROMIUM chromium REQUIRED)
+  add_test(NAME web_test COMMAND ${GV_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/web/web_test.mjs --gv $<TARGET_FILE:gv>
+           --web ${PROJECT_SOURCE_DIR}/web --vectors ${CMAKE_CURRENT_SOURCE_DIR}/vectors
+           --work ${CMAKE_CURRENT_BINARY_DIR}/web_test --chromium ${GV_CHROMIUM})
+  set_tests_properties(web_test PROPERTIES LABELS "web;browser" TIMEOUT 1200)
+endif()
+
 if(NOT GV_SANITIZE)  # Python and the installed example load libgv without a sanitizer runtime: once, in the first build
 # The installed package from outside the tree (find_package, pkg-config, Python, man, completion).
 add_test(NAME install_test COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR} -DSRC=${PROJECT_SOURCE_DIR}
          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/install -DPYTHON=${Python3_EXECUTABLE} -DPYDIR=${GV_PYTHON_DIR}
-         -DCXX=${CMAKE_CXX_COMPILER} -DGENERATOR=${CMAKE_GENERATOR} -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
+         -DCXX=${CMAKE_CXX_COMPILER} -DGENERATOR=${CMAKE_GENERATOR} -DWEB=${GV_WEB}
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
 set_tests_properties(install_test PROPERTIES LABELS install TIMEOUT 600)
 # The Python module in the build tree: NumPy decode of every vector, encode, evaluate, errors.
 add_test(NAME python_test COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${PROJECT_BINARY_DIR}/python

@@ -113,4 +113,17 @@ _gv gv --ke decode; echo \"options: \${COMPREPLY[*]}\"
 run(0 bash ${WORK}/complete.sh)
 expect_in("${LAST_OUT}" "verbs: demo decode device\n")
 expect_in("${LAST_OUT}" "options: --keep-going\n")
+# The web player: its site in share/gv/web, which the installed gv view serves.
+if(WEB)
+  foreach(f index.html player.js scene.js worker.js gv_web.js gv_web.wasm vendor/three/build/three.module.js
+            vendor/spark-md5.min.js)
+    if(NOT EXISTS ${prefix}/share/gv/web/${f})
+      message(FATAL_ERROR "cmake --install did not install share/gv/web/${f}")
+    endif()
+  endforeach()
+  run(0 ${prefix}/bin/gv view ${SRC}/tests/vectors/p_torus33_local_dd137.gv --port 0 --seconds 0.2)
+  expect_in("${LAST_ERR}" "\\(${prefix}/share/gv/web\\)")
+  expect_in("${LAST_OUT}" "^http://127.0.0.1:[0-9]+/\\?src=stream/p_torus33_local_dd137.gv
+$")
+endif()
 message(STATUS "install_test: all checks passed")
