@@ -96,7 +96,9 @@ void serve_view(const ViewOptions& opt, const std::function<void(const std::stri
   const uint64_t throttle = opt.throttle;
 
   httplib::Server server;
-  server.set_file_extension_and_mimetype_mapping("js", "text/javascript");
+  // Debian's cpp-httplib compresses text/* with brotli at its slowest setting (9 s for three.js):
+  // JavaScript goes out under another of its MIME types, which it leaves alone.
+  server.set_file_extension_and_mimetype_mapping("js", "application/x-javascript");
   server.set_file_extension_and_mimetype_mapping("wasm", "application/wasm");
   if (!server.set_mount_point("/", root)) throw std::runtime_error(root + ": cannot serve this folder");
   server.Get("/stream/" + url_encode(name), [file, size, throttle](const httplib::Request&, httplib::Response& res) {

@@ -92,7 +92,7 @@ if(GV_WEB AND NOT GV_SANITIZE)
   find_program(GV_CHROMIUM chromium REQUIRED)
   add_test(NAME web_test COMMAND ${GV_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/web/web_test.mjs --gv $<TARGET_FILE:gv>
            --web ${PROJECT_SOURCE_DIR}/web --vectors ${CMAKE_CURRENT_SOURCE_DIR}/vectors
-           --work ${CMAKE_CURRENT_BINARY_DIR}/web_test --chromium ${GV_CHROMIUM})
+           --work ${CMAKE_CURRENT_BINARY_DIR}/web_test --chromium ${GV_CHROMIUM} --data ${PROJECT_SOURCE_DIR}/../shared/data)
   set_tests_properties(web_test PROPERTIES LABELS "web;browser" TIMEOUT 1200)
 endif()
 

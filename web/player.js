@@ -15,7 +15,7 @@ const kCacheBytes = 256 << 20;  // decoded frames held (docs/web.md: limits)
 const kTypes = ['I', 'P', 'B'];
 
 // What a test reads (tests/web/web_test.mjs): every frame as it arrived, the errors, and state.
-const report = {frames: [], errors: [], sequences: [], ended: false, shown: -1, fatal: null,
+const report = {frames: [], errors: [], sequences: [], ended: false, shown: -1, drawn: 0, fatal: null,
                 firstFrameBytes: -1, loadedBytes: 0, totalBytes: -1, loaded: false, bench: null};
 window.gvReport = report;
 
@@ -142,6 +142,8 @@ function onMessage(ev) {
       if (msg.epoch === epoch) {
         ended = true;
         report.ended = true;
+        if (count === 0 && report.errors.length)
+          fail(`${$('name').textContent}: no frame decoded; is it a gv stream? (byte ${report.errors[0].offset}: ${report.errors[0].text})`);
       }
       break;
     case 'need':
@@ -224,9 +226,9 @@ function open(stream, total, name) {
   epochFrom = 0;
   received = new Set();
   viewSet = false;
-  lod = lodFor(wantLod === 'auto' ? 'auto' : wantLod);
-  // Before the header arrives the levels are unknown: auto decodes at level 0 until it knows.
-  if (wantLod === 'auto') lod = 0;
+  // Before the header arrives the levels are unknown: level 0 until it is there, then the level
+  // asked for (the sequence message restarts there). Recording MD5s decodes at the one asked for.
+  lod = md5 && wantLod !== 'auto' ? Number(wantLod) : 0;
   worker.postMessage({type: 'open', lod, epoch});
   outstanding = md5 ? 1 << 30 : 8;
   worker.postMessage({type: 'credit', n: outstanding});
@@ -340,6 +342,8 @@ function tick(now) {
       shownKey = key;
       report.shown = show.display;
       report.shownLod = lod;
+      report.shownGrid = show.m;
+      ++report.drawn;
     }
   } else if (!playing && seq && missing(Math.floor(t)) === 'restart' && !md5) {
     restart(Math.floor(t), lod);

@@ -6,7 +6,7 @@
 // frame against a reference rendering of gv decode's glTF.
 //
 //   node web_test.mjs --gv build/host/gv --web web --vectors tests/vectors --work DIR
-//        [--only NAME] [--parts conformance,corrupt,streaming,rendering]
+//        [--only NAME] [--parts conformance,corrupt,streaming,rendering,cowheavy] [--data ../shared/data]
 //   node web_test.mjs --gv ... --web web --bench FILE.gv... [--repeat N]   (frames/s, docs/web.md)
 //   node web_test.mjs --gv ... --web web --screenshot FILE.gv --frame K --out PNG
 import {spawn, execFileSync} from 'node:child_process';
@@ -167,6 +167,16 @@ async function streaming(browser) {
           `throttled stream: the first frame was drawn after ${early.firstFrameBytes} of ${early.totalBytes} bytes, at level ${early.shownLod} (coarsest ${levels})`);
     await waitFor(page, () => window.gvReport.loaded && window.gvReport.shownLod === 0, 'level 0 after loading', 30000);
     check(true, 'throttled stream: level 0 once the whole file arrived');
+    // The level of detail changed while playing, as the menu does.
+    await page.evaluate(() => {
+      const sel = document.getElementById('lod');
+      sel.value = '2';
+      sel.dispatchEvent(new Event('change'));
+    });
+    await waitFor(page, () => window.gvReport.shownLod === 2 && window.gvReport.shownGrid === 17, 'level 2 after the switch', 30000);
+    const d0 = await page.evaluate(() => window.gvReport.drawn);
+    await waitFor(page, (d) => window.gvReport.drawn >= d + 5, 'playing on at level 2', 30000, d0);
+    check(true, 'level of detail switched to 2 while playing: 17² frames drawn, playback goes on');
     await page.close();
   } finally {
     stop();
@@ -227,6 +237,36 @@ async function rendering(browser) {
   }
 }
 
+// The first 40 frames of cowheavy (../shared/data) encoded at 257² with B-frames: the page's MD5s
+// equal the native model's, and the page plays it: at least 30 different frames drawn in turn.
+async function cowheavy(browser) {
+  const data = opt('--data', '');
+  const dir = path.join(data, 'cowheavy');
+  if (!data || !fs.existsSync(dir)) {
+    console.log(`skip cowheavy: ${dir} not found (the shared sequences are beside the checkout in CI)`);
+    return;
+  }
+  const list = Array.from({length: 40}, (_, k) => path.join(dir, `${k + 1}.obj`)).join(',');
+  const file = path.join(WORK, 'cowheavy_257.gv');
+  execFileSync(GV, ['encode', list, '-o', file, '--size', '257', '--bpv', '4', '--bframes', '1', '-q', '--overwrite'],
+               {stdio: ['ignore', 'pipe', 'pipe']});
+  const want = nativeMd5(file, 0);
+  const {url, stop} = await serve(file);
+  try {
+    const got = await pageMd5(browser, `${url}&md5=1&test=1&lod=0`);
+    check(got.lines.join('\n') === want.join('\n') && want.length === 40,
+          `cowheavy 257²: the browser's MD5s of ${got.lines.length} frames equal the native model's (${want.length})`);
+    const page = await browser.newPage();
+    await page.goto(`${url}&test=1`);
+    await waitFor(page, () => window.gvReport.drawn >= 30, 'cowheavy playing', 120000);
+    const r = await page.evaluate(() => ({drawn: window.gvReport.drawn, lod: window.gvReport.shownLod, errors: window.gvReport.errors.length}));
+    check(r.errors === 0 && r.lod === 0, `cowheavy 257²: the page plays it (${r.drawn} frames drawn at level ${r.lod}, no errors)`);
+    await page.close();
+  } finally {
+    stop();
+  }
+}
+
 // frames/s of the WebAssembly decoder (decoding only, in the worker) per file and level 0.
 async function bench(browser, files) {
   const repeat = Number(opt('--repeat', '3'));
@@ -271,11 +311,12 @@ try {
   } else if (benchAt >= 0) {
     await bench(browser, args.slice(benchAt + 1).filter((a) => a.endsWith('.gv')));
   } else {
-    const parts = opt('--parts', 'conformance,corrupt,streaming,rendering').split(',');
+    const parts = opt('--parts', 'conformance,corrupt,streaming,rendering,cowheavy').split(',');
     if (parts.includes('conformance')) await conformance(browser);
     if (parts.includes('corrupt')) await corrupt(browser);
     if (parts.includes('streaming')) await streaming(browser);
     if (parts.includes('rendering')) await rendering(browser);
+    if (parts.includes('cowheavy')) await cowheavy(browser);
   }
 } catch (e) {
   console.log('FAIL ' + e.message);
