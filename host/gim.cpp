@@ -1,6 +1,8 @@
 // gv host: boundary mapping, parametrization, stitch table and rasterization (see gim.hpp).
 #include "host/gim.hpp"
 
+#include "model/output.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -366,20 +368,11 @@ GeometryVideo resample(const MeshAnimation& m, const Parametrization& p, const R
 }
 
 std::vector<Tri> grid_triangles(int n) {
-  std::vector<Tri> t;
-  t.reserve(static_cast<size_t>(n - 1) * (n - 1) * 2);
-  for (int r = 0; r + 1 < n; ++r)
-    for (int c = 0; c + 1 < n; ++c) {
-      const int a = r * n + c, b = a + 1, d = a + n, e = d + 1;
-      const bool flip = (r == 0 && c == n - 2) || (r == n - 2 && c == 0);
-      if (!flip) {
-        t.push_back({a, e, b});
-        t.push_back({a, d, e});
-      } else {
-        t.push_back({a, d, b});
-        t.push_back({b, d, e});
-      }
-    }
+  std::vector<uint32_t> v(3 * grid_triangle_count(n));
+  gv::grid_triangles(n, v.data());
+  std::vector<Tri> t(grid_triangle_count(n));
+  for (size_t k = 0; k < t.size(); ++k)
+    t[k] = {static_cast<int>(v[3 * k]), static_cast<int>(v[3 * k + 1]), static_cast<int>(v[3 * k + 2])};
   return t;
 }
 

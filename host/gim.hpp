@@ -56,9 +56,8 @@ Raster rasterize(const Parametrization& p);
 // Resamples every frame of `m` on the grid.
 GeometryVideo resample(const MeshAnimation& m, const Parametrization& p, const Raster& r);
 
-// The regular triangulation of an N x N grid: quads split along (r,c)-(r+1,c+1), except the
-// top-right and bottom-left corner quads, split along the other diagonal so that no triangle has
-// two edges on the border (thesis figure 6-4). Vertex (r, c) is r*N + c.
+// The regular triangulation of an N x N grid, §14 (model/output.hpp), as Tri. Vertex (r, c) is
+// r*N + c.
 std::vector<Tri> grid_triangles(int n);
 
 }  // namespace gv

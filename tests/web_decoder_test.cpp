@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "host/export.hpp"
+#include "host/gim.hpp"
 #include "host/io.hpp"
 #include "tests/cosim/seed.hpp"
 #include "web/decoder.hpp"
@@ -165,6 +166,25 @@ TEST(WebDecoder, LimitsAreRefusedWithAReason) {
   gvw_destroy(d);
   EXPECT_EQ(gvw_create(-1, 1000, 1025), nullptr);
   EXPECT_EQ(gvw_create(0, 1000, 2), nullptr);
+}
+
+TEST(WebDecoder, GridIndexIsTheTriangulationOfSection14) {
+  GvwDecoder* d = gvw_create(0, 1000, 65);
+  for (int m : {2, 3, 17, 65}) {
+    const uint32_t* p = gvw_grid_index(d, m);
+    ASSERT_NE(p, nullptr);
+    const std::vector<Tri> want = grid_triangles(m);  // host's, as the exporters write it
+    for (size_t k = 0; k < want.size(); ++k)
+      for (int j = 0; j < 3; ++j) ASSERT_EQ(p[3 * k + j], static_cast<uint32_t>(want[k][j])) << "m " << m << " triangle " << k;
+  }
+  // 3 x 3 by hand from §14's words: quads (0,0) and (1,1) split along (r,c)-(r+1,c+1), the
+  // top-right (0,1) and bottom-left (1,0) along the other diagonal.
+  const uint32_t* p3 = gvw_grid_index(d, 3);
+  const std::vector<uint32_t> by_hand = {0, 4, 1, 0, 3, 4, 1, 4, 2, 2, 4, 5, 3, 6, 4, 4, 6, 7, 4, 8, 5, 4, 7, 8};
+  EXPECT_EQ(std::vector<uint32_t>(p3, p3 + by_hand.size()), by_hand);
+  EXPECT_EQ(gvw_grid_index(d, 1), nullptr);
+  EXPECT_EQ(gvw_grid_index(d, 66), nullptr);
+  gvw_destroy(d);
 }
 
 }  // namespace

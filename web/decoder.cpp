@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "model/decoder.hpp"
+#include "model/output.hpp"
 
 using namespace gv;
 
@@ -61,6 +62,8 @@ struct GvwDecoder {
   size_t event_at = 0;
   DecodedFrame frame{};
   std::vector<int16_t> samples;
+  std::vector<uint32_t> index;  // gvw_grid_index's last grid
+  int index_m = 0;
   uint32_t frame_bytes = 0;
   Status err = Status::kOk;
   bool skipped = false;
@@ -198,6 +201,16 @@ GVW_API const int16_t* gvw_frame_samples(const GvwDecoder* d) { return d->sample
 GVW_API uint32_t gvw_frame_offset(const GvwDecoder* d) { return d->absolute(d->event_at); }
 GVW_API uint32_t gvw_frame_bytes(const GvwDecoder* d) { return d->frame_bytes; }
 GVW_API uint32_t gvw_frame_sequence(const GvwDecoder* d) { return d->cur_seq; }
+
+GVW_API const uint32_t* gvw_grid_index(GvwDecoder* d, int32_t m) {
+  if (m < 2 || m > d->max_grid) return nullptr;
+  if (d->index_m != m) {
+    d->index.resize(3 * grid_triangle_count(m));
+    grid_triangles(m, d->index.data());
+    d->index_m = m;
+  }
+  return d->index.data();
+}
 
 GVW_API int32_t gvw_seq_grid(const GvwDecoder* d) { return d->h.n; }
 GVW_API int32_t gvw_seq_levels(const GvwDecoder* d) { return d->h.levels; }

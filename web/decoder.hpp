@@ -54,6 +54,10 @@ GVW_API uint32_t gvw_frame_offset(const GvwDecoder* d);
 GVW_API uint32_t gvw_frame_bytes(const GvwDecoder* d);
 GVW_API uint32_t gvw_frame_sequence(const GvwDecoder* d);  // index of its sequence in the stream
 
+// The triangles of an m x m grid (§14, model/output.hpp): 3 * 2 (m-1)^2 vertex indices, vertex
+// (r, c) being r*m + c; valid until the next call. nullptr unless 2 <= m <= the player's grid.
+GVW_API const uint32_t* gvw_grid_index(GvwDecoder* d, int32_t m);
+
 // The sequence of the last kGvwSequence (and of every frame after it): grid side N, levels L,
 // the level of detail decoded, frames per second, the informative frame count, and §4.3's
 // dequantization, coordinate = (origin + sample * step) * 2^-exponent, per channel.

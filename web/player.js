@@ -5,7 +5,7 @@
 // decoder), fps (override the stream's rate).
 import * as THREE from 'three';
 import {OrbitControls} from 'three/addons/controls/OrbitControls.js';
-import {makeScene, frameBox, applyView, gridIndex, borderSamples, positions, normals} from './scene.js';
+import {makeScene, frameBox, applyView, borderSamples, positions, normals} from './scene.js';
 
 const params = new URLSearchParams(location.search);
 const $ = (id) => document.getElementById(id);
@@ -48,6 +48,7 @@ let clock = 0;
 let shownKey = '';
 let md5 = null;
 let mesh = null, meshM = 0, meshIndex = null, meshBorder = null;
+const indices = new Map();  // grid side -> its triangles (§14), as the worker sent them
 let renders = 0, renderT0 = performance.now(), renderFps = 0;
 let decodeMs = 0, decodeN = 0;
 
@@ -132,6 +133,9 @@ function onMessage(ev) {
       break;
     case 'frame':
       onFrame(msg);
+      break;
+    case 'index':
+      indices.set(msg.m, msg.index);
       break;
     case 'error':
       if (msg.epoch !== epoch) break;
@@ -257,7 +261,7 @@ function draw(f) {
   if (!mesh || meshM !== m) {
     if (mesh) { view.scene.remove(mesh); mesh.geometry.dispose(); }
     const g = new THREE.BufferGeometry();
-    meshIndex = gridIndex(m);
+    meshIndex = indices.get(m);
     meshBorder = borderSamples(m);
     g.setIndex(new THREE.BufferAttribute(meshIndex, 1));
     g.setAttribute('position', new THREE.BufferAttribute(new Float32Array(3 * m * m), 3));

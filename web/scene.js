@@ -1,5 +1,6 @@
 // gv web player: the scene both pages draw in (the player, and reference.html which draws gv
-// decode's glTF for the browser test), and the grid mesh of docs/bitstream.md §14.
+// decode's glTF for the browser test), and a frame's positions (§4.3) and normals. The grid's
+// triangles (§14) come from the model, through the worker.
 import * as THREE from 'three';
 
 // Renderer, camera, lights and the one material, in `container`. preserveDrawingBuffer lets the
@@ -49,23 +50,6 @@ export function applyView(camera, view, controls) {
   } else {
     camera.lookAt(...view.target);
   }
-}
-
-// The triangles of an m x m grid (§14): quad (r, c)-(r+1, c+1) split along that diagonal, except
-// the top-right and bottom-left quads, split along the other, as host/gim.cpp grid_triangles.
-export function gridIndex(m) {
-  const index = new Uint32Array((m - 1) * (m - 1) * 6);
-  let k = 0;
-  for (let r = 0; r + 1 < m; ++r) {
-    for (let c = 0; c + 1 < m; ++c) {
-      const a = r * m + c, b = a + 1, d = a + m, e = d + 1;
-      const flip = (r === 0 && c === m - 2) || (r === m - 2 && c === 0);
-      if (!flip) index.set([a, e, b, a, d, e], k);
-      else index.set([a, d, b, b, d, e], k);
-      k += 6;
-    }
-  }
-  return index;
 }
 
 // The border samples of an m x m grid, clockwise from (0, 0) (§4.6's perimeter order).

@@ -14,6 +14,7 @@ let credit = 0;      // frames the page will take before it asks for more
 let epoch = 0;       // bumped by every seek: frames of an earlier epoch are stale
 let ended = false, waiting = false, scheduled = false;
 let decodeMs = 0, decoded = 0;
+let indexM = 0;      // the grid whose triangles the page has
 const early = [];    // messages that arrived before the module was ready
 
 function append(buf) {
@@ -62,6 +63,12 @@ function pump() {
       decodeMs += ms;
       ++decoded;
       const f = frameInfo(ms);
+      if (f.m !== indexM) {  // the grid's triangles (§14), from the model, once per grid side
+        const p = M._gvw_grid_index(dec, f.m) >> 2;
+        const index = M.HEAPU32.slice(p, p + 6 * (f.m - 1) * (f.m - 1));
+        postMessage({type: 'index', m: f.m, index}, [index.buffer]);
+        indexM = f.m;
+      }
       --credit;
       postMessage(f, [f.samples.buffer]);
     } else if (e === 2) {
@@ -110,6 +117,7 @@ function handle(msg) {
     case 'open':
       if (dec) M._gvw_destroy(dec);
       dec = M._gvw_create(msg.lod, kMaxBytes, kMaxGrid);
+      indexM = 0;
       epoch = msg.epoch;
       credit = 0;
       ended = waiting = false;
