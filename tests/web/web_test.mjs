@@ -6,7 +6,7 @@
 // frame against a reference rendering of gv decode's glTF.
 //
 //   node web_test.mjs --gv build/host/gv --web web --vectors tests/vectors --work DIR
-//        [--only NAME] [--parts conformance,corrupt,streaming,rendering,cowheavy] [--data ../shared/data]
+//        [--only NAME] [--parts conformance,local,corrupt,streaming,rendering,cowheavy] [--data ../shared/data]
 //   node web_test.mjs --gv ... --web web --bench FILE.gv... [--repeat N]   (frames/s, docs/web.md)
 //   node web_test.mjs --gv ... --web web --screenshot FILE.gv --frame K --out PNG
 import {spawn, execFileSync} from 'node:child_process';
@@ -118,6 +118,34 @@ async function conformance(browser) {
     } finally {
       stop();
     }
+  }
+}
+
+// A file opened from the page's picker and one dropped on it (no src): the native MD5s.
+async function local(browser) {
+  const file = path.join(opt('--vectors'), 'b_tube33_localblend_dd97.gv');
+  const want = nativeMd5(file, 0);
+  const {url, stop} = await serve(file);
+  const base = url.slice(0, url.indexOf('/?'));
+  try {
+    const page = await browser.newPage();
+    await page.goto(`${base}/?md5=1&lod=0`);
+    await page.setInputFiles('#file', file);
+    await waitFor(page, () => window.gvReport.ended || window.gvReport.fatal, 'picked file');
+    let lines = await page.evaluate(() => window.gvReport.frames.map((f) => `${f.display} ${f.md5}`));
+    check(lines.join('\n') === want.join('\n'), `a file from the picker: ${lines.length} frames with the native MD5s (${want.length})`);
+    const bytes = Array.from(fs.readFileSync(file));
+    await page.evaluate((b) => {
+      const dt = new DataTransfer();
+      dt.items.add(new File([new Uint8Array(b)], 'dropped.gv'));
+      window.dispatchEvent(new DragEvent('drop', {dataTransfer: dt, cancelable: true}));
+    }, bytes);
+    await waitFor(page, () => document.getElementById('name').textContent === 'dropped.gv' && (window.gvReport.ended || window.gvReport.fatal), 'dropped file');
+    lines = await page.evaluate(() => window.gvReport.frames.map((f) => `${f.display} ${f.md5}`));
+    check(lines.join('\n') === want.join('\n'), `a file dropped on the page: ${lines.length} frames with the native MD5s (${want.length})`);
+    await page.close();
+  } finally {
+    stop();
   }
 }
 
@@ -311,8 +339,9 @@ try {
   } else if (benchAt >= 0) {
     await bench(browser, args.slice(benchAt + 1).filter((a) => a.endsWith('.gv')));
   } else {
-    const parts = opt('--parts', 'conformance,corrupt,streaming,rendering,cowheavy').split(',');
+    const parts = opt('--parts', 'conformance,local,corrupt,streaming,rendering,cowheavy').split(',');
     if (parts.includes('conformance')) await conformance(browser);
+    if (parts.includes('local')) await local(browser);
     if (parts.includes('corrupt')) await corrupt(browser);
     if (parts.includes('streaming')) await streaming(browser);
     if (parts.includes('rendering')) await rendering(browser);
