@@ -551,8 +551,8 @@ int cmd_view(const Args& a) {
   }
   if (a.has("frame")) q += std::string(q.empty() ? "" : "&") + "frame=" + std::to_string(a.num("frame", 0, 0, 0xFFFFFFFFll));
   v.query = q;
-  serve_view(v, [&](const std::string& url) {
-    inform("gv view: " + v.file + " and the player (" + web_root(v.root) + ") on " + url.substr(0, url.find('/', 7)) +
+  serve_view(v, [&](const std::string& url, const std::string& root) {
+    inform("gv view: " + v.file + " and the player (" + root + ") on " + url.substr(0, url.find('/', 7)) +
            (v.seconds > 0 ? " for " + std::to_string(static_cast<long long>(std::ceil(v.seconds))) + " s" : "; Ctrl-C stops"));
     std::printf("%s\n", url.c_str());
     std::fflush(stdout);

@@ -76,7 +76,7 @@ std::string web_root(const std::string& given) {
                            "): install emscripten and build with -DGV_WEB=ON (scripts/setup.sh does), or give --root");
 }
 
-void serve_view(const ViewOptions& opt, const std::function<void(const std::string& url)>& ready) {
+void serve_view(const ViewOptions& opt, const std::function<void(const std::string& url, const std::string& root)>& ready) {
   const std::string root = web_root(opt.root);
   std::error_code ec;
   const uintmax_t size = fs::file_size(opt.file, ec);
@@ -142,7 +142,7 @@ void serve_view(const ViewOptions& opt, const std::function<void(const std::stri
       while (!done && std::chrono::steady_clock::now() < until) std::this_thread::sleep_for(std::chrono::milliseconds(50));
       server.stop();
     });
-  ready(url);
+  ready(url, root);
   server.listen_after_bind();
   done = true;
   if (timer.joinable()) timer.join();

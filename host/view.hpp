@@ -22,8 +22,8 @@ struct ViewOptions {
 std::string web_root(const std::string& given);
 
 // Serves until interrupted (SIGINT, SIGTERM) or opt.seconds have passed; `ready` gets the page's
-// address once the server listens. Throws, naming the file or the address, on a file that is not
+// address and the player's folder once the server listens. Throws, naming the file or the address, on a file that is not
 // a gv stream or an address it cannot bind.
-void serve_view(const ViewOptions& opt, const std::function<void(const std::string& url)>& ready);
+void serve_view(const ViewOptions& opt, const std::function<void(const std::string& url, const std::string& root)>& ready);
 
 }  // namespace gv

@@ -2,7 +2,6 @@
 #include "decoder.hpp"
 
 #include <cmath>
-#include <cstdio>
 #include <cstring>
 #include <string>
 #include <vector>

@@ -13,7 +13,6 @@ let dec = 0;         // its GvwDecoder*
 let credit = 0;      // frames the page will take before it asks for more
 let epoch = 0;       // bumped by every seek: frames of an earlier epoch are stale
 let ended = false, waiting = false, scheduled = false;
-let decodeMs = 0, decoded = 0;
 let indexM = 0;      // the grid whose triangles the page has
 const early = [];    // messages that arrived before the module was ready
 
@@ -60,8 +59,6 @@ function pump() {
       waiting = true;
       postMessage({type: 'need', epoch, bytes: M._gvw_bytes(dec)});
     } else if (e === 1) {
-      decodeMs += ms;
-      ++decoded;
       const f = frameInfo(ms);
       if (f.m !== indexM) {  // the grid's triangles (§14), from the model, once per grid side
         const p = M._gvw_grid_index(dec, f.m) >> 2;
@@ -78,7 +75,7 @@ function pump() {
       postMessage(sequenceInfo());
     } else {
       ended = true;
-      postMessage({type: 'end', epoch, decoded, decodeMs});
+      postMessage({type: 'end', epoch});
     }
   }
   schedule();
@@ -121,7 +118,6 @@ function handle(msg) {
       epoch = msg.epoch;
       credit = 0;
       ended = waiting = false;
-      decodeMs = decoded = 0;
       break;
     case 'bytes':
       append(msg.data);
