@@ -48,6 +48,7 @@ if(NOT GV_SANITIZE)  # a sanitized module cannot load into an unsanitized interp
 endif()
 if(GV_BUILD_RTL)
   add_subdirectory(rtl)
+  add_subdirectory(hls)
 endif()
 
 if(GV_BUILD_TESTS)

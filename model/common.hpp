@@ -25,6 +25,9 @@ inline constexpr int kWeightsPerSample = 4;  // K: patch weights kept per sample
 inline constexpr int kWeightOne = 256;       // Q0.8 weights, 256 == 1.0
 inline constexpr int kWeightShift = 8;       // log2(kWeightOne)
 inline constexpr int kMaxGroupSize = 16;
+// Fixed-point fractions of the frame header (§6.2): F of affine, Fb of blend.
+inline constexpr int kMinAffineFrac = 8, kMaxAffineFrac = 24;
+inline constexpr int kMinBlendFrac = 6, kMaxBlendFrac = 16;
 inline constexpr uint32_t kMaxPacketPayload = 1u << 28;
 
 // idwt datapath: every lifting result is clamped to [-2^(B+7), 2^(B+7)-1] (§5.3).

@@ -189,8 +189,8 @@ Status parse_frame_header(const uint8_t* payload, size_t len, FrameHeader* f) {
   f->bmode = static_cast<BlendMode>(bm);
   if (f->type == FrameType::kI && (t0 || t1 || bm)) return Status::kBadFrameType;
   if (f->type == FrameType::kP && (t1 || bm)) return Status::kBadFrameType;
-  if (f->affine_frac < 8 || f->affine_frac > 24 || f->translation_frac > f->affine_frac ||
-      f->blend_frac < 6 || f->blend_frac > 16 || f->gamma_frac > f->blend_frac)
+  if (f->affine_frac < kMinAffineFrac || f->affine_frac > kMaxAffineFrac || f->translation_frac > f->affine_frac ||
+      f->blend_frac < kMinBlendFrac || f->blend_frac > kMaxBlendFrac || f->gamma_frac > f->blend_frac)
     return Status::kBadTransform;
   if (f->side_len > r.remaining()) return r.ok() ? Status::kBadPayloadLength : Status::kTruncated;
   f->side = r.bytes(f->side_len);

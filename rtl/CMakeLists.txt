@@ -30,6 +30,23 @@ function(gv_verilate target)
   target_link_libraries(${target} PUBLIC gv_verilated)
 endfunction()
 
+# The same for models verilated with --sc (SYSTEMC) into SystemC modules: a runtime compiled
+# with VM_SC=1, shared by those targets (tests/hls).
+add_library(gv_verilated_sc STATIC ${VERILATOR_ROOT}/include/verilated.cpp ${VERILATOR_ROOT}/include/verilated_threads.cpp)
+target_include_directories(gv_verilated_sc PUBLIC ${VERILATOR_ROOT}/include ${VERILATOR_ROOT}/include/vltstd)
+target_compile_definitions(gv_verilated_sc PRIVATE VM_COVERAGE=0 VM_SC=1 VM_TRACE=0 VM_TRACE_FST=0 VM_TRACE_VCD=0)
+target_compile_options(gv_verilated_sc PRIVATE -Wno-unused-parameter -Wno-format -Wno-pedantic)
+target_link_libraries(gv_verilated_sc PUBLIC Threads::Threads)
+target_compile_definitions(gv_verilated_sc PUBLIC SC_CPLUSPLUS=201703L)  # hls/CMakeLists.txt says why
+verilator_link_systemc(gv_verilated_sc)
+function(gv_verilate_sc target)
+  verilate(${target} SYSTEMC ${ARGN})
+  get_target_property(srcs ${target} SOURCES)
+  list(FILTER srcs EXCLUDE REGEX "^${VERILATOR_ROOT}/include/")
+  set_property(TARGET ${target} PROPERTY SOURCES ${srcs})
+  target_link_libraries(${target} PUBLIC gv_verilated_sc)
+endfunction()
+
 # The stress streams of the co-simulations (sim/stimulus.cpp): independent of any core.
 add_library(gv_stimulus STATIC sim/stimulus.cpp)
 target_link_libraries(gv_stimulus PUBLIC gv_host)

@@ -189,6 +189,28 @@ add_test(NAME regtool_check COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/s
 set_tests_properties(regtool_check PROPERTIES LABELS lint)
 
 if(GV_BUILD_RTL)
+  # The kernels for high-level synthesis (hls/): gv_hls_test(kernel [helper ...]) builds
+  # tests/hls/<kernel>_hls_test.cpp, one SystemC simulation of hls/<kernel>.hpp beside
+  # rtl/<kernel>.sv verilated with --sc, both compared with the model.
+  function(gv_hls_test kernel)
+    set(srcs ${PROJECT_SOURCE_DIR}/rtl/${kernel}.sv)
+    foreach(h ${ARGN})
+      list(APPEND srcs ${PROJECT_SOURCE_DIR}/rtl/${h}.sv)
+    endforeach()
+    set(target ${kernel}_hls_test)
+    add_executable(${target} hls/${kernel}_hls_test.cpp)
+    gv_verilate_sc(${target} SOURCES ${srcs} TOP_MODULE ${kernel} INCLUDE_DIRS ${PROJECT_SOURCE_DIR}/rtl
+                   PREFIX V${kernel} VERILATOR_ARGS -Wall --assert -x-assign unique -x-initial unique)
+    target_link_libraries(${target} PRIVATE gv_hls gv_host GTest::gtest)
+    target_compile_definitions(${target} PRIVATE GV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    target_compile_options(${target} PRIVATE -Wno-unused-parameter -Wno-format -Wno-pedantic)
+    target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR})
+    gtest_discover_tests(${target} PROPERTIES LABELS hls ENVIRONMENT SYSC_DISABLE_COPYRIGHT_MESSAGE=1 DISCOVERY_TIMEOUT 60)
+  endfunction()
+  gv_hls_test(idwt)
+endif()
+
+if(GV_BUILD_RTL)
   # The core cosim, for each configuration: the fast one, and the low-area one (its tests named
   # lowarea.CoreCosim.*, compiled with GV_LOWAREA).
   add_executable(core_cosim_test cosim/core_cosim_test.cpp)
