@@ -44,8 +44,8 @@ inline sc_int<kSampleBits> saturate(const sc_int<W>& v, const sc_uint<5>& bit_de
 // The patch mix of affine and blend (§10.2, §11): (sum_k w_k y_k + 2^7) >> 8 over a sample's
 // four weight entries; |sum| < 4 * 2^9 * 2^15. A global beat has one entry of weight 1.0.
 inline constexpr int kMixBits = kSampleBits + kWeightBits + 2;  // 27
-inline sc_int<kSampleBits> mix(const sc_int<kSampleBits> y[kWeightsPerSample],
-                               const sc_uint<kWeightBits> w[kWeightsPerSample]) {
+inline sc_int<kSampleBits> mix(const sc_int<kSampleBits> (&y)[kWeightsPerSample],
+                               const sc_uint<kWeightBits> (&w)[kWeightsPerSample]) {
   sc_int<kMixBits> acc = kWeightOne / 2;
   for (int k = 0; k < kWeightsPerSample; ++k) acc += sc_int<kMixBits>(w[k]) * y[k];
   return sc_int<kSampleBits>(acc >> kWeightShift);

@@ -208,6 +208,18 @@ if(GV_BUILD_RTL)
     gtest_discover_tests(${target} PROPERTIES LABELS hls ENVIRONMENT SYSC_DISABLE_COPYRIGHT_MESSAGE=1 DISCOVERY_TIMEOUT 60)
   endfunction()
   gv_hls_test(idwt)
+  gv_hls_test(affine patch_mix patch_serial)
+  gv_hls_test(blend patch_mix patch_serial)
+  gv_hls_test(stitch)
+  # The kernels stay inside SystemC's synthesizable subset (tests/hls/subset_check.py, with clang's
+  # AST); the self-test plants each construct it rejects and requires it to be reported.
+  find_program(GV_CLANGXX NAMES clang++ clang++-14 REQUIRED)
+  file(GLOB GV_HLS_HEADERS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/hls/*.hpp)
+  add_test(NAME hls_subset_check COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/hls/subset_check.py
+           --clang ${GV_CLANGXX} -I ${PROJECT_SOURCE_DIR} ${GV_HLS_HEADERS})
+  add_test(NAME hls_subset_selftest COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/hls/subset_check.py
+           --clang ${GV_CLANGXX} -I ${PROJECT_SOURCE_DIR} --self-test)
+  set_tests_properties(hls_subset_check hls_subset_selftest PROPERTIES LABELS "hls;lint")
 endif()
 
 if(GV_BUILD_RTL)

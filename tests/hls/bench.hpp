@@ -11,12 +11,22 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <functional>
 #include <memory>
 #include <random>
+#include <string>
 #include <vector>
 
 #include <systemc.h>
+
+#include "host/frame.hpp"
+#include "host/mesh.hpp"
+#include "host/prepare.hpp"
+#include "model/stitch.hpp"
+#include "model/syntax.hpp"
+#include "model/syntax_enc.hpp"
+#include "model/weights.hpp"
 
 namespace gv::test {
 
@@ -55,6 +65,51 @@ inline bool run_job(Job& job, std::function<void()> body, uint64_t limit) {
   for (uint64_t t = 0; !job.done && t < limit; t += 1000) sc_start(1000 * kClockNs, SC_NS);
   if (!job.done) ADD_FAILURE() << "the job stalled for " << limit << " clocks";
   return job.done;
+}
+
+// Real inputs: cowheavy's first two frames prepared at 65x65 and quantized to 16 bits, with the
+// sequence's own stitch plan and patch weights (4x4 patches), as the encoder would write them.
+// nullptr when ../shared/data is absent (a fresh clone has none).
+struct RealSequence {
+  std::vector<Frame> frames;
+  std::vector<uint8_t> header_bytes;
+  SequenceHeader header{};
+  std::vector<uint32_t> start, member;
+  StitchPlan plan;
+  std::vector<WeightEntry> weights;
+};
+inline const RealSequence* cowheavy65() {
+  static std::unique_ptr<RealSequence> r;
+  static bool tried = false;
+  if (tried) return r.get();
+  tried = true;
+  const std::filesystem::path d = std::filesystem::path(GV_SOURCE_DIR) / ".." / "shared" / "data" / "cowheavy";
+  if (!std::filesystem::exists(d)) return nullptr;
+  std::vector<std::string> files = frame_files(d.string());
+  files.resize(2);
+  MeshAnimation m = load_frames(files, "cowheavy");
+  PrepareOptions opt;
+  opt.gim.n = 65;
+  const Prepared p = prepare(m, opt);
+  auto s = std::make_unique<RealSequence>();
+  const Quantizer q = Quantizer::fit(p.video, 16);
+  for (const auto& f : p.video.frames) s->frames.push_back(quantize(f, q));
+  SequenceParams sp;
+  sp.n = 65;
+  sp.levels = 6;
+  sp.patch_grid = 4;
+  sp.overlap = 64 / 4;
+  sp.stitch = p.video.stitch;
+  s->header_bytes = write_sequence_payload(sp);
+  EXPECT_EQ(parse_sequence_header(s->header_bytes.data(), s->header_bytes.size(), &s->header), Status::kOk);
+  s->start.resize(stitch_plan_words(65));
+  s->member.resize(stitch_plan_words(65));
+  s->plan = build_stitch_plan(s->header, 0, s->start.data(), s->member.data());
+  s->weights.resize(weight_entries(65));
+  std::vector<uint8_t> scratch(weights_scratch_bytes(65));
+  EXPECT_EQ(derive_weights(s->header, s->plan, s->weights.data(), scratch.data(), scratch.size()), Status::kOk);
+  r = std::move(s);
+  return r.get();
 }
 
 }  // namespace gv::test

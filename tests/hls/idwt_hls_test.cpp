@@ -9,17 +9,12 @@
 
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <memory>
 #include <random>
-#include <string>
 #include <vector>
 
 #include "Vidwt.h"
 #include "hls/idwt.hpp"
-#include "host/frame.hpp"
-#include "host/mesh.hpp"
-#include "host/prepare.hpp"
 #include "model/idwt.hpp"
 #include "tests/cosim/seed.hpp"
 #include "tests/hls/bench.hpp"
@@ -258,23 +253,15 @@ TEST(IdwtHls, DatapathClampAndBackPressure) {
 }
 
 TEST(IdwtHls, RealCowheavyFrames) {
-  const std::filesystem::path d = std::filesystem::path(GV_SOURCE_DIR) / ".." / "shared" / "data" / "cowheavy";
-  if (!std::filesystem::exists(d)) GTEST_SKIP() << "../shared/data not present (a fresh clone has no shared data)";
-  std::vector<std::string> files = frame_files(d.string());
-  files.resize(2);
-  MeshAnimation m = load_frames(files, "cowheavy");
-  PrepareOptions opt;
-  opt.gim.n = 65;
-  const Prepared p = prepare(m, opt);
-  const Quantizer q = Quantizer::fit(p.video, 16);
-  for (int t = 0; t < 2; ++t) {
-    const Frame f = quantize(p.video.frames[t], q);
+  const test::RealSequence* s = test::cowheavy65();
+  if (!s) GTEST_SKIP() << "../shared/data not present (a fresh clone has no shared data)";
+  for (const Frame& f : s->frames)
     for (int c = 0; c < 3; ++c) {
+      // Real coefficients: the forward transform of a real geometry-image channel.
       std::vector<Coef> coefs(f.c[c].begin(), f.c[c].end()), tmp(coefs.size());
       ASSERT_EQ(fdwt(coefs.data(), 65, 6, Filter::kDD137, 16, tmp.data()), Status::kOk);
       compare(coefs, 65, 6, Filter::kDD137, 16, 1.0, 6 + c, "cowheavy");
     }
-  }
 }
 
 }  // namespace
