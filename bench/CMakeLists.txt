@@ -15,6 +15,20 @@ target_link_libraries(hostile_stream PRIVATE gv_host)
 add_executable(web_bench web_bench.cpp)
 target_link_libraries(web_bench PRIVATE gv_host gv_web_decoder)
 
+# The timed model of the core (firmware/core_timing.hpp) calibrated against the verilated core,
+# fast and low-area: the costs it prints go into firmware/core_timing.cpp.
+if(GV_BUILD_RTL)
+  add_executable(core_timing_fit core_timing_fit.cpp)
+  target_link_libraries(core_timing_fit PRIVATE gv_core_sim)
+  add_executable(core_timing_fit_lowarea core_timing_fit.cpp)
+  target_link_libraries(core_timing_fit_lowarea PRIVATE gv_core_sim_lowarea)
+  target_compile_definitions(core_timing_fit_lowarea PRIVATE GV_LOWAREA=1)
+  foreach(t core_timing_fit core_timing_fit_lowarea)
+    target_compile_definitions(${t} PRIVATE GV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    target_include_directories(${t} PRIVATE ${PROJECT_SOURCE_DIR})
+  endforeach()
+endif()
+
 # Keeps the benchmark programs working: one very short run of each (not a timing test).
 add_test(NAME bench_smoke COMMAND bench_model --benchmark_min_time=0.001 --benchmark_filter=/65)
 add_test(NAME filter_study_smoke COMMAND filter_study --size 33)

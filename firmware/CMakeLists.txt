@@ -1,11 +1,11 @@
 # The firmware: the decoder core's driver, the frame digest and the core's contract in software
 # (the stand-in for the RTL under QEMU), built like the model's decoder (no exceptions or RTTI).
 # gv_firmware_freestanding builds it -ffreestanding for tests/freestanding_check.cmake.
-add_library(gv_firmware STATIC core_driver.cpp device.cpp md5.cpp soft_core.cpp)
+add_library(gv_firmware STATIC core_driver.cpp core_timing.cpp device.cpp md5.cpp soft_core.cpp)
 target_link_libraries(gv_firmware PUBLIC gv_model)
 target_compile_options(gv_firmware PRIVATE -fno-exceptions -fno-rtti)
 
-add_library(gv_firmware_freestanding OBJECT core_driver.cpp device.cpp md5.cpp soft_core.cpp)
+add_library(gv_firmware_freestanding OBJECT core_driver.cpp core_timing.cpp device.cpp md5.cpp soft_core.cpp)
 target_include_directories(gv_firmware_freestanding PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_options(gv_firmware_freestanding PRIVATE -ffreestanding -fno-exceptions -fno-rtti
   -fno-threadsafe-statics -fno-asynchronous-unwind-tables -Os)

@@ -40,7 +40,12 @@ void SoftCore::write(uint32_t reg, uint32_t value) {
   } else if (reg == kCtrl && field::kCtrlStart.get(value)) {
     done_ = false;
     error_ = check();
-    if (error_ == 0) error_ = run();
+    est_ = CoreEstimate{};
+    if (error_ == 0) {
+      work_ = core_work(reg_, mem_, mem_len_);  // before the frame: its tables and list as START finds them
+      if (costs_) est_ = core_estimate(work_, *costs_);
+      error_ = run();
+    }
     done_ = true;
   }
 }
@@ -59,7 +64,11 @@ uint32_t SoftCore::read(uint32_t reg) const {
       return static_cast<uint32_t>(field::kCapsAddrBits.put(32) | field::kCapsPatchBits.put(kPatchBits) |
                                    field::kCapsCfgReadable.put(1) | field::kCapsMaxGrid.put(g));
     }
-    default: return 0;  // CTRL, the cycle counters (no clock here), beyond the map
+    case kCycles: return static_cast<uint32_t>(est_.total);  // the timed model's, not a clock's
+    case kCycPred: return static_cast<uint32_t>(est_.pred);
+    case kCycIdwt: return static_cast<uint32_t>(est_.idwt);
+    case kCycStitch: return static_cast<uint32_t>(est_.stitch);
+    default: return 0;  // CTRL, beyond the map
   }
 }
 

@@ -3,8 +3,9 @@
 // QEMU, firmware/qemu/). A START validates the configuration by the ERROR rules, then runs what
 // docs/registers.md "What one START does" lists, reading and writing the buffers in the shared
 // memory in their documented formats: the affine and blend tables and the weight words as the
-// firmware packed them, the member list entry by entry. It has no clock: the cycle registers
-// read 0, and STATUS is never BUSY after a START returns.
+// firmware packed them, the member list entry by entry. It has no clock: its cycle registers
+// give the timed model's clocks for the frame (firmware/core_timing.hpp; the fast core's costs
+// unless set_timing says otherwise), and STATUS is never BUSY after a START returns.
 //
 // Everything it reads (registers, tables, weight words, member list) is checked before use: an
 // address or extent beyond the memory is RANGE, a malformed list is STITCH, a weight entry naming
@@ -14,6 +15,7 @@
 
 #include "firmware/core_driver.hpp"
 #include "firmware/core_regs.hpp"
+#include "firmware/core_timing.hpp"
 #include "model/affine.hpp"
 #include "model/blend.hpp"
 
@@ -29,6 +31,10 @@ class SoftCore {
   CoreBus bus();
   void write(uint32_t reg, uint32_t value);
   uint32_t read(uint32_t reg) const;
+  // The costs its cycle registers estimate with (nullptr: they read 0).
+  void set_timing(const CoreCosts* costs) { costs_ = costs; }
+  // The work of the last START (valid when it started a frame).
+  const CoreWork& work() const { return work_; }
   // The largest grid side this core accepts (CAPS.MAX_GRID).
   static constexpr uint32_t kMaxGrid = kMaxGridDefault;
 
@@ -54,6 +60,9 @@ class SoftCore {
   uint32_t reg_[kNumRegs] = {};
   uint32_t error_ = 0;
   bool done_ = false;
+  const CoreCosts* costs_ = &kFastCoreCosts;
+  CoreWork work_;
+  CoreEstimate est_;
   AffineRow rows_[256 * kChannels] = {};
   BlendRow blend_rows_[256 * kChannels] = {};
 };

@@ -425,7 +425,10 @@ Lockstep run_lockstep(const std::vector<uint8_t>& stream, int lod, const MemoryO
       f.n = m;
       for (int c = 0; c < kChannels; ++c) f.c[c].assign(cf.plane[c], cf.plane[c] + area);
       r.md5.push_back({fh.display, frame_md5(f)});
-      r.frames.push_back({fh.display, fh.type, drv.cycles(), ideal_cycles(h, fh, lod, plan.start[plan.groups])});
+      uint32_t regs[fw::kNumRegs];
+      for (uint32_t k = 0; k < fw::kNumRegs; ++k) regs[k] = sim->written(4 * k);
+      r.frames.push_back({fh.display, fh.type, drv.cycles(), ideal_cycles(h, fh, lod, plan.start[plan.groups]),
+                          fw::core_work(regs, sim->mem(), sim->mem_len())});
       ++index;
       if (progress) progress->tick(index);
     }

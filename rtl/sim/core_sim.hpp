@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "firmware/core_driver.hpp"
+#include "firmware/core_timing.hpp"
 #include "host/io.hpp"
 
 class VerilatedContext;
@@ -81,6 +82,7 @@ struct FrameStats {
   FrameType type;
   fw::CoreCycles cycles;  // the core's own counters
   uint64_t ideal;         // the kernels' ideal: one sample per clock per kernel (see below)
+  fw::CoreWork work;      // what its START asked (firmware/core_timing.hpp), for the timed model
 };
 
 // A stream decoded through the core and through the model in lockstep (frame by frame, from

@@ -22,6 +22,7 @@
 #include "host/mesh.hpp"
 #include "host/prepare.hpp"
 #include "host/synth.hpp"
+#include "firmware/core_timing.hpp"
 #include "rtl/sim/core_sim.hpp"
 #include "rtl/sim/stimulus.hpp"
 
@@ -305,6 +306,73 @@ TEST(CoreCosim, BadRegisterWritesAreRefused) {
   ASSERT_TRUE(s.wait_idle());
   EXPECT_EQ(s.read_reg(fw::kError), 0u);
   EXPECT_EQ(s.fault(), "");
+}
+
+
+// The timed model of the core (firmware/core_timing.hpp, the platform model's and the software
+// core's clock) against the core itself, at the memory it was calibrated on: per stream and
+// frame type, the clocks it estimates are within 5% of the core's own CYCLES. Every conformance
+// vector at every level of detail with an MD5 list, the synthetic ball at 65, 129 and 257, and
+// cowheavy's first 6 frames at the same sizes (the low-area core: 65 only).
+TEST(CoreCosim, TimedModelWithinFivePercentOfTheCore) {
+  const fw::CoreCosts& costs = kLowArea ? fw::kLowAreaCoreCosts : fw::kFastCoreCosts;
+  sim::MemoryOptions mo;
+  mo.latency = kLowArea ? 2 : 4;
+  std::vector<std::pair<std::string, std::pair<std::vector<uint8_t>, int>>> streams;  // name, (stream, lod)
+  for (const auto& e : fs::directory_iterator(kVectors)) {
+    if (e.path().extension() != ".gv") continue;
+    for (int lod = 0; lod <= 4; ++lod) {
+      fs::path want = e.path();
+      want.replace_extension(lod == 0 ? ".md5" : ".lod" + std::to_string(lod) + ".md5");
+      if (fs::exists(want))
+        streams.push_back({e.path().stem().string() + " lod " + std::to_string(lod), {read_file(e.path().string()), lod}});
+    }
+  }
+  const fs::path d = fs::path(GV_SOURCE_DIR) / ".." / "shared" / "data" / "cowheavy";
+  MeshAnimation cow;
+  const bool have_cow = fs::exists(d);
+  if (have_cow) {
+    std::vector<std::string> files = frame_files(d.string());
+    files.resize(6);
+    cow = load_frames(files, "cowheavy");
+  }
+  for (int n : {65, 129, 257}) {
+    if (kLowArea && n > 65) continue;
+    EncodeConfig c;
+    c.n = n;
+    c.frames = 5;
+    c.gop = 5;
+    c.bframes = 1;
+    c.patches = 4;
+    c.bpv = 4;
+    streams.push_back({"ball " + std::to_string(n), {encode_video(synth::ball(n, c.frames), c).stream, 0}});
+    if (!have_cow) continue;
+    PrepareOptions opt;
+    opt.gim.n = n;
+    c.frames = c.gop = 6;
+    c.vertices = 2904;
+    streams.push_back({"cowheavy " + std::to_string(n), {encode_video(prepare(cow, opt).video, c).stream, 0}});
+  }
+  for (const auto& [name, s] : streams) {
+    const sim::Lockstep r = sim::run_lockstep(s.first, s.second, mo);
+    expect_clean(r, name);
+    for (int t = 0; t < 3; ++t) {
+      uint64_t got = 0, est = 0, frames = 0;
+      for (const sim::FrameStats& f : r.frames)
+        if (static_cast<int>(f.type) == t) {
+          got += f.cycles.total;
+          est += fw::core_cycles(f.work, costs);
+          ++frames;
+        }
+      if (!frames) continue;
+      const double ratio = static_cast<double>(est) / static_cast<double>(got);
+      std::printf("timed %s %c: core %llu clocks/frame, timed model %llu (%.3f)\n", name.c_str(), "IPB"[t],
+                  static_cast<unsigned long long>(got / frames), static_cast<unsigned long long>(est / frames), ratio);
+      EXPECT_NEAR(ratio, 1.0, 0.05) << name << " " << "IPB"[t] << " frames: the timed model (" << costs.name
+                                    << ") is off the core by more than 5%";
+    }
+  }
+  if (!have_cow) std::printf("timed: ../shared/data not present, cowheavy left out\n");
 }
 
 }  // namespace
