@@ -38,10 +38,26 @@ if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
   set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python interpreter")
 endif()
 
+# SystemC (Debian's libsystemc-dev, with TLM-2.0): the simulator of the HLS kernels (hls/) and of
+# the platform model (platform/).
+find_path(GV_SYSTEMC_INCLUDE systemc.h)
+find_library(GV_SYSTEMC_LIBRARY systemc)
+if(NOT GV_SYSTEMC_INCLUDE OR NOT GV_SYSTEMC_LIBRARY)
+  message(FATAL_ERROR "SystemC not found: scripts/setup.sh installs Debian's libsystemc-dev")
+endif()
+add_library(gv_systemc INTERFACE)
+target_include_directories(gv_systemc SYSTEM INTERFACE ${GV_SYSTEMC_INCLUDE})
+target_link_libraries(gv_systemc INTERFACE ${GV_SYSTEMC_LIBRARY})
+# Debian builds libsystemc for C++17 and its headers check the standard a user compiles with
+# (sc_api_version_2_3_4_cxx201703L): code including them here is compiled as C++20 with the
+# library's API level stated.
+target_compile_definitions(gv_systemc INTERFACE SC_CPLUSPLUS=201703L)
+
 add_subdirectory(model)
 add_subdirectory(firmware)
 add_subdirectory(host)
 add_subdirectory(lib)
+add_subdirectory(platform)
 add_subdirectory(web)
 if(NOT GV_SANITIZE)  # a sanitized module cannot load into an unsanitized interpreter
   add_subdirectory(python)

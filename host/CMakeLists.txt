@@ -21,7 +21,7 @@ target_link_libraries(gv_usb PUBLIC gv_firmware PkgConfig::LIBUSB PkgConfig::UMO
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
 add_executable(gv gv.cpp view.cpp)
-target_link_libraries(gv PRIVATE gv_host gv_usb CLI11::CLI11 PkgConfig::HTTPLIB)
+target_link_libraries(gv PRIVATE gv_host gv_usb gv_platform CLI11::CLI11 PkgConfig::HTTPLIB)
 target_compile_definitions(gv PRIVATE GV_SITE_DIR="${CMAKE_BINARY_DIR}/web/site")
 target_compile_definitions(gv PRIVATE GV_VERSION="${PROJECT_VERSION}")
 if(GV_BUILD_RTL)

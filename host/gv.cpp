@@ -24,6 +24,7 @@
 #include "host/prepare.hpp"
 #include "host/synth.hpp"
 #include "host/view.hpp"
+#include "platform/platform.hpp"
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 #include <unistd.h>
@@ -852,6 +853,207 @@ int cmd_encode(const Args& a) {
   return 0;
 }
 
+// gv estimate: the platform model (platform/) on a stream, or a sequence encoded with the given
+// settings, for one device description or a sweep of one of its parameters.
+struct SweepPoint {
+  double value = 0;
+  platform::Device device;
+  double bpv = 0;
+};
+
+std::vector<double> sweep_values(const std::string& spec, const std::string& what) {
+  std::vector<double> v;
+  auto number = [&](const std::string& t) {
+    char* end = nullptr;
+    const double x = std::strtod(t.c_str(), &end);
+    if (t.empty() || *end || !std::isfinite(x) || x <= 0) throw UsageError("--sweep " + what + ": '" + t + "' is not a positive number");
+    return x;
+  };
+  if (spec.find(':') != std::string::npos) {  // A:B:STEP
+    const size_t p1 = spec.find(':'), p2 = spec.find(':', p1 + 1);
+    if (p2 == std::string::npos) throw UsageError("--sweep " + what + "=A:B:STEP wants three numbers");
+    const double a = number(spec.substr(0, p1)), b = number(spec.substr(p1 + 1, p2 - p1 - 1)), st = number(spec.substr(p2 + 1));
+    if (b < a) throw UsageError("--sweep " + what + "=A:B:STEP wants A <= B");
+    for (double x = a; x <= b * (1 + 1e-9) && v.size() <= 200; x += st) v.push_back(x);
+  } else {
+    size_t at = 0;
+    while (at <= spec.size() && v.size() <= 200) {
+      const size_t c = spec.find(',', at);
+      v.push_back(number(spec.substr(at, c == std::string::npos ? std::string::npos : c - at)));
+      if (c == std::string::npos) break;
+      at = c + 1;
+    }
+  }
+  if (v.empty() || v.size() > 200) throw UsageError("--sweep " + what + ": 1 to 200 values");
+  return v;
+}
+
+int cmd_estimate(const Args& a) {
+  platform::Device base;
+  try {
+    base = platform::preset(a.str("device", "up5k"));
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(std::string("--device: ") + e.what());
+  }
+  if (a.has("link")) {
+    const std::string l = a.str("link", "");
+    if (l == "usb-fs") base.link = platform::Link::kUsbFull;
+    else if (l == "usb-hs") base.link = platform::Link::kUsbHigh;
+    else if (l == "spi") base.link = platform::Link::kSpi;
+    else throw UsageError("--link " + l + ": usb-fs, usb-hs or spi");
+  }
+  base.spi_mhz = a.real("spi-mhz", base.spi_mhz, 0, 1000, true);
+  base.spi_lanes = static_cast<int>(a.num("spi-lanes", base.spi_lanes, 1, 4));
+  if (base.spi_lanes != 1 && base.spi_lanes != 4) throw UsageError("--spi-lanes: 1 or 4");
+  base.mcu_mhz = a.real("mcu-mhz", base.mcu_mhz, 0, 10000, true);
+  base.mcu_cpi = a.real("mcu-cpi", base.mcu_cpi, 0, 100, true);
+  base.mem_mbps = a.real("mem-mbps", base.mem_mbps, 0, 1e6, true);
+  base.core_mhz = a.real("core-mhz", base.core_mhz, 0, 10000, true);
+  if (a.has("core")) {
+    const std::string c = a.str("core", "");
+    if (c != "fast" && c != "low-area") throw UsageError("--core " + c + ": fast or low-area");
+    base.low_area = c == "low-area";
+  }
+  base.md5 = !a.has("no-md5");
+  base.lod = static_cast<int>(a.num("lod", 0, 0, kMaxLevels));
+  const std::string input = a.pos[0];
+  const bool stream_input = !std::filesystem::is_directory(input) && std::filesystem::path(input).extension() == ".gv";
+  // The sweep.
+  std::string param;
+  std::vector<double> values;
+  if (a.has("sweep")) {
+    const std::string sw = a.str("sweep", "");
+    const size_t eq = sw.find('=');
+    if (eq == std::string::npos) throw UsageError("--sweep wants PARAM=A:B:STEP or PARAM=V1,V2,...");
+    param = sw.substr(0, eq);
+    static const char* const kParams[] = {"core-mhz", "mcu-mhz", "mcu-cpi", "mem-mbps", "spi-mhz", "bpv"};
+    if (std::none_of(std::begin(kParams), std::end(kParams), [&](const char* p) { return param == p; }))
+      throw UsageError("--sweep " + param + ": core-mhz, mcu-mhz, mcu-cpi, mem-mbps, spi-mhz or bpv");
+    if (param == "bpv" && stream_input) throw UsageError("--sweep bpv needs a sequence (meshes or a prepared folder), not a stream");
+    values = sweep_values(sw.substr(eq + 1), param);
+    if (!a.has("csv")) throw UsageError("--sweep writes its table to --csv FILE");
+  }
+  if (a.has("csv")) check_output(a.str("csv", ""), {input}, a.overwrite());
+  if (a.has("plot")) {
+    if (!a.has("sweep")) throw UsageError("--plot draws a --sweep");
+    check_output(a.str("plot", ""), {input}, a.overwrite());
+  }
+  // The streams: the file, or the sequence encoded at each bit rate.
+  const double bpv0 = a.real("bpv", 4.0, 0, 1e6, true);
+  std::vector<double> rates{bpv0};
+  if (param == "bpv") rates = values;
+  std::vector<std::vector<uint8_t>> streams;
+  if (stream_input) {
+    streams.push_back(read_file(input));
+  } else {
+    GeometryVideo video;
+    size_t verts = 0;
+    if (is_prepared_dir(input)) {
+      video = read_prepared(input);
+      verts = prepared_vertices(input);
+    } else {
+      MeshAnimation m = load_animation(input);
+      validate(m);
+      PrepareOptions opt;
+      opt.gim.n = static_cast<int>(a.num("size", 65, 3, kMaxGrid));
+      video = prepare(m, opt, [](const std::string& st) { inform("prepare: " + st); }).video;
+      verts = m.vertex_count();
+    }
+    for (double bpv : rates) {
+      EncodeConfig c;
+      c.n = video.n;
+      c.frames = static_cast<int>(video.frames.size());
+      c.gop = static_cast<int>(a.num("gop", 20, 1, 100000));
+      c.bframes = static_cast<int>(a.num("bframes", 1, 0, 16));
+      c.patches = std::min(static_cast<int>(a.num("patches", 4, 1, kMaxPatchGrid)), video.n);
+      c.bpv = bpv;
+      c.vertices = static_cast<double>(verts);
+      inform("gv estimate: encoding " + input + " at " + std::to_string(bpv) + " bits per vertex");
+      streams.push_back(encode_video(video, c).stream);
+    }
+  }
+  SequenceHeader h{};
+  if (peek_sequence_header(streams[0].data(), streams[0].size(), &h) != Status::kOk)
+    throw std::runtime_error(input + ": not a gv stream (no sequence header)");
+  std::vector<SweepPoint> points;
+  if (param.empty()) {
+    points.push_back({0, base, bpv0});
+  } else {
+    for (double v : values) {
+      SweepPoint p{v, base, param == "bpv" ? v : bpv0};
+      if (param == "core-mhz") p.device.core_mhz = v;
+      if (param == "mcu-mhz") p.device.mcu_mhz = v;
+      if (param == "mcu-cpi") p.device.mcu_cpi = v;
+      if (param == "mem-mbps") p.device.mem_mbps = v;
+      if (param == "spi-mhz") p.device.spi_mhz = v;
+      points.push_back(p);
+    }
+  }
+  std::vector<std::pair<std::vector<uint8_t>, platform::Device>> jobs;
+  for (size_t k = 0; k < points.size(); ++k) jobs.push_back({streams[param == "bpv" ? k : 0], points[k].device});
+  inform("gv estimate: simulating " + std::to_string(jobs.size()) + " device" + (jobs.size() > 1 ? "s" : ""));
+  const std::vector<platform::Result> results = platform::simulate(jobs);
+  const platform::Device& d = base;
+  std::printf("gv estimate: %s (%dx%d at lod %d) on %s: %s core at %g MHz, MCU %g MHz x CPI %g, shared memory %g MB/s, %s",
+              input.c_str(), lod_size(h.n, d.lod), lod_size(h.n, d.lod), d.lod, d.name.c_str(), d.low_area ? "low-area" : "fast",
+              d.core_mhz, d.mcu_mhz, d.mcu_cpi, d.mem_mbps, platform::link_name(d.link));
+  if (d.link == platform::Link::kSpi) std::printf(" at %g MHz x %d", d.spi_mhz, d.spi_lanes);
+  std::printf("%s\n", d.md5 ? ", MD5 per frame" : "");
+  int failed = 0;
+  std::FILE* csv = nullptr;
+  std::string tmp_csv;
+  if (a.has("csv")) {
+    tmp_csv = a.str("csv", "") + ".part";
+    csv = std::fopen(tmp_csv.c_str(), "w");
+    if (!csv) throw std::runtime_error(a.str("csv", "") + ": cannot write");
+    std::fprintf(csv, "%s,frames,fps,latency_ms,link_ms,mcu_ms,memory_ms,core_ms,setup_s,bound\n", param.empty() ? "point" : param.c_str());
+  }
+  for (size_t k = 0; k < results.size(); ++k) {
+    const platform::Result& r = results[k];
+    const platform::Estimate e = platform::summarize(r);
+    if (!r.errors.empty() || !r.ended || e.frames == 0) {
+      ++failed;
+      std::printf("%s%s: the device decoded %zu frames%s%s\n", param.empty() ? "" : (param + " " + std::to_string(points[k].value)).c_str(),
+                  param.empty() ? "  run" : "", e.frames, r.errors.empty() ? "" : "; first error at byte ",
+                  r.errors.empty() ? "" : r.errors[0].c_str());
+    }
+    const double per = e.mcu + e.memory + e.core;
+    auto pct = [&](double t) { return per > 0 ? 100 * t / std::max(per, e.link) : 0.0; };
+    if (!param.empty()) std::printf("%s %g: ", param.c_str(), points[k].value);
+    std::printf("%.2f frames/s, latency %.2f ms per frame; per frame: link %.2f ms (%.0f%%), MCU %.2f ms (%.0f%%), memory %.2f ms "
+                "(%.0f%%), core %.2f ms (%.0f%%); sequence set-up %.3f s; bound by the %s\n",
+                e.fps, 1e3 * e.latency, 1e3 * e.link, pct(e.link), 1e3 * e.mcu, pct(e.mcu), 1e3 * e.memory, pct(e.memory),
+                1e3 * e.core, pct(e.core), e.setup, e.bound.c_str());
+    if (csv)
+      std::fprintf(csv, "%g,%zu,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%s\n", param.empty() ? 0.0 : points[k].value, e.frames, e.fps,
+                   1e3 * e.latency, 1e3 * e.link, 1e3 * e.mcu, 1e3 * e.memory, 1e3 * e.core, e.setup, e.bound.c_str());
+  }
+  if (csv) {
+    std::fclose(csv);
+    std::filesystem::rename(tmp_csv, a.str("csv", ""));
+  }
+  if (a.has("plot")) {
+    const std::string png = a.str("plot", ""), part = png + ".part";
+    std::FILE* g = popen("gnuplot", "w");
+    if (!g) throw std::runtime_error("--plot: cannot run gnuplot (scripts/setup.sh installs gnuplot-nox)");
+    std::fprintf(g,
+                 "set terminal pngcairo size 900,540 noenhanced\nset output '%s'\nset datafile separator ','\nset key autotitle columnhead\n"
+                 "set xlabel '%s'\nset ylabel 'frames/s'\nset y2label 'ms per frame'\nset y2tics\nset grid\n"
+                 "set title 'gv estimate: %s on %s'\n"
+                 "plot '%s' using 1:3 with linespoints lw 2 title 'frames/s', '' using 1:6 axes x1y2 with lines title 'MCU ms', "
+                 "'' using 1:7 axes x1y2 with lines title 'memory ms', '' using 1:8 axes x1y2 with lines title 'core ms', "
+                 "'' using 1:5 axes x1y2 with lines title 'link ms'\n",
+                 part.c_str(), param.c_str(), std::filesystem::path(input).filename().string().c_str(), d.name.c_str(),
+                 a.str("csv", "").c_str());
+    if (pclose(g) != 0 || !std::filesystem::exists(part)) {
+      std::filesystem::remove(part);
+      throw std::runtime_error("--plot: gnuplot failed (scripts/setup.sh installs gnuplot-nox)");
+    }
+    std::filesystem::rename(part, png);
+  }
+  return failed ? 1 : 0;
+}
+
 int cmd_eval(const Args& a) {
   const Surfaces orig = load_surfaces(a.pos[0]);
   const bool prepared = is_prepared_dir(a.pos[0]);
@@ -1301,6 +1503,43 @@ const std::vector<Verb>& verbs() {
          o.exclusive("csv", "json");
        },
        cmd_compare},
+      {"estimate", "frames/s of a playback device, simulated (SystemC TLM platform model)",
+       "Runs FILE on a simulated device (platform/: the firmware on the MCU, the link, the shared\n"
+       "memory, the decoder core timed by its calibrated model; docs/platform.md) and prints the\n"
+       "steady frame rate, the latency per frame, each stage's time per frame and share, and the\n"
+       "stage that bounds the rate. FILE: a .gv stream, or a sequence (meshes or a prepared\n"
+       "folder) encoded first with --bpv, --gop, --bframes, --patches (--size for meshes, default\n"
+       "65). --device up5k (default: the 65x65 low-area core on an iCE40 UP5K at 24 MHz, its SPRAM\n"
+       "over SPI x4 at 3 MB/s, a 133 MHz MCU, USB full speed) or ext257 (the fast core at 100 MHz\n"
+       "beside a 400 MB/s memory, a 400 MHz MCU, USB high speed); the other options change one\n"
+       "part of it. --sweep PARAM=A:B:STEP or PARAM=V1,V2,... varies core-mhz, mcu-mhz, mcu-cpi,\n"
+       "mem-mbps, spi-mhz or bpv (bpv needs a sequence) and writes one CSV row per value to --csv;\n"
+       "--plot FILE.png draws it with gnuplot. Exit status 1 if the device refused the stream or\n"
+       "failed on it.",
+       [](Options& o) {
+         o.pos("FILE", "a .gv stream, or meshes or a prepared folder to encode");
+         o.value("--device", "NAME", "up5k (default) or ext257");
+         o.value("--link", "KIND", "usb-fs, usb-hs or spi");
+         o.value("--spi-mhz", "F", "SPI link: SCK in MHz");
+         o.value("--spi-lanes", "N", "SPI link: data lines, 1 or 4");
+         o.value("--mcu-mhz", "F", "the MCU's clock");
+         o.value("--mcu-cpi", "F", "the MCU's clocks per instruction");
+         o.value("--mem-mbps", "F", "the MCU's path to the shared memory, MB/s");
+         o.value("--core-mhz", "F", "the decoder core's clock");
+         o.value("--core", "KIND", "fast or low-area");
+         o.value("--lod", "K", "decode at level of detail K");
+         o.flag("--no-md5", "the firmware reports no MD5 per frame");
+         o.value("--bpv", "R", "sequence input: bits per vertex per frame (default 4)");
+         o.value("--gop", "N", "sequence input: GOP length (default 20)");
+         o.value("--bframes", "N", "sequence input: B-frames between references (default 1)");
+         o.value("--patches", "P", "sequence input: P x P patches (default 4)");
+         o.value("--size", "N", "mesh input: geometry-image size (default 65)");
+         o.value("--sweep", "PARAM=VALUES", "vary one parameter: core-mhz, mcu-mhz, mcu-cpi, mem-mbps, spi-mhz, bpv");
+         o.value("--csv", "FILE", "write the table (one row per run) to FILE");
+         o.value("--plot", "FILE.png", "draw the sweep with gnuplot");
+         o.flag("-y,--overwrite", "replace --csv and --plot files that exist");
+       },
+       cmd_estimate},
       {"rtl", "decode a stream through the RTL decoder core (Verilator) against the model",
        "Decodes FILE through the RTL decoder core (rtl/gv_core.sv under Verilator, driven by the\n"
        "firmware in firmware/core_driver.cpp over a simulated memory) in lockstep with the\n"

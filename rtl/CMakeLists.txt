@@ -37,7 +37,7 @@ target_include_directories(gv_verilated_sc PUBLIC ${VERILATOR_ROOT}/include ${VE
 target_compile_definitions(gv_verilated_sc PRIVATE VM_COVERAGE=0 VM_SC=1 VM_TRACE=0 VM_TRACE_FST=0 VM_TRACE_VCD=0)
 target_compile_options(gv_verilated_sc PRIVATE -Wno-unused-parameter -Wno-format -Wno-pedantic)
 target_link_libraries(gv_verilated_sc PUBLIC Threads::Threads)
-target_compile_definitions(gv_verilated_sc PUBLIC SC_CPLUSPLUS=201703L)  # hls/CMakeLists.txt says why
+target_compile_definitions(gv_verilated_sc PUBLIC SC_CPLUSPLUS=201703L)  # CMakeLists.txt says why
 verilator_link_systemc(gv_verilated_sc)
 function(gv_verilate_sc target)
   verilate(${target} SYSTEMC ${ARGN})

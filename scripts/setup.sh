@@ -23,7 +23,8 @@ PACKAGES=(
   yosys nextpnr-ice40             # synthesis figures, place and route (scripts/hardware.sh)
   fpga-icestorm                   # icepack: the board's bitstream (scripts/hardware.sh)
   z3                              # the SMT solver of the formal checks (yosys-smtbmc)
-  verilator libsystemc-dev        # RTL and HLS co-simulation
+  verilator libsystemc-dev        # RTL and HLS co-simulation, the platform model (SystemC TLM)
+  gnuplot-nox                     # gv estimate --plot
   libusb-1.0-0-dev                # device transport
   emscripten                      # the model in WebAssembly for the web player (web/)
   libcpp-httplib-dev              # gv view's web server

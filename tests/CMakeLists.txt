@@ -114,6 +114,12 @@ add_test(NAME freestanding_check COMMAND ${CMAKE_COMMAND} "-DOBJECTS=$<JOIN:$<TA
          -P ${CMAKE_CURRENT_SOURCE_DIR}/freestanding_check.cmake)
 set_tests_properties(freestanding_check PROPERTIES LABELS model)
 
+# The platform model (platform/): the simulated devices decode every vector with the model's MD5s.
+add_executable(platform_test platform_test.cpp)
+target_link_libraries(platform_test PRIVATE gv_platform gv_host GTest::gtest_main)
+target_compile_definitions(platform_test PRIVATE GV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(platform_test PROPERTIES LABELS platform ENVIRONMENT SYSC_DISABLE_COPYRIGHT_MESSAGE=1 DISCOVERY_TIMEOUT 60)
+
 # RTL co-simulation under Verilator (rtl/*.sv against model/), and lint with -Wall.
 find_package(verilator REQUIRED HINTS $ENV{VERILATOR_ROOT})
 # gv_cosim(kernel [helper ...] [VARIANT name [TOP module] PARAMS Name=value ...]): rtl/<kernel>.sv
