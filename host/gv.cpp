@@ -968,6 +968,7 @@ int cmd_estimate(const Args& a) {
       c.patches = std::min(static_cast<int>(a.num("patches", 4, 1, kMaxPatchGrid)), video.n);
       c.bpv = bpv;
       c.vertices = static_cast<double>(verts);
+      c.choose = true;  // as gv encode's default --predict auto
       inform("gv estimate: encoding " + input + " at " + std::to_string(bpv) + " bits per vertex");
       streams.push_back(encode_video(video, c).stream);
     }

@@ -18,9 +18,9 @@ OUT=$W/hardware.md.part
 cnt() { awk -v pat="$2" '$1 ~ pat {s += $2} END {print s + 0}' "$1"; }
 
 echo "hardware: co-simulating the core" >&2
-build/tests/core_cosim_test --gtest_filter='CoreCosim.Cycles*:CoreCosim.Memory*:CoreCosim.RealCowheavy*:CoreCosim.Conformance*' \
+build/tests/core_cosim_test --gtest_filter='CoreCosim.Cycles*:CoreCosim.Memory*:CoreCosim.RealCowheavy*:CoreCosim.Conformance*:CoreCosim.TimedModel*' \
   > $W/core_cosim.txt 2>&1 || { cat $W/core_cosim.txt; echo "hardware: core co-simulation failed"; exit 1; }
-build/tests/core_lowarea_cosim_test --gtest_filter='CoreCosim.Cycles*:CoreCosim.Memory*:CoreCosim.RealCowheavy*:CoreCosim.Conformance*' \
+build/tests/core_lowarea_cosim_test --gtest_filter='CoreCosim.Cycles*:CoreCosim.Memory*:CoreCosim.RealCowheavy*:CoreCosim.Conformance*:CoreCosim.TimedModel*' \
   > $W/core_lowarea_cosim.txt 2>&1 || { cat $W/core_lowarea_cosim.txt; echo "hardware: low-area core co-simulation failed"; exit 1; }
 
 {
@@ -63,6 +63,26 @@ build/tests/core_lowarea_cosim_test --gtest_filter='CoreCosim.Cycles*:CoreCosim.
   echo '```'
   grep -E '^core |^  slowest' $W/core_lowarea_cosim.txt
   echo '```'
+  echo
+  echo "### The timed model of the core"
+  echo
+  echo "The platform model (\`platform/\`, \`gv estimate\`) and the software core time a frame by the"
+  echo "core's timed model (\`firmware/core_timing.hpp\`): the work one START asks (table words, affine"
+  echo "and blend beats and serial terms, idwt line samples, lines and passes, stitch members and"
+  echo "larger groups, from the registers and the tables in memory) times costs fitted per cycle"
+  echo "counter against the verilated core on synthetic sequences (\`bench/core_timing_fit.cpp\`), for"
+  echo "each configuration at the memory it was calibrated on (fast: read latency 4; low-area: 2)."
+  echo "Checked here against the core itself on streams outside the fit: every conformance vector at"
+  echo "every level of detail with an MD5 list, the ball and cowheavy's first 6 frames (cowheavy"
+  echo "when ../shared/data is present), clocks per frame by stream and frame type"
+  echo "(\`CoreCosim.TimedModelWithinFivePercentOfTheCore\`, which fails beyond 5%):"
+  echo
+  echo '```'
+  grep -E '^timed ' $W/core_cosim.txt | sed 's/^timed /fast     /'
+  grep -E '^timed ' $W/core_lowarea_cosim.txt | sed 's/^timed /low-area /'
+  echo '```'
+  echo
+  echo "Worst ratio: fast $(grep -E '^timed .*\(' $W/core_cosim.txt | sed -E 's/.*\(([0-9.]+)\)$/\1/' | awk '{d = $1 > 1 ? $1 - 1 : 1 - $1; if (d > m) m = d} END {printf "%.1f%%", 100 * m}'), low-area $(grep -E '^timed .*\(' $W/core_lowarea_cosim.txt | sed -E 's/.*\(([0-9.]+)\)$/\1/' | awk '{d = $1 > 1 ? $1 - 1 : 1 - $1; if (d > m) m = d} END {printf "%.1f%%", 100 * m}') off the core."
   echo
   echo "### The board"
   echo

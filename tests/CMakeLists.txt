@@ -78,6 +78,9 @@ set_tests_properties(safety_cli_test PROPERTIES LABELS cli)
 add_test(NAME cli_options_test COMMAND ${CMAKE_COMMAND} -DGV=$<TARGET_FILE:gv> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_options
          -DREADME=${PROJECT_SOURCE_DIR}/README.md -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_options_test.cmake)
 set_tests_properties(cli_options_test PROPERTIES LABELS cli)
+add_test(NAME estimate_cli_test COMMAND ${CMAKE_COMMAND} -DGV=$<TARGET_FILE:gv> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/estimate
+         -DVECTORS=${PROJECT_SOURCE_DIR}/tests/vectors -P ${CMAKE_CURRENT_SOURCE_DIR}/estimate_cli_test.cmake)
+set_tests_properties(estimate_cli_test PROPERTIES LABELS "cli;platform" ENVIRONMENT SYSC_DISABLE_COPYRIGHT_MESSAGE=1)
 # gv decode's glTF through the Khronos validator (npm, installed by scripts/setup.sh).
 find_program(GV_NODE node REQUIRED)
 add_test(NAME gltf_export_test COMMAND ${CMAKE_COMMAND} -DGV=$<TARGET_FILE:gv> -DNODE=${GV_NODE}

@@ -43,7 +43,7 @@ usage_error("ORIGINAL is required|FILE.gv is required" ${GV} eval ${WORK}/b.gv)
 usage_error("unknown verb 'frobnicate'" ${GV} frobnicate)
 
 # Help on every verb, on stdout, exit 0; -h is never a file name.
-foreach(verb demo synth info decode prepare compare encode eval rtl play device)
+foreach(verb demo synth info decode prepare compare encode eval rtl play device estimate)
   foreach(h -h --help)
     run(0 ${GV} ${verb} ${h})
     expect_in("${LAST_OUT}" "Usage: gv ${verb}")
