@@ -914,6 +914,12 @@ int cmd_estimate(const Args& a) {
     if (c != "fast" && c != "low-area") throw UsageError("--core " + c + ": fast or low-area");
     base.low_area = c == "low-area";
   }
+  if (a.has("core-model")) {
+    const std::string m = a.str("core-model", "");
+    if (m != "timed" && m != "rtl") throw UsageError("--core-model " + m + ": timed or rtl");
+    base.rtl = m == "rtl";
+    if (base.rtl && base.low_area) throw UsageError("--core-model rtl: the verilated core here is the fast one (--core fast)");
+  }
   base.md5 = !a.has("no-md5");
   base.lod = static_cast<int>(a.num("lod", 0, 0, kMaxLevels));
   const std::string input = a.pos[0];
@@ -995,9 +1001,9 @@ int cmd_estimate(const Args& a) {
   inform("gv estimate: simulating " + std::to_string(jobs.size()) + " device" + (jobs.size() > 1 ? "s" : ""));
   const std::vector<platform::Result> results = platform::simulate(jobs);
   const platform::Device& d = base;
-  std::printf("gv estimate: %s (%dx%d at lod %d) on %s: %s core at %g MHz, MCU %g MHz x CPI %g, shared memory %g MB/s, %s",
+  std::printf("gv estimate: %s (%dx%d at lod %d) on %s: %s core%s at %g MHz, MCU %g MHz x CPI %g, shared memory %g MB/s, %s",
               input.c_str(), lod_size(h.n, d.lod), lod_size(h.n, d.lod), d.lod, d.name.c_str(), d.low_area ? "low-area" : "fast",
-              d.core_mhz, d.mcu_mhz, d.mcu_cpi, d.mem_mbps, platform::link_name(d.link));
+              d.rtl ? " (verilated)" : "", d.core_mhz, d.mcu_mhz, d.mcu_cpi, d.mem_mbps, platform::link_name(d.link));
   if (d.link == platform::Link::kSpi) std::printf(" at %g MHz x %d", d.spi_mhz, d.spi_lanes);
   std::printf("%s\n", d.md5 ? ", MD5 per frame" : "");
   int failed = 0;
@@ -1513,7 +1519,8 @@ const std::vector<Verb>& verbs() {
        "65). --device up5k (default: the 65x65 low-area core on an iCE40 UP5K at 24 MHz, its SPRAM\n"
        "over SPI x4 at 3 MB/s, a 133 MHz MCU, USB full speed) or ext257 (the fast core at 100 MHz\n"
        "beside a 400 MB/s memory, a 400 MHz MCU, USB high speed); the other options change one\n"
-       "part of it. --sweep PARAM=A:B:STEP or PARAM=V1,V2,... varies core-mhz, mcu-mhz, mcu-cpi,\n"
+       "part of it; --core-model rtl runs the verilated fast core instead of its timed model.\n"
+       "--sweep PARAM=A:B:STEP or PARAM=V1,V2,... varies core-mhz, mcu-mhz, mcu-cpi,\n"
        "mem-mbps, spi-mhz or bpv (bpv needs a sequence) and writes one CSV row per value to --csv;\n"
        "--plot FILE.png draws it with gnuplot. Exit status 1 if the device refused the stream or\n"
        "failed on it.",
@@ -1528,6 +1535,7 @@ const std::vector<Verb>& verbs() {
          o.value("--mem-mbps", "F", "the MCU's path to the shared memory, MB/s");
          o.value("--core-mhz", "F", "the decoder core's clock");
          o.value("--core", "KIND", "fast or low-area");
+         o.value("--core-model", "MODEL", "timed (default: the calibrated model) or rtl (the verilated fast core, cycle-accurate)");
          o.value("--lod", "K", "decode at level of detail K");
          o.flag("--no-md5", "the firmware reports no MD5 per frame");
          o.value("--bpv", "R", "sequence input: bits per vertex per frame (default 4)");

@@ -20,6 +20,9 @@
 #include "host/usb.hpp"
 #include "model/syntax.hpp"
 #include "platform/mcu_cost.hpp"
+#ifdef GV_PLATFORM_RTL
+#include "rtl/sim/core_sim.hpp"
+#endif
 
 namespace gv::platform {
 
@@ -57,16 +60,17 @@ double packet_seconds(const Device& d, size_t n) {
 // for the MCU's path to it.
 struct Memory : sc_module {
   tlm_utils::simple_target_socket<Memory> socket{"socket"};
-  std::vector<uint64_t> words;
+  uint8_t* bytes;
+  size_t len;
   double rate;  // bytes/s
   double busy = 0;
 
-  Memory(sc_module_name name, size_t bytes, double mbps) : sc_module(name), words((bytes + 7) / 8), rate(mbps * 1e6) {
+  Memory(sc_module_name name, uint8_t* data, size_t size, double mbps) : sc_module(name), bytes(data), len(size), rate(mbps * 1e6) {
     socket.register_b_transport(this, &Memory::b_transport);
     socket.register_get_direct_mem_ptr(this, &Memory::get_direct_mem_ptr);
   }
-  uint8_t* data() { return reinterpret_cast<uint8_t*>(words.data()); }
-  size_t size() const { return words.size() * 8; }
+  uint8_t* data() { return bytes; }
+  size_t size() const { return len; }
   // Reads and writes copy; TLM_IGNORE_COMMAND is a transfer the firmware already made through
   // its direct pointer, timed only. Each costs its bytes at the path's rate.
   void b_transport(tlm_generic_payload& gp, sc_time& delay) {
@@ -94,26 +98,59 @@ struct Memory : sc_module {
   }
 };
 
-// The decoder core: the software core decodes a START's frame at once; the core is then BUSY
-// for the timed model's clocks, and raises its interrupt when they have passed.
-struct Core : sc_module {
-  tlm_utils::simple_target_socket<Core> socket{"socket"};
+// What decodes a START's frame, and the core's clocks for it.
+struct CoreBackend {
+  virtual ~CoreBackend() = default;
+  virtual void write(uint32_t reg, uint32_t v) = 0;  // a START decodes the frame before returning
+  virtual uint32_t read(uint32_t reg) = 0;
+  virtual uint64_t clocks() = 0;  // of the last START
+};
+
+// The software core over the shared memory, timed by the core's calibrated model.
+struct TimedCore : CoreBackend {
   std::vector<Coef> tmp;
   fw::SoftCore soft;
-  const fw::CoreCosts* costs;
+  TimedCore(uint8_t* mem, size_t len, int max_grid, const fw::CoreCosts* costs)
+      : tmp(static_cast<size_t>(max_grid) * max_grid), soft(mem, len, tmp.data(), tmp.size()) {
+    soft.set_timing(costs);
+  }
+  void write(uint32_t reg, uint32_t v) override { soft.write(reg, v); }
+  uint32_t read(uint32_t reg) override { return soft.read(reg); }
+  uint64_t clocks() override { return soft.read(fw::kCycles); }
+};
+
+#ifdef GV_PLATFORM_RTL
+// The verilated fast core (rtl/sim/core_sim.hpp) over its memory model: a START runs it to the
+// end, and its clocks are the clocks it took.
+struct RtlCore : CoreBackend {
+  sim::CoreSim& core;
+  uint64_t last = 0;
+  explicit RtlCore(sim::CoreSim& c) : core(c) {}
+  void write(uint32_t reg, uint32_t v) override {
+    const uint64_t c0 = core.cycles();
+    core.write_reg(reg, v);
+    if (reg == fw::kCtrl && fw::field::kCtrlStart.get(v)) {
+      if (!core.wait_idle()) throw std::runtime_error("the verilated core: " + (core.fault().empty() ? std::string("a frame did not finish") : core.fault()));
+      last = core.cycles() - c0;
+    }
+  }
+  uint32_t read(uint32_t reg) override { return core.read_reg(reg); }
+  uint64_t clocks() override { return last; }
+};
+#endif
+
+// The decoder core's register port: the backend decodes a START's frame at once; the core is
+// then BUSY for its clocks, and raises its interrupt when they have passed.
+struct Core : sc_module {
+  tlm_utils::simple_target_socket<Core> socket{"socket"};
+  std::unique_ptr<CoreBackend> backend;
   double mhz;
   sc_time busy_until = sc_core::SC_ZERO_TIME;  // exact: the interrupt fires at this time
   double busy = 0;
   sc_event irq;
   uint64_t last_clocks = 0;
 
-  Core(sc_module_name name, Memory& mem, int max_grid, bool low_area, double core_mhz)
-      : sc_module(name),
-        tmp(static_cast<size_t>(max_grid) * max_grid),
-        soft(mem.data(), mem.size(), tmp.data(), tmp.size()),
-        costs(low_area ? &fw::kLowAreaCoreCosts : &fw::kFastCoreCosts),
-        mhz(core_mhz) {
-    soft.set_timing(costs);
+  Core(sc_module_name name, std::unique_ptr<CoreBackend> b, double core_mhz) : sc_module(name), backend(std::move(b)), mhz(core_mhz) {
     socket.register_b_transport(this, &Core::b_transport);
   }
   bool running() const { return sc_core::sc_time_stamp() < busy_until; }
@@ -130,9 +167,9 @@ struct Core : sc_module {
       if (start && running()) {
         // The RTL refuses a START while BUSY (ERROR.BUSY); the firmware never sends one.
       } else {
-        soft.write(reg, v);
+        backend->write(reg, v);
         if (start) {
-          last_clocks = soft.read(fw::kCycles);
+          last_clocks = backend->clocks();
           const double t = static_cast<double>(last_clocks) / (mhz * 1e6);
           const sc_time after = delay + seconds(t);
           busy_until = sc_core::sc_time_stamp() + after;
@@ -141,7 +178,7 @@ struct Core : sc_module {
         }
       }
     } else {
-      v = soft.read(reg);
+      v = backend->read(reg);
       if (reg == fw::kStatus && running()) v = static_cast<uint32_t>(fw::field::kStatusBusy.put(1));
       std::memcpy(gp.get_data_ptr(), &v, 4);
     }
@@ -224,7 +261,7 @@ struct Mcu : sc_module {
     gp.set_command(tlm::TLM_IGNORE_COMMAND);
     gp.set_address(0);
     gp.set_data_ptr(&dummy);
-    gp.set_data_length(static_cast<unsigned>(std::min<uint64_t>(bytes, core.soft.bus().mem_len)));
+    gp.set_data_length(static_cast<unsigned>(bytes));
     gp.set_streaming_width(gp.get_data_length());
     sc_time delay = sc_core::SC_ZERO_TIME;
     mem->b_transport(gp, delay);
@@ -425,6 +462,10 @@ struct Host : sc_module {
 
 // One device: host, MCU, memory, core.
 struct Platform {
+  std::vector<uint64_t> storage;  // the shared memory, unless the verilated core holds it
+#ifdef GV_PLATFORM_RTL
+  std::unique_ptr<sim::CoreSim> rtl;
+#endif
   std::unique_ptr<Memory> memory;
   std::unique_ptr<Core> core;
   std::unique_ptr<Mcu> mcu;
@@ -435,11 +476,31 @@ struct Platform {
     const int n = have ? h.n : kMinGrid, side = lod_size(n, std::min(d.lod, have ? h.levels : 0));
     const std::string id = "device" + std::to_string(k);
     const size_t bytes = have ? std::max<size_t>(fw::CoreDriver::memory_bytes(h, d.lod), 1u << 16) : (1u << 16);
-    memory = std::make_unique<Memory>((id + "_memory").c_str(), bytes, d.mem_mbps);
-    // The low-area core takes grids up to 65 (CAPS.MAX_GRID, rtl/CMakeLists.txt): the firmware
-    // refuses a larger sequence, as on the board.
-    const int max_grid = d.low_area ? std::min(side, kLowAreaMaxGrid) : side;
-    core = std::make_unique<Core>((id + "_core").c_str(), *memory, std::max(max_grid, kMinGrid), d.low_area, d.core_mhz);
+    std::unique_ptr<CoreBackend> backend;
+    uint8_t* mem = nullptr;
+    size_t len = 0;
+    if (d.rtl) {
+#ifdef GV_PLATFORM_RTL
+      if (d.low_area) throw std::invalid_argument("the verilated core in the platform model is the fast one (--core fast)");
+      rtl = std::make_unique<sim::CoreSim>(bytes);
+      mem = rtl->mem();
+      len = rtl->mem_len();
+      backend = std::make_unique<RtlCore>(*rtl);
+#else
+      throw std::invalid_argument("this build has no verilated core (GV_BUILD_RTL=OFF)");
+#endif
+    } else {
+      storage.assign((bytes + 7) / 8, 0);
+      mem = reinterpret_cast<uint8_t*>(storage.data());
+      len = storage.size() * 8;
+      // The low-area core takes grids up to 65 (CAPS.MAX_GRID, rtl/CMakeLists.txt): the firmware
+      // refuses a larger sequence, as on the board.
+      const int max_grid = d.low_area ? std::min(side, kLowAreaMaxGrid) : side;
+      backend = std::make_unique<TimedCore>(mem, len, std::max(max_grid, kMinGrid),
+                                            d.low_area ? &fw::kLowAreaCoreCosts : &fw::kFastCoreCosts);
+    }
+    memory = std::make_unique<Memory>((id + "_memory").c_str(), mem, len, d.mem_mbps);
+    core = std::make_unique<Core>((id + "_core").c_str(), std::move(backend), d.core_mhz);
     size_t longest = 0;
     std::vector<uint32_t> frames = frame_packet_bytes(s, &longest);
     mcu = std::make_unique<Mcu>((id + "_mcu").c_str(), d, *core, *memory, std::move(frames), longest, side);

@@ -14,7 +14,8 @@
 //   - the shared memory as the MCU reaches it (bytes/s: the coefficient planes and tables it
 //     writes before each START, the frame it reads for the MD5);
 //   - the decoder core: the software core (firmware/soft_core.hpp) decodes the frame, and the
-//     timed model of the core (firmware/core_timing.hpp) gives its clocks for the configuration.
+//     timed model of the core (firmware/core_timing.hpp) gives its clocks for the configuration;
+//     or (Device::rtl) the verilated fast core decodes it, cycle-accurate (rtl/sim/core_sim.hpp).
 #pragma once
 
 #include <cstdint>
@@ -36,6 +37,7 @@ struct Device {
   double mem_mbps = 3.0;    // the MCU's path to the shared memory, MB/s (SPI x4 at 6 MHz: 3)
   double core_mhz = 24;     // the decoder core's clock
   bool low_area = true;     // its configuration: the low-area core (UP5K) or the fast one
+  bool rtl = false;         // the verilated fast core, cycle-accurate, instead of the timed model
   int lod = 0;              // level of detail decoded
 };
 

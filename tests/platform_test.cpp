@@ -3,7 +3,9 @@
 // the simulated devices, with the firmware and the software core producing the frames: every
 // frame's MD5 is the model's (the vectors' recorded lists, cowheavy's from gv::decode_frames),
 // the END reply comes, and the times are consistent (each frame done after it started; the run
-// no shorter than its link's or its MCU's busy time). One SystemC simulation runs every device.
+// no shorter than its link's or its MCU's busy time). The external-memory device also runs each
+// vector on the verilated fast core instead of its timed model: the same MD5s, and the timed
+// model's clocks within 5% of the RTL's. One SystemC simulation runs every device.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -79,7 +81,20 @@ TEST(Platform, DevicesDecodeEveryStreamWithTheModelsMd5s) {
   } else {
     std::printf("platform: ../shared/data not present, cowheavy left out\n");
   }
-  ASSERT_GE(cases.size(), 14u);
+  // The verilated fast core in place of its timed model, on the vectors at lod 0: the same
+  // frames, and the timed model's clocks within 5% of the RTL's per stream and frame type.
+  std::vector<std::pair<size_t, size_t>> pairs;  // (timed job, rtl job)
+  const size_t timed_jobs = jobs.size();
+  for (size_t k = 0; k < timed_jobs; ++k)
+    if (jobs[k].second.name == "ext257" && jobs[k].second.lod == 0) {
+      platform::Device d = jobs[k].second;
+      d.rtl = true;
+      jobs.push_back({jobs[k].first, d});
+      cases.push_back({cases[k].name + " (verilated core)", cases[k].want});
+      pairs.push_back({k, jobs.size() - 1});
+    }
+  ASSERT_GE(pairs.size(), 6u);
+  ASSERT_GE(cases.size(), 20u);
   const std::vector<platform::Result> r = platform::simulate(jobs);
   ASSERT_EQ(r.size(), cases.size());
   for (size_t k = 0; k < r.size(); ++k) {
@@ -94,6 +109,21 @@ TEST(Platform, DevicesDecodeEveryStreamWithTheModelsMd5s) {
     EXPECT_GE(x.seconds * 1.0001, x.mcu) << cases[k].name;
     std::printf("platform %s: %zu frames in %.4f s (%.1f frames/s); busy: link %.4f, MCU %.4f, memory %.4f, core %.4f s\n",
                 cases[k].name.c_str(), x.frames.size(), x.seconds, x.frames.size() / x.seconds, x.link, x.mcu, x.memory, x.core);
+  }
+  for (const auto& [t, v] : pairs) {
+    ASSERT_EQ(r[t].frames.size(), r[v].frames.size()) << cases[v].name;
+    for (const char type : {'I', 'P', 'B'}) {
+      uint64_t timed = 0, rtl = 0;
+      for (size_t i = 0; i < r[t].frames.size(); ++i)
+        if (r[t].frames[i].type == type) {
+          timed += r[t].frames[i].core_clocks;
+          rtl += r[v].frames[i].core_clocks;
+        }
+      if (!rtl) continue;
+      const double ratio = static_cast<double>(timed) / static_cast<double>(rtl);
+      std::printf("platform %s %c frames: timed model %.3f of the verilated core's clocks\n", cases[t].name.c_str(), type, ratio);
+      EXPECT_NEAR(ratio, 1.0, 0.05) << cases[t].name << " " << type;
+    }
   }
 }
 
