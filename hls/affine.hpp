@@ -72,14 +72,12 @@ struct Affine : sc_module {
       if (got) {
         const int c = in_chan.read() > 2 ? 2 : static_cast<int>(in_chan.read());
         const sc_int<kSampleBits> x[kChannels] = {in_x0.read(), in_x1.read(), in_x2.read()};
-        const sc_uint<kWeightsPerSample * PatchBits> pp = in_patch.read();
-        const sc_uint<kWeightsPerSample * kWeightBits> ww = in_weight.read();
-        Sample y[kWeightsPerSample];
+        int patch[kWeightsPerSample];
         sc_uint<kWeightBits> w[kWeightsPerSample];
+        entries<PatchBits>(global.read(), in_patch.read(), in_weight.read(), patch, w);
+        Sample y[kWeightsPerSample];
         for (int k = 0; k < kWeightsPerSample; ++k) {
-          const int p = global.read() ? 0 : static_cast<int>(pp.range(k * PatchBits + PatchBits - 1, k * PatchBits));
-          w[k] = global.read() ? (k == 0 ? kWeightOne : 0)
-                               : static_cast<int>(ww.range(k * kWeightBits + kWeightBits - 1, k * kWeightBits));
+          const int p = patch[k];
           sc_int<kAffineSumBits> v = b_[p][c];
           for (int j = 0; j < kChannels; ++j) v += a_[p][c][j] * x[j];
           y[k] = saturate<kAffineSumBits>(v >> frac.read(), bit_depth.read());

@@ -73,14 +73,12 @@ struct Blend : sc_module {
       if (got) {
         const int c = in_chan.read() > 2 ? 2 : static_cast<int>(in_chan.read());
         const Sample p0 = in_p0.read(), p1 = in_p1.read();
-        const sc_uint<kWeightsPerSample * PatchBits> pp = in_patch.read();
-        const sc_uint<kWeightsPerSample * kWeightBits> ww = in_weight.read();
-        Sample y[kWeightsPerSample];
+        int patch[kWeightsPerSample];
         sc_uint<kWeightBits> w[kWeightsPerSample];
+        entries<PatchBits>(global.read(), in_patch.read(), in_weight.read(), patch, w);
+        Sample y[kWeightsPerSample];
         for (int k = 0; k < kWeightsPerSample; ++k) {
-          const int p = global.read() ? 0 : static_cast<int>(pp.range(k * PatchBits + PatchBits - 1, k * PatchBits));
-          w[k] = global.read() ? (k == 0 ? kWeightOne : 0)
-                               : static_cast<int>(ww.range(k * kWeightBits + kWeightBits - 1, k * kWeightBits));
+          const int p = patch[k];
           const sc_int<kBlendSumBits> v = alpha_[p][c] * p0 + beta_[p][c] * p1 + b_[p][c];
           y[k] = saturate<kBlendSumBits>(v >> frac.read(), bit_depth.read());
         }

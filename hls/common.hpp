@@ -51,6 +51,19 @@ inline sc_int<kSampleBits> mix(const sc_int<kSampleBits> (&y)[kWeightsPerSample]
   return sc_int<kSampleBits>(acc >> kWeightShift);
 }
 
+// A beat's four weight entries (docs/registers.md, the kernels' in_patch and in_weight): entry k's
+// patch at bits k*PatchBits, its weight at bits k*kWeightBits; a global beat is one entry, patch
+// 0 with weight 1.0.
+template <int PatchBits>
+inline void entries(bool global, const sc_uint<kWeightsPerSample * PatchBits>& patches,
+                    const sc_uint<kWeightsPerSample * kWeightBits>& weights, int (&patch)[kWeightsPerSample],
+                    sc_uint<kWeightBits> (&weight)[kWeightsPerSample]) {
+  for (int k = 0; k < kWeightsPerSample; ++k) {
+    patch[k] = global ? 0 : static_cast<int>(patches.range(k * PatchBits + PatchBits - 1, k * PatchBits));
+    weight[k] = global ? (k == 0 ? kWeightOne : 0) : static_cast<int>(weights.range(k * kWeightBits + kWeightBits - 1, k * kWeightBits));
+  }
+}
+
 // The output register of a kernel, two entries deep: with in_ready = (entries < 2) registered,
 // a result computed at an edge always has room, and with the output always ready the kernel
 // takes one beat and gives one every clock. (An HLS tool's handshake channel of depth 2.)

@@ -43,16 +43,7 @@ void run_case(const Case& c, uint32_t seed, int bd = 16) {
     out[ch].resize(area);
     for (int i = 0; i < area; ++i) x[ch][i] = static_cast<Sample>(static_cast<int>(rng() % (1u << bd)) - (1 << (bd - 1)));
   }
-  std::normal_distribution<double> nd(0, c.spread);
-  std::vector<int32_t> coef(static_cast<size_t>(count) * 12);
-  for (int p = 0; p < count; ++p)
-    for (int k = 0; k < 12; ++k) {
-      const bool tr = k % 4 == 3;
-      const double lim = std::ldexp(1.0, tr ? 16 + 1 + c.tfrac : c.frac + 4) - 1;
-      const double v = tr ? nd(rng) * 20000 * std::ldexp(1.0, c.tfrac)
-                          : std::ldexp((k / 4 == k % 4 ? 1.0 : 0.0) + nd(rng), c.frac);
-      coef[p * 12 + k] = static_cast<int32_t>(std::clamp(std::round(v), -lim, lim));
-    }
+  const std::vector<int32_t> coef = random_affine(count, c.frac, c.tfrac, c.spread, rng);
   const std::vector<WeightEntry> w = random_weights(area, count, rng);
   const Sample* ref[3] = {x[0].data(), x[1].data(), x[2].data()};
   Sample* o[3] = {out[0].data(), out[1].data(), out[2].data()};

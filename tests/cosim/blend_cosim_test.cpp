@@ -48,15 +48,7 @@ void run_case(const Case& c, uint32_t seed, int bd = 16) {
       p1[ch][i] = static_cast<Sample>(static_cast<int>(rng() % (1u << bd)) - (1 << (bd - 1)));
     }
   }
-  // Coefficients within the ranges of bitstream.md §6.2; "saturate" pushes alpha + beta far past 1.
-  std::vector<int32_t> coef(static_cast<size_t>(count) * 9);
-  for (int p = 0; p < count; ++p)
-    for (int k = 0; k < 9; ++k) {
-      const int lim_ab = (1 << (c.frac + 2)) - 1;
-      if (k % 3 == 2) coef[p * 9 + k] = static_cast<int32_t>(rng() % (1u << (16 + c.gfrac))) - (1 << (15 + c.gfrac));
-      else if (c.saturate) coef[p * 9 + k] = static_cast<int32_t>(rng() % (2u * lim_ab + 1)) - lim_ab;
-      else coef[p * 9 + k] = (1 << (c.frac - 1)) + static_cast<int32_t>(rng() % (1u << (c.frac - 2))) - (1 << (c.frac - 3));
-    }
+  const std::vector<int32_t> coef = random_blend(count, c.frac, c.gfrac, c.saturate, rng);
   // Weight entries: four patches, weights a random partition of 256.
   const std::vector<WeightEntry> w = random_weights(area, count, rng);
   const Sample* a[3] = {p0[0].data(), p0[1].data(), p0[2].data()};

@@ -145,16 +145,22 @@ void expect_frame_budget(const sim::Lockstep& r, const std::string& name) {
   }
 }
 
+// The synthetic ball of the cycle checks: 5 frames, I P B, local transforms and blends, 16 patches.
+EncodeConfig ball_config(int n) {
+  EncodeConfig c;
+  c.n = n;
+  c.frames = 5;
+  c.gop = 5;
+  c.bframes = 1;
+  c.patches = 4;
+  c.bpv = 4;
+  return c;
+}
+
 TEST(CoreCosim, CyclesPerFrameWithinBudgetAt65And129And257) {
   for (int n : {65, 129, 257}) {
     if (kLowArea && n > 129) continue;
-    EncodeConfig c;
-    c.n = n;
-    c.frames = 5;
-    c.gop = 5;
-    c.bframes = 1;
-    c.patches = 4;
-    c.bpv = 4;
+    const EncodeConfig c = ball_config(n);
     const EncodeResult e = encode_video(synth::ball(n, c.frames), c);
     // The low-area core's budget is measured on the board's memory: a read's data two clocks
     // after it is taken (rtl/spram_ctrl.sv registers the access, the SPRAM answers the clock
@@ -338,13 +344,7 @@ TEST(CoreCosim, TimedModelWithinFivePercentOfTheCore) {
   }
   for (int n : {65, 129, 257}) {
     if (kLowArea && n > 65) continue;
-    EncodeConfig c;
-    c.n = n;
-    c.frames = 5;
-    c.gop = 5;
-    c.bframes = 1;
-    c.patches = 4;
-    c.bpv = 4;
+    EncodeConfig c = ball_config(n);
     streams.push_back({"ball " + std::to_string(n), {encode_video(synth::ball(n, c.frames), c).stream, 0}});
     if (!have_cow) continue;
     PrepareOptions opt;

@@ -3,9 +3,12 @@
 // weight entries of kernels affine and blend, and the output check of their streams.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <memory>
+#include <numeric>
 #include <random>
 #include <vector>
 
@@ -82,6 +85,55 @@ inline std::vector<WeightEntry> random_weights(int area, int count, std::mt19937
     }
   }
   return w;
+}
+
+// Affine transforms (count x 12: a00 a01 a02 d0 ...) within the ranges of bitstream.md §6.2: the
+// linear part the identity plus N(0, spread), the translation N(0, 20000) samples, clamped to
+// |a| < 2^(F+4) and |d| < 2^(17+Ft).
+inline std::vector<int32_t> random_affine(int count, int frac, int tfrac, double spread, std::mt19937& rng) {
+  std::normal_distribution<double> nd(0, spread);
+  std::vector<int32_t> coef(static_cast<size_t>(count) * 12);
+  for (int p = 0; p < count; ++p)
+    for (int k = 0; k < 12; ++k) {
+      const bool tr = k % 4 == 3;
+      const double lim = std::ldexp(1.0, tr ? 16 + 1 + tfrac : frac + 4) - 1;
+      const double v = tr ? nd(rng) * 20000 * std::ldexp(1.0, tfrac) : std::ldexp((k / 4 == k % 4 ? 1.0 : 0.0) + nd(rng), frac);
+      coef[static_cast<size_t>(p) * 12 + k] = static_cast<int32_t>(std::clamp(std::round(v), -lim, lim));
+    }
+  return coef;
+}
+
+// Blends (count x 9: alpha_x beta_x gamma_x ...) within the ranges of bitstream.md §6.2: alpha and
+// beta near one half, or (saturate) anywhere in |alpha|, |beta| < 2^(Fb+2), so alpha + beta goes
+// far past 1; gamma anywhere in |gamma| < 2^(15+Fg).
+inline std::vector<int32_t> random_blend(int count, int frac, int gfrac, bool saturate, std::mt19937& rng) {
+  std::vector<int32_t> coef(static_cast<size_t>(count) * 9);
+  const int lim_ab = (1 << (frac + 2)) - 1;
+  for (int p = 0; p < count; ++p)
+    for (int k = 0; k < 9; ++k) {
+      int32_t& c = coef[static_cast<size_t>(p) * 9 + k];
+      if (k % 3 == 2) c = static_cast<int32_t>(rng() % (1u << (16 + gfrac))) - (1 << (15 + gfrac));
+      else if (saturate) c = static_cast<int32_t>(rng() % (2u * lim_ab + 1)) - lim_ab;
+      else c = (1 << (frac - 1)) + static_cast<int32_t>(rng() % (1u << (frac - 2))) - (1 << (frac - 3));
+    }
+  return coef;
+}
+
+// Stitch groups over distinct samples of a plane of `area`: pairs, or with probability `nonpair`
+// 3..16 members (as in real tables, pairs most often). start has groups + 1 entries.
+inline void random_stitch_groups(int groups, double nonpair, int area, std::mt19937& rng, std::vector<uint32_t>& start,
+                                 std::vector<uint32_t>& member) {
+  std::vector<uint32_t> perm(static_cast<size_t>(area));
+  std::iota(perm.begin(), perm.end(), 0u);
+  std::shuffle(perm.begin(), perm.end(), rng);
+  start.assign(1, 0);
+  member.clear();
+  size_t used = 0;
+  for (int g = 0; g < groups; ++g) {
+    const int size = std::uniform_real_distribution<double>(0, 1)(rng) < nonpair ? 3 + static_cast<int>(rng() % 14) : 2;
+    for (int k = 0; k < size; ++k) member.push_back(perm[used++]);
+    start.push_back(static_cast<uint32_t>(member.size()));
+  }
 }
 
 // The clocks kernel affine or blend takes for a stream with the output always ready, less its

@@ -21,18 +21,9 @@ namespace {
 void run_case(int groups, double nonpair, bool extremes, double ready_prob, uint32_t seed) {
   GV_SEEDED(seeded, seed);
   std::mt19937 rng(seeded);
-  // Groups over distinct samples of a plane, sizes 2..16 (pairs most often, as in real tables).
   const int n = 129, area = n * n;
-  std::vector<uint32_t> perm(area);
-  std::iota(perm.begin(), perm.end(), 0u);
-  std::shuffle(perm.begin(), perm.end(), rng);
-  std::vector<uint32_t> start{0}, member;
-  size_t used = 0;
-  for (int g = 0; g < groups; ++g) {
-    const int size = std::uniform_real_distribution<double>(0, 1)(rng) < nonpair ? 3 + static_cast<int>(rng() % 14) : 2;
-    for (int k = 0; k < size; ++k) member.push_back(perm[used++]);
-    start.push_back(static_cast<uint32_t>(member.size()));
-  }
+  std::vector<uint32_t> start, member;
+  random_stitch_groups(groups, nonpair, area, rng, start, member);
   const StitchPlan plan{static_cast<uint32_t>(groups), start.data(), member.data()};
   std::vector<Sample> plane[3];
   for (auto& p : plane) {

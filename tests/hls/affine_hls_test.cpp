@@ -48,16 +48,7 @@ struct Case {
 void run_case(const Case& c, const std::vector<Sample> x[3], const std::vector<WeightEntry>& w, std::mt19937& rng,
               int bd, const std::string& what) {
   const int n = c.n, count = c.patches, area = n * n;
-  std::normal_distribution<double> nd(0, c.spread);
-  std::vector<int32_t> coef(static_cast<size_t>(count) * 12);
-  for (int p = 0; p < count; ++p)
-    for (int k = 0; k < 12; ++k) {
-      const bool tr = k % 4 == 3;
-      const double lim = std::ldexp(1.0, tr ? 16 + 1 + c.tfrac : c.frac + 4) - 1;
-      const double v = tr ? nd(rng) * 20000 * std::ldexp(1.0, c.tfrac)
-                          : std::ldexp((k / 4 == k % 4 ? 1.0 : 0.0) + nd(rng), c.frac);
-      coef[p * 12 + k] = static_cast<int32_t>(std::clamp(std::round(v), -lim, lim));
-    }
+  const std::vector<int32_t> coef = random_affine(count, c.frac, c.tfrac, c.spread, rng);
   std::vector<Sample> want[3];
   for (auto& p : want) p.resize(area);
   const Sample* ref[3] = {x[0].data(), x[1].data(), x[2].data()};

@@ -57,7 +57,46 @@ struct Job {
   bool done = true;
 };
 
-// Runs `job` on a bench whose thread polls it (see Bench below), until it is done or `limit`
+// A bench's clock, reset and job loop: its thread idles (the kernels' inputs quiet, idle()) until
+// a job comes, runs its body, and idles again. A bench adds its kernels and their signals.
+struct BenchBase : sc_module {
+  sc_clock clock{"clock", kClockNs, SC_NS};
+  sc_in<bool> clk{"clk"};
+  sc_signal<bool> rst_n{"rst_n"}, out_ready{"out_ready"};
+  Job job;
+  uint64_t now = 0;  // clocks since the start
+
+  SC_HAS_PROCESS(BenchBase);
+  explicit BenchBase(sc_module_name name) : sc_module(name) {
+    clk(clock);
+    SC_CTHREAD(thread, clk.pos());
+  }
+  virtual void idle() = 0;
+  void tick() {
+    wait();
+    ++now;
+  }
+  // Both kernels held in reset for three clocks (their configuration inputs set before).
+  void reset() {
+    rst_n = false;
+    for (int i = 0; i < 3; ++i) tick();
+    rst_n = true;
+    tick();
+  }
+  void thread() {
+    rst_n = false;
+    out_ready = false;
+    idle();
+    tick();
+    while (true) {
+      while (job.done) tick();
+      job.body();
+      job.done = true;
+    }
+  }
+};
+
+// Runs `job` on a bench whose thread polls it (BenchBase), until it is done or `limit`
 // clocks pass. Returns false on a stall.
 inline bool run_job(Job& job, std::function<void()> body, uint64_t limit) {
   job.body = std::move(body);

@@ -43,15 +43,7 @@ struct Case {
 void run_case(const Case& c, const std::vector<Sample> p0[3], const std::vector<Sample> p1[3],
               const std::vector<WeightEntry>& w, std::mt19937& rng, int bd, const std::string& what) {
   const int n = c.n, count = c.patches, area = n * n;
-  // Coefficients within the ranges of bitstream.md §6.2.
-  std::vector<int32_t> coef(static_cast<size_t>(count) * 9);
-  for (int p = 0; p < count; ++p)
-    for (int k = 0; k < 9; ++k) {
-      const int lim_ab = (1 << (c.frac + 2)) - 1;
-      if (k % 3 == 2) coef[p * 9 + k] = static_cast<int32_t>(rng() % (1u << (16 + c.gfrac))) - (1 << (15 + c.gfrac));
-      else if (c.saturate) coef[p * 9 + k] = static_cast<int32_t>(rng() % (2u * lim_ab + 1)) - lim_ab;
-      else coef[p * 9 + k] = (1 << (c.frac - 1)) + static_cast<int32_t>(rng() % (1u << (c.frac - 2))) - (1 << (c.frac - 3));
-    }
+  const std::vector<int32_t> coef = random_blend(count, c.frac, c.gfrac, c.saturate, rng);
   std::vector<Sample> want[3];
   for (auto& p : want) p.resize(area);
   const Sample* a[3] = {p0[0].data(), p0[1].data(), p0[2].data()};

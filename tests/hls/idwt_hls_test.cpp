@@ -29,10 +29,7 @@ constexpr int kMaxGrid = 257;
 using HlsIdwt = hls::Idwt<kMaxGrid>;
 using Lines = std::vector<std::vector<Coef>>;
 
-struct IdwtBench : sc_module {
-  sc_clock clock{"clock", test::kClockNs, SC_NS};
-  sc_in<bool> clk{"clk"};
-  sc_signal<bool> rst_n{"rst_n"}, out_ready{"out_ready"};
+struct IdwtBench : test::BenchBase {
   // The HLS kernel's signals.
   sc_signal<sc_uint<2>> h_filter{"h_filter"};
   sc_signal<sc_uint<5>> h_bit_depth{"h_bit_depth"};
@@ -45,12 +42,8 @@ struct IdwtBench : sc_module {
   sc_signal<uint32_t> r_in_data{"r_in_data"}, r_out_data{"r_out_data"};
   HlsIdwt hls{"hls"};
   Vidwt rtl{"rtl"};
-  Job job;
-  uint64_t now = 0;
 
-  SC_HAS_PROCESS(IdwtBench);
-  explicit IdwtBench(sc_module_name name) : sc_module(name) {
-    clk(clock);
+  explicit IdwtBench(sc_module_name name) : BenchBase(name) {
     hls.clk(clock);
     hls.rst_n(rst_n);
     hls.filter(h_filter);
@@ -73,34 +66,17 @@ struct IdwtBench : sc_module {
     rtl.out_valid_o(r_out_valid);
     rtl.out_ready_i(out_ready);
     rtl.out_data_o(r_out_data);
-    SC_CTHREAD(thread, clk.pos());
   }
-
-  void tick() {
-    wait();
-    ++now;
-  }
-  void thread() {
-    rst_n = false;
+  void idle() override {
     h_in_valid = false;
     r_in_valid = false;
-    out_ready = false;
-    tick();
-    while (true) {
-      while (job.done) tick();
-      job.body();
-      job.done = true;
-    }
   }
-  void reset(int filter, int bit_depth) {
-    rst_n = false;
+  void configure(int filter, int bit_depth) {
     h_filter = filter;
     r_filter = filter;
     h_bit_depth = bit_depth;
     r_bit_depth = bit_depth;
-    for (int i = 0; i < 3; ++i) tick();
-    rst_n = true;
-    tick();
+    reset();
   }
 
   // Streams lines back to back through both kernels (hls: lh, rtl: lr; their results replace
@@ -194,7 +170,7 @@ void compare(const std::vector<Coef>& coefs, int n, int levels, Filter f, int bi
   std::vector<Coef> model = coefs, dh = coefs, dr = coefs, tmp(static_cast<size_t>(n) * n);
   idwt(model.data(), n, levels, f, bit_depth, tmp.data());
   IdwtBench& b = bench();
-  test::run_job(b.job, [&] { b.reset(static_cast<int>(f), bit_depth); }, 100);
+  test::run_job(b.job, [&] { b.configure(static_cast<int>(f), bit_depth); }, 100);
   uint64_t ch = 0, cr = 0, samples = 0;
   for (int l = levels; l >= 1; --l) {
     const int st = 1 << (l - 1), g = ((n - 1) >> (l - 1)) + 1;

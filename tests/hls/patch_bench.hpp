@@ -37,11 +37,8 @@ inline void pack_entries(const WeightEntry* w, uint32_t* patch, uint64_t* weight
 }
 
 template <class Hls, class Rtl, int NIn>
-struct PatchBench : sc_module {
+struct PatchBench : BenchBase {
   static constexpr int kPatchBits = 8;
-  sc_clock clock{"clock", kClockNs, SC_NS};
-  sc_in<bool> clk{"clk"};
-  sc_signal<bool> rst_n{"rst_n"}, out_ready{"out_ready"};
   // The HLS kernel's signals.
   sc_signal<sc_uint<5>> h_frac, h_bit_depth;
   sc_signal<bool> h_global, h_coef_we, h_in_valid, h_in_ready, h_out_valid;
@@ -58,12 +55,8 @@ struct PatchBench : sc_module {
   sc_signal<uint64_t> r_coef_data, r_in_weight;
   Hls hls{"hls"};
   Rtl rtl{"rtl"};
-  Job job;
-  uint64_t now = 0;
 
-  SC_HAS_PROCESS(PatchBench);
-  explicit PatchBench(sc_module_name name) : sc_module(name) {
-    clk(clock);
+  explicit PatchBench(sc_module_name name) : BenchBase(name) {
     hls.clk(clock);
     hls.rst_n(rst_n);
     hls.frac(h_frac);
@@ -101,26 +94,12 @@ struct PatchBench : sc_module {
     rtl.out_ready_i(out_ready);
     rtl.out_data_o(r_out_data);
     bind_samples(*this);
-    SC_CTHREAD(thread, clk.pos());
   }
-
-  void tick() {
-    wait();
-    ++now;
-  }
-  void thread() {
-    rst_n = false;
+  void idle() override {
     h_in_valid = false;
     r_in_valid = false;
     h_coef_we = false;
     r_coef_we = false;
-    out_ready = false;
-    tick();
-    while (true) {
-      while (job.done) tick();
-      job.body();
-      job.done = true;
-    }
   }
 
   // Resets both kernels, configures them, writes `words` into both tables and streams `beats`,
@@ -128,16 +107,13 @@ struct PatchBench : sc_module {
   void run(int frac, int bit_depth, bool global, const std::vector<CoefWord>& words,
            const std::vector<PatchBeat<NIn>>& beats, double ready, std::mt19937& rng, std::vector<Sample>& hy,
            std::vector<Sample>& ry, uint64_t& ch, uint64_t& cr) {
-    rst_n = false;
     h_frac = frac;
     r_frac = frac;
     h_bit_depth = bit_depth;
     r_bit_depth = bit_depth;
     h_global = global;
     r_global = global;
-    for (int i = 0; i < 3; ++i) tick();
-    rst_n = true;
-    tick();
+    reset();
     for (const CoefWord& w : words) {
       h_coef_we = true;
       r_coef_we = true;

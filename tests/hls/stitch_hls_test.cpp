@@ -15,16 +15,14 @@
 #include "Vstitch.h"
 #include "hls/stitch.hpp"
 #include "model/stitch.hpp"
+#include "tests/cosim/harness.hpp"
 #include "tests/cosim/seed.hpp"
 #include "tests/hls/bench.hpp"
 
 namespace gv::test {
 namespace {
 
-struct StitchBench : sc_module {
-  sc_clock clock{"clock", kClockNs, SC_NS};
-  sc_in<bool> clk{"clk"};
-  sc_signal<bool> rst_n{"rst_n"}, out_ready{"out_ready"};
+struct StitchBench : BenchBase {
   sc_signal<bool> h_in_valid, h_in_ready, h_in_last, h_out_valid;
   sc_signal<sc_int<hls::kSampleBits>> h_in_data, h_out_data;
   sc_signal<sc_uint<hls::kCountBits>> h_in_count, h_out_count;
@@ -32,12 +30,8 @@ struct StitchBench : sc_module {
   sc_signal<uint32_t> r_in_data, r_out_data, r_in_count, r_out_count;
   hls::Stitch hls{"hls"};
   Vstitch rtl{"rtl"};
-  Job job;
-  uint64_t now = 0;
 
-  SC_HAS_PROCESS(StitchBench);
-  explicit StitchBench(sc_module_name name) : sc_module(name) {
-    clk(clock);
+  explicit StitchBench(sc_module_name name) : BenchBase(name) {
     hls.clk(clock);
     hls.rst_n(rst_n);
     hls.in_valid(h_in_valid);
@@ -60,23 +54,10 @@ struct StitchBench : sc_module {
     rtl.out_ready_i(out_ready);
     rtl.out_data_o(r_out_data);
     rtl.out_count_o(r_out_count);
-    SC_CTHREAD(thread, clk.pos());
   }
-  void tick() {
-    wait();
-    ++now;
-  }
-  void thread() {
-    rst_n = false;
+  void idle() override {
     h_in_valid = false;
     r_in_valid = false;
-    out_ready = false;
-    tick();
-    while (true) {
-      while (job.done) tick();
-      job.body();
-      job.done = true;
-    }
   }
 
   struct Beat {
@@ -91,10 +72,7 @@ struct StitchBench : sc_module {
   // Resets both kernels and streams `beats`; results (one per group) into hy and ry.
   void run(const std::vector<Beat>& beats, size_t outs, double ready, std::mt19937& rng, std::vector<Result>& hy,
            std::vector<Result>& ry, uint64_t& ch, uint64_t& cr) {
-    rst_n = false;
-    for (int i = 0; i < 3; ++i) tick();
-    rst_n = true;
-    tick();
+    reset();
     hy.assign(outs, {});
     ry.assign(outs, {});
     Lane h, r;
@@ -181,18 +159,9 @@ void run_case(const StitchPlan& plan, const std::vector<Sample> planes[3], doubl
 void random_case(int groups, double nonpair, bool extremes, double ready, uint32_t seed) {
   GV_SEEDED(seeded, seed);
   std::mt19937 rng(seeded);
-  // Groups over distinct samples of a plane, sizes 2..16 (pairs most often, as in real tables).
   const int n = 129, area = n * n;
-  std::vector<uint32_t> perm(area);
-  std::iota(perm.begin(), perm.end(), 0u);
-  std::shuffle(perm.begin(), perm.end(), rng);
-  std::vector<uint32_t> start{0}, member;
-  size_t used = 0;
-  for (int g = 0; g < groups; ++g) {
-    const int size = std::uniform_real_distribution<double>(0, 1)(rng) < nonpair ? 3 + static_cast<int>(rng() % 14) : 2;
-    for (int k = 0; k < size; ++k) member.push_back(perm[used++]);
-    start.push_back(static_cast<uint32_t>(member.size()));
-  }
+  std::vector<uint32_t> start, member;
+  random_stitch_groups(groups, nonpair, area, rng, start, member);
   const StitchPlan plan{static_cast<uint32_t>(groups), start.data(), member.data()};
   std::vector<Sample> planes[3];
   for (auto& p : planes) {
