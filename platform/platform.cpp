@@ -76,7 +76,8 @@ struct Memory : sc_module {
   void b_transport(tlm_generic_payload& gp, sc_time& delay) {
     const uint64_t at = gp.get_address();
     const size_t n = gp.get_data_length();
-    if (at > size() || n > size() - at) {
+    const bool copies = gp.is_read() || gp.is_write();
+    if (copies && (at > size() || n > size() - at)) {
       gp.set_response_status(tlm::TLM_ADDRESS_ERROR_RESPONSE);
       return;
     }

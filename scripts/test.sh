@@ -5,7 +5,9 @@
 #                 mutation (faults planted in the RTL must be caught), firmware, qemu (the
 #                 firmware cross-built for RV32 under QEMU), robustness (an ASan copy
 #                 of the model; the fuzz seeds and regressions replayed), web (the web player's
-#                 decoder natively, and the page in headless Chromium), bench smoke runs.
+#                 decoder natively, and the page in headless Chromium), hls (the HLS kernels
+#                 beside the RTL in SystemC, the synthesizable-subset check), platform (the
+#                 SystemC TLM device model on every vector; gv estimate), bench smoke runs.
 #  2. build-asan/ clang with AddressSanitizer and UndefinedBehaviorSanitizer over everything
 #                 (GV_FUZZ=ON): the same suites, plus each libFuzzer target for a fixed number of
 #                 executions over its seed corpus (label fuzz; scripts/fuzz.sh runs them longer).
