@@ -221,6 +221,7 @@ struct Mcu : sc_module {
   std::vector<FrameTime> frames;
   double busy = 0, mem_busy = 0, setup_busy = 0;
   uint32_t side;  // the decoded grid side, for the sequence set-up's cost
+  bool finishing = false;  // the time of the work poll() did (set-up, MD5) is being spent
 
   SC_HAS_PROCESS(Mcu);
   Mcu(sc_module_name name, const Device& d, Core& c, Memory& m, std::vector<uint32_t> bytes, size_t longest, int side_)
@@ -330,6 +331,8 @@ struct Mcu : sc_module {
         data_in.notify(delay);
         break;
       case kBulkIn: {
+        // A frame's replies are queued once its MD5 is computed: the time poll() has not spent.
+        while (finishing) wait(space);
         const int k = n >= 2 + max_packet(dev_cfg) ? dev->in(p + 2) : -1;
         p[0] = static_cast<uint8_t>(k < 0 ? 0xFF : k);
         p[1] = static_cast<uint8_t>(k < 0 ? 0xFF : k >> 8);
@@ -352,6 +355,7 @@ struct Mcu : sc_module {
       const size_t before = starts;
       const uint32_t sequences = dev->summary().sequences;
       const bool did = dev->poll();
+      finishing = did;
       if (did && dev->summary().sequences != sequences) {
         // A sequence header: the firmware derives the weights and the member list into the
         // shared memory (a weight word per sample).
@@ -367,6 +371,7 @@ struct Mcu : sc_module {
         f.memory += transfer(uint64_t{6} * m * m);
         spend(static_cast<double>(md5_instructions(m)), &f.mcu);
       }
+      finishing = false;
       replies.notify(sc_core::SC_ZERO_TIME);
       space.notify(sc_core::SC_ZERO_TIME);
       if (!did) wait(data_in);
