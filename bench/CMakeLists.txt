@@ -16,8 +16,9 @@ add_executable(web_bench web_bench.cpp)
 target_link_libraries(web_bench PRIVATE gv_host gv_web_decoder)
 
 # The timed model of the core (firmware/core_timing.hpp) calibrated against the verilated core,
-# fast and low-area: the costs it prints go into firmware/core_timing.cpp.
-if(GV_BUILD_RTL)
+# fast and low-area: the costs it prints go into firmware/core_timing.cpp. A tool, built once
+# (not in the sanitizer build).
+if(GV_BUILD_RTL AND NOT GV_SANITIZE)
   add_executable(core_timing_fit core_timing_fit.cpp)
   target_link_libraries(core_timing_fit PRIVATE gv_core_sim)
   add_executable(core_timing_fit_lowarea core_timing_fit.cpp)

@@ -120,7 +120,7 @@ set_tests_properties(freestanding_check PROPERTIES LABELS model)
 # The platform model (platform/): the simulated devices decode every vector with the model's MD5s.
 add_executable(platform_test platform_test.cpp)
 target_link_libraries(platform_test PRIVATE gv_platform gv_host GTest::gtest_main)
-target_compile_definitions(platform_test PRIVATE GV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(platform_test PRIVATE GV_SOURCE_DIR="${PROJECT_SOURCE_DIR}" GV_SANITIZED=$<BOOL:${GV_SANITIZE}>)
 gtest_discover_tests(platform_test PROPERTIES LABELS platform ENVIRONMENT SYSC_DISABLE_COPYRIGHT_MESSAGE=1 DISCOVERY_TIMEOUT 60)
 
 # RTL co-simulation under Verilator (rtl/*.sv against model/), and lint with -Wall.
@@ -224,11 +224,14 @@ if(GV_BUILD_RTL)
   # AST); the self-test plants each construct it rejects and requires it to be reported.
   find_program(GV_CLANGXX NAMES clang++ clang++-14 REQUIRED)
   file(GLOB GV_HLS_HEADERS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/hls/*.hpp)
-  add_test(NAME hls_subset_check COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/hls/subset_check.py
-           --clang ${GV_CLANGXX} -I ${PROJECT_SOURCE_DIR} ${GV_HLS_HEADERS})
-  add_test(NAME hls_subset_selftest COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/hls/subset_check.py
-           --clang ${GV_CLANGXX} -I ${PROJECT_SOURCE_DIR} --self-test)
-  set_tests_properties(hls_subset_check hls_subset_selftest PROPERTIES LABELS "hls;lint")
+  # A check of the sources, not of a build: once, in the first build.
+  if(NOT GV_SANITIZE)
+    add_test(NAME hls_subset_check COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/hls/subset_check.py
+             --clang ${GV_CLANGXX} -I ${PROJECT_SOURCE_DIR} ${GV_HLS_HEADERS})
+    add_test(NAME hls_subset_selftest COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/hls/subset_check.py
+             --clang ${GV_CLANGXX} -I ${PROJECT_SOURCE_DIR} --self-test)
+    set_tests_properties(hls_subset_check hls_subset_selftest PROPERTIES LABELS "hls;lint")
+  endif()
 endif()
 
 if(GV_BUILD_RTL)
@@ -236,11 +239,11 @@ if(GV_BUILD_RTL)
   # lowarea.CoreCosim.*, compiled with GV_LOWAREA).
   add_executable(core_cosim_test cosim/core_cosim_test.cpp)
   target_link_libraries(core_cosim_test PRIVATE gv_core_sim GTest::gtest_main)
-  target_compile_definitions(core_cosim_test PRIVATE GV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_compile_definitions(core_cosim_test PRIVATE GV_SOURCE_DIR="${PROJECT_SOURCE_DIR}" GV_SANITIZED=$<BOOL:${GV_SANITIZE}>)
   gtest_discover_tests(core_cosim_test PROPERTIES LABELS cosim DISCOVERY_TIMEOUT 60)
   add_executable(core_lowarea_cosim_test cosim/core_cosim_test.cpp)
   target_link_libraries(core_lowarea_cosim_test PRIVATE gv_core_sim_lowarea GTest::gtest_main)
-  target_compile_definitions(core_lowarea_cosim_test PRIVATE GV_SOURCE_DIR="${PROJECT_SOURCE_DIR}" GV_LOWAREA=1)
+  target_compile_definitions(core_lowarea_cosim_test PRIVATE GV_SOURCE_DIR="${PROJECT_SOURCE_DIR}" GV_LOWAREA=1 GV_SANITIZED=$<BOOL:${GV_SANITIZE}>)
   gtest_discover_tests(core_lowarea_cosim_test TEST_PREFIX lowarea. PROPERTIES LABELS cosim DISCOVERY_TIMEOUT 60)
   # The firmware as a USB device over the verilated core, both configurations.
   foreach(cfg "" _lowarea)

@@ -86,7 +86,8 @@ TEST(Platform, DevicesDecodeEveryStreamWithTheModelsMd5s) {
   std::vector<std::pair<size_t, size_t>> pairs;  // (timed job, rtl job)
   const size_t timed_jobs = jobs.size();
   for (size_t k = 0; k < timed_jobs; ++k)
-    if (jobs[k].second.name == "ext257" && jobs[k].second.lod == 0) {
+    if (jobs[k].second.name == "ext257" && jobs[k].second.lod == 0 &&
+        !(GV_SANITIZED && cases[k].name.rfind("cowheavy", 0) == 0)) {  // 257x257 on the RTL: Release only
       platform::Device d = jobs[k].second;
       d.rtl = true;
       jobs.push_back({jobs[k].first, d});

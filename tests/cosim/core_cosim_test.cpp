@@ -321,6 +321,9 @@ TEST(CoreCosim, BadRegisterWritesAreRefused) {
 // vector at every level of detail with an MD5 list, the synthetic ball at 65, 129 and 257, and
 // cowheavy's first 6 frames at the same sizes (the low-area core: 65 only).
 TEST(CoreCosim, TimedModelWithinFivePercentOfTheCore) {
+#if GV_SANITIZED
+  GTEST_SKIP() << "a timing calibration, not a memory-safety check: it runs in the Release build";
+#endif
   const fw::CoreCosts& costs = kLowArea ? fw::kLowAreaCoreCosts : fw::kFastCoreCosts;
   sim::MemoryOptions mo;
   mo.latency = kLowArea ? 2 : 4;
