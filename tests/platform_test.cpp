@@ -94,8 +94,8 @@ TEST(Platform, DevicesDecodeEveryStreamWithTheModelsMd5s) {
       cases.push_back({cases[k].name + " (verilated core)", cases[k].want});
       pairs.push_back({k, jobs.size() - 1});
     }
-  ASSERT_GE(pairs.size(), 6u);
-  ASSERT_GE(cases.size(), 20u);
+  ASSERT_GE(pairs.size(), 5u);  // every vector with a lod-0 list (and cowheavy where ../shared is)
+  ASSERT_GE(cases.size(), 19u);
   const std::vector<platform::Result> r = platform::simulate(jobs);
   ASSERT_EQ(r.size(), cases.size());
   for (size_t k = 0; k < r.size(); ++k) {
