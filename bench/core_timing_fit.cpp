@@ -177,8 +177,8 @@ int main(int argc, char** argv) {
   other /= std::max<size_t>(1, yo.size());
   auto q = [](double v) { return static_cast<long long>(std::llround(v * 65536)); };
   std::printf("fit over %zu training frames; firmware/core_timing.cpp:\n", yp.size());
-  std::printf("  {\"%s\", %lld, %lld, %lld, %lld, %lld, %lld, %lld, %lld, %lld, %lld, %lld, %lld, %lld, %lld, %lld}\n",
-              kCosts.name, q(cp[0]), q(cp[1]), q(cp[2]), q(cp[3]), q(cp[4]), q(cp[5]), q(ci[0]), 0ll, q(ci[1]), q(ci[2]),
+  std::printf("  {\"%s\", %lld, %lld, %lld, %lld, %lld, %lld, %lld, %lld, %lld, %lld, %lld, %lld, %lld, %lld}\n",
+              kCosts.name, q(cp[0]), q(cp[1]), q(cp[2]), q(cp[3]), q(cp[4]), q(cp[5]), q(ci[0]), q(ci[1]), q(ci[2]),
               q(ci[3]), q(cs[0]), q(cs[1]), q(cs[2]), q(other));
   std::printf("  clocks: prediction %.1f + %.3f/table word + %.4f/affine beat + %.4f/affine term + %.4f/blend beat + "
               "%.4f/blend term; idwt %.1f + %.4f/line sample + %.3f/line + %.2f/pass; stitch %.1f + %.4f/member + "

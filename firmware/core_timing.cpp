@@ -92,7 +92,7 @@ CoreEstimate core_estimate(const CoreWork& w, const CoreCosts& c) {
   CoreEstimate e;
   e.pred = clocks(c.pred + c.table_word * n(w.table_words) + c.affine * n(w.affine) + c.affine_term * n(w.affine_terms) +
                   c.blend * n(w.blend) + c.blend_term * n(w.blend_terms));
-  e.idwt = clocks(c.idwt + c.sample * n(w.samples) + c.line_sample * n(w.line_samples) + c.line * n(w.lines) +
+  e.idwt = clocks(c.idwt + c.line_sample * n(w.line_samples) + c.line * n(w.lines) +
                   c.pass * n(w.passes));
   e.stitch = w.members ? clocks(c.stitch + c.member * n(w.members) + c.larger * n(w.larger)) : 0;
   e.total = e.pred + e.idwt + e.stitch + clocks(c.other);
@@ -106,7 +106,7 @@ CoreEstimate core_estimate(const CoreWork& w, const CoreCosts& c) {
 //   low-area: prediction 8.33/table word + 0.017/affine beat + 0.999/affine term + 1.350/blend
 //         beat + 0.888/blend term; idwt 4.017/line sample + 1.20/line + 65.5/pass; stitch
 //         4/member + 37/larger group
-const CoreCosts kFastCoreCosts = {"fast core, 64-bit port, read latency 4", 0, 73735, 71170, 0, 87712, 0, 11388432, 0, 65536, 0, 1704504, 0, 98304, 2949120, 0};
-const CoreCosts kLowAreaCoreCosts = {"low-area core, 16-bit port, read latency 2", 0, 546035, 1089, 65470, 88491, 58191, 0, 0, 263223, 78605, 4291202, 0, 262144, 2424832, 0};
+const CoreCosts kFastCoreCosts = {"fast core, 64-bit port, read latency 4", 0, 73735, 71170, 0, 87712, 0, 11388432, 65536, 0, 1704504, 0, 98304, 2949120, 0};
+const CoreCosts kLowAreaCoreCosts = {"low-area core, 16-bit port, read latency 2", 0, 546035, 1089, 65470, 88491, 58191, 0, 263223, 78605, 4291202, 0, 262144, 2424832, 0};
 
 }  // namespace gv::fw

@@ -42,7 +42,7 @@ CoreWork core_work(const uint32_t* reg, const uint8_t* mem, size_t mem_len);
 struct CoreCosts {
   const char* name;
   int64_t pred, table_word, affine, affine_term, blend, blend_term;  // CYC_PRED: per frame, per unit
-  int64_t idwt, sample, line_sample, line, pass;  // CYC_IDWT
+  int64_t idwt, line_sample, line, pass;          // CYC_IDWT
   int64_t stitch, member, larger;                // CYC_STITCH (its per-frame cost only with members)
   int64_t other;                                 // the rest of CYCLES
 };

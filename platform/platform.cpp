@@ -63,7 +63,7 @@ struct Memory : sc_module {
   uint8_t* bytes;
   size_t len;
   double rate;  // bytes/s
-  double busy = 0;
+  double busy = 0;  // seconds of transfers over the MCU's path
 
   Memory(sc_module_name name, uint8_t* data, size_t size, double mbps) : sc_module(name), bytes(data), len(size), rate(mbps * 1e6) {
     socket.register_b_transport(this, &Memory::b_transport);
@@ -219,7 +219,7 @@ struct Mcu : sc_module {
   size_t starts = 0;
   sc_event data_in, space, replies;
   std::vector<FrameTime> frames;
-  double busy = 0, mem_busy = 0, setup_busy = 0;
+  double busy = 0, setup_busy = 0;
   uint32_t side;  // the decoded grid side, for the sequence set-up's cost
   bool finishing = false;  // the time of the work poll() did (set-up, MD5) is being spent
 
@@ -268,7 +268,6 @@ struct Mcu : sc_module {
     sc_time delay = sc_core::SC_ZERO_TIME;
     mem->b_transport(gp, delay);
     wait(delay);
-    mem_busy += delay.to_seconds();
     return delay.to_seconds();
   }
   void reg_access(uint32_t reg, uint32_t* v, bool write) {
@@ -586,7 +585,7 @@ std::vector<Result> simulate(const std::vector<std::pair<std::vector<uint8_t>, D
     Platform& p = *devices[k];
     r.frames = p.mcu->frames;
     r.mcu = p.mcu->busy;
-    r.memory = p.mcu->mem_busy;
+    r.memory = p.memory->busy;
     r.core = p.core->busy;
     r.setup = p.mcu->setup_busy;
   }
