@@ -54,6 +54,7 @@ target_link_libraries(gv_systemc INTERFACE ${GV_SYSTEMC_LIBRARY})
 target_compile_definitions(gv_systemc INTERFACE SC_CPLUSPLUS=201703L)
 
 add_subdirectory(model)
+add_subdirectory(fast)
 add_subdirectory(firmware)
 add_subdirectory(host)
 add_subdirectory(lib)

@@ -2,7 +2,7 @@
 find_package(benchmark REQUIRED)
 
 add_executable(bench_model bench_model.cpp)
-target_link_libraries(bench_model PRIVATE gv_host benchmark::benchmark)
+target_link_libraries(bench_model PRIVATE gv_host gv_fast benchmark::benchmark)
 
 add_executable(filter_study filter_study.cpp)
 target_link_libraries(filter_study PRIVATE gv_host)

@@ -1,13 +1,17 @@
-// Reference-model throughput, single thread: each kernel, a P-frame without entropy decoding
+// Decoder throughput: each model kernel (one thread), a P-frame without entropy decoding
 // (idwt x3 + affine with 16 patches + reconstruction + stitch), entropy decoding at 4 bits per
-// vertex of a 3000-vertex mesh, and a whole decode_frame, at 65^2, 129^2 and 257^2.
+// vertex of a 3000-vertex mesh, and a whole decode_frame, at 65^2, 129^2 and 257^2. The frame
+// benchmarks run each with the model's kernels, the fast kernels on one thread and the fast
+// kernels threaded (table:0/1/2), so the baseline is in the same run; times are wall-clock.
 // Rates: items_per_second = samples/s (3 channels x N^2 per frame), frames/s.
 #include <benchmark/benchmark.h>
 
 #include <cstring>
+#include <string>
 #include <map>
 #include <memory>
 
+#include "fast/kernels.hpp"
 #include "host/encoder.hpp"
 #include "host/synth.hpp"
 #include "model/affine.hpp"
@@ -161,29 +165,63 @@ void BM_stitch(benchmark::State& st) {
   rates(st, f.n);
 }
 
+// The kernel tables compared: the model's, and the fast kernels' best build on one thread and
+// threaded (fast/kernels.hpp). Arg 1 of the frame benchmarks: 0 model, 1 fast, 2 fast threaded.
+const Kernels& table(int64_t which) {
+  if (which == 0) return reference_kernels();
+  int v = fast::variant_count() - 1;
+  while (v > 0 && !fast::variant_usable(v)) --v;
+  return fast::kernels(v, which == 2);
+}
+void label(benchmark::State& st, const Kernels& k) {
+  st.SetLabel(std::string(k.name) + (k.lanes > 1 ? ", " + std::to_string(fast::threads()) + " threads" : ", 1 thread"));
+}
+
 // The target frame: idwt of three residual channels, local affine prediction from the
-// reference (16 patches), reconstruction with saturation, stitch. No entropy decoding.
+// reference (16 patches), reconstruction with saturation, stitch. No entropy decoding. The
+// channels go as the decoder sends them: at once when the table is threaded.
 void BM_frame_P_no_entropy(benchmark::State& st) {
   Fixture& f = fixture(static_cast<int>(st.range(0)));
-  std::vector<Coef> work(f.coefs[0].size()), tmp(static_cast<size_t>(f.n) * f.n);
-  Planes pred(f.n), rec(f.n);
+  const Kernels& k = table(st.range(1));
+  const size_t area = static_cast<size_t>(f.n) * f.n;
+  struct Work {
+    Fixture* f;
+    const Kernels* k;
+    std::vector<Coef> coef[3], tmp[3];
+    Planes pred, rec;
+    explicit Work(Fixture& fx, const Kernels& kk) : f(&fx), k(&kk), pred(fx.n), rec(fx.n) {
+      for (int c = 0; c < 3; ++c) { coef[c].resize(static_cast<size_t>(fx.n) * fx.n); tmp[c].resize(coef[c].size()); }
+    }
+  } w(f, k);
   const Sample* ref[3] = {f.ref.plane(0), f.ref.plane(1), f.ref.plane(2)};
   std::vector<int32_t> ctr(16 * 3);
   affine_centers(ref, f.n, 0, 4, 16, ctr.data());
   const AffineParams ap{f.affine16.data(), ctr.data(), 16, 20, 8};
-  const size_t area = static_cast<size_t>(f.n) * f.n;
+  AffineRow rows[16 * 3];
+  affine_fold(ap, rows);
+  auto channel = [](void* arg, int c) {
+    Work& w = *static_cast<Work*>(arg);
+    const size_t area = w.coef[c].size();
+    std::memcpy(w.coef[c].data(), w.f->coefs[c].data(), area * sizeof(Coef));
+    w.k->idwt(w.coef[c].data(), w.f->n, w.f->levels, w.f->h.filter, 16, w.tmp[c].data());
+    w.k->reconstruct(w.pred.p[c], w.coef[c].data(), w.rec.p[c], area, 16);
+  };
   for (auto _ : st) {
-    affine(ref, pred.p, f.n, 16, ap, f.weights.data());
-    for (int c = 0; c < 3; ++c) {
-      std::memcpy(work.data(), f.coefs[c].data(), area * sizeof(Coef));
-      idwt(work.data(), f.n, f.levels, f.h.filter, 16, tmp.data());
-      for (size_t i = 0; i < area; ++i)
-        rec.c[c][i] = static_cast<Sample>(clamp32(pred.c[c][i] + work[i], -32768, 32767));
-    }
-    stitch(rec.p, f.plan);
-    benchmark::DoNotOptimize(rec.p[0]);
+    k.affine(ref, w.pred.p, area, 16, ap.frac, rows, 16, f.weights.data());
+    if (k.parallel) k.parallel(3, channel, &w);
+    else for (int c = 0; c < 3; ++c) channel(&w, c);
+    stitch(w.rec.p, f.plan);
+    benchmark::DoNotOptimize(w.rec.p[0]);
   }
+  // The fast tables must give the model's frame.
+  Work m(f, reference_kernels());
+  reference_kernels().affine(ref, m.pred.p, area, 16, ap.frac, rows, 16, f.weights.data());
+  for (int c = 0; c < 3; ++c) channel(&m, c);
+  stitch(m.rec.p, f.plan);
+  for (int c = 0; c < 3; ++c)
+    if (m.rec.c[c] != w.rec.c[c]) st.SkipWithError("the frame differs from the model's");
   rates(st, f.n);
+  label(st, k);
 }
 
 // Entropy decoding of an I-frame cut to 4 bits/vertex x 3000 vertices (1500 bytes, 500 a channel).
@@ -208,8 +246,9 @@ void BM_entropy_decode_4bpv_3000v(benchmark::State& st) {
 // A whole P-frame through Decoder::decode_frame: parse, entropy decode, idwt, affine, stitch.
 void BM_decode_frame_P_4bpv_3000v(benchmark::State& st) {
   Fixture& f = fixture(static_cast<int>(st.range(0)));
-  std::vector<uint8_t> ws(Decoder::workspace_bytes(f.h, 0));
-  Decoder dec;
+  const Kernels& k = table(st.range(1));
+  Decoder dec(&k);
+  std::vector<uint8_t> ws(dec.workspace_needed(f.h, 0));
   dec.start(f.h, 0, ws.data(), ws.size());
   Packet ip;
   parse_packet(f.stream.data() + kPacketOverhead + f.seq.size(), f.stream.size(), &ip);
@@ -224,10 +263,15 @@ void BM_decode_frame_P_4bpv_3000v(benchmark::State& st) {
     if (dec.decode_frame(f.p_payload.data(), f.p_payload.size(), &out) != Status::kOk) st.SkipWithError("decode");
   }
   rates(st, f.n);
+  label(st, k);
 }
 
 void sizes(benchmark::internal::Benchmark* b) {
   for (int n : {65, 129, 257}) b->Arg(n);
+}
+void sizes_tables(benchmark::internal::Benchmark* b) {
+  for (int n : {65, 129, 257})
+    for (int t : {0, 1, 2}) b->Args({n, t});
 }
 void sizes_patches(benchmark::internal::Benchmark* b) {
   for (int n : {65, 129, 257})
@@ -238,9 +282,9 @@ BENCHMARK(BM_idwt)->Apply(sizes)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_affine)->Apply(sizes_patches)->ArgNames({"n", "patches"})->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_blend)->Apply(sizes_patches)->ArgNames({"n", "patches"})->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_stitch)->Apply(sizes)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_frame_P_no_entropy)->Apply(sizes)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_frame_P_no_entropy)->Apply(sizes_tables)->ArgNames({"n", "table"})->Unit(benchmark::kMicrosecond)->UseRealTime();
 BENCHMARK(BM_entropy_decode_4bpv_3000v)->Apply(sizes)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_decode_frame_P_4bpv_3000v)->Apply(sizes)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_decode_frame_P_4bpv_3000v)->Apply(sizes_tables)->ArgNames({"n", "table"})->Unit(benchmark::kMicrosecond)->UseRealTime();
 
 }  // namespace
 

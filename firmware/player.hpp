@@ -19,6 +19,7 @@ class CoreFrames {
   void attach(const CoreBus& bus) { bus_ = bus; }
   const CoreBus& bus() const { return bus_; }
   static size_t workspace_bytes(const SequenceHeader& h, int lod) { return CoreDriver::memory_bytes(h, lod); }
+  size_t workspace_needed(const SequenceHeader& h, int lod) const { return workspace_bytes(h, lod); }
   Status start(const SequenceHeader& h, int lod, uint8_t* ws, size_t len) {
     started_ = false;
     if (ws != bus_.mem || len > bus_.mem_len) return Status::kWorkspaceTooSmall;

@@ -1,7 +1,7 @@
 # The reference model. gv_model is the decoder: freestanding-safe, so it is compiled without
 # exceptions or RTTI (a use of either is a build error). gv_model_enc is the encoder half.
 add_library(gv_model STATIC
-  bits.cpp entropy.cpp idwt.cpp syntax.cpp weights.cpp affine.cpp blend.cpp stitch.cpp decoder.cpp output.cpp)
+  bits.cpp entropy.cpp idwt.cpp syntax.cpp weights.cpp affine.cpp blend.cpp stitch.cpp kernels.cpp decoder.cpp output.cpp)
 target_include_directories(gv_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_compile_options(gv_model PRIVATE -fno-exceptions -fno-rtti)
 
@@ -12,7 +12,7 @@ target_link_libraries(gv_model_enc PUBLIC gv_model)
 # with -ffreestanding; tests/freestanding_check.cmake verifies that they reference no symbol
 # beyond memcpy/memset/memmove (no allocation, no exceptions, no C++ runtime).
 add_library(gv_model_freestanding OBJECT
-  bits.cpp entropy.cpp idwt.cpp syntax.cpp weights.cpp affine.cpp blend.cpp stitch.cpp decoder.cpp output.cpp)
+  bits.cpp entropy.cpp idwt.cpp syntax.cpp weights.cpp affine.cpp blend.cpp stitch.cpp kernels.cpp decoder.cpp output.cpp)
 target_include_directories(gv_model_freestanding PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_compile_options(gv_model_freestanding PRIVATE -ffreestanding -fno-exceptions -fno-rtti
   -fno-threadsafe-statics -fno-asynchronous-unwind-tables -Os)

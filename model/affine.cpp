@@ -12,17 +12,21 @@ int64_t affine_bias(const AffineParams& t, int patch, int channel) {
          static_cast<int64_t>(a[3]) * (int64_t{1} << (F - t.tfrac)) + (int64_t{1} << (F - 1));
 }
 
-void affine(const Sample* const ref[kChannels], Sample* const out[kChannels], int n, int bit_depth,
-            const AffineParams& t, const WeightEntry* weights) {
+void affine_fold(const AffineParams& t, AffineRow* rows) {
   // Per patch and channel: a_c0, a_c1, a_c2 and the constant term folded once:
   //   b = -sum_j a_cj k_j + (k_c << F) + (d_c << (F - Ft)) + 2^(F-1),
   // so y_c = clamp((a_c0 x_0 + a_c1 x_1 + a_c2 x_2 + b) >> F), exactly the formula of §10.
-  AffineRow rows[kMaxPatchGrid * kMaxPatchGrid * kChannels];
   for (int p = 0; p < t.count; ++p)
     for (int c = 0; c < kChannels; ++c) {
       const int32_t* a = t.coefs + p * kAffineCoefs + 4 * c;
       rows[p * kChannels + c] = AffineRow{a[0], a[1], a[2], affine_bias(t, p, c)};
     }
+}
+
+void affine(const Sample* const ref[kChannels], Sample* const out[kChannels], int n, int bit_depth,
+            const AffineParams& t, const WeightEntry* weights) {
+  AffineRow rows[kMaxPatchGrid * kMaxPatchGrid * kChannels];
+  affine_fold(t, rows);
   affine_rows(ref, out, static_cast<size_t>(n) * n, bit_depth, t.frac, rows, t.count == 1 ? nullptr : weights);
 }
 

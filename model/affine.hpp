@@ -36,6 +36,9 @@ void affine_rows(const Sample* const ref[kChannels], Sample* const out[kChannels
 //   -sum_j a_cj k_j + (k_c << F) + (d_c << (F - Ft)) + 2^(F-1)
 int64_t affine_bias(const AffineParams& t, int patch, int channel);
 
+// Every patch's folded rows: rows[3 p + c] for p < t.count (affine's first step).
+void affine_fold(const AffineParams& t, AffineRow* rows);
+
 // The centre sample of each patch (§10.1): reference sample at the block's middle grid position
 // (for the global transform, the grid's middle), at level of detail `lod`. out: count x 3.
 void affine_centers(const Sample* const ref[kChannels], int n_full, int lod, int patch_grid, int count,

@@ -14,16 +14,19 @@ int64_t blend_bias(const BlendParams& b, int patch, int channel) {
   return gamma * (int64_t{1} << (b.frac - b.gfrac)) + (int64_t{1} << (b.frac - 1));
 }
 
-void blend_samples(const Sample* const p0[kChannels], const Sample* const p1[kChannels], Sample* const out[kChannels],
-                   size_t samples, int bit_depth, const BlendParams& b, const WeightEntry* weights) {
+void blend_fold(const BlendParams& b, int count, BlendRow* rows) {
   // Per patch and channel: alpha, beta and the constant term folded once.
-  BlendRow rows[kMaxPatchGrid * kMaxPatchGrid * kChannels];
-  const int count = weights == nullptr ? 1 : b.count;
   for (int p = 0; p < count; ++p)
     for (int c = 0; c < kChannels; ++c) {
       const int32_t* k = b.coefs + p * kBlendCoefs + 3 * c;
       rows[p * kChannels + c] = BlendRow{k[0], k[1], blend_bias(b, p, c)};
     }
+}
+
+void blend_samples(const Sample* const p0[kChannels], const Sample* const p1[kChannels], Sample* const out[kChannels],
+                   size_t samples, int bit_depth, const BlendParams& b, const WeightEntry* weights) {
+  BlendRow rows[kMaxPatchGrid * kMaxPatchGrid * kChannels];
+  blend_fold(b, weights == nullptr ? 1 : b.count, rows);
   blend_rows(p0, p1, out, samples, bit_depth, b.frac, rows, weights);
 }
 

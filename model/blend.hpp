@@ -39,4 +39,7 @@ void blend_rows(const Sample* const p0[kChannels], const Sample* const p1[kChann
 //   (gamma_c << (Fb - Fg)) + 2^(Fb-1)
 int64_t blend_bias(const BlendParams& b, int patch, int channel);
 
+// The folded rows of the first `count` patches: rows[3 p + c] (blend_samples' first step).
+void blend_fold(const BlendParams& b, int count, BlendRow* rows);
+
 }  // namespace gv

@@ -6,6 +6,7 @@
 #include "affine.hpp"
 #include "blend.hpp"
 #include "idwt.hpp"
+#include "kernels.hpp"
 
 namespace gv {
 
@@ -15,9 +16,9 @@ constexpr size_t kAlign = 64;
 inline size_t align_up(size_t v) { return (v + kAlign - 1) & ~(kAlign - 1); }
 
 struct Layout {
-  Coef* coef;
-  Coef* line;
-  uint8_t* ework;
+  Coef* coef[kChannels];
+  Coef* line[kChannels];
+  uint8_t* ework[kChannels];
   size_t ework_len;
   Sample* frames;     // 5 frames x 3 channels x m*m: stores 0..2, pred, p1
   WeightEntry* weights;
@@ -33,16 +34,18 @@ struct Layout {
   size_t total;
 };
 
-Layout carve(const SequenceHeader& h, int lod, uint8_t* base) {
+Layout carve(const SequenceHeader& h, int lod, int lanes, uint8_t* base) {
   Carver c{base, kAlign};
   Layout l{};
   const int n = h.n, m = lod_size(n, lod);
   const size_t area = static_cast<size_t>(n) * n, marea = static_cast<size_t>(m) * m;
   const size_t patches = static_cast<size_t>(kMaxPatchGrid) * kMaxPatchGrid;
-  l.coef = c.take<Coef>(area);
-  l.line = c.take<Coef>(area);  // idwt scratch: the transposed level grid
   l.ework_len = entropy_workspace_bytes(n, h.levels);
-  l.ework = c.take<uint8_t>(l.ework_len);
+  for (int k = 0; k < lanes; ++k) {  // one set a channel decoded at once (Kernels::lanes)
+    l.coef[k] = c.take<Coef>(area);
+    l.line[k] = c.take<Coef>(area);  // idwt scratch: the transposed level grid
+    l.ework[k] = c.take<uint8_t>(l.ework_len);
+  }
   l.frames = c.take<Sample>(5 * kChannels * marea);
   l.weights = c.take<WeightEntry>(weight_entries(n));
   l.wscratch_len = weights_scratch_bytes(n);
@@ -67,23 +70,31 @@ uint64_t setup_work(const SequenceHeader& h) {
   return p * p * side * side;
 }
 
-size_t Decoder::workspace_bytes(const SequenceHeader& h, int lod) {
-  return carve(h, lod, nullptr).total;
+size_t Decoder::workspace_bytes(const SequenceHeader& h, int lod, int lanes) {
+  return carve(h, lod, lanes, nullptr).total;
+}
+
+Decoder::Decoder(const Kernels* k) : k_(k ? k : &reference_kernels()) {}
+
+size_t Decoder::workspace_needed(const SequenceHeader& h, int lod) const {
+  return workspace_bytes(h, lod, k_->lanes);
 }
 
 Status Decoder::start(const SequenceHeader& h, int lod, uint8_t* ws, size_t ws_len) {
   started_ = false;
   if (lod < 0 || lod > h.levels) return Status::kBadGrid;
-  const size_t need = workspace_bytes(h, lod);
+  const size_t need = workspace_needed(h, lod);
   if (ws_len < need) return Status::kWorkspaceTooSmall;
   uint8_t* base = reinterpret_cast<uint8_t*>(align_up(reinterpret_cast<uintptr_t>(ws)));
-  const Layout l = carve(h, lod, base);
+  const Layout l = carve(h, lod, k_->lanes, base);
   h_ = h;
   lod_ = lod;
   m_ = lod_size(h.n, lod);
-  coef_ = l.coef;
-  line_ = l.line;
-  ework_ = l.ework;
+  for (int k = 0; k < k_->lanes; ++k) {
+    coef_[k] = l.coef[k];
+    line_[k] = l.line[k];
+    ework_[k] = l.ework[k];
+  }
   ework_len_ = l.ework_len;
   const size_t marea = static_cast<size_t>(m_) * m_;
   Sample* f = l.frames;
@@ -131,7 +142,9 @@ Status Decoder::predict(const FrameHeader& fh, const Sample* const** pred) {
     const int count = transform_count(h_, fh.tmode[r]);
     affine_centers(src, h_.n, lod_, h_.patch_grid, count, centers_[r]);
     const AffineParams ap{affine_[r], centers_[r], count, fh.affine_frac, fh.translation_frac};
-    affine(src, dst, m_, bd, ap, weights_);
+    AffineRow rows[kMaxPatchGrid * kMaxPatchGrid * kChannels];
+    affine_fold(ap, rows);
+    k_->affine(src, dst, static_cast<size_t>(m_) * m_, bd, ap.frac, rows, count, count == 1 ? nullptr : weights_);
     for (int c = 0; c < kChannels; ++c) predp_[r][c] = dst[c];
     if (observer_.seen) observer_.seen(observer_.ctx, r == 0 ? Stage::kAffine0 : Stage::kAffine1, dst, m_);
   }
@@ -139,7 +152,10 @@ Status Decoder::predict(const FrameHeader& fh, const Sample* const** pred) {
   if (nrefs == 2) {
     const BlendParams bp{blend_, blend_count(h_, fh.bmode), fh.blend_frac, fh.gamma_frac};
     // The output may alias P0 (pred_): blend reads sample i of each input before writing it.
-    blend(predp_[0], predp_[1], pred_, m_, bd, bp, weights_);
+    BlendRow rows[kMaxPatchGrid * kMaxPatchGrid * kChannels];
+    blend_fold(bp, bp.count, rows);
+    k_->blend(predp_[0], predp_[1], pred_, static_cast<size_t>(m_) * m_, bd, bp.frac, rows, bp.count,
+              bp.count == 1 ? nullptr : weights_);
     for (int c = 0; c < kChannels; ++c) predp_[0][c] = pred_[c];
     *pred = predp_[0];
   }
@@ -156,26 +172,33 @@ Status Decoder::decode_frame(const uint8_t* payload, size_t len, DecodedFrame* o
   st = predict(fh, &pred);
   if (st != Status::kOk) return st;
 
-  const int bd = h_.bit_depth;
   const int dst = refs_.free_store();
   Sample* const* rec = store_[dst];
-  const size_t marea = static_cast<size_t>(m_) * m_;
-  const int32_t lo = sample_min(bd), hi = sample_max(bd);
-  for (int c = 0; c < kChannels; ++c) {
-    const ChannelParams cp{h_.n, h_.levels, bd, h_.shifts, fh.top_plane[c]};
-    st = decode_channel(fh.payload[c], fh.payload_len[c], cp, coef_, ework_, ework_len_,
-                        &out->stats[c]);
-    if (st != Status::kOk) return st;
-    lod_select(coef_, h_.n, lod_);
-    idwt(coef_, m_, h_.levels - lod_, h_.filter, bd, line_);
-    Sample* o = rec[c];
-    if (pred) {
-      const Sample* p = pred[c];
-      for (size_t i = 0; i < marea; ++i) o[i] = static_cast<Sample>(clamp32(p[i] + coef_[i], lo, hi));
-    } else {
-      for (size_t i = 0; i < marea; ++i) o[i] = static_cast<Sample>(clamp32(coef_[i], lo, hi));
+  // The three channels are independent from entropy decoding to reconstruction: with lanes ==
+  // kChannels each has its own buffers and the kernel table may run them at once.
+  struct Channels {
+    Decoder* d;
+    const FrameHeader* fh;
+    const Sample* const* pred;
+    Sample* const* rec;
+    DecodedFrame* out;
+    Status st[kChannels];
+  } job{this, &fh, pred, rec, out, {}};
+  auto one = [](void* arg, int c) {
+    Channels& j = *static_cast<Channels*>(arg);
+    j.st[c] = j.d->decode_channel_into(*j.fh, c, j.d->k_->lanes == 1 ? 0 : c, j.pred ? j.pred[c] : nullptr,
+                                       j.rec[c], &j.out->stats[c]);
+  };
+  if (k_->lanes == kChannels && k_->parallel) {
+    k_->parallel(kChannels, one, &job);
+  } else {
+    for (int c = 0; c < kChannels; ++c) {
+      one(&job, c);
+      if (job.st[c] != Status::kOk) return job.st[c];
     }
   }
+  for (int c = 0; c < kChannels; ++c)
+    if (job.st[c] != Status::kOk) return job.st[c];
   if (observer_.seen) observer_.seen(observer_.ctx, Stage::kReconstruction, rec, m_);
   stitch(rec, plan_);
 
@@ -184,6 +207,18 @@ Status Decoder::decode_frame(const uint8_t* payload, size_t len, DecodedFrame* o
   out->type = fh.type;
   out->n = m_;
   for (int c = 0; c < kChannels; ++c) out->plane[c] = rec[c];
+  return Status::kOk;
+}
+
+Status Decoder::decode_channel_into(const FrameHeader& fh, int c, int lane, const Sample* pred, Sample* rec,
+                                    ChannelStats* stats) {
+  const int bd = h_.bit_depth;
+  const ChannelParams cp{h_.n, h_.levels, bd, h_.shifts, fh.top_plane[c]};
+  const Status st = decode_channel(fh.payload[c], fh.payload_len[c], cp, coef_[lane], ework_[lane], ework_len_, stats);
+  if (st != Status::kOk) return st;
+  lod_select(coef_[lane], h_.n, lod_);
+  k_->idwt(coef_[lane], m_, h_.levels - lod_, h_.filter, bd, line_[lane]);
+  k_->reconstruct(pred, coef_[lane], rec, static_cast<size_t>(m_) * m_, bd);
   return Status::kOk;
 }
 

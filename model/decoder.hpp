@@ -4,6 +4,7 @@
 
 #include "common.hpp"
 #include "entropy.hpp"
+#include "kernels.hpp"
 #include "stitch.hpp"
 #include "syntax.hpp"
 #include "weights.hpp"
@@ -62,8 +63,14 @@ uint64_t setup_work(const SequenceHeader& h);
 
 class Decoder {
  public:
-  // Workspace for decoding sequences with header `h` at level of detail `lod` (0 = full).
-  static size_t workspace_bytes(const SequenceHeader& h, int lod);
+  // Decodes with the kernel table `k` (nullptr: the model's reference_kernels()); the table must
+  // outlive the decoder.
+  explicit Decoder(const Kernels* k = nullptr);
+  // Workspace for decoding sequences with header `h` at level of detail `lod` (0 = full) with
+  // `lanes` channels at once (Kernels::lanes).
+  static size_t workspace_bytes(const SequenceHeader& h, int lod, int lanes = 1);
+  // The same for this decoder's kernel table.
+  size_t workspace_needed(const SequenceHeader& h, int lod) const;
   // Starts a sequence: derives the stitch plan and patch weights. `h`'s stitch view must be valid
   // during this call only. lod must be <= h.levels.
   Status start(const SequenceHeader& h, int lod, uint8_t* ws, size_t ws_len);
@@ -93,9 +100,13 @@ class Decoder {
   SequenceHeader h_{};
   int lod_ = 0, m_ = 0;
   bool started_ = false;
-  Coef* coef_ = nullptr;
-  Coef* line_ = nullptr;
-  uint8_t* ework_ = nullptr;
+  // Entropy decoding, idwt and reconstruction of channel c into rec, in lane `lane`'s buffers.
+  Status decode_channel_into(const FrameHeader& fh, int c, int lane, const Sample* pred, Sample* rec,
+                             ChannelStats* stats);
+  const Kernels* k_;
+  Coef* coef_[kChannels] = {};
+  Coef* line_[kChannels] = {};
+  uint8_t* ework_[kChannels] = {};
   size_t ework_len_ = 0;
   Sample* store_[3][kChannels] = {};
   Sample* pred_[kChannels] = {};
@@ -166,12 +177,16 @@ class PacketReader {
 // D decodes the frames: the model's Decoder (StreamDecoder, below), or the firmware's driver of
 // the core (firmware/player.hpp). It provides, as Decoder does: static workspace_bytes(h, lod),
 // start(h, lod, ws, len), stop(), started(), decode_frame(payload, len, out) and
-// reset_references().
+// reset_references(), and workspace_needed(h, lod), the workspace its start() takes.
 template <class D>
 class BasicStreamDecoder {
  public:
   BasicStreamDecoder(int lod, const StreamSink& sink, size_t max_packet = kMaxPacketPayload + kPacketOverhead)
       : reader_(max_packet), max_packet_(max_packet), lod_(lod), sink_(sink) {}
+  // The same with a decoder constructed from `d`'s arguments (Decoder: its kernel table).
+  template <class Arg>
+  BasicStreamDecoder(int lod, const StreamSink& sink, Arg&& d, size_t max_packet = kMaxPacketPayload + kPacketOverhead)
+      : reader_(max_packet), max_packet_(max_packet), dec_(static_cast<Arg&&>(d)), lod_(lod), sink_(sink) {}
   // data[0..len) are the stream's bytes from offset() on; eof: nothing follows them. Decodes
   // every packet it can (at most max_packets of them, corrupt ones included) and returns how
   // many of the bytes it consumed; the caller drops those and calls again with at least need()
@@ -221,7 +236,7 @@ void BasicStreamDecoder<D>::packet(const Packet& pk, size_t at) {
     dec_.stop();  // the frames that follow belong to this header, valid or not (§13)
     uint8_t* ws = nullptr;
     if (hs == Status::kOk && (lod_ < 0 || lod_ > h.levels)) hs = Status::kBadGrid;
-    const size_t bytes = hs == Status::kOk ? D::workspace_bytes(h, lod_) : 0;
+    const size_t bytes = hs == Status::kOk ? dec_.workspace_needed(h, lod_) : 0;
     if (hs == Status::kOk) hs = sink_.sequence ? sink_.sequence(sink_.ctx, h, at, bytes, &ws) : Status::kWorkspaceTooSmall;
     if (hs == Status::kOk) hs = dec_.start(h, lod_, ws, bytes);
     if (hs != Status::kOk) fail(at, hs, false); else ++sum_.sequences;

@@ -6,44 +6,6 @@ namespace gv {
 
 namespace {
 
-// Lifting steps as compile-time taps: target[i] +/-= (sum_k coef[k] * src[i + off[k]] + round) >> shift.
-// LeGall 5/3 (JPEG 2000 reversible); Deslauriers-Dubuc 9/7 and 13/7 as in Dirac (BBC Dirac
-// specification 2.2, section 15.4.4). All have unit DC gain and integer taps (x9 = (x << 3) + x).
-struct Step {
-  int taps;
-  int off[4];
-  int coef[4];
-  int round;
-  int shift;
-};
-struct FilterDef {
-  Step predict;  // reads s, updates d (subtracted in analysis)
-  Step update;   // reads d, updates s (added in analysis)
-};
-constexpr FilterDef kFilters[kFilterCount] = {
-    // 5/3: d -= (s[i] + s[i+1]) >> 1;  s += (d[i-1] + d[i] + 2) >> 2
-    {{2, {0, 1, 0, 0}, {1, 1, 0, 0}, 0, 1}, {2, {-1, 0, 0, 0}, {1, 1, 0, 0}, 2, 2}},
-    // DD 9/7: d -= (-s[i-1] + 9 s[i] + 9 s[i+1] - s[i+2] + 8) >> 4;  s += (d[i-1] + d[i] + 2) >> 2
-    {{4, {-1, 0, 1, 2}, {-1, 9, 9, -1}, 8, 4}, {2, {-1, 0, 0, 0}, {1, 1, 0, 0}, 2, 2}},
-    // DD 13/7: predict as 9/7;  s += (-d[i-2] + 9 d[i-1] + 9 d[i] - d[i+1] + 16) >> 5
-    {{4, {-1, 0, 1, 2}, {-1, 9, 9, -1}, 8, 4}, {4, {-2, -1, 0, 1}, {-1, 9, 9, -1}, 16, 5}},
-};
-
-// Whole-sample symmetric index into s[0..m] (m >= 1): period 2m, reflect about 0 and m.
-inline int mirror_s(int i, int m) {
-  const int p = 2 * m;
-  i %= p;
-  if (i < 0) i += p;
-  return i > m ? p - i : i;
-}
-// Half-sample symmetric index into d[0..m-1]: d[-1] = d[0], d[m] = d[m-1]; period 2m.
-inline int mirror_d(int i, int m) {
-  const int p = 2 * m;
-  i %= p;
-  if (i < 0) i += p;
-  return i >= m ? p - 1 - i : i;
-}
-
 // Datapath limits. Synthesis clamps; analysis records whether it would have had to.
 struct Range {
   int32_t lo, hi;
@@ -61,7 +23,7 @@ inline int32_t fit(int32_t v, Range& r, int32_t& ov) {
 }
 
 template <int F>
-inline int32_t taps(const Step& s, const Coef* const* a, size_t j) {
+inline int32_t taps(const LiftStep& s, const Coef* const* a, size_t j) {
   int32_t acc = s.round;
   for (int k = 0; k < s.taps; ++k) acc += s.coef[k] * a[k][j];
   return acc >> s.shift;
@@ -79,7 +41,7 @@ inline int32_t apply(int32_t t, int32_t v) {
 // Vertical pass: the same lifting applied to whole grid rows (column x at x*st).
 template <int F, bool kAnalysis, bool kPredict>
 void cols_step(Coef* data, int n, int st, int g, Range& r, int32_t& ov) {
-  constexpr Step sp = kPredict ? kFilters[F].predict : kFilters[F].update;
+  constexpr LiftStep sp = kPredict ? kLiftFilters[F].predict : kLiftFilters[F].update;
   const int m = (g - 1) / 2;
   const size_t rs = static_cast<size_t>(st) * n;
   const int count = kPredict ? m : m + 1;

@@ -23,6 +23,14 @@ gv_test(encoder_test host encoder_test.cpp)
 gv_test(safety_test host safety_test.cpp)
 gv_test(firmware_test firmware firmware_test.cpp)
 target_link_libraries(firmware_test PRIVATE gv_firmware)
+# checkasm (tests/checkasm): every fast kernel against the model on random inputs, the seed printed
+# (GV_SEED when set). `checkasm --bench` times both.
+add_executable(checkasm checkasm/checkasm.cpp)
+target_link_libraries(checkasm PRIVATE gv_fast)
+target_include_directories(checkasm PRIVATE ${PROJECT_SOURCE_DIR})
+add_test(NAME checkasm COMMAND checkasm --cases 300)
+set_tests_properties(checkasm PROPERTIES LABELS fast)
+
 # The public library alone, as a program outside the tree sees it (lib/gv/gv.hpp).
 add_executable(lib_test lib_test.cpp)
 target_link_libraries(lib_test PRIVATE gv_lib GTest::gtest_main)

@@ -23,7 +23,7 @@ add_executable(gv_fw_rv32
   main.cpp
   ${root}/firmware/core_driver.cpp ${root}/firmware/core_timing.cpp ${root}/firmware/device.cpp ${root}/firmware/md5.cpp ${root}/firmware/soft_core.cpp
   ${root}/model/bits.cpp ${root}/model/entropy.cpp ${root}/model/idwt.cpp ${root}/model/syntax.cpp
-  ${root}/model/weights.cpp ${root}/model/affine.cpp ${root}/model/blend.cpp ${root}/model/stitch.cpp
+  ${root}/model/weights.cpp ${root}/model/affine.cpp ${root}/model/blend.cpp ${root}/model/stitch.cpp ${root}/model/kernels.cpp
   ${root}/model/decoder.cpp)
 set_target_properties(gv_fw_rv32 PROPERTIES SUFFIX .elf)
 target_include_directories(gv_fw_rv32 PRIVATE ${root})
