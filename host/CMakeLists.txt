@@ -8,7 +8,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 2 REQUIRED)
 
 add_library(gv_host STATIC frame.cpp synth.cpp encoder.cpp io.cpp mesh.cpp cut.cpp param.cpp gim.cpp metric.cpp prepare.cpp gltf.cpp decode.cpp export.cpp)
-target_link_libraries(gv_host PUBLIC gv_model_enc Eigen3::Eigen OpenSSL::Crypto PNG::PNG Threads::Threads TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
+target_link_libraries(gv_host PUBLIC gv_model_enc gv_fast Eigen3::Eigen OpenSSL::Crypto PNG::PNG Threads::Threads TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
 
 # The USB transport to a board (libusb) and the emulated board (umockdev, the firmware's device).
 find_package(PkgConfig REQUIRED)

@@ -1,6 +1,8 @@
 // gv host: stream decoding with bounded memory and limits (see decode.hpp).
 #include "host/decode.hpp"
 
+#include "fast/kernels.hpp"
+
 #include "model/bits.hpp"
 
 #include <algorithm>
@@ -158,7 +160,9 @@ void check_first(const std::string& name, const uint8_t* data, size_t len, int l
 
 struct StreamPump::State {
   State(std::string name, int lod, const DecodeLimits& l, FrameConsumer& out, Progress* progress)
-      : limits(l), session{limits, out, progress, report, {}, {}, 0, 0, nullptr}, dec(lod, make_sink(session), limits.max_packet) {
+      : limits(l),
+        session{limits, out, progress, report, {}, {}, 0, 0, nullptr},
+        dec(lod, make_sink(session), l.kernels ? l.kernels : &fast::best(), limits.max_packet) {
     report.path = std::move(name);
   }
   // The next bytes of the stream into dst[0..n): from the file, or from memory.

@@ -28,6 +28,10 @@ struct DecodeLimits {
   uint32_t max_frames = 1'000'000;      // frames in the stream; display indices stay below it
   uint64_t max_samples = 1ull << 34;    // decoded samples in the stream, all frames and channels
   size_t max_packet = 64u << 20;        // bytes of one packet (what the reader buffers at most)
+  // Not a limit, but how the frames are computed: the decoder's kernel table (model/kernels.hpp).
+  // nullptr: the fast kernels' best (fast/kernels.hpp); reference_kernels(): the model's own. The
+  // frames are the same words either way.
+  const Kernels* kernels = nullptr;
 };
 
 // One sequence of the stream, as decoding found it.

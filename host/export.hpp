@@ -29,7 +29,8 @@ struct StreamFrames {
   std::vector<StreamError> errors;
   StreamSummary summary;
 };
-// Decodes a stream held in memory through the model at level of detail `lod`. Throws, naming
+// Decodes a stream held in memory at level of detail `lod` (with limits.kernels: the fast kernels
+// unless it names the model's). Throws, naming
 // `path`, if the first packet is not a valid sequence header, lod is out of range, or the stream
 // holds more than one sequence.
 StreamFrames decode_frames(const std::string& path, const std::vector<uint8_t>& data, int lod = 0,

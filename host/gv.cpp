@@ -569,7 +569,9 @@ int cmd_play(const Args& a) {
   if (a.has("id")) parse_id(a.str("id", ""), &o);
   o.timeout_ms = static_cast<unsigned>(a.num("timeout", 10000, 100, 600000));
   const std::vector<uint8_t> data = read_file(path);
-  const StreamFrames want = decode_frames(path, data, lod);  // the model's frames, decode order
+  DecodeLimits model;
+  model.kernels = &reference_kernels();
+  const StreamFrames want = decode_frames(path, data, lod, nullptr, model);  // the model's frames, decode order
 #ifdef GV_HAVE_RTL
   std::unique_ptr<sim::CoreSim> core;
   std::unique_ptr<UsbBoard> board;

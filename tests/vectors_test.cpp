@@ -1,5 +1,6 @@
 // Conformance vectors (tests/vectors): every stream decodes to the recorded frame MD5s, at full
-// and reduced level of detail, and the lossless vector reproduces its synthetic source.
+// and reduced level of detail, with the model's kernels and with every fast-kernel table, and the
+// lossless vector reproduces its synthetic source.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -11,6 +12,8 @@
 #include "host/export.hpp"
 #include "host/io.hpp"
 #include "host/synth.hpp"
+#include "fast/kernels.hpp"
+#include "host/decode.hpp"
 #include "model/decoder.hpp"
 
 namespace gv {
@@ -25,8 +28,10 @@ struct Out {
   uint32_t errors = 0;
 };
 
-Out decode(const std::vector<uint8_t>& s, int lod) {
-  StreamFrames d = decode_frames("vector", s, lod);
+Out decode(const std::vector<uint8_t>& s, int lod, const Kernels* k = nullptr) {
+  DecodeLimits l;
+  l.kernels = k;
+  StreamFrames d = decode_frames("vector", s, lod, nullptr, l);
   Out o;
   for (const auto& [disp, m] : d.md5) o.md5 += std::to_string(disp) + " " + m + "\n";
   o.frames = std::move(d.frames);
@@ -59,6 +64,39 @@ TEST(Vectors, EveryStreamMatchesItsRecordedMd5s) {
   }
   EXPECT_GE(streams, 5);
   EXPECT_GE(lists, 7);
+}
+
+// The same lists from the model's own kernels, and from every fast-kernel build this CPU runs, on
+// one thread and threaded: every frame word for word (the lists alone are checked above).
+TEST(Vectors, EveryKernelTableDecodesEveryVectorAsTheModel) {
+  std::vector<const Kernels*> tables{&reference_kernels()};
+  for (int v = 0; v < fast::variant_count(); ++v)
+    if (fast::variant_usable(v)) {
+      tables.push_back(&fast::kernels(v, false));
+      tables.push_back(&fast::kernels(v, true));
+    }
+  int decodes = 0;
+  for (const auto& e : fs::directory_iterator(kDir)) {
+    if (e.path().extension() != ".gv") continue;
+    const std::vector<uint8_t> s = read_file(e.path().string());
+    for (int lod = 0; lod <= 4; ++lod) {
+      fs::path want = e.path();
+      want.replace_extension(lod == 0 ? ".md5" : ".lod" + std::to_string(lod) + ".md5");
+      if (!fs::exists(want)) continue;
+      const Out m = decode(s, lod, &reference_kernels());
+      EXPECT_EQ(m.md5, slurp(want)) << e.path() << " lod " << lod << ": the model";
+      for (const Kernels* k : tables) {
+        const Out o = decode(s, lod, k);
+        ++decodes;
+        ASSERT_EQ(o.frames.size(), m.frames.size()) << e.path() << " " << k->name;
+        for (const auto& [disp, f] : m.frames)
+          for (int c = 0; c < kChannels; ++c)
+            ASSERT_EQ(o.frames.at(disp).c[c], f.c[c]) << e.path() << " lod " << lod << " frame " << disp << " channel " << c
+                                                      << ": " << k->name << (k->lanes > 1 ? " threaded" : "");
+      }
+    }
+  }
+  EXPECT_GE(decodes, 7 * 3);
 }
 
 TEST(Vectors, LosslessVectorReproducesItsSource) {
