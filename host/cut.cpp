@@ -1,13 +1,14 @@
 // gv host: global cut (see cut.hpp).
 #include "host/cut.hpp"
 
+#include "host/parallel.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <map>
 #include <numeric>
 #include <queue>
 #include <stdexcept>
-#include <thread>
 
 #include "host/param.hpp"
 
@@ -275,23 +276,23 @@ std::set<Edge> global_cut(const MeshAnimation& m, const CutOptions& opt, CutRepo
     const CutMesh cm = cut_open(m.faces, nv, c);
     if (!cm.disk) throw std::runtime_error(m.name + ": the cut does not open the mesh into a disk");
     face_avg.assign(m.faces.size(), 0.0);
-    const unsigned threads = std::max(1u, std::min(2u, std::thread::hardware_concurrency()));
-    std::vector<std::vector<double>> acc(threads, std::vector<double>(m.faces.size(), 0.0));
-    std::vector<double> total(threads, 0.0);
-    std::vector<std::thread> pool;
-    for (unsigned t = 0; t < threads; ++t)
-      pool.emplace_back([&, t] {
-        std::vector<double> face;
-        for (size_t k = t; k < frames.size(); k += threads) {
-          total[t] += circle_stretch(cm, m.positions[frames[k]], face);
-          for (size_t f = 0; f < face.size(); ++f) acc[t][f] += face[f];
-        }
-      });
-    for (auto& th : pool) th.join();
+    // Frames in 8 fixed chunks, each summed in frame order and the chunks in chunk order: the
+    // same sums on any number of threads.
+    const size_t kFramesPerChunk = (frames.size() + 7) / 8;
+    const size_t chunks = chunk_count(frames.size(), kFramesPerChunk);
+    std::vector<std::vector<double>> acc(chunks, std::vector<double>(m.faces.size(), 0.0));
+    std::vector<double> total(chunks, 0.0);
+    for_chunks(frames.size(), kFramesPerChunk, [&](size_t c, size_t b, size_t e) {
+      std::vector<double> face;
+      for (size_t k = b; k < e; ++k) {
+        total[c] += circle_stretch(cm, m.positions[frames[k]], face);
+        for (size_t f = 0; f < face.size(); ++f) acc[c][f] += face[f];
+      }
+    });
     double s = 0;
-    for (unsigned t = 0; t < threads; ++t) {
-      s += total[t];
-      for (size_t f = 0; f < face_avg.size(); ++f) face_avg[f] += acc[t][f];
+    for (size_t c = 0; c < chunks; ++c) {
+      s += total[c];
+      for (size_t f = 0; f < face_avg.size(); ++f) face_avg[f] += acc[c][f];
     }
     for (double& x : face_avg) x /= frames.size();
     return s / frames.size();

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "fast/kernels.hpp"
 #include "host/decode.hpp"
 #include "host/encoder.hpp"
 #include "host/export.hpp"
@@ -104,6 +105,7 @@ DecodeLimits limits_from(const Args& a) {
   l.max_samples = static_cast<uint64_t>(a.num("max-samples", static_cast<long long>(l.max_samples), 1, 1ll << 50));
   l.max_packet = static_cast<size_t>(a.num("max-packet", static_cast<long long>(l.max_packet), 64,
                                            static_cast<long long>(kMaxPacketPayload + kPacketOverhead)));
+  if (a.str("kernels", "fast") == "model") l.kernels = &reference_kernels();
   return l;
 }
 const char* type_name(FrameType t) { return t == FrameType::kI ? "I" : t == FrameType::kP ? "P" : "B"; }
@@ -686,6 +688,7 @@ int cmd_decode(const Args& a) {
   const int lod = static_cast<int>(a.num("lod", 0, 0, kMaxLevels));
   DecodeOutput out(a, path);
   Progress bar("decode", 0);
+  const auto t0 = std::chrono::steady_clock::now();
   const DecodeReport rep = decode_file(path, lod, limits_from(a), out, &bar);
   for (const std::string& e : rep.messages()) std::fprintf(stderr, "%s\n", e.c_str());
   const bool keep = a.has("keep-going");
@@ -703,6 +706,7 @@ int cmd_decode(const Args& a) {
   const bool clean = rep.clean() && missing == 0;
   const bool write = a.has("output") && (clean || keep);
   out.finish(write, a.overwrite());
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (a.has("output") && !write)
     std::fprintf(stderr, "%s: nothing written to %s (the stream is damaged; --keep-going writes the frames that decoded)\n",
                  path.c_str(), a.str("output", "").c_str());
@@ -711,13 +715,19 @@ int cmd_decode(const Args& a) {
     for (const StreamError& e : rep.errors)
       errs.push_back({{"offset", e.offset}, {"status", status_text(e.status)}, {"skipped", e.skipped}, {"message", e.text}});
     json doc = {{"file", path}, {"bytes", rep.bytes}, {"lod", lod}, {"sequences", seqs}, {"errors", errs},
-                {"frames_decoded", rep.summary.frames}, {"written", write}};
+                {"frames_decoded", rep.summary.frames}, {"written", write}, {"seconds", seconds}, {"threads", fast::threads()}};
     if (a.has("md5")) doc["frames"] = out.frames_json();
     std::printf("%s\n", doc.dump().c_str());
   }
   inform(path + ": " + std::to_string(rep.summary.frames) + " frames decoded in " + std::to_string(rep.sequences.size()) +
          " sequences, " + std::to_string(rep.summary.errors) + " errors, " + std::to_string(rep.summary.skipped) +
          " frames skipped, " + std::to_string(missing) + " missing");
+  char rate[160];
+  const Kernels* k = limits_from(a).kernels;
+  std::snprintf(rate, sizeof rate, "  %.3f s with the output written: %.1f frames/s (%s kernels, %d thread%s)", seconds,
+                seconds > 0 ? rep.summary.frames / seconds : 0.0, k ? k->name : fast::best().name, k ? 1 : fast::threads(),
+                k || fast::threads() == 1 ? "" : "s");
+  inform(rate);
   return clean ? 0 : 1;
 }
 
@@ -1326,6 +1336,8 @@ void limit_options(Options& o) {
   o.value("--max-frames", "F", "frames of a sequence; display indices stay below it (default 1000000)");
   o.value("--max-samples", "S", "decoded samples in all (default 2^34)");
   o.value("--max-packet", "BYTES", "bytes of one packet (default 64 MiB)");
+  o.choice("--kernels", {"fast", "model"},
+           "decode with the fast kernels (default) or the model's own (the same words, slower: a baseline)");
 }
 
 void rtl_options(Options& o) {
@@ -1405,7 +1417,7 @@ const std::vector<Verb>& verbs() {
          o.flag("--json", "print one JSON document");
        },
        cmd_info},
-      {"decode", "decode a stream through the reference model",
+      {"decode", "decode a stream (the fast kernels: the model's words, faster)",
        "Decodes FILE through the reference model, streaming: memory holds the reference frames and\n"
        "the frame being written, whatever the length of the stream.\n"
        "--md5 prints one line per decoded frame (decode order): display index and the MD5 of its\n"
@@ -1651,6 +1663,7 @@ int main(int argc, char** argv) {
                 kExitCodes);
     auto o = std::make_unique<Options>(sub);
     v.options(*o);
+    o->value("-j,--threads", "N", "threads to use (default 0: all cores); the output is the same for any N");
     o->flag("-q,--quiet", "errors only: no progress or summary on stderr");
     o->flag("-v,--verbose", "progress as plain lines, and each step");
     o->exclusive("quiet", "verbose");
@@ -1682,6 +1695,7 @@ int main(int argc, char** argv) {
     try {
       const Args a = en.opts->args();
       set_verbosity(a.has("quiet") ? Verbosity::kQuiet : a.has("verbose") ? Verbosity::kVerbose : Verbosity::kNormal);
+      fast::set_threads(static_cast<int>(a.num("threads", 0, 0, 1024)));
       return en.verb->run(a);
     } catch (const UsageError& e) {
       std::fprintf(stderr, "gv %s: %s\nRun 'gv %s --help' for the options.\n", verb.c_str(), e.what(), verb.c_str());

@@ -1,11 +1,12 @@
 // gv host: surface distances through an AABB tree (see metric.hpp).
 #include "host/metric.hpp"
 
+#include "host/parallel.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
 #include <random>
-#include <thread>
 
 namespace gv {
 
@@ -168,20 +169,19 @@ std::vector<Vec3> area_samples(const TriMesh& m, int count, uint64_t seed) {
 void one_way(const TriMesh& from, const TriMesh& to, int samples, uint64_t seed, double* rms, double* mx) {
   const std::vector<Vec3> pts = area_samples(from, samples, seed);
   const Bvh bvh(to);
-  const unsigned threads = std::max(1u, std::min(2u, std::thread::hardware_concurrency()));
-  std::vector<double> sum(threads, 0), best(threads, 0);
-  std::vector<std::thread> pool;
-  for (unsigned t = 0; t < threads; ++t)
-    pool.emplace_back([&, t] {
-      for (size_t i = t; i < pts.size(); i += threads) {
-        const double d = bvh.distance_sq(pts[i]);
-        sum[t] += d;
-        best[t] = std::max(best[t], d);
-      }
-    });
-  for (auto& th : pool) th.join();
+  // Points in fixed chunks, summed in order: the same result on any number of threads.
+  constexpr size_t kPointsPerChunk = 4096;
+  const size_t chunks = chunk_count(pts.size(), kPointsPerChunk);
+  std::vector<double> sum(chunks, 0), best(chunks, 0);
+  for_chunks(pts.size(), kPointsPerChunk, [&](size_t c, size_t b, size_t e) {
+    for (size_t i = b; i < e; ++i) {
+      const double d = bvh.distance_sq(pts[i]);
+      sum[c] += d;
+      best[c] = std::max(best[c], d);
+    }
+  });
   double s = 0, b = 0;
-  for (unsigned t = 0; t < threads; ++t) { s += sum[t]; b = std::max(b, best[t]); }
+  for (size_t c = 0; c < chunks; ++c) { s += sum[c]; b = std::max(b, best[c]); }
   *rms = pts.empty() ? 0 : std::sqrt(s / pts.size());
   *mx = std::sqrt(b);
 }
