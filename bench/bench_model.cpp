@@ -178,8 +178,8 @@ void label(benchmark::State& st, const Kernels& k) {
 }
 
 // The target frame: idwt of three residual channels, local affine prediction from the
-// reference (16 patches), reconstruction with saturation, stitch. No entropy decoding. The
-// channels go as the decoder sends them: at once when the table is threaded.
+// reference (16 patches), reconstruction with saturation, stitch. No entropy decoding. The work
+// goes as the decoder sends it: the prediction and the channels at once when the table is threaded.
 void BM_frame_P_no_entropy(benchmark::State& st) {
   Fixture& f = fixture(static_cast<int>(st.range(0)));
   const Kernels& k = table(st.range(1));
@@ -199,25 +199,39 @@ void BM_frame_P_no_entropy(benchmark::State& st) {
   const AffineParams ap{f.affine16.data(), ctr.data(), 16, 20, 8};
   AffineRow rows[16 * 3];
   affine_fold(ap, rows);
-  auto channel = [](void* arg, int c) {
-    Work& w = *static_cast<Work*>(arg);
-    const size_t area = w.coef[c].size();
+  // Task 0 the prediction, tasks 1..3 the channels' idwt; then reconstruction and stitch.
+  struct Job {
+    Work* w;
+    const Sample* const* ref;
+    const AffineRow* rows;
+    int frac;
+  };
+  auto task = [](void* arg, int t) {
+    const Job& j = *static_cast<const Job*>(arg);
+    Work& w = *j.w;
+    const size_t area = w.coef[0].size();
+    if (t == 0) {
+      w.k->affine(j.ref, w.pred.p, area, 16, j.frac, j.rows, 16, w.f->weights.data());
+      return;
+    }
+    const int c = t - 1;
     std::memcpy(w.coef[c].data(), w.f->coefs[c].data(), area * sizeof(Coef));
     w.k->idwt(w.coef[c].data(), w.f->n, w.f->levels, w.f->h.filter, 16, w.tmp[c].data());
-    w.k->reconstruct(w.pred.p[c], w.coef[c].data(), w.rec.p[c], area, 16);
+  };
+  auto frame = [&](Work& w) {
+    Job j{&w, ref, rows, ap.frac};
+    if (w.k->parallel) w.k->parallel(4, task, &j);
+    else for (int t = 0; t < 4; ++t) task(&j, t);
+    for (int c = 0; c < 3; ++c) w.k->reconstruct(w.pred.p[c], w.coef[c].data(), w.rec.p[c], area, 16);
+    stitch(w.rec.p, f.plan);
   };
   for (auto _ : st) {
-    k.affine(ref, w.pred.p, area, 16, ap.frac, rows, 16, f.weights.data());
-    if (k.parallel) k.parallel(3, channel, &w);
-    else for (int c = 0; c < 3; ++c) channel(&w, c);
-    stitch(w.rec.p, f.plan);
+    frame(w);
     benchmark::DoNotOptimize(w.rec.p[0]);
   }
   // The fast tables must give the model's frame.
   Work m(f, reference_kernels());
-  reference_kernels().affine(ref, m.pred.p, area, 16, ap.frac, rows, 16, f.weights.data());
-  for (int c = 0; c < 3; ++c) channel(&m, c);
-  stitch(m.rec.p, f.plan);
+  frame(m);
   for (int c = 0; c < 3; ++c)
     if (m.rec.c[c] != w.rec.c[c]) st.SkipWithError("the frame differs from the model's");
   rates(st, f.n);

@@ -26,16 +26,18 @@ inline int32_t clampi(int32_t v, int32_t lo, int32_t hi) { return v < lo ? lo : 
 // horizontal pass. Here every level is lifted as a contiguous g x g grid (the finest in place,
 // the coarser ones gathered into tmp and scattered back), the vertical steps as whole-row vector
 // operations and the horizontal ones on each row split into its s and d halves, padded by the
-// same symmetric extension. Columns are independent in the vertical pass and rows in the
-// horizontal one, so both are split into tasks.
+// same symmetric extension. One channel is one task: the decoder runs the channels at once.
+// (Splitting a channel's passes into tasks was measured slower on 2 cores: the barriers between
+// steps cost more than they save.)
 
-// One vertical lifting step of synthesis over columns [x0, x1) of a contiguous grid.
+// One vertical lifting step of synthesis, whole rows: its targets i0 .. i1-1 (the d rows 2i+1
+// of the prediction, the s rows 2i of the update) of a contiguous grid.
 template <int F, bool kPredict>
-void vstep(Coef* grid, size_t stride, int g, int x0, int x1, int32_t lo, int32_t hi) {
+void vstep(Coef* grid, size_t stride, int g, int i0, int i1, int32_t lo, int32_t hi) {
   constexpr LiftStep sp = kPredict ? kLiftFilters[F].predict : kLiftFilters[F].update;
   const int m = (g - 1) / 2;
-  const int count = kPredict ? m : m + 1;
-  for (int i = 0; i < count; ++i) {
+  const int x0 = 0, x1 = g;
+  for (int i = i0; i < i1; ++i) {
     Coef* __restrict t = grid + static_cast<size_t>(kPredict ? 2 * i + 1 : 2 * i) * stride;
     const Coef* a[4] = {};
     for (int k = 0; k < sp.taps; ++k) {
@@ -57,14 +59,23 @@ void vstep(Coef* grid, size_t stride, int g, int x0, int x1, int32_t lo, int32_t
 
 constexpr int kPad = 4;  // symmetric extension each side: the taps reach 2 past either end
 
-// The horizontal synthesis of one row of g samples.
-template <int F>
-void hrow(Coef* row, int g, int32_t lo, int32_t hi) {
-  constexpr LiftStep up = kLiftFilters[F].update, pr = kLiftFilters[F].predict;
-  const int m = (g - 1) / 2;  // m + 1 s samples (even positions), m d samples (odd)
+// The horizontal synthesis of a row of g samples, in two halves: split the row into its s and d
+// samples and lift the update (half 1), then lift the prediction and interleave them back
+// (half 2). A task runs half 1 of row y before half 2 of row y - 1, so the prediction's
+// unaligned loads of s never wait on the update's stores of it still in flight (a
+// store-to-load forwarding stall that otherwise costs a third of this pass).
+struct RowHalves {
   Coef sb[(kMaxGrid + 1) / 2 + 2 * kPad], db[(kMaxGrid + 1) / 2 + 2 * kPad];
-  Coef* __restrict s = sb + kPad;
-  Coef* __restrict d = db + kPad;
+  Coef* s() { return sb + kPad; }
+  Coef* d() { return db + kPad; }
+};
+
+template <int F>
+void hrow_update(const Coef* row, int g, int32_t lo, int32_t hi, RowHalves& h) {
+  constexpr LiftStep up = kLiftFilters[F].update;
+  const int m = (g - 1) / 2;  // m + 1 s samples (even positions), m d samples (odd)
+  Coef* __restrict s = h.s();
+  Coef* __restrict d = h.d();
   for (int i = 0; i <= m; ++i) s[i] = row[2 * i];
   for (int i = 0; i < m; ++i) d[i] = row[2 * i + 1];
   for (int j = 1; j <= kPad; ++j) {
@@ -80,6 +91,14 @@ void hrow(Coef* row, int g, int32_t lo, int32_t hi) {
     s[-j] = s[mirror_s(-j, m)];
     s[m + j] = s[mirror_s(m + j, m)];
   }
+}
+
+template <int F>
+void hrow_predict(Coef* row, int g, int32_t lo, int32_t hi, RowHalves& h) {
+  constexpr LiftStep pr = kLiftFilters[F].predict;
+  const int m = (g - 1) / 2;
+  const Coef* __restrict s = h.s();
+  Coef* __restrict d = h.d();
   for (int i = 0; i < m; ++i) {
     int32_t acc = pr.round + pr.coef[0] * s[i + pr.off[0]] + pr.coef[1] * s[i + pr.off[1]];
     if constexpr (pr.taps > 2) acc += pr.coef[2] * s[i + pr.off[2]] + pr.coef[3] * s[i + pr.off[3]];
@@ -92,47 +111,34 @@ void hrow(Coef* row, int g, int32_t lo, int32_t hi) {
   row[2 * m] = s[m];
 }
 
-constexpr int kStripe = 64;     // columns a vertical task lifts
-constexpr int kRowBlock = 16;   // rows a horizontal task lifts
-constexpr int kSplitFrom = 65;  // smaller level grids are lifted in one task
-
-struct Level {
-  Coef* grid;
-  size_t stride;
-  int g;
-  int32_t lo, hi;
-};
+// Rows [y0, y1) of a level grid.
+template <int F>
+void hrows(Coef* grid, size_t stride, int g, int y0, int y1, int32_t lo, int32_t hi) {
+  RowHalves h[2];
+  for (int y = y0; y < y1; ++y) {
+    hrow_update<F>(grid + static_cast<size_t>(y) * stride, g, lo, hi, h[y & 1]);
+    if (y > y0) hrow_predict<F>(grid + static_cast<size_t>(y - 1) * stride, g, lo, hi, h[(y - 1) & 1]);
+  }
+  if (y1 > y0) hrow_predict<F>(grid + static_cast<size_t>(y1 - 1) * stride, g, lo, hi, h[(y1 - 1) & 1]);
+}
 
 template <int F>
-void idwt_t(Coef* data, int n, int levels, int32_t lo, int32_t hi, Coef* tmp, Parallel run) {
+void idwt_t(Coef* data, int n, int levels, int32_t lo, int32_t hi, Coef* tmp) {
   for (int l = levels; l >= 1; --l) {
     const int st = 1 << (l - 1);
     const int g = ((n - 1) >> (l - 1)) + 1;
-    Level lv{st == 1 ? data : tmp, st == 1 ? static_cast<size_t>(n) : static_cast<size_t>(g), g, lo, hi};
+    Coef* grid = st == 1 ? data : tmp;
+    const size_t stride = st == 1 ? static_cast<size_t>(n) : static_cast<size_t>(g);
     if (st > 1)
       for (int y = 0; y < g; ++y) {
         const Coef* src = data + static_cast<size_t>(y) * st * n;
         Coef* dst = tmp + static_cast<size_t>(y) * g;
         for (int x = 0; x < g; ++x) dst[x] = src[static_cast<size_t>(x) * st];
       }
-    auto vertical = [](void* arg, int k) {
-      const Level& v = *static_cast<const Level*>(arg);
-      const int x0 = k * kStripe, x1 = x0 + kStripe < v.g ? x0 + kStripe : v.g;
-      vstep<F, false>(v.grid, v.stride, v.g, x0, x1, v.lo, v.hi);
-      vstep<F, true>(v.grid, v.stride, v.g, x0, x1, v.lo, v.hi);
-    };
-    auto horizontal = [](void* arg, int k) {
-      const Level& v = *static_cast<const Level*>(arg);
-      const int y0 = k * kRowBlock, y1 = y0 + kRowBlock < v.g ? y0 + kRowBlock : v.g;
-      for (int y = y0; y < y1; ++y) hrow<F>(v.grid + static_cast<size_t>(y) * v.stride, v.g, v.lo, v.hi);
-    };
-    if (run && g >= kSplitFrom) {
-      run((g + kStripe - 1) / kStripe, vertical, &lv);
-      run((g + kRowBlock - 1) / kRowBlock, horizontal, &lv);
-    } else {
-      for (int k = 0; k * kStripe < g; ++k) vertical(&lv, k);
-      for (int k = 0; k * kRowBlock < g; ++k) horizontal(&lv, k);
-    }
+    const int m = (g - 1) / 2;
+    vstep<F, false>(grid, stride, g, 0, m + 1, lo, hi);
+    vstep<F, true>(grid, stride, g, 0, m, lo, hi);
+    hrows<F>(grid, stride, g, 0, g, lo, hi);
     if (st > 1)
       for (int y = 0; y < g; ++y) {
         Coef* dst = data + static_cast<size_t>(y) * st * n;
@@ -334,12 +340,12 @@ bool usable() {
 #endif
 }
 
-void idwt(Coef* data, int n, int levels, Filter f, int bit_depth, Coef* tmp, Parallel run) {
+void idwt(Coef* data, int n, int levels, Filter f, int bit_depth, Coef* tmp) {
   const int32_t lim = 1 << (bit_depth + kDatapathHeadroom);
   switch (f) {
-    case Filter::kLeGall53: idwt_t<0>(data, n, levels, -lim, lim - 1, tmp, run); break;
-    case Filter::kDD97: idwt_t<1>(data, n, levels, -lim, lim - 1, tmp, run); break;
-    case Filter::kDD137: idwt_t<2>(data, n, levels, -lim, lim - 1, tmp, run); break;
+    case Filter::kLeGall53: idwt_t<0>(data, n, levels, -lim, lim - 1, tmp); break;
+    case Filter::kDD97: idwt_t<1>(data, n, levels, -lim, lim - 1, tmp); break;
+    case Filter::kDD137: idwt_t<2>(data, n, levels, -lim, lim - 1, tmp); break;
   }
 }
 

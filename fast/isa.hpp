@@ -9,13 +9,10 @@
 
 namespace gv::fast {
 
-// Runs task(arg, 0 .. count-1), possibly at once (Kernels::parallel); nullptr: in order.
-using Parallel = void (*)(int count, void (*task)(void* arg, int i), void* arg);
-
 #define GV_FAST_ISA_FUNCTIONS                                                                                        \
   const char* name();                                                                                                \
   bool usable(); /* this CPU runs it */                                                                             \
-  void idwt(Coef* data, int n, int levels, Filter f, int bit_depth, Coef* tmp, Parallel run);                        \
+  void idwt(Coef* data, int n, int levels, Filter f, int bit_depth, Coef* tmp);                                      \
   void affine(const Sample* const ref[kChannels], Sample* const out[kChannels], size_t samples, int bit_depth,        \
               int frac, const AffineRow* rows, int patches, const WeightEntry* weights);                             \
   void blend(const Sample* const p0[kChannels], const Sample* const p1[kChannels], Sample* const out[kChannels],     \

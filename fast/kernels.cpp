@@ -40,15 +40,6 @@ constexpr size_t kChunk = 8192;
 int chunks(size_t samples) { return static_cast<int>((samples + kChunk - 1) / kChunk); }
 
 template <int V>
-void idwt_st(Coef* data, int n, int levels, Filter f, int bit_depth, Coef* tmp) {
-  kIsas[V].idwt(data, n, levels, f, bit_depth, tmp, nullptr);
-}
-template <int V>
-void idwt_mt(Coef* data, int n, int levels, Filter f, int bit_depth, Coef* tmp) {
-  kIsas[V].idwt(data, n, levels, f, bit_depth, tmp, pool);
-}
-
-template <int V>
 void affine_mt(const Sample* const ref[kChannels], Sample* const out[kChannels], size_t samples, int bit_depth,
                int frac, const AffineRow* rows, int patches, const WeightEntry* weights) {
   tbb::parallel_for(0, chunks(samples), [&](int k) {
@@ -79,11 +70,11 @@ void reconstruct_mt(const Sample* pred, const Coef* res, Sample* out, size_t sam
 
 template <int V>
 Kernels single() {
-  return Kernels{kIsas[V].name(), idwt_st<V>, kIsas[V].affine, kIsas[V].blend, kIsas[V].reconstruct, nullptr, 1};
+  return Kernels{kIsas[V].name(), kIsas[V].idwt, kIsas[V].affine, kIsas[V].blend, kIsas[V].reconstruct, nullptr, 1};
 }
 template <int V>
 Kernels threaded() {
-  return Kernels{kIsas[V].name(), idwt_mt<V>, affine_mt<V>, blend_mt<V>, reconstruct_mt<V>, pool, kChannels};
+  return Kernels{kIsas[V].name(), kIsas[V].idwt, affine_mt<V>, blend_mt<V>, reconstruct_mt<V>, pool, kChannels};
 }
 
 const Kernels kSingle[] = {

@@ -169,36 +169,37 @@ Status Decoder::decode_frame(const uint8_t* payload, size_t len, DecodedFrame* o
   Status st = parse_frame_header(payload, len, &fh);
   if (st != Status::kOk) return st;
   const Sample* const* pred = nullptr;
-  st = predict(fh, &pred);
-  if (st != Status::kOk) return st;
-
   const int dst = refs_.free_store();
   Sample* const* rec = store_[dst];
-  // The three channels are independent from entropy decoding to reconstruction: with lanes ==
-  // kChannels each has its own buffers and the kernel table may run them at once.
-  struct Channels {
-    Decoder* d;
-    const FrameHeader* fh;
-    const Sample* const* pred;
-    Sample* const* rec;
-    DecodedFrame* out;
-    Status st[kChannels];
-  } job{this, &fh, pred, rec, out, {}};
-  auto one = [](void* arg, int c) {
-    Channels& j = *static_cast<Channels*>(arg);
-    j.st[c] = j.d->decode_channel_into(*j.fh, c, j.d->k_->lanes == 1 ? 0 : c, j.pred ? j.pred[c] : nullptr,
-                                       j.rec[c], &j.out->stats[c]);
-  };
+  const size_t marea = static_cast<size_t>(m_) * m_;
   if (k_->lanes == kChannels && k_->parallel) {
-    k_->parallel(kChannels, one, &job);
+    // The prediction and the three channels' residuals are independent until reconstruction:
+    // with a buffer set per channel (lanes) the kernel table may compute all four at once. The
+    // first failure in the sequential order below is the one returned.
+    struct Job {
+      Decoder* d;
+      const FrameHeader* fh;
+      const Sample* const** pred;
+      DecodedFrame* out;
+      Status st[1 + kChannels];
+    } job{this, &fh, &pred, out, {}};
+    k_->parallel(1 + kChannels, [](void* arg, int t) {
+      Job& j = *static_cast<Job*>(arg);
+      j.st[t] = t == 0 ? j.d->predict(*j.fh, j.pred) : j.d->residual(*j.fh, t - 1, t - 1, &j.out->stats[t - 1]);
+    }, &job);
+    for (const Status s : job.st)
+      if (s != Status::kOk) return s;
+    for (int c = 0; c < kChannels; ++c) k_->reconstruct(pred ? pred[c] : nullptr, coef_[c], rec[c], marea, h_.bit_depth);
   } else {
+    st = predict(fh, &pred);
+    if (st != Status::kOk) return st;
     for (int c = 0; c < kChannels; ++c) {
-      one(&job, c);
-      if (job.st[c] != Status::kOk) return job.st[c];
+      const int lane = k_->lanes == 1 ? 0 : c;
+      st = residual(fh, c, lane, &out->stats[c]);
+      if (st != Status::kOk) return st;
+      k_->reconstruct(pred ? pred[c] : nullptr, coef_[lane], rec[c], marea, h_.bit_depth);
     }
   }
-  for (int c = 0; c < kChannels; ++c)
-    if (job.st[c] != Status::kOk) return job.st[c];
   if (observer_.seen) observer_.seen(observer_.ctx, Stage::kReconstruction, rec, m_);
   stitch(rec, plan_);
 
@@ -210,15 +211,13 @@ Status Decoder::decode_frame(const uint8_t* payload, size_t len, DecodedFrame* o
   return Status::kOk;
 }
 
-Status Decoder::decode_channel_into(const FrameHeader& fh, int c, int lane, const Sample* pred, Sample* rec,
-                                    ChannelStats* stats) {
+Status Decoder::residual(const FrameHeader& fh, int c, int lane, ChannelStats* stats) {
   const int bd = h_.bit_depth;
   const ChannelParams cp{h_.n, h_.levels, bd, h_.shifts, fh.top_plane[c]};
   const Status st = decode_channel(fh.payload[c], fh.payload_len[c], cp, coef_[lane], ework_[lane], ework_len_, stats);
   if (st != Status::kOk) return st;
   lod_select(coef_[lane], h_.n, lod_);
   k_->idwt(coef_[lane], m_, h_.levels - lod_, h_.filter, bd, line_[lane]);
-  k_->reconstruct(pred, coef_[lane], rec, static_cast<size_t>(m_) * m_, bd);
   return Status::kOk;
 }
 

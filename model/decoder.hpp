@@ -100,9 +100,8 @@ class Decoder {
   SequenceHeader h_{};
   int lod_ = 0, m_ = 0;
   bool started_ = false;
-  // Entropy decoding, idwt and reconstruction of channel c into rec, in lane `lane`'s buffers.
-  Status decode_channel_into(const FrameHeader& fh, int c, int lane, const Sample* pred, Sample* rec,
-                             ChannelStats* stats);
+  // Channel c's residual: entropy decoding and idwt into lane `lane`'s coefficient buffer.
+  Status residual(const FrameHeader& fh, int c, int lane, ChannelStats* stats);
   const Kernels* k_;
   Coef* coef_[kChannels] = {};
   Coef* line_[kChannels] = {};
