@@ -1,6 +1,9 @@
 // gv host: closed-loop stream encoder (see encoder.hpp).
 #include "host/encoder.hpp"
 
+#include "fast/kernels.hpp"
+#include "host/parallel.hpp"
+
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
@@ -117,6 +120,25 @@ Frame frame_of(const Sample* const* planes, int n) {
   return f;
 }
 
+// Trial::estimate. At a budget: the distortion left by an embedded bit-plane coder that keeps
+// the K largest coded magnitudes, K = the budget's payload bits / kBitsPerKept, which is the sum
+// of the squares of the others (in the coder's shifted units). Without a budget (lossless,
+// constant quality): the sum of the magnitudes, which tracks the lossless size.
+double estimate_cost(std::vector<uint64_t>& mag, uint64_t budget_bytes, uint64_t side_bytes) {
+  constexpr double kBitsPerKept = 8;  // significance, sign and refinement bits of a kept magnitude
+  if (budget_bytes == UINT64_MAX) {
+    double sum = 0;
+    for (const uint64_t m : mag) sum += static_cast<double>(m);
+    return sum;
+  }
+  const double payload_bits = budget_bytes > side_bytes ? 8.0 * static_cast<double>(budget_bytes - side_bytes) : 0;
+  const size_t keep = std::min(mag.size(), static_cast<size_t>(payload_bits / kBitsPerKept));
+  if (keep > 0) std::nth_element(mag.begin(), mag.begin() + (keep - 1), mag.end(), std::greater<uint64_t>());
+  double left = 0;
+  for (size_t i = keep; i < mag.size(); ++i) left += static_cast<double>(mag[i]) * static_cast<double>(mag[i]);
+  return left;
+}
+
 }  // namespace
 
 const char* filter_name(Filter f) {
@@ -224,25 +246,27 @@ EncodeResult encode_video(const GeometryVideo& v, const EncodeConfig& c) {
         cands.push_back(q);
       }
     }
-    // Least error at the budget, or (constant quality) fewest bytes.
+    // Least error at the budget, or (constant quality) fewest bytes. The candidates, and the
+    // intra trial of a P-frame (a scene change: prediction that does worse than intra coding at
+    // the same budget), are tried at once; the choice is made in their order, as one by one.
     auto score = [&](const Trial& t) { return cut_sse > 0 ? static_cast<double>(t.payload.size()) : t.sse; };
-    Trial best = enc.trial(cands[0], target, cut_sse);
-    for (size_t k = 1; k < cands.size(); ++k) {
-      Trial t = enc.trial(cands[k], target, cut_sse);
-      if (score(t) < score(best)) best = std::move(t);
-    }
-    if (c.choose && p.type == FrameType::kP) {
-      // Scene change: prediction that does worse than intra coding at the same budget.
-      FramePlan i = p;
-      i.type = FrameType::kI;
-      i.tmode[0] = TransformMode::kIdentity;
-      Trial t = enc.trial(i, target, cut_sse);
-      if (score(t) < score(best)) {
-        if (cut_sse == 0) {
-          i.budget_bytes = budget_of(FrameType::kI);
-          t = enc.trial(i, target, 0);
-        }
-        best = std::move(t);
+    const bool intra_check = c.choose && p.type == FrameType::kP;
+    FramePlan i = p;
+    i.type = FrameType::kI;
+    i.tmode[0] = TransformMode::kIdentity;
+    std::vector<FramePlan> batch = cands;
+    if (intra_check) batch.push_back(i);
+    std::vector<Trial> tried = enc.trials(batch, target, cut_sse, c.close_call);
+    auto better = [&](const Trial& a, const Trial& b) { return a.coded && (!b.coded || score(a) < score(b)); };
+    Trial best = std::move(tried[0]);
+    for (size_t k = 1; k < cands.size(); ++k)
+      if (better(tried[k], best)) best = std::move(tried[k]);
+    if (intra_check && better(tried.back(), best)) {
+      if (cut_sse == 0) {
+        i.budget_bytes = budget_of(FrameType::kI);
+        best = enc.trial(i, target, 0);
+      } else {
+        best = std::move(tried.back());
       }
     }
     enc.commit(best);
@@ -255,23 +279,56 @@ EncodeResult encode_video(const GeometryVideo& v, const EncodeConfig& c) {
   return r;
 }
 
-StreamEncoder::StreamEncoder(const SequenceParams& seq) : seq_(seq), dec_(new Decoder) {
+StreamEncoder::StreamEncoder(const SequenceParams& seq) : seq_(seq) {
   seq_payload_ = write_sequence_payload(seq_);
   const Status st = parse_sequence_header(seq_payload_.data(), seq_payload_.size(), &header_);
   if (st != Status::kOk)
     throw std::runtime_error(std::string("sequence parameters rejected: ") + status_text(st));
-  ws_.resize(Decoder::workspace_bytes(header_, 0));
-  const Status ds = dec_->start(header_, 0, ws_.data(), ws_.size());
-  if (ds != Status::kOk) throw std::runtime_error(std::string("decoder start: ") + status_text(ds));
+  lanes_.resize(kLanes);
+  for (Lane& l : lanes_) {
+    l.dec = std::make_unique<Decoder>(&fast::best());
+    l.ws.resize(l.dec->workspace_needed(header_, 0));
+    const Status ds = l.dec->start(header_, 0, l.ws.data(), l.ws.size());
+    if (ds != Status::kOk) throw std::runtime_error(std::string("decoder start: ") + status_text(ds));
+  }
   append_packet(stream_, PacketType::kSequence, seq_payload_);
+}
+
+std::vector<Trial> StreamEncoder::trials(const std::vector<FramePlan>& plans, const Frame& target, double cut_for_sse,
+                                         double close) {
+  std::vector<Setup> su(plans.size());
+  std::vector<Trial> out(plans.size());
+  for (size_t b = 0; b < plans.size(); b += kLanes)
+    for_chunks(std::min<size_t>(kLanes, plans.size() - b), 1, [&](size_t k, size_t, size_t) {
+      su[b + k] = setup_on(static_cast<int>(k), plans[b + k], target);
+    });
+  double least = su.empty() ? 0 : su[0].estimate;
+  for (const Setup& x : su) least = std::min(least, x.estimate);
+  std::vector<size_t> coded;
+  for (size_t k = 0; k < su.size(); ++k) {
+    out[k].plan = plans[k];
+    out[k].estimate = su[k].estimate;
+    if (close <= 0 || su[k].estimate <= least * (1 + close)) coded.push_back(k);
+    else out[k].coded = false;
+  }
+  for (size_t b = 0; b < coded.size(); b += kLanes)
+    for_chunks(std::min<size_t>(kLanes, coded.size() - b), 1, [&](size_t k, size_t, size_t) {
+      const size_t at = coded[b + k];
+      out[at] = code(static_cast<int>(k), su[at], target, cut_for_sse);
+      out[at].estimate = su[at].estimate;
+    });
+  return out;
 }
 
 StreamEncoder::~StreamEncoder() = default;
 
-Trial StreamEncoder::trial(const FramePlan& plan, const Frame& target, double cut_for_sse) {
+StreamEncoder::Setup StreamEncoder::setup_on(int lane, const FramePlan& plan, const Frame& target) {
+  Decoder* dec = lanes_[lane].dec.get();
+  Setup su;
+  su.plan = plan;
+  FrameParams& fp = su.fp;
   const int n = header_.n;
   if (target.n != n) throw std::runtime_error("frame size differs from the sequence grid");
-  FrameParams fp;
   fp.type = plan.type;
   fp.display = plan.display;
   fp.ref[0] = plan.ref[0];
@@ -332,7 +389,7 @@ Trial StreamEncoder::trial(const FramePlan& plan, const Frame& target, double cu
     const std::vector<uint8_t> payload = write_frame_payload(fp);
     FrameHeader fh;
     Status st = parse_frame_header(payload.data(), payload.size(), &fh);
-    if (st == Status::kOk) st = dec_->predict(fh, &pred);
+    if (st == Status::kOk) st = dec->predict(fh, &pred);
     if (st != Status::kOk)
       throw std::runtime_error("frame " + std::to_string(plan.display) + ": " + status_text(st));
   };
@@ -375,18 +432,42 @@ Trial StreamEncoder::trial(const FramePlan& plan, const Frame& target, double cu
   }
   predict();
 
-  // Residual, forward wavelet, embedded coding.
+  // Residual and forward wavelet, the channels at once on the pool; the estimate.
   const size_t area = static_cast<size_t>(n) * n;
-  std::vector<Coef> res(area), line(area);
-  for (int c = 0; c < kChannels; ++c) {
+  std::vector<uint64_t> mag(kChannels * area);
+  for_chunks(kChannels, 1, [&](size_t c, size_t, size_t) {
+    std::vector<Coef>& res = su.res[c];
+    std::vector<Coef> line(area);
+    res.resize(area);
     for (size_t i = 0; i < area; ++i) res[i] = target.c[c][i] - (pred ? pred[c][i] : 0);
     if (fdwt(res.data(), n, header_.levels, header_.filter, header_.bit_depth, line.data()) != Status::kOk)
       throw std::runtime_error("frame " + std::to_string(plan.display) + ": residual outside the idwt datapath");
+    coded_magnitudes(res.data(), ChannelParams{n, header_.levels, header_.bit_depth, header_.shifts, 0},
+                     mag.data() + c * area);
+  });
+  su.side_bytes = write_side(fp).size();
+  su.estimate = estimate_cost(mag, plan.budget_bytes, su.side_bytes);
+  return su;
+}
+
+Trial StreamEncoder::trial_on(int lane, const FramePlan& plan, const Frame& target, double cut_for_sse) {
+  Setup su = setup_on(lane, plan, target);
+  return code(lane, su, target, cut_for_sse);
+}
+
+Trial StreamEncoder::code(int lane, Setup& su, const Frame& target, double cut_for_sse) {
+  Decoder* dec = lanes_[lane].dec.get();
+  const FramePlan& plan = su.plan;
+  FrameParams& fp = su.fp;
+  const int n = header_.n;
+  const size_t area = static_cast<size_t>(n) * n;
+  // Embedded coding, the channels at once on the pool.
+  for_chunks(kChannels, 1, [&](size_t c, size_t, size_t) {
     const ChannelParams cp{n, header_.levels, header_.bit_depth, header_.shifts, 0};
-    const Status st = encode_channel(res.data(), cp, &fp.channel[c]);
+    const Status st = encode_channel(su.res[c].data(), cp, &fp.channel[c]);
     if (st != Status::kOk)
       throw std::runtime_error("frame " + std::to_string(plan.display) + ": " + status_text(st));
-  }
+  });
   // Rate: cut the embedded payloads, in proportion to their lossless sizes, to the budget, or (constant
   // quality) to the fewest bytes that reach the target error.
   uint64_t total = 0;
@@ -402,10 +483,10 @@ Trial StreamEncoder::trial(const FramePlan& plan, const Frame& target, double cu
   t.plan = plan;
   auto run = [&]() {
     t.payload = write_frame_payload(fp);
-    const RefBuffer saved = dec_->refs();
+    const RefBuffer saved = dec->refs();
     DecodedFrame df;
-    const Status st = dec_->decode_frame(t.payload.data(), t.payload.size(), &df);
-    dec_->set_refs(saved);
+    const Status st = dec->decode_frame(t.payload.data(), t.payload.size(), &df);
+    dec->set_refs(saved);
     if (st != Status::kOk)
       throw std::runtime_error("frame " + std::to_string(plan.display) + ": model rejected it: " + status_text(st));
     t.recon = frame_of(df.plane, n);
@@ -448,13 +529,15 @@ Trial StreamEncoder::trial(const FramePlan& plan, const Frame& target, double cu
 void StreamEncoder::commit(const Trial& t) {
   const uint64_t offset = stream_.size();
   append_packet(stream_, PacketType::kFrame, t.payload);
-  DecodedFrame df;
-  const Status st = dec_->decode_frame(t.payload.data(), t.payload.size(), &df);
-  if (st != Status::kOk)
-    throw std::runtime_error("frame " + std::to_string(t.plan.display) + ": model rejected it: " + status_text(st));
-  last_ = frame_of(df.plane, header_.n);
-  if (last_.c != t.recon.c)
-    throw std::runtime_error("internal: the model decoded frame " + std::to_string(t.plan.display) + " differently twice");
+  for (Lane& l : lanes_) {
+    DecodedFrame df;
+    const Status st = l.dec->decode_frame(t.payload.data(), t.payload.size(), &df);
+    if (st != Status::kOk)
+      throw std::runtime_error("frame " + std::to_string(t.plan.display) + ": model rejected it: " + status_text(st));
+    last_ = frame_of(df.plane, header_.n);
+    if (last_.c != t.recon.c)
+      throw std::runtime_error("internal: the model decoded frame " + std::to_string(t.plan.display) + " differently twice");
+  }
   if (t.plan.type != FrameType::kB) {
     // Mirror the model's two-slot reference buffer.
     if (refs_.size() == 2) {

@@ -49,6 +49,11 @@ struct Trial {
   Frame recon;                   // the model's decode of it
   double sse = 0;                // sum of squared sample errors against the target
   uint64_t side_bytes = 0, payload_bytes = 0;
+  // Before any coding: the residual's coded magnitude (the sum of its shifted wavelet
+  // magnitudes, as the bit-plane coder sees them), scaled up by the share of the budget the side
+  // information takes. Less is better; it ranks plans without coding them.
+  double estimate = 0;
+  bool coded = true;  // false: not coded (StreamEncoder::trials, not a close call)
 };
 
 class StreamEncoder {
@@ -59,7 +64,14 @@ class StreamEncoder {
   // coefficients are least-squares fits (Eigen) of the reconstructed references onto the target.
   // With `cut_for_sse` > 0 the payload is cut to the fewest bytes whose decode reaches that SSE
   // (constant quality) instead of to plan.budget_bytes.
-  Trial trial(const FramePlan& plan, const Frame& target, double cut_for_sse = 0);
+  Trial trial(const FramePlan& plan, const Frame& target, double cut_for_sse = 0) {
+    return trial_on(0, plan, target, cut_for_sse);
+  }
+  // trial() of each plan, on the thread pool (each on a decoder of its own): the same trials as
+  // one after another. With close > 0 only the plans whose estimate (Trial::estimate) is within
+  // a factor 1 + close of the least are coded; the others come back with coded = false.
+  std::vector<Trial> trials(const std::vector<FramePlan>& plans, const Frame& target, double cut_for_sse = 0,
+                            double close = 0);
   // Appends the trial's packet and decodes it into the reference buffer.
   void commit(const Trial& t);
   void add(const FramePlan& plan, const Frame& target) { commit(trial(plan, target)); }
@@ -75,8 +87,26 @@ class StreamEncoder {
   SequenceHeader header_{};
   std::vector<uint8_t> seq_payload_;
   std::vector<uint8_t> stream_;
-  std::vector<uint8_t> ws_;
-  std::unique_ptr<Decoder> dec_;
+  // Decoders that trials predict and decode with, one per trial run at once; all hold the
+  // committed frames as references. Fast kernels: the model's words (fast/kernels.hpp).
+  struct Lane {
+    std::vector<uint8_t> ws;
+    std::unique_ptr<Decoder> dec;
+  };
+  static constexpr int kLanes = 4;
+  // A plan up to its wavelet coefficients: the fitted side information, the residual's
+  // coefficients per channel, and the estimate of Trial::estimate.
+  struct Setup {
+    FramePlan plan;
+    FrameParams fp;
+    std::vector<Coef> res[kChannels];
+    uint64_t side_bytes = 0;
+    double estimate = 0;
+  };
+  Setup setup_on(int lane, const FramePlan& plan, const Frame& target);
+  Trial code(int lane, Setup& s, const Frame& target, double cut_for_sse);
+  Trial trial_on(int lane, const FramePlan& plan, const Frame& target, double cut_for_sse);
+  std::vector<Lane> lanes_;
   std::vector<WeightEntry> weights_;
   std::vector<Frame> refs_;          // reconstructions by display index, references only
   std::vector<uint32_t> ref_display_;
@@ -99,6 +129,9 @@ struct EncodeConfig {
   // frame's budget and keep the one with the least error; code a P-frame as an I-frame when that
   // is better (a "scene change", thesis section 6.3).
   bool choose = false;
+  // With choose: only the predictors whose estimate (Trial::estimate) is within a factor
+  // 1 + close_call of the least are coded and compared; 0 codes every one.
+  double close_call = 0.03;
   // Constant quality: cut each frame to the fewest bytes reaching this RMS sample error (in
   // quantization steps); 0 = constant rate (bpv).
   double quality = 0;

@@ -818,6 +818,7 @@ int cmd_encode(const Args& a) {
   const std::string pred = a.str("predict", "auto");
   c.choose = pred == "auto";
   if (!c.choose) c.pmode = mode_by_name(pred);
+  c.close_call = a.real("close-call", c.close_call, 0, 1e6);
   if (a.has("blend")) c.bmode = a.str("blend", "") == "global" ? BlendMode::kGlobal : BlendMode::kLocal;
   if (c.gop < 1 || c.bframes < 0 || c.bframes > 16 || c.patches < 1 || c.patches > kMaxPatchGrid || c.bpv <= 0 ||
       c.quality < 0 || c.p_share <= 0 || c.b_share <= 0)
@@ -1466,6 +1467,9 @@ const std::vector<Verb>& verbs() {
          o.exclusive("quality", "bpv");
          o.exclusive("quality", "lossless");
          o.choice("--predict", {"auto", "identity", "global", "local"}, "the predictor (default auto: chosen per frame)");
+         o.value("--close-call", "F",
+                 "auto: code only the predictors whose estimated cost is within a factor 1+F of the least "
+                 "(default 0.03; 0 codes every one, the slow exhaustive search)");
          o.value("--pbits", "R", "a P-frame's share of the bits, an I-frame's being 1 (default 0.3)");
          o.value("--bbits", "R", "a B-frame's share of the bits (default 0.3)");
        },

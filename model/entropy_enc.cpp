@@ -20,22 +20,6 @@ void RangeEncoder::shift_low() {
   low_ = (low_ & 0x00FFFFFFu) << 8;
 }
 
-void RangeEncoder::bin(uint16_t* p, int bit) {
-  const uint32_t bound = (range_ >> kProbBits) * *p;
-  if (!bit) {
-    range_ = bound;
-    *p = static_cast<uint16_t>(*p + (((1u << kProbBits) - *p) >> kProbAdapt));
-  } else {
-    low_ += bound;
-    range_ -= bound;
-    *p = static_cast<uint16_t>(*p - (*p >> kProbAdapt));
-  }
-  while (range_ < (1u << 24)) {
-    range_ <<= 8;
-    shift_low();
-  }
-}
-
 std::vector<uint8_t> RangeEncoder::finish() {
   for (int i = 0; i < 5; ++i) shift_low();
   return std::move(out_);
@@ -52,19 +36,24 @@ struct Encoder {
   RangeEncoder rc;
   Contexts ctx;
   int n = 0, plane = 0, si = 0;
-  Subband sb{};
   const uint32_t* mag = nullptr;       // shifted magnitudes, by grid position
   const uint8_t* neg = nullptr;
   std::vector<uint8_t> sig;            // per grid position: 0, 1 = significant, 2 = refined
-  std::vector<std::vector<uint8_t>> node_sig;   // per quadtree level of the current subband
-  std::vector<std::vector<uint32_t>> node_max;
+  // The current subband: its first grid position and steps, and per quadtree level k its nodes'
+  // significance and maxima, ceil(rows / 2^k) x ceil(cols / 2^k) of them.
+  size_t base = 0, row_step = 0, col_step = 0;
+  struct Level {
+    uint8_t* sig;
+    const uint32_t* max;
+    int rows, cols;
+  } lv[32] = {};
 
   void leaf(int i, int j) {
-    const int pos = (sb.row0 + i * sb.step) * n + sb.col0 + j * sb.step;
+    const size_t pos = base + static_cast<size_t>(i) * row_step + static_cast<size_t>(j) * col_step;
     if (!sig[pos]) {
       int nb = 0;
-      if (j > 0 && sig[pos - sb.step]) ++nb;
-      if (i > 0 && sig[pos - sb.step * n]) ++nb;
+      if (j > 0 && sig[pos - col_step]) ++nb;
+      if (i > 0 && sig[pos - row_step]) ++nb;
       const int s = (mag[pos] >> plane) & 1u;
       rc.bin(&ctx.leaf[si][nb], s);
       if (!s) return;
@@ -78,15 +67,15 @@ struct Encoder {
 
   void visit(int k, int i, int j) {
     if (k == 0) { leaf(i, j); return; }
-    const size_t idx = static_cast<size_t>(i) * ceil_shift(sb.cols, k) + j;
-    uint8_t& s = node_sig[k][idx];
-    if (!s) {
-      const int bit = (node_max[k][idx] >> plane) != 0;
+    const Level& l = lv[k];
+    const size_t idx = static_cast<size_t>(i) * l.cols + j;
+    if (!l.sig[idx]) {
+      const int bit = (l.max[idx] >> plane) != 0;
       rc.bin(&ctx.set[si][k < kSetCtx ? k : kSetCtx - 1], bit);
       if (!bit) return;
-      s = 1;
+      l.sig[idx] = 1;
     }
-    const int rows = ceil_shift(sb.rows, k - 1), cols = ceil_shift(sb.cols, k - 1);
+    const int rows = lv[k - 1].rows, cols = lv[k - 1].cols;
     for (int di = 0; di < 2 && 2 * i + di < rows; ++di)
       for (int dj = 0; dj < 2 && 2 * j + dj < cols; ++dj) visit(k - 1, 2 * i + di, 2 * j + dj);
   }
@@ -154,18 +143,33 @@ Status encode_channel(const Coef* coefs, const ChannelParams& prm, EncodedChanne
   for (int b = top - 1; b >= 0; --b) {
     e.plane = b;
     for (int s = 0; s < nsub; ++s) {
-      e.sb = subband_at(n, levels, s);
+      const Subband sb = subband_at(n, levels, s);
       e.si = s;
-      e.node_sig.swap(trees[s].sig);
-      e.node_max.swap(trees[s].max);
-      e.visit(trees[s].depth, 0, 0);
-      e.node_sig.swap(trees[s].sig);
-      e.node_max.swap(trees[s].max);
+      e.base = static_cast<size_t>(sb.row0) * n + sb.col0;
+      e.row_step = static_cast<size_t>(sb.step) * n;
+      e.col_step = static_cast<size_t>(sb.step);
+      SubbandTree& t = trees[s];
+      for (int k = 0; k <= t.depth; ++k)
+        e.lv[k] = {k > 0 ? t.sig[k].data() : nullptr, t.max[k].data(), ceil_shift(sb.rows, k), ceil_shift(sb.cols, k)};
+      e.visit(t.depth, 0, 0);
     }
   }
   out->bytes = top > 0 ? e.rc.finish() : std::vector<uint8_t>{};
   out->top_plane = top;
   return Status::kOk;
+}
+
+void coded_magnitudes(const Coef* coefs, const ChannelParams& prm, uint64_t* out) {
+  const int n = prm.n, levels = prm.levels;
+  for (int s = 0; s < subband_count(levels); ++s) {
+    const Subband sb = subband_at(n, levels, s);
+    const int shift = prm.shifts[s == 0 ? levels : sb.level - 1];
+    for (int i = 0; i < sb.rows; ++i)
+      for (int j = 0; j < sb.cols; ++j) {
+        const int64_t c = coefs[static_cast<size_t>(sb.row0 + i * sb.step) * n + sb.col0 + j * sb.step];
+        *out++ = static_cast<uint64_t>(c < 0 ? -c : c) << shift;
+      }
+  }
 }
 
 }  // namespace gv

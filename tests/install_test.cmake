@@ -107,8 +107,8 @@ source ${prefix}/share/bash-completion/completions/gv
 PATH=${prefix}/bin:\$PATH
 COMP_WORDS=(gv de); COMP_CWORD=1; COMP_LINE='gv de'; COMP_POINT=5
 _gv gv de gv; echo \"verbs: \${COMPREPLY[*]}\"
-COMP_WORDS=(gv decode --ke); COMP_CWORD=2; COMP_LINE='gv decode --ke'; COMP_POINT=14
-_gv gv --ke decode; echo \"options: \${COMPREPLY[*]}\"
+COMP_WORDS=(gv decode --kee); COMP_CWORD=2; COMP_LINE='gv decode --kee'; COMP_POINT=15
+_gv gv --kee decode; echo \"options: \${COMPREPLY[*]}\"
 ")
 run(0 bash ${WORK}/complete.sh)
 expect_in("${LAST_OUT}" "verbs: demo decode device\n")
