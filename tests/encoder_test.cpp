@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "fast/kernels.hpp"
 #include "host/encoder.hpp"
 #include "host/export.hpp"
 #include "host/gltf.hpp"
@@ -74,6 +75,35 @@ TEST(Encoder, AutoChoosesIdentityForAStillAndIntraAtASceneChange) {
   // to within a few coefficient steps (the choice is by measured error): a few bytes at most.
   for (const EncodedFrameInfo& i : r.info)
     if (i.display >= 2 && i.display < 6) { EXPECT_LE(i.side_bytes, 4u) << i.display; }
+}
+
+// The output does not depend on the thread count (--threads): the stream, the decoded frames,
+// and with the exhaustive search (close_call 0) as with the default. The pool is set to 1, then
+// to 2 and 3 threads (more than this machine may have: TBB still runs that many tasks at once).
+TEST(Encoder, TheThreadCountChangesNoByte) {
+  const GeometryVideo v = synth::torus(65, 7);
+  for (double close : {0.0, 0.03}) {
+    EncodeConfig c;
+    c.gop = 7;
+    c.bframes = 1;
+    c.patches = 4;
+    c.bpv = 3.0;
+    c.choose = true;
+    c.close_call = close;
+    std::vector<std::vector<uint8_t>> streams;
+    std::vector<StreamFrames> frames;
+    for (int t : {1, 2, 3}) {
+      fast::set_threads(t);
+      streams.push_back(encode_video(v, c).stream);
+      frames.push_back(decode_frames("torus", streams.back(), 0));
+    }
+    fast::set_threads(0);
+    for (size_t k = 1; k < streams.size(); ++k) {
+      EXPECT_EQ(streams[k], streams[0]) << "close_call " << close << ", " << k + 1 << " threads";
+      ASSERT_EQ(frames[k].frames.size(), frames[0].frames.size());
+      for (const auto& [d, f] : frames[0].frames) EXPECT_EQ(frames[k].frames.at(d).c, f.c) << "frame " << d;
+    }
+  }
 }
 
 TEST(Encoder, ConstantQualityMeetsItsTarget) {

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "fast/kernels.hpp"
 #include "host/cut.hpp"
 #include "host/gim.hpp"
 #include "host/metric.hpp"
@@ -137,6 +138,25 @@ TEST(Cut, GreedyAugmentationLowersTheFrameAveragedStretch) {
   ASSERT_GE(rep.stretch.size(), 2u);
   for (size_t k = 1; k < rep.stretch.size(); ++k) EXPECT_LT(rep.stretch[k], rep.stretch[k - 1]);
   EXPECT_TRUE(cut_open(m.faces, m.vertex_count(), cut).disk);
+}
+
+// The cut and its stretch do not depend on the thread count (the frames are summed in fixed
+// chunks).
+TEST(Cut, TheThreadCountChangesNothing) {
+  const MeshAnimation m = synth::ball_mesh(3, 9);
+  std::vector<std::set<Edge>> cuts;
+  std::vector<std::vector<double>> stretch;
+  for (int t : {1, 2, 3}) {
+    fast::set_threads(t);
+    CutReport rep;
+    cuts.push_back(global_cut(m, CutOptions{}, &rep));
+    stretch.push_back(rep.stretch);
+  }
+  fast::set_threads(0);
+  for (size_t k = 1; k < cuts.size(); ++k) {
+    EXPECT_EQ(cuts[k], cuts[0]) << k + 1 << " threads";
+    EXPECT_EQ(stretch[k], stretch[0]) << k + 1 << " threads";
+  }
 }
 
 // Samples at complementary perimeter positions are the same surface point; cut-nodes sit on the
