@@ -226,7 +226,7 @@ namespace {
 
 // Per-face stretch of a mean-value map of the cut mesh onto the unit circle (boundary by arc length
 // in this frame), normalised by the frame's maximum; and the frame's L2 stretch.
-double circle_stretch(const CutMesh& cm, const std::vector<Vec3>& frame, std::vector<double>& face) {
+double circle_stretch(const CutMesh& cm, const std::vector<Vec3>& frame, std::vector<double>& face, MeanValueCache& cache) {
   std::vector<Vec3> pos(cm.orig.size());
   for (size_t v = 0; v < pos.size(); ++v) pos[v] = frame[cm.orig[v]];
   std::vector<Vec2> uv(pos.size(), Vec2{0, 0});
@@ -242,7 +242,7 @@ double circle_stretch(const CutMesh& cm, const std::vector<Vec3>& frame, std::ve
     uv[cm.loop[i]] = {std::cos(th), std::sin(th)};
     fixed[cm.loop[i]] = 1;
   }
-  mean_value_map(cm.faces, pos, fixed, {}, uv);
+  mean_value_map(cm.faces, pos, fixed, {}, uv, cache);
   const double s = l2_stretch(cm.faces, pos, uv, &face);
   const double mx = *std::max_element(face.begin(), face.end());
   if (mx > 0)
@@ -284,8 +284,9 @@ std::set<Edge> global_cut(const MeshAnimation& m, const CutOptions& opt, CutRepo
     std::vector<double> total(chunks, 0.0);
     for_chunks(frames.size(), kFramesPerChunk, [&](size_t c, size_t b, size_t e) {
       std::vector<double> face;
+      MeanValueCache cache;  // one pattern for every frame of this cut
       for (size_t k = b; k < e; ++k) {
-        total[c] += circle_stretch(cm, m.positions[frames[k]], face);
+        total[c] += circle_stretch(cm, m.positions[frames[k]], face, cache);
         for (size_t f = 0; f < face.size(); ++f) acc[c][f] += face[f];
       }
     });

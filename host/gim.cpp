@@ -1,6 +1,8 @@
 // gv host: boundary mapping, parametrization, stitch table and rasterization (see gim.hpp).
 #include "host/gim.hpp"
 
+#include "host/parallel.hpp"
+
 #include "model/output.hpp"
 
 #include <algorithm>
@@ -350,8 +352,10 @@ GeometryVideo resample(const MeshAnimation& m, const Parametrization& p, const R
   v.n = p.n;
   v.stitch = p.stitch;
   const size_t area = static_cast<size_t>(p.n) * p.n;
-  for (const auto& fr : pos) {
-    FloatImage img;
+  v.frames.resize(pos.size());
+  for_chunks(pos.size(), 1, [&](size_t f, size_t, size_t) {  // the frames at once on the pool
+    const auto& fr = pos[f];
+    FloatImage& img = v.frames[f];
     img.n = p.n;
     for (auto& c : img.c) c.resize(area);
     for (size_t i = 0; i < area; ++i) {
@@ -362,8 +366,7 @@ GeometryVideo resample(const MeshAnimation& m, const Parametrization& p, const R
         img.c[c][i] = x;
       }
     }
-    v.frames.push_back(std::move(img));
-  }
+  });
   return v;
 }
 

@@ -1,11 +1,14 @@
 // gv host: mesh input and validation.
 #include "host/mesh.hpp"
 
+#include "host/parallel.hpp"
+
 #include "host/gltf.hpp"
 
 #include <glob.h>
 
 #include <algorithm>
+#include <exception>
 #include <cctype>
 #include <cmath>
 #include <cstring>
@@ -286,8 +289,24 @@ MeshAnimation load_frames(const std::vector<std::string>& files, const std::stri
   MeshAnimation a;
   a.name = name;
   std::vector<Tri> faces0;
+  // The files are read kBlock at a time at once on the pool and checked in order, so the error
+  // reported is the first file's in order, as reading them one by one, and at most kBlock frames'
+  // faces are held besides the first's.
+  constexpr size_t kBlock = 16;
+  std::vector<MeshFrame> read(kBlock);
+  std::vector<std::exception_ptr> failed(kBlock);
   for (size_t k = 0; k < files.size(); ++k) {
-    MeshFrame f = read_mesh(files[k]);
+    if (k % kBlock == 0)
+      for_chunks(std::min(kBlock, files.size() - k), 1, [&](size_t j, size_t, size_t) {
+        failed[j] = nullptr;
+        try {
+          read[j] = read_mesh(files[k + j]);
+        } catch (...) {
+          failed[j] = std::current_exception();
+        }
+      });
+    if (failed[k % kBlock]) std::rethrow_exception(failed[k % kBlock]);
+    MeshFrame f = std::move(read[k % kBlock]);
     if (k == 0) {
       faces0 = f.faces;
       if (f.polygons_split)

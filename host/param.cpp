@@ -28,8 +28,21 @@ inline double tan_half(const Vec3& a, const Vec3& b) {
 
 }  // namespace
 
+struct MeanValueSolver {
+  Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
+  bool analyzed = false;
+};
+MeanValueCache::MeanValueCache() : solver(std::make_unique<MeanValueSolver>()) {}
+MeanValueCache::~MeanValueCache() = default;
+
 void mean_value_map(const std::vector<Tri>& faces, const std::vector<Vec3>& pos, const std::vector<char>& fixed,
                     const std::vector<double>& scale, std::vector<Vec2>& uv) {
+  MeanValueCache once;
+  mean_value_map(faces, pos, fixed, scale, uv, once);
+}
+
+void mean_value_map(const std::vector<Tri>& faces, const std::vector<Vec3>& pos, const std::vector<char>& fixed,
+                    const std::vector<double>& scale, std::vector<Vec2>& uv, MeanValueCache& cache) {
   const size_t nv = pos.size();
   std::vector<int> index(nv, -1);
   int nfree = 0;
@@ -65,8 +78,11 @@ void mean_value_map(const std::vector<Tri>& faces, const std::vector<Vec3>& pos,
   for (int r = 0; r < nfree; ++r) trip.emplace_back(r, r, diag[r]);
   Eigen::SparseMatrix<double> A(nfree, nfree);
   A.setFromTriplets(trip.begin(), trip.end());
-  Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
-  lu.analyzePattern(A);
+  Eigen::SparseLU<Eigen::SparseMatrix<double>>& lu = cache.solver->lu;
+  if (!cache.solver->analyzed) {
+    lu.analyzePattern(A);
+    cache.solver->analyzed = true;
+  }
   lu.factorize(A);
   if (lu.info() != Eigen::Success) throw std::runtime_error("mean-value parametrization: singular system (a vertex without fixed path to the boundary?)");
   const Eigen::VectorXd xu = lu.solve(bu), xv = lu.solve(bv);

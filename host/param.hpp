@@ -5,6 +5,7 @@
 #pragma once
 
 #include <array>
+#include <memory>
 #include <vector>
 
 #include "host/cut.hpp"
@@ -19,6 +20,20 @@ using Vec2 = std::array<double, 2>;
 // empty. Throws if the system is singular.
 void mean_value_map(const std::vector<Tri>& faces, const std::vector<Vec3>& pos, const std::vector<char>& fixed,
                     const std::vector<double>& scale, std::vector<Vec2>& uv);
+
+// The sparse LU of mean-value systems of one pattern (the same faces and fixed vertices): its
+// fill-reducing ordering is computed on the first solve and reused, which gives the same
+// factorization as computing it afresh. For solving one mesh's frames in turn.
+struct MeanValueSolver;
+struct MeanValueCache {
+  MeanValueCache();
+  ~MeanValueCache();
+  MeanValueCache(const MeanValueCache&) = delete;
+  MeanValueCache& operator=(const MeanValueCache&) = delete;
+  std::unique_ptr<MeanValueSolver> solver;
+};
+void mean_value_map(const std::vector<Tri>& faces, const std::vector<Vec3>& pos, const std::vector<char>& fixed,
+                    const std::vector<double>& scale, std::vector<Vec2>& uv, MeanValueCache& cache);
 
 // Sander's normalized L2 stretch of the map uv -> pos (1 = no stretch); per-face stretch squared
 // times 3-D area in `face` if given. Flipped or degenerate faces count as stretch 1e6.
