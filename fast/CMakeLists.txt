@@ -9,7 +9,7 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
   add_library(gv_fast_avx512 OBJECT isa.cpp)
   target_compile_definitions(gv_fast_avx512 PRIVATE GV_FAST_ISA=avx512 GV_FAST_HAVE_AVX512=1)
   # -Wno-maybe-uninitialized: GCC 12 warns inside its own AVX-512 headers (_mm512_undefined_*).
-  target_compile_options(gv_fast_avx512 PRIVATE -march=x86-64-v4 -mtune=generic -Wno-maybe-uninitialized)
+  target_compile_options(gv_fast_avx512 PRIVATE -march=x86-64-v4 -mtune=generic $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
   list(APPEND gv_fast_isas gv_fast_avx512)
   set(gv_fast_have_avx512 1)
 endif()
