@@ -135,18 +135,11 @@ Played model(const std::vector<uint8_t>& s, int lod) { return decode(s, lod, fal
 
 TEST(Player, SoftCoreDecodesEveryVectorToItsRecordedMd5s) {
   int lists = 0;
-  for (const auto& e : fs::directory_iterator(kVectors)) {
-    if (e.path().extension() != ".gv") continue;
-    const std::vector<uint8_t> s = read_file(e.path().string());
-    for (int lod = 0; lod <= 4; ++lod) {
-      fs::path want = e.path();
-      want.replace_extension(lod == 0 ? ".md5" : ".lod" + std::to_string(lod) + ".md5");
-      if (!fs::exists(want)) continue;
-      ++lists;
-      const Played r = play(s, lod);
-      EXPECT_TRUE(r.errors.empty()) << e.path() << ": " << (r.errors.empty() ? "" : r.errors[0]);
-      EXPECT_EQ(r.md5, slurp(want)) << e.path() << " lod " << lod;
-    }
+  for (const test::Md5List& l : test::md5_lists()) {
+    ++lists;
+    const Played r = play(read_file(l.stream.string()), l.lod);
+    EXPECT_TRUE(r.errors.empty()) << l.stream << ": " << (r.errors.empty() ? "" : r.errors[0]);
+    EXPECT_EQ(r.md5, slurp(l.md5)) << l.stream << " lod " << l.lod;
   }
   EXPECT_GE(lists, 7);
 }

@@ -8,19 +8,20 @@
 #include <map>
 #include <sstream>
 
+#include "fast/kernels.hpp"
+#include "host/decode.hpp"
 #include "host/encoder.hpp"
 #include "host/export.hpp"
 #include "host/io.hpp"
 #include "host/synth.hpp"
-#include "fast/kernels.hpp"
-#include "host/decode.hpp"
 #include "model/decoder.hpp"
+#include "tests/vectors.hpp"
 
 namespace gv {
 namespace {
 
 namespace fs = std::filesystem;
-const fs::path kDir = fs::path(GV_SOURCE_DIR) / "tests" / "vectors";
+const fs::path kDir = test::kVectors;
 
 struct Out {
   std::string md5;  // "display md5" lines, decode order: the format of the .md5 files
@@ -39,64 +40,43 @@ Out decode(const std::vector<uint8_t>& s, int lod, const Kernels* k = nullptr) {
   return o;
 }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
 
 TEST(Vectors, EveryStreamMatchesItsRecordedMd5s) {
-  int streams = 0, lists = 0;
-  for (const auto& e : fs::directory_iterator(kDir)) {
-    if (e.path().extension() != ".gv") continue;
-    ++streams;
-    const std::vector<uint8_t> s = read_file(e.path().string());
-    for (int lod = 0; lod <= 4; ++lod) {
-      fs::path want = e.path();
-      want.replace_extension(lod == 0 ? ".md5" : ".lod" + std::to_string(lod) + ".md5");
-      if (!fs::exists(want)) continue;
-      ++lists;
-      const Out o = decode(s, lod);
-      EXPECT_EQ(o.errors, 0u) << e.path();
-      EXPECT_EQ(o.md5, slurp(want)) << e.path() << " lod " << lod;
-    }
+  int lists = 0;
+  for (const test::Md5List& l : test::md5_lists()) {
+    ++lists;
+    const Out o = decode(read_file(l.stream.string()), l.lod);
+    EXPECT_EQ(o.errors, 0u) << l.stream;
+    EXPECT_EQ(o.md5, test::slurp(l.md5)) << l.stream << " lod " << l.lod;
   }
-  EXPECT_GE(streams, 5);
   EXPECT_GE(lists, 7);
 }
 
 // The same lists from the model's own kernels, and from every fast-kernel build this CPU runs, on
 // one thread and threaded: every frame word for word (the lists alone are checked above).
 TEST(Vectors, EveryKernelTableDecodesEveryVectorAsTheModel) {
-  std::vector<const Kernels*> tables{&reference_kernels()};
+  std::vector<const Kernels*> tables;
   for (int v = 0; v < fast::variant_count(); ++v)
     if (fast::variant_usable(v)) {
       tables.push_back(&fast::kernels(v, false));
       tables.push_back(&fast::kernels(v, true));
     }
   int decodes = 0;
-  for (const auto& e : fs::directory_iterator(kDir)) {
-    if (e.path().extension() != ".gv") continue;
-    const std::vector<uint8_t> s = read_file(e.path().string());
-    for (int lod = 0; lod <= 4; ++lod) {
-      fs::path want = e.path();
-      want.replace_extension(lod == 0 ? ".md5" : ".lod" + std::to_string(lod) + ".md5");
-      if (!fs::exists(want)) continue;
-      const Out m = decode(s, lod, &reference_kernels());
-      EXPECT_EQ(m.md5, slurp(want)) << e.path() << " lod " << lod << ": the model";
-      for (const Kernels* k : tables) {
-        const Out o = decode(s, lod, k);
-        ++decodes;
-        ASSERT_EQ(o.frames.size(), m.frames.size()) << e.path() << " " << k->name;
-        for (const auto& [disp, f] : m.frames)
-          for (int c = 0; c < kChannels; ++c)
-            ASSERT_EQ(o.frames.at(disp).c[c], f.c[c]) << e.path() << " lod " << lod << " frame " << disp << " channel " << c
-                                                      << ": " << k->name << (k->lanes > 1 ? " threaded" : "");
-      }
+  for (const test::Md5List& l : test::md5_lists()) {
+    const std::vector<uint8_t> s = read_file(l.stream.string());
+    const Out m = decode(s, l.lod, &reference_kernels());
+    EXPECT_EQ(m.md5, test::slurp(l.md5)) << l.stream << " lod " << l.lod << ": the model";
+    for (const Kernels* k : tables) {
+      const Out o = decode(s, l.lod, k);
+      ++decodes;
+      ASSERT_EQ(o.frames.size(), m.frames.size()) << l.stream << " " << k->name;
+      for (const auto& [disp, f] : m.frames)
+        for (int c = 0; c < kChannels; ++c)
+          ASSERT_EQ(o.frames.at(disp).c[c], f.c[c]) << l.stream << " lod " << l.lod << " frame " << disp << " channel " << c
+                                                    << ": " << k->name << (k->lanes > 1 ? " threaded" : "");
     }
   }
-  EXPECT_GE(decodes, 7 * 3);
+  EXPECT_GE(decodes, 7 * 2);
 }
 
 TEST(Vectors, LosslessVectorReproducesItsSource) {

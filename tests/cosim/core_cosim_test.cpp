@@ -25,6 +25,7 @@
 #include "firmware/core_timing.hpp"
 #include "rtl/sim/core_sim.hpp"
 #include "rtl/sim/stimulus.hpp"
+#include "tests/vectors.hpp"
 
 namespace gv {
 namespace {
@@ -37,14 +38,8 @@ constexpr bool kLowArea = false;
 #endif
 // The low-area core's frame budget: 24 MHz / 30 frames/s.
 constexpr uint64_t kLowAreaFrameClocks = 24'000'000 / 30;
-const fs::path kVectors = fs::path(GV_SOURCE_DIR) / "tests" / "vectors";
-
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
+using test::kVectors;
+using test::slurp;
 
 std::string md5_text(const sim::Lockstep& r) {
   std::string s;
@@ -72,20 +67,13 @@ void expect_clean(const sim::Lockstep& r, const std::string& what) {
 
 TEST(CoreCosim, ConformanceVectorsMatchTheirMd5s) {
   int lists = 0;
-  for (const auto& e : fs::directory_iterator(kVectors)) {
-    if (e.path().extension() != ".gv") continue;
-    const std::vector<uint8_t> s = read_file(e.path().string());
-    for (int lod = 0; lod <= 4; ++lod) {
-      fs::path want = e.path();
-      want.replace_extension(lod == 0 ? ".md5" : ".lod" + std::to_string(lod) + ".md5");
-      if (!fs::exists(want)) continue;
-      ++lists;
-      const sim::Lockstep r = sim::run_lockstep(s, lod);
-      const std::string name = e.path().filename().string() + " lod " + std::to_string(lod);
-      expect_clean(r, name);
-      EXPECT_EQ(md5_text(r), slurp(want)) << name;
-      report(name.c_str(), r);
-    }
+  for (const test::Md5List& l : test::md5_lists()) {
+    ++lists;
+    const sim::Lockstep r = sim::run_lockstep(read_file(l.stream.string()), l.lod);
+    const std::string name = l.stream.filename().string() + " lod " + std::to_string(l.lod);
+    expect_clean(r, name);
+    EXPECT_EQ(md5_text(r), slurp(l.md5)) << name;
+    report(name.c_str(), r);
   }
   EXPECT_GE(lists, 7);
 }
