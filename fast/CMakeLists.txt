@@ -27,3 +27,5 @@ if(gv_fast_have_avx512)
   target_compile_definitions(gv_fast_avx512 PRIVATE GV_FAST_HAVE_AVX512=1)
 endif()
 target_link_libraries(gv_fast PUBLIC gv_model TBB::tbb)
+# Linked into libgv's shared library (lib/), so position-independent, as the other libraries are.
+set_target_properties(gv_fast ${gv_fast_isas} PROPERTIES POSITION_INDEPENDENT_CODE ON)
