@@ -14,8 +14,9 @@ int variant_count();
 const char* variant_name(int v);
 bool variant_usable(int v);  // this CPU runs it
 
-// Variant v's table. threaded: channels decoded at once (lanes = 3) and each kernel split into
-// tasks on the thread pool (TBB); otherwise everything on the caller's thread.
+// Variant v's table. threaded: a frame's prediction and channels decoded at once (lanes = 3), and
+// affine, blend and the reconstruction split into chunks of samples on the thread pool (TBB; a
+// channel's idwt stays one task); otherwise everything on the caller's thread.
 const Kernels& kernels(int v, bool threaded);
 // The fastest usable variant, threaded.
 const Kernels& best();
