@@ -8,6 +8,10 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 2 REQUIRED)
 
 add_library(gv_host STATIC frame.cpp synth.cpp encoder.cpp io.cpp mesh.cpp cut.cpp param.cpp gim.cpp metric.cpp prepare.cpp gltf.cpp decode.cpp export.cpp)
+find_path(KLU_INCLUDE_DIR klu.h PATH_SUFFIXES suitesparse REQUIRED)
+find_library(KLU_LIBRARY klu REQUIRED)
+target_include_directories(gv_host PRIVATE ${KLU_INCLUDE_DIR})
+target_link_libraries(gv_host PRIVATE ${KLU_LIBRARY})
 target_link_libraries(gv_host PUBLIC gv_model_enc gv_fast Eigen3::Eigen OpenSSL::Crypto PNG::PNG Threads::Threads TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
 
 # The USB transport to a board (libusb) and the emulated board (umockdev, the firmware's device).

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <queue>
@@ -67,57 +68,76 @@ CutMesh cut_open(const std::vector<Tri>& faces, size_t nv, const std::set<Edge>&
     while (parent[x] != x) x = parent[x] = parent[parent[x]];
     return x;
   };
-  // For each directed half-edge a->b (face f, corner k is a), the twin is b->a in another face.
-  std::map<std::pair<int, int>, int> half;  // (a, b) -> corner of a in its face
+  // Directed half-edges a->b (face f, corner k is a) sorted by (a, b); a repeated one (a
+  // non-manifold or inconsistently oriented edge) is found as its last copy.
+  struct Half {
+    int a, b, corner;
+    bool operator<(const Half& o) const { return a != o.a ? a < o.a : b != o.b ? b < o.b : corner < o.corner; }
+  };
+  std::vector<Half> half;
+  half.reserve(nc);
   for (size_t f = 0; f < faces.size(); ++f)
-    for (int k = 0; k < 3; ++k) half[{faces[f][k], faces[f][(k + 1) % 3]}] = static_cast<int>(3 * f + k);
+    for (int k = 0; k < 3; ++k) half.push_back({faces[f][k], faces[f][(k + 1) % 3], static_cast<int>(3 * f + k)});
+  std::sort(half.begin(), half.end());
+  auto twin = [&](int a, int b) {  // corner of the last half-edge a->b, or -1
+    auto it = std::upper_bound(half.begin(), half.end(), Half{a, b, std::numeric_limits<int>::max()});
+    return it != half.begin() && (it - 1)->a == a && (it - 1)->b == b ? (it - 1)->corner : -1;
+  };
   for (size_t f = 0; f < faces.size(); ++f)
     for (int k = 0; k < 3; ++k) {
       const int a = faces[f][k], b = faces[f][(k + 1) % 3];
       if (cut.count(edge_of(a, b))) continue;
-      auto it = half.find({b, a});
-      if (it == half.end()) continue;
+      const int t = twin(b, a);
+      if (t < 0) continue;
       // This face's corner at a joins the twin face's corner at a; same for b.
-      const int tf = it->second / 3, tk = it->second % 3;  // twin corner is b in face tf
+      const int tf = t / 3, tk = t % 3;  // twin corner is b in face tf
       const int corner_a_here = static_cast<int>(3 * f + k), corner_b_here = static_cast<int>(3 * f + (k + 1) % 3);
       const int corner_b_twin = 3 * tf + tk, corner_a_twin = 3 * tf + (tk + 1) % 3;
       parent[find(corner_a_here)] = find(corner_a_twin);
       parent[find(corner_b_here)] = find(corner_b_twin);
     }
   CutMesh cm;
-  std::map<int, int> rep_vertex;
+  std::vector<int> rep_vertex(nc, -1);  // corner class -> cut vertex, numbered in corner order
   cm.faces.resize(faces.size());
   for (size_t f = 0; f < faces.size(); ++f)
     for (int k = 0; k < 3; ++k) {
-      const int r = find(static_cast<int>(3 * f + k));
-      auto [it, fresh] = rep_vertex.emplace(r, static_cast<int>(cm.orig.size()));
-      if (fresh) cm.orig.push_back(faces[f][k]);
-      cm.faces[f][k] = it->second;
+      int& v = rep_vertex[find(static_cast<int>(3 * f + k))];
+      if (v < 0) {
+        v = static_cast<int>(cm.orig.size());
+        cm.orig.push_back(faces[f][k]);
+      }
+      cm.faces[f][k] = v;
     }
   (void)nv;
   // Boundary half-edges of the cut mesh: those without a twin.
-  std::map<std::pair<int, int>, int> chalf;
+  std::vector<std::pair<int, int>> chalf;
+  chalf.reserve(nc);
   for (const Tri& t : cm.faces)
-    for (int k = 0; k < 3; ++k) chalf[{t[k], t[(k + 1) % 3]}] = 1;
-  std::map<int, int> next;
+    for (int k = 0; k < 3; ++k) chalf.push_back({t[k], t[(k + 1) % 3]});
+  std::sort(chalf.begin(), chalf.end());
+  chalf.erase(std::unique(chalf.begin(), chalf.end()), chalf.end());
+  const size_t ncv = cm.orig.size();
+  std::vector<int> next(ncv, -1);
   size_t bcount = 0;
-  for (const auto& [h, _] : chalf)
-    if (!chalf.count({h.second, h.first})) {
-      if (next.count(h.first)) return cm;  // a vertex with two outgoing boundary edges: not a disk
+  int start = -1;
+  for (const auto& h : chalf)
+    if (!std::binary_search(chalf.begin(), chalf.end(), std::pair<int, int>{h.second, h.first})) {
+      if (next[h.first] >= 0) return cm;  // a vertex with two outgoing boundary edges: not a disk
       next[h.first] = h.second;
+      if (start < 0) start = h.first;  // the least such vertex
       ++bcount;
     }
-  if (next.empty()) return cm;
-  int v = next.begin()->first;
-  const int start = v;
+  if (start < 0) return cm;
+  int v = start;
   do {
     cm.loop.push_back(v);
-    auto it = next.find(v);
-    if (it == next.end()) return cm;
-    v = it->second;
+    if (next[v] < 0) return cm;
+    v = next[v];
   } while (v != start && cm.loop.size() <= bcount);
-  const Topology t = topology(cm.faces, cm.orig.size());
-  cm.disk = v == start && cm.loop.size() == bcount && t.euler == 1;
+  // Euler characteristic V - E + F, each edge once: a boundary half-edge alone, the others in pairs.
+  const long edges = static_cast<long>((chalf.size() + bcount) / 2);
+  const long euler = static_cast<long>(ncv) - edges + static_cast<long>(cm.faces.size());
+  cm.disk = v == start && cm.loop.size() == bcount && euler == 1;
   return cm;
 }
 
@@ -276,15 +296,21 @@ std::set<Edge> global_cut(const MeshAnimation& m, const CutOptions& opt, CutRepo
     const CutMesh cm = cut_open(m.faces, nv, c);
     if (!cm.disk) throw std::runtime_error(m.name + ": the cut does not open the mesh into a disk");
     face_avg.assign(m.faces.size(), 0.0);
-    // Frames in 8 fixed chunks, each summed in frame order and the chunks in chunk order: the
-    // same sums on any number of threads.
-    const size_t kFramesPerChunk = (frames.size() + 7) / 8;
+    // Frames in fixed chunks (up to 8, of 12 frames or more: each chunk's first frame is factored
+    // afresh, the rest reuse its pivot order), each summed in frame order and the chunks in chunk
+    // order: the same sums on any number of threads.
+    const size_t kChunks = std::clamp<size_t>(frames.size() / 12, 1, 8);
+    const size_t kFramesPerChunk = (frames.size() + kChunks - 1) / kChunks;
     const size_t chunks = chunk_count(frames.size(), kFramesPerChunk);
+    MeanValueCache pattern;  // one assembly and ordering for every frame of this cut
+    std::vector<char> fixed(cm.orig.size(), 0);
+    for (int v : cm.loop) fixed[v] = 1;
+    mean_value_pattern(cm.faces, fixed, pattern);
     std::vector<std::vector<double>> acc(chunks, std::vector<double>(m.faces.size(), 0.0));
     std::vector<double> total(chunks, 0.0);
     for_chunks(frames.size(), kFramesPerChunk, [&](size_t c, size_t b, size_t e) {
       std::vector<double> face;
-      MeanValueCache cache;  // one pattern for every frame of this cut
+      MeanValueCache cache = pattern.share();
       for (size_t k = b; k < e; ++k) {
         total[c] += circle_stretch(cm, m.positions[frames[k]], face, cache);
         for (size_t f = 0; f < face.size(); ++f) acc[c][f] += face[f];

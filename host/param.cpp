@@ -1,10 +1,12 @@
 // gv host: mean-value parametrization and stretch minimization (see param.hpp).
 #include "host/param.hpp"
 
-#include <Eigen/Sparse>
-#include <Eigen/SparseLU>
+#include <klu.h>
+
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 namespace gv {
 
@@ -28,12 +30,133 @@ inline double tan_half(const Vec3& a, const Vec3& b) {
 
 }  // namespace
 
-struct MeanValueSolver {
-  Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
-  bool analyzed = false;
+// SuiteSparse's KLU (Davis and Palamadai Natarajan 2010). A pattern (faces and fixed vertices) is
+// assembled once: the compressed columns, and for every face corner's two weights the entry (or
+// right-hand side) it adds to. Its fill-reducing ordering depends only on the pattern, so one
+// symbolic analysis serves every system of that pattern; it is only read after it is made, so
+// caches on several threads may share it.
+struct MeanValuePattern {
+  std::vector<Tri> faces;         // the pattern this assembly is for
+  std::vector<char> fixed;
+  std::vector<int> index;         // vertex -> unknown, -1 when fixed
+  int n = 0;                      // unknowns
+  std::vector<int> outer, inner;  // compressed columns
+  std::vector<int> slot;          // per face corner c: entries of (i, j) and (i, k), -1 if j / k is fixed
+  std::vector<int> diag;          // per unknown: its diagonal entry
+  klu_common common;
+  klu_symbolic* symbolic = nullptr;
+
+  MeanValuePattern(const std::vector<Tri>& f, const std::vector<char>& x);
+  ~MeanValuePattern() {
+    if (symbolic) klu_free_symbolic(&symbolic, &common);
+  }
+  MeanValuePattern(const MeanValuePattern&) = delete;
+  MeanValuePattern& operator=(const MeanValuePattern&) = delete;
+  bool matches(const std::vector<Tri>& f, const std::vector<char>& x) const { return f == faces && x == fixed; }
 };
+
+MeanValuePattern::MeanValuePattern(const std::vector<Tri>& f, const std::vector<char>& x) : faces(f), fixed(x) {
+  klu_defaults(&common);
+  index.assign(fixed.size(), -1);
+  for (size_t v = 0; v < fixed.size(); ++v)
+    if (!fixed[v]) index[v] = n++;
+  // Each unknown's neighbours in its row, sorted: the rows of the pattern. The mean-value matrix
+  // is structurally symmetric (an edge between two free vertices gives both entries), so its rows
+  // are also its compressed columns.
+  std::vector<std::vector<int>> row(n);
+  for (int r = 0; r < n; ++r) row[r].push_back(r);
+  for (const Tri& t : faces)
+    for (int c = 0; c < 3; ++c) {
+      const int i = t[c];
+      if (fixed[i]) continue;
+      for (int o : {t[(c + 1) % 3], t[(c + 2) % 3]})
+        if (!fixed[o]) row[index[i]].push_back(index[o]);
+    }
+  outer.assign(n + 1, 0);
+  for (int r = 0; r < n; ++r) {
+    std::sort(row[r].begin(), row[r].end());
+    row[r].erase(std::unique(row[r].begin(), row[r].end()), row[r].end());
+    outer[r + 1] = outer[r] + static_cast<int>(row[r].size());
+  }
+  inner.reserve(outer[n]);
+  for (int r = 0; r < n; ++r) inner.insert(inner.end(), row[r].begin(), row[r].end());
+  // Entry (i, o) is found in column o, whose row indices are sorted.
+  auto entry = [&](int i, int o) {
+    return static_cast<int>(std::lower_bound(inner.begin() + outer[o], inner.begin() + outer[o + 1], i) - inner.begin());
+  };
+  diag.resize(n);
+  for (int r = 0; r < n; ++r) diag[r] = entry(r, r);
+  slot.assign(faces.size() * 6, -1);
+  for (size_t fi = 0; fi < faces.size(); ++fi)
+    for (int c = 0; c < 3; ++c) {
+      const Tri& t = faces[fi];
+      const int i = t[c];
+      if (fixed[i]) continue;
+      const int j = t[(c + 1) % 3], k = t[(c + 2) % 3];
+      if (!fixed[j]) slot[fi * 6 + c * 2] = entry(index[i], index[j]);
+      if (!fixed[k]) slot[fi * 6 + c * 2 + 1] = entry(index[i], index[k]);
+    }
+  if (n == 0) return;
+  symbolic = klu_analyze(n, outer.data(), inner.data(), &common);
+  if (!symbolic) throw std::runtime_error("mean-value parametrization: KLU analysis failed (status " + std::to_string(common.status) + ")");
+}
+
+// One system after another of a pattern. The first is factored with partial pivoting; later ones
+// reuse its pivot order (klu_refactor), which is stable here because a mean-value matrix is
+// diagonally dominant (each row's weights are positive and sum to its diagonal). A
+// refactorization whose pivot growth is poor is redone afresh.
+struct MeanValueSolver {
+  std::shared_ptr<const MeanValuePattern> pattern;
+  std::vector<double> values, rhs;  // this system's entries; right-hand sides u then v
+  klu_common common;
+  klu_numeric* numeric = nullptr;
+
+  MeanValueSolver() { klu_defaults(&common); }
+  ~MeanValueSolver() { release(); }
+  void release() {
+    if (numeric) klu_free_numeric(&numeric, &common);
+  }
+  void use(std::shared_ptr<const MeanValuePattern> p) {
+    release();
+    pattern = std::move(p);
+    values.resize(pattern->inner.size());
+    rhs.resize(2 * static_cast<size_t>(pattern->n));
+  }
+  void factor();
+};
+
+void MeanValueSolver::factor() {
+  const MeanValuePattern& p = *pattern;
+  int* const ap = const_cast<int*>(p.outer.data());  // KLU's interface is not const; it only reads them
+  int* const ai = const_cast<int*>(p.inner.data());
+  klu_symbolic* const sym = p.symbolic;
+  double* const ax = values.data();
+  if (numeric) {
+    if (klu_refactor(ap, ai, ax, sym, numeric, &common) && common.status == KLU_OK &&
+        klu_rgrowth(ap, ai, ax, sym, numeric, &common) && common.rgrowth > 1e-8)
+      return;
+    klu_free_numeric(&numeric, &common);
+  }
+  numeric = klu_factor(ap, ai, ax, sym, &common);
+  if (!numeric || common.status != KLU_OK) {
+    if (numeric) klu_free_numeric(&numeric, &common);
+    throw std::runtime_error("mean-value parametrization: singular system (a vertex without fixed path to the boundary?)");
+  }
+}
+
 MeanValueCache::MeanValueCache() : solver(std::make_unique<MeanValueSolver>()) {}
 MeanValueCache::~MeanValueCache() = default;
+MeanValueCache MeanValueCache::share() const {
+  MeanValueCache c;
+  if (solver->pattern) c.solver->use(solver->pattern);
+  return c;
+}
+MeanValueCache::MeanValueCache(MeanValueCache&&) noexcept = default;
+
+void mean_value_pattern(const std::vector<Tri>& faces, const std::vector<char>& fixed, MeanValueCache& cache) {
+  MeanValueSolver& s = *cache.solver;
+  if (!s.pattern || !s.pattern->matches(faces, fixed)) s.use(std::make_shared<const MeanValuePattern>(faces, fixed));
+}
 
 void mean_value_map(const std::vector<Tri>& faces, const std::vector<Vec3>& pos, const std::vector<char>& fixed,
                     const std::vector<double>& scale, std::vector<Vec2>& uv) {
@@ -43,51 +166,44 @@ void mean_value_map(const std::vector<Tri>& faces, const std::vector<Vec3>& pos,
 
 void mean_value_map(const std::vector<Tri>& faces, const std::vector<Vec3>& pos, const std::vector<char>& fixed,
                     const std::vector<double>& scale, std::vector<Vec2>& uv, MeanValueCache& cache) {
-  const size_t nv = pos.size();
-  std::vector<int> index(nv, -1);
-  int nfree = 0;
-  for (size_t v = 0; v < nv; ++v)
-    if (!fixed[v]) index[v] = nfree++;
-  if (nfree == 0) return;
-  std::vector<Eigen::Triplet<double>> trip;
-  trip.reserve(static_cast<size_t>(nfree) * 8);
-  Eigen::VectorXd bu = Eigen::VectorXd::Zero(nfree), bv = Eigen::VectorXd::Zero(nfree);
-  std::vector<double> diag(nfree, 0.0);
+  mean_value_pattern(faces, fixed, cache);
+  MeanValueSolver& s = *cache.solver;
+  const MeanValuePattern& p = *s.pattern;
+  if (p.n == 0) return;
+  std::fill(s.values.begin(), s.values.end(), 0.0);
+  std::fill(s.rhs.begin(), s.rhs.end(), 0.0);
+  double* const bu = s.rhs.data();
+  double* const bv = s.rhs.data() + p.n;
   // For each corner i of each face, the edges (i, j) and (i, k) each get tan(alpha/2)/|e|, alpha the
   // angle at i in this face: summing over faces gives Floater's mean-value weight.
-  for (const Tri& t : faces)
+  for (size_t fi = 0; fi < faces.size(); ++fi)
     for (int c = 0; c < 3; ++c) {
-      const int i = t[c], j = t[(c + 1) % 3], k = t[(c + 2) % 3];
+      const Tri& t = faces[fi];
+      const int i = t[c];
       if (fixed[i]) continue;
-      const Vec3 eij = sub(pos[j], pos[i]), eik = sub(pos[k], pos[i]);
-      const double th = tan_half(eij, eik);
-      for (const auto& [o, e] : {std::pair<int, Vec3>{j, eij}, std::pair<int, Vec3>{k, eik}}) {
-        const double len = std::max(norm(e), 1e-300);
-        double w = th / len;
+      const int r = p.index[i];
+      const int far[2] = {t[(c + 1) % 3], t[(c + 2) % 3]};
+      const Vec3 e[2] = {sub(pos[far[0]], pos[i]), sub(pos[far[1]], pos[i])};
+      const double th = tan_half(e[0], e[1]);
+      for (int q = 0; q < 2; ++q) {
+        const int o = far[q];
+        double w = th / std::max(norm(e[q]), 1e-300);
         if (!scale.empty()) w /= scale[o];
-        const int r = index[i];
-        diag[r] += w;
-        if (fixed[o]) {
+        s.values[p.diag[r]] += w;
+        const int at = p.slot[fi * 6 + c * 2 + q];
+        if (at < 0) {
           bu[r] += w * uv[o][0];
           bv[r] += w * uv[o][1];
         } else {
-          trip.emplace_back(r, index[o], -w);
+          s.values[at] -= w;
         }
       }
     }
-  for (int r = 0; r < nfree; ++r) trip.emplace_back(r, r, diag[r]);
-  Eigen::SparseMatrix<double> A(nfree, nfree);
-  A.setFromTriplets(trip.begin(), trip.end());
-  Eigen::SparseLU<Eigen::SparseMatrix<double>>& lu = cache.solver->lu;
-  if (!cache.solver->analyzed) {
-    lu.analyzePattern(A);
-    cache.solver->analyzed = true;
-  }
-  lu.factorize(A);
-  if (lu.info() != Eigen::Success) throw std::runtime_error("mean-value parametrization: singular system (a vertex without fixed path to the boundary?)");
-  const Eigen::VectorXd xu = lu.solve(bu), xv = lu.solve(bv);
-  for (size_t v = 0; v < nv; ++v)
-    if (!fixed[v]) uv[v] = {xu[index[v]], xv[index[v]]};
+  s.factor();
+  if (!klu_solve(p.symbolic, s.numeric, p.n, 2, s.rhs.data(), &s.common))
+    throw std::runtime_error("mean-value parametrization: KLU solve failed");
+  for (size_t v = 0; v < pos.size(); ++v)
+    if (!fixed[v]) uv[v] = {bu[p.index[v]], bv[p.index[v]]};
 }
 
 double l2_stretch(const std::vector<Tri>& faces, const std::vector<Vec3>& pos, const std::vector<Vec2>& uv,
@@ -149,7 +265,8 @@ void minimize_stretch(const std::vector<Tri>& faces, const std::vector<std::vect
     return total / nf;
   };
   std::vector<double> scale;
-  mean_value_map(faces, frames[0], fixed, scale, uv);
+  MeanValueCache cache;  // every reweighted solve has the same pattern
+  mean_value_map(faces, frames[0], fixed, scale, uv, cache);
   std::vector<double> vs;
   double best = stretch(uv, &vs);
   StretchReport rep;
@@ -159,7 +276,7 @@ void minimize_stretch(const std::vector<Tri>& faces, const std::vector<std::vect
   for (int it = 0; it < opt.iterations; ++it) {
     for (size_t v = 0; v < nv; ++v) scale[v] *= std::max(vs[v], 1e-6);
     std::vector<Vec2> q = uv;
-    mean_value_map(faces, frames[0], fixed, scale, q);
+    mean_value_map(faces, frames[0], fixed, scale, q, cache);
     const double s = stretch(q, &vs);
     if (!(s < best * (1 - 1e-4))) break;
     best = s;

@@ -21,17 +21,22 @@ using Vec2 = std::array<double, 2>;
 void mean_value_map(const std::vector<Tri>& faces, const std::vector<Vec3>& pos, const std::vector<char>& fixed,
                     const std::vector<double>& scale, std::vector<Vec2>& uv);
 
-// The sparse LU of mean-value systems of one pattern (the same faces and fixed vertices): its
-// fill-reducing ordering is computed on the first solve and reused, which gives the same
-// factorization as computing it afresh. For solving one mesh's frames in turn.
+// The sparse LU of mean-value systems of one pattern (the same faces and fixed vertices), for
+// solving one mesh's frames in turn: the pattern's assembly and fill-reducing ordering are made on
+// the first solve and reused, and later factorizations reuse the first one's pivot order. share()
+// gives another cache of the same pattern (made already, and only read) for another thread.
 struct MeanValueSolver;
 struct MeanValueCache {
   MeanValueCache();
   ~MeanValueCache();
+  MeanValueCache(MeanValueCache&&) noexcept;
   MeanValueCache(const MeanValueCache&) = delete;
   MeanValueCache& operator=(const MeanValueCache&) = delete;
+  MeanValueCache share() const;
   std::unique_ptr<MeanValueSolver> solver;
 };
+// Makes the cache's pattern for these faces and fixed vertices unless it has it (no solve).
+void mean_value_pattern(const std::vector<Tri>& faces, const std::vector<char>& fixed, MeanValueCache& cache);
 void mean_value_map(const std::vector<Tri>& faces, const std::vector<Vec3>& pos, const std::vector<char>& fixed,
                     const std::vector<double>& scale, std::vector<Vec2>& uv, MeanValueCache& cache);
 

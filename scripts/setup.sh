@@ -11,6 +11,7 @@ PACKAGES=(
   cmake ninja-build g++ pkg-config xxd
   libgtest-dev libbenchmark-dev   # GoogleTest, Google Benchmark
   libeigen3-dev libssl-dev        # encoder linear algebra; MD5 for frame digests
+  libsuitesparse-dev              # KLU: the sparse LU of the cut and the parametrization (host/param.cpp)
   libtbb-dev                      # the thread pool of the fast kernels (fast/)
   libpng-dev                      # geometry-image previews
   libtinygltf-dev                 # glTF 2.0 input
