@@ -54,44 +54,65 @@ bool natural_less(const std::string& a, const std::string& b) {
 }
 
 MeshFrame read_obj(const std::string& path) {
-  std::ifstream f(path);
-  if (!f) fail(path, std::string("cannot open: ") + std::strerror(errno));
+  std::string text;
+  {
+    std::ifstream f(path, std::ios::binary);
+    if (!f) fail(path, std::string("cannot open: ") + std::strerror(errno));
+    std::ostringstream all;
+    all << f.rdbuf();
+    text = std::move(all).str();  // NUL-terminated, so strtod and strtol stop at its end
+  }
   MeshFrame m;
-  std::string line;
+  auto space = [](char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; };
   size_t lineno = 0;
-  while (std::getline(f, line)) {
+  const char* p = text.c_str();
+  const char* const stop = p + text.size();
+  std::vector<int> poly;
+  while (p < stop) {
+    const char* eol = static_cast<const char*>(std::memchr(p, '\n', static_cast<size_t>(stop - p)));
+    if (!eol) eol = stop;
     ++lineno;
-    const std::string where = path + ":" + std::to_string(lineno);
-    if (line.size() < 2) continue;
-    if (line[0] == 'v' && (line[1] == ' ' || line[1] == '\t')) {
-      std::istringstream ss(line.substr(2));
+    const char* q = p;
+    const char kind = eol - p >= 2 && (p[1] == ' ' || p[1] == '\t') ? p[0] : 0;
+    p = eol + 1;
+    if (kind != 'v' && kind != 'f') continue;
+    auto where = [&] { return path + ":" + std::to_string(lineno); };
+    // The line's next whitespace-separated token, as [b, e); false at its end.
+    q += 2;
+    auto token = [&](const char*& b, const char*& e) {
+      while (q < eol && space(*q)) ++q;
+      b = q;
+      while (q < eol && !space(*q)) ++q;
+      e = q;
+      return b != e;
+    };
+    const char *b, *e;
+    if (kind == 'v') {
       Vec3 v;
-      std::string tok[3];
-      if (!(ss >> tok[0] >> tok[1] >> tok[2])) fail(where, "vertex needs three coordinates");
       for (int k = 0; k < 3; ++k) {
+        if (!token(b, e)) fail(where(), "vertex needs three coordinates");
         char* end = nullptr;
-        v[k] = std::strtod(tok[k].c_str(), &end);
-        if (!end || *end) fail(where, "vertex coordinate '" + tok[k] + "' is not a number");
+        v[k] = std::strtod(b, &end);
+        if (end != e) fail(where(), "vertex coordinate '" + std::string(b, e) + "' is not a number");
       }
       m.vertices.push_back(v);
-    } else if (line[0] == 'f' && (line[1] == ' ' || line[1] == '\t')) {
-      std::istringstream ss(line.substr(2));
-      std::vector<int> poly;
-      std::string tok;
-      while (ss >> tok) {
-        const std::string idx = tok.substr(0, tok.find('/'));
-        char* end = nullptr;
-        const long v = std::strtol(idx.c_str(), &end, 10);
-        if (idx.empty() || !end || *end || v == 0) fail(where, "face index '" + tok + "' is not a vertex number");
-        const long n = static_cast<long>(m.vertices.size());
-        const long z = v > 0 ? v - 1 : n + v;  // negative: relative to the end
-        if (z < 0 || z >= n) fail(where, "face index " + std::to_string(v) + " refers to no vertex (" + std::to_string(n) + " so far)");
-        poly.push_back(static_cast<int>(z));
-      }
-      if (poly.size() < 3) fail(where, "face has fewer than three corners");
-      if (poly.size() > 3) ++m.polygons_split;
-      for (size_t k = 1; k + 1 < poly.size(); ++k) m.faces.push_back({poly[0], poly[k], poly[k + 1]});
+      continue;
     }
+    poly.clear();
+    while (token(b, e)) {
+      const char* slash = static_cast<const char*>(std::memchr(b, '/', static_cast<size_t>(e - b)));
+      const char* idx_end = slash ? slash : e;
+      char* end = nullptr;
+      const long v = idx_end == b ? 0 : std::strtol(b, &end, 10);
+      if (idx_end == b || end != idx_end || v == 0) fail(where(), "face index '" + std::string(b, e) + "' is not a vertex number");
+      const long n = static_cast<long>(m.vertices.size());
+      const long z = v > 0 ? v - 1 : n + v;  // negative: relative to the end
+      if (z < 0 || z >= n) fail(where(), "face index " + std::to_string(v) + " refers to no vertex (" + std::to_string(n) + " so far)");
+      poly.push_back(static_cast<int>(z));
+    }
+    if (poly.size() < 3) fail(where(), "face has fewer than three corners");
+    if (poly.size() > 3) ++m.polygons_split;
+    for (size_t k = 1; k + 1 < poly.size(); ++k) m.faces.push_back({poly[0], poly[k], poly[k + 1]});
   }
   if (m.vertices.empty()) fail(path, "no vertices");
   if (m.faces.empty()) fail(path, "no faces");
