@@ -1,8 +1,13 @@
 # Benchmarks (Google Benchmark) and the wavelet-filter rate-distortion study.
 find_package(benchmark REQUIRED)
+find_package(CLI11 2 REQUIRED)
 
 add_executable(bench_model bench_model.cpp)
 target_link_libraries(bench_model PRIVATE gv_host gv_fast benchmark::benchmark)
+
+# Prepare per stage and encode per predictor, on 1 thread and on all.
+add_executable(bench_pipeline bench_pipeline.cpp)
+target_link_libraries(bench_pipeline PRIVATE gv_host gv_fast CLI11::CLI11)
 
 add_executable(filter_study filter_study.cpp)
 target_link_libraries(filter_study PRIVATE gv_host)
@@ -34,4 +39,6 @@ endif()
 add_test(NAME bench_smoke COMMAND bench_model --benchmark_min_time=0.001 --benchmark_filter=/65)
 add_test(NAME filter_study_smoke COMMAND filter_study --size 33)
 add_test(NAME web_bench_smoke COMMAND web_bench ${PROJECT_SOURCE_DIR}/tests/vectors/gop_ball65_global_dd137.gv --repeat 1)
-set_tests_properties(bench_smoke filter_study_smoke web_bench_smoke PROPERTIES LABELS bench)
+add_test(NAME bench_pipeline_smoke COMMAND ${CMAKE_COMMAND} -DGV=$<TARGET_FILE:gv> -DBENCH=$<TARGET_FILE:bench_pipeline>
+         -DWORK=${CMAKE_CURRENT_BINARY_DIR}/pipeline_smoke -P ${CMAKE_CURRENT_SOURCE_DIR}/bench_pipeline_smoke.cmake)
+set_tests_properties(bench_smoke filter_study_smoke web_bench_smoke bench_pipeline_smoke PROPERTIES LABELS bench)

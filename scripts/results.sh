@@ -2,15 +2,16 @@
 # Regenerates docs/results.md: gv against Draco on the shared sequences, all measured by the same
 # `gv eval` / `gv compare` (the thesis' L2 shape distance, x 1e-4 of the bounding-box diagonal).
 #   scripts/results.sh [DATA_DIR]      (default ../shared/data; needs a build and Debian's draco)
-# Takes about 20 minutes on 2 cores. Work files go to build/results/.
+# Takes about 25 minutes on 2 cores. Work files go to build/results/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 DATA=${1:-../shared/data}
 GV=build/host/gv
+BENCH=build/bench/bench_pipeline
 W=build/results
 SAMPLES=20000
 command -v draco_encoder >/dev/null || { echo "results: draco_encoder missing (apt-get install draco)"; exit 1; }
-[ -x "$GV" ] || { echo "results: build first (scripts/test.sh or scripts/setup.sh)"; exit 1; }
+[ -x "$GV" ] && [ -x "$BENCH" ] || { echo "results: build first (scripts/test.sh or scripts/setup.sh)"; exit 1; }
 [ -d "$DATA/cowheavy" ] || { echo "results: $DATA/cowheavy not found"; exit 1; }
 mkdir -p "$W"
 OUT=$W/results.md.part
@@ -36,6 +37,15 @@ for seq in cowheavy horse-gallop; do
     echo "## $seq ($V vertices, $(ls "$P/frames" | wc -l) frames)"
     echo
     echo "Resampling error of the uncompressed 257x257 geometry images: $resample."
+    echo
+    echo "Speed: \`bench_pipeline prepare\` (seconds per stage, least of 3 runs) and \`bench_pipeline encode\`"
+    echo "(4 bpvf, no B-frames, one run), on 1 thread and on all:"
+    echo
+    echo '```'
+    "$BENCH" prepare "$DATA/$seq"
+    echo
+    "$BENCH" --repeat 1 encode "$P" 2>/dev/null
+    echo '```'
     echo
     echo "| coder | 1 bpvf | 2 bpvf | 4 bpvf | 8 bpvf | encode frames/s | decode frames/s |"
     echo "|---|---|---|---|---|---|---|"

@@ -1,0 +1,20 @@
+# Keeps bench_pipeline working (not a timing test): a small mesh sequence made by gv, prepared
+# and encoded once per figure. Run by ctest as: cmake -DGV=... -DBENCH=... -DWORK=... -P this.
+file(REMOVE_RECURSE ${WORK})
+file(MAKE_DIRECTORY ${WORK}/objs)
+include(${CMAKE_CURRENT_LIST_DIR}/../tests/cli_common.cmake)
+
+run(0 ${GV} synth --size 33 --frames 6 -o ${WORK}/t.gv)
+run(0 ${GV} decode ${WORK}/t.gv -o ${WORK}/objs/f_%04d.obj)
+run(0 ${BENCH} --repeat 1 --threads 1,2 prepare ${WORK}/objs --size 33)
+expect_in("${LAST_OUT}" "threads +load +validate +cut +parametrize +rasterize +total +stretch +speedup")
+expect_in("${LAST_OUT}" "\n +1 [0-9. ]+1\\.00x\n +2 [0-9. ]+x\n")
+run(0 ${GV} prepare ${WORK}/objs -o ${WORK}/prep --size 33)
+run(0 ${BENCH} --repeat 1 --threads 1 encode ${WORK}/prep --bpv 4)
+foreach(mode identity global local "auto" "auto, exhaustive")
+  expect_in("${LAST_OUT}" "\n${mode} +1 +[0-9.]+ +[0-9]+ +[0-9.]+\n")
+endforeach()
+run(2 ${BENCH} encode)
+run(1 ${BENCH} encode ${WORK}/objs)
+expect_in("${LAST_ERR}" "bench_pipeline: .*objs")
+run(0 ${BENCH} --help)
