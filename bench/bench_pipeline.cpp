@@ -93,7 +93,7 @@ int bench_encode(const std::string& dir, double bpv, int frames, int repeat, con
   const Mode modes[] = {{"identity", false, gv::TransformMode::kIdentity, 0},
                         {"global", false, gv::TransformMode::kGlobal, 0},
                         {"local", false, gv::TransformMode::kLocal, 0},
-                        {"auto", true, gv::TransformMode::kLocal, 0.03},
+                        {"auto", true, gv::TransformMode::kLocal, gv::EncodeConfig{}.close_call},
                         {"auto, exhaustive", true, gv::TransformMode::kLocal, 0}};
   std::printf("encode %s: %zu frames at %dx%d, %.2f bits per vertex per frame, GOP 20, least of %d runs\n", dir.c_str(),
               video.frames.size(), video.n, video.n, bpv, repeat);

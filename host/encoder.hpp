@@ -131,7 +131,7 @@ struct EncodeConfig {
   bool choose = false;
   // With choose: only the predictors whose estimate (Trial::estimate) is within a factor
   // 1 + close_call of the least are coded and compared; 0 codes every one.
-  double close_call = 0.03;
+  double close_call = 0.05;
   // Constant quality: cut each frame to the fewest bytes reaching this RMS sample error (in
   // quantization steps); 0 = constant rate (bpv).
   double quality = 0;

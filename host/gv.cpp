@@ -1469,7 +1469,7 @@ const std::vector<Verb>& verbs() {
          o.choice("--predict", {"auto", "identity", "global", "local"}, "the predictor (default auto: chosen per frame)");
          o.value("--close-call", "F",
                  "auto: code only the predictors whose estimated cost is within a factor 1+F of the least "
-                 "(default 0.03; 0 codes every one, the slow exhaustive search)");
+                 "(default 0.05; 0 codes every one, the slow exhaustive search)");
          o.value("--pbits", "R", "a P-frame's share of the bits, an I-frame's being 1 (default 0.3)");
          o.value("--bbits", "R", "a B-frame's share of the bits (default 0.3)");
        },

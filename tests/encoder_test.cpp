@@ -82,7 +82,7 @@ TEST(Encoder, AutoChoosesIdentityForAStillAndIntraAtASceneChange) {
 // to 2 and 3 threads (more than this machine may have: TBB still runs that many tasks at once).
 TEST(Encoder, TheThreadCountChangesNoByte) {
   const GeometryVideo v = synth::torus(65, 7);
-  for (double close : {0.0, 0.03}) {
+  for (double close : {0.0, EncodeConfig{}.close_call}) {
     EncodeConfig c;
     c.gop = 7;
     c.bframes = 1;
