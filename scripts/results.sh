@@ -66,9 +66,11 @@ for seq in cowheavy horse-gallop; do
       enc=$($GV encode "$P" -o "$f" --bpv $bpv $args)
       e=$(echo "$enc" | sed -n 's/.*(\([0-9.]*\) frames\/s).*/\1/p')
       ev=$($GV eval "$DATA/$seq" "$f" --samples $SAMPLES --json)
-      l2=$(echo "$ev" | sed -n 's/.*"mean_l2_e4":\([0-9.]*\).*/\1/p')
-      rate=$(echo "$ev" | sed -n 's/.*"bpvf":\([0-9.]*\).*/\1/p')
-      d=$(echo "$ev" | sed -n 's/.*"decode_fps":\([0-9.]*\).*/\1/p')
+      l2=$(printf '%.4f' "$(echo "$ev" | sed -n 's/.*"mean_l2_e4":\([0-9.e+-]*\).*/\1/p')")
+      rate=$(printf '%.4f' "$(echo "$ev" | sed -n 's/.*"bpvf":\([0-9.e+-]*\).*/\1/p')")
+      # Decode rate: gv decode of the whole stream to raw frames (gv eval's time includes the metric).
+      d=$($GV decode "$f" -o "$W/decode.raw" -y 2>&1 | sed -n 's/.*output written: \([0-9.]*\) frames\/s.*/\1/p')
+      rm -f "$W/decode.raw"
       row="$row $l2 (${rate}) |"
       efps="$efps $e"; dfps="$dfps $d"
     done
