@@ -2,7 +2,7 @@
 # Regenerates docs/results.md: gv against Draco on the shared sequences, all measured by the same
 # `gv eval` / `gv compare` (the thesis' L2 shape distance, x 1e-4 of the bounding-box diagonal).
 #   scripts/results.sh [DATA_DIR]      (default ../shared/data; needs a build and Debian's draco)
-# Takes about 25 minutes on 2 cores. Work files go to build/results/.
+# Takes about 25 minutes on 2 cores. Work files go to build/results/ (replaced on each run).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 DATA=${1:-../shared/data}
@@ -31,7 +31,7 @@ for seq in cowheavy horse-gallop; do
   V=$(grep -c '^v ' "$DATA/$seq/$(ls "$DATA/$seq" | sort -V | head -1)")
   P=$W/$seq-257
   echo "results: $seq: prepare" >&2
-  $GV prepare "$DATA/$seq" -o "$P" --size 257 > "$W/$seq-prepare.txt"
+  $GV prepare "$DATA/$seq" -o "$P" --size 257 -y > "$W/$seq-prepare.txt"
   resample=$($GV compare "$DATA/$seq" "$P" --samples $SAMPLES --csv | awk -F, '$1=="mean"{print $2}')
   {
     echo "## $seq ($V vertices, $(ls "$P/frames" | wc -l) frames)"
@@ -63,7 +63,7 @@ for seq in cowheavy horse-gallop; do
     for bpv in 1 2 4 8; do
       echo "results: $seq $mode $bpv bpv" >&2
       f=$W/$seq-$mode-$bpv.gv
-      enc=$($GV encode "$P" -o "$f" --bpv $bpv $args)
+      enc=$($GV encode "$P" -o "$f" --bpv $bpv $args -y)
       e=$(echo "$enc" | sed -n 's/.*(\([0-9.]*\) frames\/s).*/\1/p')
       ev=$($GV eval "$DATA/$seq" "$f" --samples $SAMPLES --json)
       l2=$(printf '%.4f' "$(echo "$ev" | sed -n 's/.*"mean_l2_e4":\([0-9.e+-]*\).*/\1/p')")
