@@ -139,6 +139,38 @@ double estimate_cost(std::vector<uint64_t>& mag, uint64_t budget_bytes, uint64_t
   return left;
 }
 
+// The channels' cut at `budget` payload bytes. The three channels share one quantizer step, so a
+// bit-plane pass is worth as much in each: every channel is cut at the same pass, the last pass
+// the budget reaches, and that pass's bytes are shared in proportion to its bytes in each channel
+// (an incomplete channel, stopped past the budget, counts what it has). Everything fits: no cut.
+void split_budget(const EncodedChannel* ch, int subbands, uint64_t budget, uint32_t* cut) {
+  int top = 0;
+  for (int c = 0; c < kChannels; ++c) top = std::max(top, ch[c].top_plane);
+  uint64_t prev[kChannels] = {}, prev_sum = 0;
+  for (int b = top - 1; b >= 0; --b)
+    for (int s = 0; s < subbands; ++s) {
+      uint64_t at[kChannels], sum = 0;
+      for (int c = 0; c < kChannels; ++c) {
+        const EncodedChannel& e = ch[c];
+        at[c] = prev[c];
+        if (b < e.top_plane) {
+          const size_t p = static_cast<size_t>(e.top_plane - 1 - b) * subbands + s;
+          at[c] = std::max<uint64_t>(prev[c], p < e.pass_bytes.size() ? e.pass_bytes[p] : e.bytes.size());
+        }
+        sum += at[c];
+      }
+      if (sum > budget) {
+        const uint64_t left = budget - prev_sum, grow = sum - prev_sum;
+        for (int c = 0; c < kChannels; ++c)
+          cut[c] = static_cast<uint32_t>(std::min<uint64_t>(ch[c].bytes.size(), prev[c] + left * (at[c] - prev[c]) / grow));
+        return;
+      }
+      std::copy(at, at + kChannels, prev);
+      prev_sum = sum;
+    }
+  for (int c = 0; c < kChannels; ++c) cut[c] = UINT32_MAX;
+}
+
 }  // namespace
 
 const char* filter_name(Filter f) {
@@ -461,24 +493,21 @@ Trial StreamEncoder::code(int lane, Setup& su, const Frame& target, double cut_f
   FrameParams& fp = su.fp;
   const int n = header_.n;
   const size_t area = static_cast<size_t>(n) * n;
-  // Embedded coding, the channels at once on the pool.
+  const std::vector<uint8_t> side = write_side(fp);
+  // The budget covers the whole packet: framing, the fixed frame header, side information.
+  const uint64_t fixed = kPacketOverhead + 39 + side.size();
+  const uint64_t budget = cut_for_sse > 0 || plan.budget_bytes == UINT64_MAX ? UINT64_MAX
+                          : (plan.budget_bytes > fixed ? plan.budget_bytes - fixed : 0);
+  // Embedded coding, the channels at once on the pool, each only as far as the budget can reach.
   for_chunks(kChannels, 1, [&](size_t c, size_t, size_t) {
     const ChannelParams cp{n, header_.levels, header_.bit_depth, header_.shifts, 0};
-    const Status st = encode_channel(su.res[c].data(), cp, &fp.channel[c]);
+    const Status st = encode_channel(su.res[c].data(), cp, &fp.channel[c], budget == UINT64_MAX ? SIZE_MAX : budget);
     if (st != Status::kOk)
       throw std::runtime_error("frame " + std::to_string(plan.display) + ": " + status_text(st));
   });
-  // Rate: cut the embedded payloads, in proportion to their lossless sizes, to the budget, or (constant
-  // quality) to the fewest bytes that reach the target error.
   uint64_t total = 0;
   for (int c = 0; c < kChannels; ++c) total += fp.channel[c].bytes.size();
-  const std::vector<uint8_t> side = write_side(fp);
-  auto set_cut = [&](uint64_t budget) {
-    for (int c = 0; c < kChannels; ++c)
-      fp.cut[c] = budget == UINT64_MAX || total == 0
-                      ? UINT32_MAX
-                      : static_cast<uint32_t>(std::min<uint64_t>(fp.channel[c].bytes.size(), budget * fp.channel[c].bytes.size() / total));
-  };
+  auto set_cut = [&](uint64_t b) { split_budget(fp.channel, subband_count(header_.levels), b, fp.cut); };
   Trial t;
   t.plan = plan;
   auto run = [&]() {
@@ -513,10 +542,6 @@ Trial StreamEncoder::code(int lane, Setup& su, const Frame& target, double cut_f
       run();
     }
   } else {
-    // The budget covers the whole packet: framing, the fixed frame header, side information.
-    const uint64_t fixed = kPacketOverhead + 39 + side.size();
-    const uint64_t budget = plan.budget_bytes == UINT64_MAX ? UINT64_MAX
-                            : (plan.budget_bytes > fixed ? plan.budget_bytes - fixed : 0);
     set_cut(budget);
     run();
   }

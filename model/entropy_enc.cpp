@@ -36,6 +36,8 @@ struct Encoder {
   RangeEncoder rc;
   Contexts ctx;
   int n = 0, plane = 0, si = 0;
+  size_t limit = SIZE_MAX;             // stop once more bytes than this are settled
+  bool stopped = false;
   const uint32_t* mag = nullptr;       // shifted magnitudes, by grid position
   const uint8_t* neg = nullptr;
   std::vector<uint8_t> sig;            // per grid position: 0, 1 = significant, 2 = refined
@@ -67,6 +69,10 @@ struct Encoder {
 
   void visit(int k, int i, int j) {
     if (k == 0) { leaf(i, j); return; }
+    if (stopped || rc.settled() > limit) {
+      stopped = true;
+      return;
+    }
     const Level& l = lv[k];
     const size_t idx = static_cast<size_t>(i) * l.cols + j;
     if (!l.sig[idx]) {
@@ -89,7 +95,7 @@ struct SubbandTree {
 
 }  // namespace
 
-Status encode_channel(const Coef* coefs, const ChannelParams& prm, EncodedChannel* out) {
+Status encode_channel(const Coef* coefs, const ChannelParams& prm, EncodedChannel* out, size_t limit) {
   const int n = prm.n, levels = prm.levels;
   const size_t area = static_cast<size_t>(n) * n;
   std::vector<uint32_t> mag(area, 0);
@@ -140,7 +146,9 @@ Status encode_channel(const Coef* coefs, const ChannelParams& prm, EncodedChanne
   e.mag = mag.data();
   e.neg = neg.data();
   e.sig.assign(area, 0);
-  for (int b = top - 1; b >= 0; --b) {
+  e.limit = limit;
+  out->pass_bytes.clear();
+  for (int b = top - 1; b >= 0 && !e.stopped; --b) {
     e.plane = b;
     for (int s = 0; s < nsub; ++s) {
       const Subband sb = subband_at(n, levels, s);
@@ -152,9 +160,12 @@ Status encode_channel(const Coef* coefs, const ChannelParams& prm, EncodedChanne
       for (int k = 0; k <= t.depth; ++k)
         e.lv[k] = {k > 0 ? t.sig[k].data() : nullptr, t.max[k].data(), ceil_shift(sb.rows, k), ceil_shift(sb.cols, k)};
       e.visit(t.depth, 0, 0);
+      if (e.stopped) break;
+      out->pass_bytes.push_back(static_cast<uint32_t>(e.rc.written()));
     }
   }
-  out->bytes = top > 0 ? e.rc.finish() : std::vector<uint8_t>{};
+  out->complete = !e.stopped;
+  out->bytes = top == 0 ? std::vector<uint8_t>{} : e.stopped ? e.rc.settled_bytes() : e.rc.finish();
   out->top_plane = top;
   return Status::kOk;
 }

@@ -72,9 +72,10 @@ TEST(Encoder, AutoChoosesIdentityForAStillAndIntraAtASceneChange) {
   SequenceHeader h;
   decode(r.stream, &h);
   // A still frame is predicted by the identity, or by a global transform that is the identity
-  // to within a few coefficient steps (the choice is by measured error): a few bytes at most.
+  // to within a few coefficient steps (the choice is by measured error: a lossy reference can
+  // be corrected a little): 8 bytes at most, where 4x4 local transforms take more than 24.
   for (const EncodedFrameInfo& i : r.info)
-    if (i.display >= 2 && i.display < 6) { EXPECT_LE(i.side_bytes, 4u) << i.display; }
+    if (i.display >= 2 && i.display < 6) { EXPECT_LE(i.side_bytes, 8u) << i.display; }
 }
 
 // The output does not depend on the thread count (--threads): the stream, the decoded frames,
@@ -116,6 +117,34 @@ TEST(Encoder, ConstantQualityMeetsItsTarget) {
   const EncodeResult r = encode_video(v, c);
   const Quantizer q = Quantizer::fit(v, 16);
   for (auto& [t, f] : r.recon) EXPECT_LE(rms(f, quantize(v.frames[t], q)), 20.0 + 1e-9) << "frame " << t;
+}
+
+// A budget is spent, all but the few bytes a pass can't split, and never exceeded; more budget,
+// less error. The encoder codes each channel only as far as the budget reaches.
+TEST(Encoder, AFrameSpendsItsBudgetAndNoMore) {
+  const GeometryVideo v = synth::torus(65, 1);
+  const Quantizer q = Quantizer::fit(v, 16);
+  SequenceParams sp;
+  sp.n = 65;
+  sp.levels = default_levels(65);
+  sp.stitch = v.stitch;
+  StreamEncoder enc(sp);
+  const Frame target = quantize(v.frames[0], q);
+  FramePlan i;
+  i.budget_bytes = UINT64_MAX;
+  const Trial lossless = enc.trial(i, target);
+  EXPECT_EQ(lossless.sse, 0.0);
+  double prev = 1e300;
+  for (uint64_t budget : {uint64_t{100}, uint64_t{300}, uint64_t{900}, uint64_t{2500}}) {
+    i.budget_bytes = budget;
+    const Trial t = enc.trial(i, target);
+    const uint64_t packet = t.payload.size() + kPacketOverhead;
+    ASSERT_LT(budget, lossless.payload.size()) << "the budgets must be below the lossless size";
+    EXPECT_LE(packet, budget);
+    EXPECT_GE(packet + 3, budget) << "budget " << budget << " left unspent";
+    EXPECT_LT(t.sse, prev) << "budget " << budget;
+    prev = t.sse;
+  }
 }
 
 TEST(Encoder, BFramesBlendTheirReferences) {

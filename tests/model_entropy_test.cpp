@@ -2,6 +2,7 @@
 // payloads, and the error bound a truncated payload guarantees (docs/bitstream.md §7).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 #include <vector>
 
@@ -158,6 +159,49 @@ TEST(BitPlane, DistortionFallsWithRateOnAWaveletImage) {
     prev = se;
   }
   EXPECT_EQ(prev, 0.0);
+}
+
+// An encoder that cuts at `limit` bytes stops past it: what it returns is the lossless payload's
+// first bytes, more than `limit` of them, and its pass ends are the lossless run's. A pass end is
+// exactly the bytes that decode to it: at a plane's last pass the decoder completes that plane,
+// one byte less and it does not (the decoder's own count, not the encoder's).
+TEST(BitPlane, ALimitedEncodeIsAPrefixAndPassEndsAreExact) {
+  std::mt19937 rng(5);
+  const int n = 65, levels = 6, subbands = subband_count(levels);
+  const std::vector<Coef> src = random_coefs(n, rng, 14);
+  std::vector<uint8_t> shifts(levels + 1, 0);
+  ChannelParams p{n, levels, 16, shifts.data(), 0};
+  EncodedChannel full;
+  ASSERT_EQ(encode_channel(src.data(), p, &full), Status::kOk);
+  ASSERT_TRUE(full.complete);
+  ASSERT_EQ(full.pass_bytes.size(), static_cast<size_t>(full.top_plane * subbands));
+  EXPECT_EQ(full.pass_bytes.back(), full.bytes.size());
+  for (size_t limit : {size_t{0}, size_t{1}, size_t{40}, size_t{700}, full.bytes.size() - 6, full.bytes.size()}) {
+    EncodedChannel e;
+    ASSERT_EQ(encode_channel(src.data(), p, &e, limit), Status::kOk);
+    EXPECT_EQ(e.top_plane, full.top_plane);
+    if (e.complete) {
+      EXPECT_EQ(e.bytes, full.bytes) << "limit " << limit;
+      EXPECT_EQ(e.pass_bytes, full.pass_bytes) << "limit " << limit;
+      continue;
+    }
+    EXPECT_GT(e.bytes.size(), limit);
+    ASSERT_LE(e.bytes.size(), full.bytes.size());
+    EXPECT_TRUE(std::equal(e.bytes.begin(), e.bytes.end(), full.bytes.begin())) << "limit " << limit;
+    ASSERT_LE(e.pass_bytes.size(), full.pass_bytes.size());
+    EXPECT_TRUE(std::equal(e.pass_bytes.begin(), e.pass_bytes.end(), full.pass_bytes.begin())) << "limit " << limit;
+  }
+  p.top_plane = full.top_plane;
+  std::vector<uint8_t> work(entropy_workspace_bytes(n, levels));
+  std::vector<Coef> out(src.size());
+  for (int plane = 1; plane <= full.top_plane; ++plane) {
+    const size_t end = full.pass_bytes[static_cast<size_t>(plane) * subbands - 1];
+    ChannelStats at, before;
+    decode_channel(full.bytes.data(), end, p, out.data(), work.data(), work.size(), &at);
+    decode_channel(full.bytes.data(), end - 1, p, out.data(), work.data(), work.size(), &before);
+    EXPECT_EQ(at.planes_complete, plane) << "plane " << plane << " ends at byte " << end;
+    EXPECT_EQ(before.planes_complete, plane - 1) << "plane " << plane << " ends at byte " << end;
+  }
 }
 
 TEST(BitPlane, RejectsTopPlaneAndSmallWorkspace) {
