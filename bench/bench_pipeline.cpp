@@ -6,12 +6,10 @@
 //                                predictor (--close-call 0, the exhaustive baseline)
 // Each figure is the least of --repeat runs. Nothing is written to disk.
 #include <CLI/CLI.hpp>
-#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <fstream>
 #include <limits>
 #include <sstream>
 #include <string>
@@ -78,12 +76,7 @@ int bench_prepare(const std::string& seq, int size, int cut_frames, int repeat, 
 int bench_encode(const std::string& dir, double bpv, int frames, int repeat, const std::vector<int>& threads) {
   gv::GeometryVideo video = gv::read_prepared(dir);
   if (frames > 0 && static_cast<size_t>(frames) < video.frames.size()) video.frames.resize(frames);
-  double vertices = 0;
-  {
-    std::ifstream f(dir + "/prepare.json");
-    vertices = nlohmann::json::parse(f).value("vertices", 0.0);
-  }
-  if (vertices <= 0) throw std::runtime_error(dir + "/prepare.json: no vertex count");
+  const double vertices = static_cast<double>(gv::prepared_vertices(dir));
   struct Mode {
     const char* name;
     bool choose;

@@ -37,13 +37,19 @@ void pool(int count, void (*task)(void*, int), void* arg) {
 // Samples a task takes in the sample-wise kernels: a multiple of the 8-lane vectors, large enough
 // that a 257^2 frame makes 9 tasks and a 65^2 one a single task.
 constexpr size_t kChunk = 8192;
-int chunks(size_t samples) { return static_cast<int>((samples + kChunk - 1) / kChunk); }
+// Calls f(at, len) for each task's samples [at, at + len), possibly at once.
+template <class F>
+void over_tasks(size_t samples, F&& f) {
+  tbb::parallel_for(size_t{0}, (samples + kChunk - 1) / kChunk, [&](size_t k) {
+    const size_t at = k * kChunk;
+    f(at, samples - at < kChunk ? samples - at : kChunk);
+  });
+}
 
 template <int V>
 void affine_mt(const Sample* const ref[kChannels], Sample* const out[kChannels], size_t samples, int bit_depth,
                int frac, const AffineRow* rows, int patches, const WeightEntry* weights) {
-  tbb::parallel_for(0, chunks(samples), [&](int k) {
-    const size_t at = k * kChunk, len = samples - at < kChunk ? samples - at : kChunk;
+  over_tasks(samples, [&](size_t at, size_t len) {
     const Sample* r[kChannels] = {ref[0] + at, ref[1] + at, ref[2] + at};
     Sample* o[kChannels] = {out[0] + at, out[1] + at, out[2] + at};
     kIsas[V].affine(r, o, len, bit_depth, frac, rows, patches, weights ? weights + at * kWeightsPerSample : nullptr);
@@ -52,8 +58,7 @@ void affine_mt(const Sample* const ref[kChannels], Sample* const out[kChannels],
 template <int V>
 void blend_mt(const Sample* const p0[kChannels], const Sample* const p1[kChannels], Sample* const out[kChannels],
               size_t samples, int bit_depth, int frac, const BlendRow* rows, int patches, const WeightEntry* weights) {
-  tbb::parallel_for(0, chunks(samples), [&](int k) {
-    const size_t at = k * kChunk, len = samples - at < kChunk ? samples - at : kChunk;
+  over_tasks(samples, [&](size_t at, size_t len) {
     const Sample* a[kChannels] = {p0[0] + at, p0[1] + at, p0[2] + at};
     const Sample* z[kChannels] = {p1[0] + at, p1[1] + at, p1[2] + at};
     Sample* o[kChannels] = {out[0] + at, out[1] + at, out[2] + at};
@@ -62,8 +67,7 @@ void blend_mt(const Sample* const p0[kChannels], const Sample* const p1[kChannel
 }
 template <int V>
 void reconstruct_mt(const Sample* pred, const Coef* res, Sample* out, size_t samples, int bit_depth) {
-  tbb::parallel_for(0, chunks(samples), [&](int k) {
-    const size_t at = k * kChunk, len = samples - at < kChunk ? samples - at : kChunk;
+  over_tasks(samples, [&](size_t at, size_t len) {
     kIsas[V].reconstruct(pred ? pred + at : nullptr, res + at, out + at, len, bit_depth);
   });
 }

@@ -782,15 +782,6 @@ std::vector<std::string> input_paths(const std::string& input) {
   return r;
 }
 
-// Vertex count of the original animation, for bits per vertex: a prepared folder's prepare.json.
-size_t prepared_vertices(const std::string& dir) {
-  const std::vector<uint8_t> j = read_file(dir + "/prepare.json");
-  const json doc = json::parse(j.begin(), j.end(), nullptr, false);
-  if (doc.is_discarded() || !doc.is_object() || !doc.contains("vertices") || !doc["vertices"].is_number_unsigned())
-    throw std::runtime_error(dir + "/prepare.json: not valid JSON with a \"vertices\" count");
-  return doc["vertices"].get<size_t>();
-}
-
 // ... or, for meshes already loaded by load_surfaces, the vertices the faces use (as load_animation
 // counts them after dropping unused ones); glTF input is counted as loaded.
 size_t original_vertices(const std::string& input, const Surfaces& s) {

@@ -280,6 +280,14 @@ bool is_prepared_dir(const std::string& path) {
   return fs::is_directory(path, ec) && fs::exists(fs::path(path) / "prepare.json", ec);
 }
 
+size_t prepared_vertices(const std::string& dir) {
+  const std::vector<uint8_t> j = read_file(dir + "/prepare.json");
+  const nlohmann::json doc = nlohmann::json::parse(j.begin(), j.end(), nullptr, false);
+  if (doc.is_discarded() || !doc.is_object() || !doc.contains("vertices") || !doc["vertices"].is_number_unsigned())
+    throw std::runtime_error(dir + "/prepare.json: not valid JSON with a \"vertices\" count");
+  return doc["vertices"].get<size_t>();
+}
+
 GeometryVideo read_prepared(const std::string& dir) {
   GeometryVideo v;
   v.name = fs::path(dir).filename().string();

@@ -48,6 +48,8 @@ void check_prepared_output(const std::string& dir, const std::vector<std::string
 // Reads a folder written by write_prepared back as a geometry video.
 GeometryVideo read_prepared(const std::string& dir);
 bool is_prepared_dir(const std::string& path);
+// The original animation's vertex count (for bits per vertex) from the folder's prepare.json.
+size_t prepared_vertices(const std::string& dir);
 
 // Raw geometry image (docs/formats.md): "GVGI", u32 version 1, u32 N, u32 3, then float32 x, y, z
 // planes, little-endian, row-major.
