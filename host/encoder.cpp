@@ -498,16 +498,27 @@ Trial StreamEncoder::code(int lane, Setup& su, const Frame& target, double cut_f
   const uint64_t fixed = kPacketOverhead + 39 + side.size();
   const uint64_t budget = cut_for_sse > 0 || plan.budget_bytes == UINT64_MAX ? UINT64_MAX
                           : (plan.budget_bytes > fixed ? plan.budget_bytes - fixed : 0);
-  // Embedded coding, the channels at once on the pool, each only as far as the budget can reach.
+  // An I-frame's budget is split in proportion to the channels' lossless sizes, a P- or B-frame's
+  // at one bit-plane pass (split_budget). Measured by gv eval's surface L2 (docs/results.md's
+  // rows): the pass split lowers every P-global and auto cell but raises I-only in five of eight
+  // (horse-gallop at 1 bpvf: 24.15 against 22.98), though it leaves less sample error: a geometry
+  // image's thin axis is mostly normal to the surface and gains from the larger share.
+  const bool by_size = plan.type == FrameType::kI && budget != UINT64_MAX;
+  // Embedded coding, the channels at once on the pool, each only as far as the budget can reach
+  // (an I-frame's in full: its split needs the lossless sizes).
   for_chunks(kChannels, 1, [&](size_t c, size_t, size_t) {
     const ChannelParams cp{n, header_.levels, header_.bit_depth, header_.shifts, 0};
-    const Status st = encode_channel(su.res[c].data(), cp, &fp.channel[c], budget == UINT64_MAX ? SIZE_MAX : budget);
+    const Status st = encode_channel(su.res[c].data(), cp, &fp.channel[c], budget == UINT64_MAX || by_size ? SIZE_MAX : budget);
     if (st != Status::kOk)
       throw std::runtime_error("frame " + std::to_string(plan.display) + ": " + status_text(st));
   });
   uint64_t total = 0;
   for (int c = 0; c < kChannels; ++c) total += fp.channel[c].bytes.size();
-  auto set_cut = [&](uint64_t b) { split_budget(fp.channel, subband_count(header_.levels), b, fp.cut); };
+  auto set_cut = [&](uint64_t b) {
+    if (!by_size) return split_budget(fp.channel, subband_count(header_.levels), b, fp.cut);
+    for (int c = 0; c < kChannels; ++c)
+      fp.cut[c] = total == 0 ? UINT32_MAX : static_cast<uint32_t>(std::min<uint64_t>(fp.channel[c].bytes.size(), b * fp.channel[c].bytes.size() / total));
+  };
   Trial t;
   t.plan = plan;
   auto run = [&]() {

@@ -120,30 +120,43 @@ TEST(Encoder, ConstantQualityMeetsItsTarget) {
 }
 
 // A budget is spent, all but the few bytes a pass can't split, and never exceeded; more budget,
-// less error. The encoder codes each channel only as far as the budget reaches.
+// less error. For an I-frame (split by lossless sizes) and a P-frame (split at one bit-plane
+// pass, each channel coded only as far as the budget reaches).
 TEST(Encoder, AFrameSpendsItsBudgetAndNoMore) {
-  const GeometryVideo v = synth::torus(65, 1);
+  const GeometryVideo v = synth::torus(65, 5);
   const Quantizer q = Quantizer::fit(v, 16);
   SequenceParams sp;
   sp.n = 65;
   sp.levels = default_levels(65);
   sp.stitch = v.stitch;
   StreamEncoder enc(sp);
-  const Frame target = quantize(v.frames[0], q);
   FramePlan i;
-  i.budget_bytes = UINT64_MAX;
-  const Trial lossless = enc.trial(i, target);
-  EXPECT_EQ(lossless.sse, 0.0);
-  double prev = 1e300;
-  for (uint64_t budget : {uint64_t{100}, uint64_t{300}, uint64_t{900}, uint64_t{2500}}) {
-    i.budget_bytes = budget;
-    const Trial t = enc.trial(i, target);
-    const uint64_t packet = t.payload.size() + kPacketOverhead;
-    ASSERT_LT(budget, lossless.payload.size()) << "the budgets must be below the lossless size";
-    EXPECT_LE(packet, budget);
-    EXPECT_GE(packet + 3, budget) << "budget " << budget << " left unspent";
-    EXPECT_LT(t.sse, prev) << "budget " << budget;
-    prev = t.sse;
+  FramePlan p;
+  p.type = FrameType::kP;
+  p.display = 4;
+  p.tmode[0] = TransformMode::kIdentity;
+  for (const FramePlan& plan : {i, p}) {
+    const Frame target = quantize(v.frames[plan.display], q);
+    FramePlan f = plan;
+    f.budget_bytes = UINT64_MAX;
+    const Trial lossless = enc.trial(f, target);
+    EXPECT_EQ(lossless.sse, 0.0);
+    double prev = 1e300;
+    for (uint64_t budget : {uint64_t{100}, uint64_t{300}, uint64_t{900}, uint64_t{2500}}) {
+      f.budget_bytes = budget;
+      const Trial t = enc.trial(f, target);
+      const uint64_t packet = t.payload.size() + kPacketOverhead;
+      const int type = static_cast<int>(plan.type);
+      ASSERT_LT(budget, lossless.payload.size()) << "the budgets must be below the lossless size";
+      EXPECT_LE(packet, budget) << "type " << type;
+      EXPECT_GE(packet + 3, budget) << "type " << type << ", budget " << budget << " left unspent";
+      EXPECT_LT(t.sse, prev) << "type " << type << ", budget " << budget;
+      prev = t.sse;
+    }
+    if (plan.type == FrameType::kI) {
+      f.budget_bytes = 4000;
+      enc.add(f, target);  // the P-frame's reference
+    }
   }
 }
 
