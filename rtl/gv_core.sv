@@ -88,8 +88,11 @@ module gv_core #(
   logic [2*gv_reg_pkg::GRID_M_W-1:0] area_all;  // m^2 samples per plane
   logic [IdxBits-1:0]               area;      // the same (START checked m <= MaxGrid)
   assign area = area_all[IdxBits-1:0];
-  logic [gv_reg_pkg::NumErrors-1:0] check;   // what START finds wrong with the configuration
-  logic                             start, busy_write;
+  // START and what it finds wrong with the configuration, registered: the core acts on them a
+  // clock after the write (the checks are a long path from the registers, and this keeps them
+  // off the sequencer's). The registers count as busy in that clock, so no write slips between.
+  logic [gv_reg_pkg::NumErrors-1:0] check_d, check_q;
+  logic                             start_d, start_q, busy_write;
   step_e       step_q;
   logic        busy, done_q;
   logic [gv_reg_pkg::NumErrors-1:0] err_q;
@@ -140,12 +143,21 @@ module gv_core #(
     .BeatBits(BeatBits)
   ) u_regs (
     .clk_i, .rst_ni, .reg_we_i, .reg_addr_i, .reg_wdata_i, .reg_rdata_o,
-    .busy_i(busy), .done_i(done_q), .err_i(err_q), .step_i(step_q),
+    .busy_i(busy || start_q), .done_i(done_q), .err_i(err_q), .step_i(step_q),
     .cyc_i(cyc_q), .cyc_pred_i(cyc_pred_q), .cyc_idwt_i(cyc_idwt_q), .cyc_stitch_i(cyc_stitch_q),
-    .cfg_o(cfg), .area_o(area_all), .check_o(check), .start_o(start), .busy_write_o(busy_write),
+    .cfg_o(cfg), .area_o(area_all), .check_o(check_d), .start_o(start_d), .busy_write_o(busy_write),
     .buf_sel_i(buf_sel), .buf_addr_o(buf_addr)
   );
   assign irq_o = done_q;
+  always_ff @(posedge clk_i or negedge rst_ni) begin
+    if (!rst_ni) begin
+      start_q <= 1'b0;
+      check_q <= '0;
+    end else begin
+      start_q <= start_d && !busy;  // a START while busy is refused (ERROR.BUSY), as any write
+      check_q <= check_d;
+    end
+  end
 
   // ------------------------------------------------------------------------------------------
   // Per-step state. init_q is the cycle after entering a step or pass (and fetching its buffers,
@@ -277,9 +289,13 @@ module gv_core #(
     c = step_q == S_LOAD0 ? IdxBits'(count0) : (step_q == S_LOAD1 ? IdxBits'(count1) : IdxBits'(bcount));
     table_words = step_q == S_LOADB ? (c << 3) + c : (c << 3) + (c << 2);
   end
-  // The load's last word, a clock behind step_q: a step's first request comes after init_q.
-  logic [IdxBits-1:0] tw_last_q;
-  always_ff @(posedge clk_i) tw_last_q <= table_words - 1'b1;
+  // The load's words and last word, a clock behind step_q: a step's first request, and its end
+  // (step_done), come after init_q.
+  logic [IdxBits-1:0] tw_q, tw_last_q;
+  always_ff @(posedge clk_i) begin
+    tw_q      <= table_words;
+    tw_last_q <= table_words - 1'b1;
+  end
 
   logic [IdxBits-1:0] last_sample;  // area - 1
   assign last_sample = IdxBits'(area) - 1'b1;
@@ -915,7 +931,7 @@ module gv_core #(
   // ------------------------------------------------------------------------------------------
   // Sequencing.
   logic step_done;
-  assign step_done = !hold && (is_load ? ca_i_q == table_words : w_done_q && !wr_valid_q);
+  assign step_done = !hold && (is_load ? ca_i_q == tw_q : w_done_q && !wr_valid_q);
 
   // The step after s (S_IDLE: the first after AFF0's), skipping disabled ones.
   function automatic step_e after(input step_e s, input logic a1, input logic b, input logic s_en);
@@ -952,11 +968,10 @@ module gv_core #(
           init_q  <= 1'b1;
         end
       end
-      if (busy_write) err_q[gv_reg_pkg::E_BUSY] <= 1'b1;  // refused: the frame's configuration is in use
-      if (start && !busy) begin
-        err_q  <= check;
+      if (start_q) begin
+        err_q  <= check_q;
         done_q <= 1'b0;
-        if (check == '0) begin
+        if (check_q == '0) begin
           step_q       <= aff0_en ? S_LOAD0 : after(S_IDLE, aff1_en, blend_en, stitch_count != '0);
           go           = 1'b1;
         end
@@ -980,6 +995,7 @@ module gv_core #(
           end
         end
       end
+      if (busy_write) err_q[gv_reg_pkg::E_BUSY] <= 1'b1;  // refused: the frame's configuration is in use
       if (go) begin
         if (BufRam) begin
           fetch_q <= 1'b1;
@@ -997,9 +1013,9 @@ module gv_core #(
   // do (adv_chan). Kept out of the reset block above, so that the clears are the flip-flops' own
   // synchronous reset and the advances their enable.
   logic run, adv, adv_pass, adv_chan, adv_step, pass_clr;
-  assign run      = start && !busy && check == '0;
+  assign run      = start_q && check_q == '0;
   assign pass_clr = !rst_ni || run || adv_step;
-  assign adv      = !(start && !busy) && !list_bad && step_q != S_ABORT && busy && step_done;
+  assign adv      = !start_q && !list_bad && step_q != S_ABORT && busy && step_done;
   assign adv_pass = adv && step_q == S_IDWT && !final_pass;
   assign adv_chan = adv && !adv_pass && (step_q == S_IDWT || step_q == S_STITCH) && chan_q != 2'd2;
   assign adv_step = adv && !adv_pass && !adv_chan;
@@ -1026,7 +1042,7 @@ module gv_core #(
   // while busy. The reset is taken synchronously so that both clears map onto the flip-flops'
   // own synchronous reset (SB_DFFESR) instead of a gate per bit.
   logic cyc_clr;
-  assign cyc_clr = !rst_ni || (start && !busy && check == '0);
+  assign cyc_clr = !rst_ni || run;
   always_ff @(posedge clk_i) begin
     if (cyc_clr) begin
       cyc_q        <= '0;

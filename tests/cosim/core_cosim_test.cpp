@@ -265,6 +265,9 @@ TEST(CoreCosim, BadRegisterWritesAreRefused) {
   EXPECT_EQ(s.read_reg(0x88), 0u);
   EXPECT_EQ(f::kStatusStep.get(s.read_reg(fw::kStatus)), static_cast<uint32_t>(fw::Step::kIdle));
   s.write_reg(fw::kCtrl, 1);
+  // START is validated in the clock after the write; BUSY covers that clock, STEP follows.
+  EXPECT_EQ(f::kStatusBusy.get(s.read_reg(fw::kStatus)), 1u) << "BUSY from the clock after START";
+  s.tick();
   const uint32_t st = s.read_reg(fw::kStatus);
   EXPECT_EQ(f::kStatusBusy.get(st), 1u);
   EXPECT_EQ(f::kStatusStep.get(st), static_cast<uint32_t>(fw::Step::kIdwt)) << "an I-frame starts with idwt";
