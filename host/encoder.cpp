@@ -501,8 +501,9 @@ Trial StreamEncoder::code(int lane, Setup& su, const Frame& target, double cut_f
   // An I-frame's budget is split in proportion to the channels' lossless sizes, a P- or B-frame's
   // at one bit-plane pass (split_budget). Measured by gv eval's surface L2 (docs/results.md's
   // rows): the pass split lowers every P-global and auto cell but raises I-only in five of eight
-  // (horse-gallop at 1 bpvf: 24.15 against 22.98), though it leaves less sample error: a geometry
-  // image's thin axis is mostly normal to the surface and gains from the larger share.
+  // (horse-gallop at 1 bpvf: 24.15 against 22.98), though it leaves less sample error (choosing
+  // per I-frame by sample error gave 23.02). Not yet understood; a guess: the channel of the
+  // shape's thin axis, which the size split gives more, carries most of the normal error.
   const bool by_size = plan.type == FrameType::kI && budget != UINT64_MAX;
   // Embedded coding, the channels at once on the pool, each only as far as the budget can reach
   // (an I-frame's in full: its split needs the lossless sizes).
