@@ -167,7 +167,9 @@ module gv_core #(
   logic [3:0]         lv_q;       // idwt: the level being synthesised (levels .. 1)
   logic               row_q;      // idwt: 0 column pass, 1 row pass
   logic               bypass, final_pass;
-  assign bypass     = levels == 4'd0;  // no inverse level: the coefficients are the residual
+  // No inverse level: the coefficients are the residual. Registered, as a function of the
+  // configuration only (written while idle, a clock before START takes effect).
+  always_ff @(posedge clk_i) bypass <= levels == 4'd0;
   assign final_pass = bypass || (lv_q == 4'd1 && row_q);
 
   // The level grid: g samples a side at stride st, so st * m between its rows. Registered: the
@@ -752,7 +754,14 @@ module gv_core #(
   // Stitch list checks: a group closes with `last` and its member count, 2..16.
   logic [4:0]         grp_q;  // members of the open group issued so far
   logic [IdxBits-1:0] se_q;   // entries issued
-  logic               list_bad;
+  // The check is registered (list_bad_q): the frame aborts a clock after the bad entry's read
+  // was issued. That read returns a sample (addresses wrap within the memory) but nothing is
+  // written from it: a group's average takes longer than a clock, and S_ABORT writes nothing.
+  logic               list_bad, list_bad_q;
+  always_ff @(posedge clk_i or negedge rst_ni) begin
+    if (!rst_ni) list_bad_q <= 1'b0;
+    else list_bad_q <= list_bad;
+  end
   always_comb begin
     list_bad = 1'b0;
     if (step_q == S_STITCH && a_fire) begin
@@ -790,24 +799,30 @@ module gv_core #(
   // The reconstruction of the last pass: sat(prediction + residual) to B bits (§12.2).
   logic                   rc_valid;
   logic signed [CoefWidth-1:0] rc_res;
-  logic signed [SampleWidth-1:0] rc_out;
+  logic signed [CoefWidth+1:0] rc_v;    // prediction + residual, before saturation
   assign rc_valid = step_q == S_IDWT && final_pass && !hold && (bypass ? !a_empty && !a_more : eng_out_valid);
   assign rc_res   = bypass ? cw_coef : eng_out;
-  // v lies in [-2^(B-1), 2^(B-1) - 1] when its bits from B - 1 up all equal its sign: sat_mask
-  // marks those bits (a function of the configuration, B); the bounds are its low bits,
-  // -2^(B-1) = sat_mask[15:0] and 2^(B-1) - 1 = ~sat_mask[15:0] (B <= 16).
-  logic [CoefWidth+1:0]          sat_mask;
-  logic signed [SampleWidth-1:0] sat_lo, sat_hi;
-  assign sat_mask = {(CoefWidth+2){1'b1}} << (bit_depth - 5'd1);
-  assign sat_lo = sat_mask[SampleWidth-1:0];
-  assign sat_hi = ~sat_lo;
-  always_comb begin
-    logic signed [CoefWidth+1:0] v;
-    logic                        over;
-    v    = (CoefWidth+2)'(rc_res) + (recon_pred ? (CoefWidth+2)'($signed(lane16(b_word, pl_q))) : '0);
-    over = ((v ^ {(CoefWidth+2){v[CoefWidth+1]}}) & sat_mask) != '0;
-    rc_out = !over ? v[SampleWidth-1:0] : (v[CoefWidth+1] ? sat_lo : sat_hi);
-  end
+  assign rc_v     = (CoefWidth+2)'(rc_res) + (recon_pred ? (CoefWidth+2)'($signed(lane16(b_word, pl_q))) : '0);
+  // The saturation of rc_v to B bits happens after the write register (rc_sat, below): the sum
+  // is registered whole, and the overflow test and the bound run between that register and the
+  // port, off the adder's path. v lies in [-2^(B-1), 2^(B-1) - 1] when its bits from B - 1 up all
+  // equal its sign: sat_mask marks those bits (a function of the configuration, B, registered
+  // as bypass is); the bounds are its low bits, -2^(B-1) = sat_mask[15:0] and 2^(B-1) - 1 =
+  // ~sat_mask[15:0] (B <= 16). START checked 8 <= B <= 16, so only bits 7..14 depend on B.
+  logic [CoefWidth+1:0] sat_mask;
+  logic [14:7]          sat_mid_q;
+  logic [15:0] sat_full;
+  assign sat_full = 16'hFFFF << (bit_depth - 5'd1);
+  always_ff @(posedge clk_i) sat_mid_q <= sat_full[14:7];
+  logic unused_sat;
+  assign unused_sat = ^{sat_full[15], sat_full[6:0]};
+  assign sat_mask = {{(CoefWidth-13){1'b1}}, sat_mid_q, 7'd0};
+  function automatic logic [SampleWidth-1:0] rc_sat(input logic signed [CoefWidth+1:0] v,
+                                                    input logic [CoefWidth+1:0] mask);
+    logic over;
+    over   = ((v ^ {(CoefWidth+2){v[CoefWidth+1]}}) & mask) != '0;
+    rc_sat = !over ? v[SampleWidth-1:0] : (v[CoefWidth+1] ? mask[SampleWidth-1:0] : ~mask[SampleWidth-1:0]);
+  endfunction
 
   // The write stream's base: at init the step's buffer (the channel's plane for idwt and
   // stitch); in a sample-major pass, after each write, the plane of the next channel.
@@ -869,7 +884,7 @@ module gv_core #(
       eng_out_ready = w_ready && (!Narrow || ww_s_q);  // a 16-bit port writes the low beat, then the high
     end else if (step_q == S_IDWT) begin
       w_valid = rc_valid && pred_ok;
-      w_data  = rep16(rc_out);
+      w_data  = rep16(rc_v[SampleWidth-1:0]);  // the rest of rc_v in wr_vhi_q, saturated after
       w_strb  = strb16(wi_q[1:0]);
       w_last  = wi_q == last_sample;
       eng_out_ready = !bypass && w_ready && pred_ok;
@@ -975,7 +990,7 @@ module gv_core #(
           step_q       <= aff0_en ? S_LOAD0 : after(S_IDLE, aff1_en, blend_en, stitch_count != '0);
           go           = 1'b1;
         end
-      end else if (list_bad) begin
+      end else if (list_bad_q) begin
         err_q[gv_reg_pkg::E_STITCH] <= 1'b1;
         step_q <= S_ABORT;
       end else if (step_q == S_ABORT) begin
@@ -1015,7 +1030,7 @@ module gv_core #(
   logic run, adv, adv_pass, adv_chan, adv_step, pass_clr;
   assign run      = start_q && check_q == '0;
   assign pass_clr = !rst_ni || run || adv_step;
-  assign adv      = !start_q && !list_bad && step_q != S_ABORT && busy && step_done;
+  assign adv      = !start_q && !list_bad_q && step_q != S_ABORT && busy && step_done;
   assign adv_pass = adv && step_q == S_IDWT && !final_pass;
   assign adv_chan = adv && !adv_pass && (step_q == S_IDWT || step_q == S_STITCH) && chan_q != 2'd2;
   assign adv_step = adv && !adv_pass && !adv_chan;
@@ -1154,23 +1169,33 @@ module gv_core #(
     end
   end
 
-  // The write register: decouples the kernels from the port.
+  // The write register: decouples the kernels from the port. A reconstructed sample is held as
+  // its unsaturated sum (the low bits in wr_data_q, the rest in wr_vhi_q) and saturated on the
+  // way out (rc_sat: the configuration's mask, constant while the core runs).
+  logic [BeatBits-1:0]           wr_data_q;
+  logic [CoefWidth+1:SampleWidth] wr_vhi_q;
+  logic                          wr_rc_q;
   always_ff @(posedge clk_i or negedge rst_ni) begin
     if (!rst_ni) begin
       wr_valid_q <= 1'b0;
       wr_addr_o  <= '0;
-      wr_data_o  <= '0;
+      wr_data_q  <= '0;
+      wr_vhi_q   <= '0;
+      wr_rc_q    <= 1'b0;
       wr_strb_o  <= '0;
     end else if (w_ready) begin
       wr_valid_q <= w_fire;
       if (w_fire) begin
         wr_addr_o <= {w_addr, ByteBits'(0)};
-        wr_data_o <= w_data;
+        wr_data_q <= w_data;
+        wr_vhi_q  <= rc_v[CoefWidth+1:SampleWidth];
+        wr_rc_q   <= step_q == S_IDWT && final_pass;
         wr_strb_o <= w_strb;
       end
     end
   end
   assign wr_valid_o = wr_valid_q;
+  assign wr_data_o  = wr_rc_q ? rep16(rc_sat({wr_vhi_q, wr_data_q[SampleWidth-1:0]}, sat_mask)) : wr_data_q;
 
   // ------------------------------------------------------------------------------------------
   // Assertions (gv_assert.svh), checked in every co-simulation.

@@ -229,22 +229,31 @@ module patch_serial #(
   end
 
   // Stage 4: the shift, of the bits the sample keeps only: acc >>> frac fits B bits when acc's
-  // bits from frac + B - 1 up all equal its sign, so a mask of those bits (a function of the
-  // configuration only, frac and B, so no register) finds the overflow, and the sample is
-  // acc[frac +: SampleWidth].
+  // bits from frac + B - 1 up all equal its sign, so a mask of those bits finds the overflow,
+  // and the sample is acc[frac +: SampleWidth]. frac and frac + B - 1 are functions of the
+  // configuration (and of which kernel the engine serves), registered: they are stable from
+  // before a beat is taken until its last entry has left stage 4 (the caller changes frac_i
+  // between passes only, when the engine is empty), and a beat reaches stage 4 three clocks
+  // after it is taken.
   localparam int unsigned KBits = $clog2(AccWidth + 1);
   logic                          s4_valid_q, s4_first_entry_q, s4_last_entry_q, s4_over_q, s4_neg_q;
   logic [WeightBits-1:0]         s4_w_q;
   logic signed [SampleWidth-1:0] s4_shifted_q;
+  logic [4:0]                    frac_q;
+  logic [KBits-1:0]              over_at_q;  // frac + B - 1
   logic [AccWidth-1:0]           over_mask;
-  assign over_mask = {AccWidth{1'b1}} << (KBits'(frac_i) + KBits'(bit_depth_i) - 1'b1);
+  always_ff @(posedge clk_i) begin
+    frac_q    <= frac_i;
+    over_at_q <= KBits'(frac_i) + KBits'(bit_depth_i) - 1'b1;
+  end
+  assign over_mask = {AccWidth{1'b1}} << over_at_q;
   always_ff @(posedge clk_i or negedge rst_ni) begin
     if (!rst_ni) s4_valid_q <= 1'b0;
     else if (advance) s4_valid_q <= s3_valid_q;
   end
   always_ff @(posedge clk_i) begin
     if (advance && s3_valid_q) begin
-      s4_shifted_q     <= SampleWidth'(acc_q >>> frac_i);
+      s4_shifted_q     <= SampleWidth'(acc_q >>> frac_q);
       s4_over_q        <= ((acc_q ^ {AccWidth{acc_q[AccWidth-1]}}) & over_mask) != '0;
       s4_neg_q         <= acc_q[AccWidth-1];
       s4_first_entry_q <= s3_first_entry_q;
@@ -314,6 +323,9 @@ module patch_serial #(
   `GV_ASSERT(FirstEntryUsed, !busy_q || used_q[0])
   `GV_ASSERT(EntryUsed, !busy_q || used_q[k_q])
   `GV_ASSERT(TermsKnown, terms_i != 2'd0)
+  // frac_i and bit_depth_i change only while no beat is in the engine (frac_q, over_at_q).
+  `GV_ASSERT(FracStable, !(busy_q || s1_valid_q || s2_valid_q || s3_valid_q) ||
+                         (frac_q == frac_i && over_at_q == KBits'(frac_i) + KBits'(bit_depth_i) - 1'b1))
   // The caller's side: the table is written only while no beat reads it (checked in the
   // co-simulations; the formal harnesses leave the write port free, so the proofs skip it).
 `ifndef FORMAL
