@@ -225,6 +225,8 @@ EncodeResult encode_video(const GeometryVideo& v, const EncodeConfig& c) {
   sp.patch_grid = c.patches;
   sp.overlap = std::min(kMaxOverlap, (v.n - 1) / c.patches);
   sp.stitch = v.stitch;
+  sp.fps_num = c.fps_num;
+  sp.fps_den = c.fps_den;
   StreamEncoder enc(sp);
   const std::vector<FramePlan> plan = plan_gop(frames, c.gop, c.bframes, c.pmode, c.bmode);
   const double verts = c.vertices > 0 ? c.vertices : static_cast<double>(v.n) * v.n;

@@ -136,6 +136,7 @@ struct EncodeConfig {
   // quantization steps); 0 = constant rate (bpv).
   double quality = 0;
   double p_share = 0.3, b_share = 0.3;  // Table 6.2: P and B frames get 0.3 of an I-frame's bits
+  int fps_num = 30, fps_den = 1;        // the header's informative frame rate, 1..65535 each
 };
 
 struct EncodeResult {

@@ -120,6 +120,21 @@ TransformMode mode_by_name(const std::string& s) {
   return m;
 }
 
+// --fps N or N/D: the stream header's frame rate (u16 each, docs/bitstream.md).
+void fps_option(const Args& a, EncodeConfig& c) {
+  if (!a.has("fps")) return;
+  const std::string t = a.str("fps", "");
+  const size_t slash = t.find('/');
+  auto part = [&](const std::string& v) {
+    char* end = nullptr;
+    const long x = std::strtol(v.c_str(), &end, 10);
+    if (v.empty() || *end || x < 1 || x > 65535) throw UsageError("--fps '" + t + "': N or N/D, each 1..65535");
+    return static_cast<int>(x);
+  };
+  c.fps_num = part(t.substr(0, slash));
+  c.fps_den = slash == std::string::npos ? 1 : part(t.substr(slash + 1));
+}
+
 EncodeConfig synth_config(const Args& a, EncodeConfig c) {
   c.name = a.str("sequence", c.name);
   c.n = static_cast<int>(a.num("size", c.n, 3, kMaxGrid));
@@ -140,6 +155,7 @@ EncodeConfig synth_config(const Args& a, EncodeConfig c) {
   if (c.gop < 1) throw UsageError("--gop must be >= 1");
   if (c.bframes < 0 || c.bframes > 16) throw UsageError("--bframes must be 0..16");
   if (c.bpv <= 0) throw UsageError("--bpv must be positive");
+  fps_option(a, c);
   return c;
 }
 
@@ -272,7 +288,10 @@ int cmd_demo(const Args& a) {
 
 // A verb's result line: on stdout, or, when the output itself goes to stdout ("-"), on stderr
 // (and not with -q).
+// A command's closing summary (not its requested output): on stdout, or on stderr when stdout
+// carries the output; none with --quiet.
 void summary(const std::string& output, const std::string& line) {
+  if (verbosity() == Verbosity::kQuiet) return;
   if (is_stdio(output)) inform(line);
   else std::printf("%s\n", line.c_str());
 }
@@ -811,6 +830,7 @@ int cmd_encode(const Args& a) {
   if (!c.choose) c.pmode = mode_by_name(pred);
   c.close_call = a.real("close-call", c.close_call, 0, 1e6);
   if (a.has("blend")) c.bmode = a.str("blend", "") == "global" ? BlendMode::kGlobal : BlendMode::kLocal;
+  fps_option(a, c);
   if (c.gop < 1 || c.bframes < 0 || c.bframes > 16 || c.patches < 1 || c.patches > kMaxPatchGrid || c.bpv <= 0 ||
       c.quality < 0 || c.p_share <= 0 || c.b_share <= 0)
     throw UsageError("option out of range (--gop >= 1, --bframes 0..16, --patches 1..16, --bpv > 0, --quality >= 0, --pbits/--bbits > 0)");
@@ -819,7 +839,8 @@ int cmd_encode(const Args& a) {
   GeometryVideo video;
   size_t verts = 0;
   const auto t0 = std::chrono::steady_clock::now();
-  if (is_prepared_dir(input)) {
+  const bool prepared = is_prepared_dir(input);
+  if (prepared) {
     video = read_prepared(input);
     verts = prepared_vertices(input);
     if (a.has("size") && a.num("size", 0, 3, kMaxGrid) != video.n)
@@ -850,9 +871,10 @@ int cmd_encode(const Args& a) {
   char b[512];
   std::snprintf(b, sizeof b,
                 "%s: %zu bytes, %d frames (%d I, %d P, %d B), %.3f bits per vertex per frame (%zu vertices)\n"
-                "  prepare %.1f s, encode %.1f s (%.1f frames/s)",
+                "  %s %.1f s, encode %.1f s (%.1f frames/s)",
                 a.str("output", "").c_str(), r.stream.size(), c.frames, ni, np, nb,
-                8.0 * r.stream.size() / (static_cast<double>(verts) * c.frames), verts, t_prep, t_enc, c.frames / t_enc);
+                8.0 * r.stream.size() / (static_cast<double>(verts) * c.frames), verts,
+                prepared ? "read" : "prepare", t_prep, t_enc, c.frames / t_enc);
   summary(a.str("output", ""), b);
   return 0;
 }
@@ -1350,6 +1372,7 @@ void encoding_options(Options& o, int bframes, double bpv) {
   o.value("--bpv", "X", b);
   o.flag("--lossless", "code every coefficient bit plane");
   o.exclusive("bpv", "lossless");
+  o.value("--fps", "N[/D]", "the frame rate the stream names, informative (default 30)");
 }
 
 struct Verb {
@@ -1659,7 +1682,7 @@ int main(int argc, char** argv) {
     auto o = std::make_unique<Options>(sub);
     v.options(*o);
     o->value("-j,--threads", "N", "threads to use (default 0: all cores); the output is the same for any N");
-    o->flag("-q,--quiet", "errors only: no progress or summary on stderr");
+    o->flag("-q,--quiet", "errors only: no progress or summary (requested output, such as --md5, still prints)");
     o->flag("-v,--verbose", "progress as plain lines, and each step");
     o->exclusive("quiet", "verbose");
     entries.push_back({&v, sub, std::move(o)});
