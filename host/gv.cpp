@@ -589,6 +589,17 @@ int cmd_play(const Args& a) {
   usb::Link::Options o;
   if (a.has("id")) parse_id(a.str("id", ""), &o);
   o.timeout_ms = static_cast<unsigned>(a.num("timeout", 10000, 100, 600000));
+#ifdef GV_HAVE_RTL
+  // --emulated re-runs gv under umockdev's preload library first, before the stream is read, so
+  // that FILE.gv may be standard input.
+  if (a.has("emulated") && !UsbBoard::in_mock_environment()) {
+    const char* old = std::getenv("LD_PRELOAD");
+    const std::string pre = std::string("libumockdev-preload.so.0") + (old && *old ? std::string(":") + old : "");
+    setenv("LD_PRELOAD", pre.c_str(), 1);
+    execv("/proc/self/exe", g_argv);
+    throw std::runtime_error(std::string("cannot re-run under umockdev's preload library: ") + std::strerror(errno));
+  }
+#endif
   const std::vector<uint8_t> data = read_file(path);
   DecodeLimits model;
   model.kernels = &reference_kernels();
@@ -597,13 +608,6 @@ int cmd_play(const Args& a) {
   std::unique_ptr<sim::CoreSim> core;
   std::unique_ptr<UsbBoard> board;
   if (a.has("emulated")) {
-    if (!UsbBoard::in_mock_environment()) {  // again, under the preload library
-      const char* old = std::getenv("LD_PRELOAD");
-      const std::string pre = std::string("libumockdev-preload.so.0") + (old && *old ? std::string(":") + old : "");
-      setenv("LD_PRELOAD", pre.c_str(), 1);
-      execv("/proc/self/exe", g_argv);
-      throw std::runtime_error(std::string("cannot re-run under umockdev's preload library: ") + std::strerror(errno));
-    }
     core = std::make_unique<sim::CoreSim>(size_t{16} << 20);
     board = std::make_unique<UsbBoard>(core->bus());
   }
@@ -1627,7 +1631,7 @@ const std::vector<Verb>& verbs() {
        "frames before it reported as skipped. Exit status 1 when a frame differs from the model\n"
        "or the board reports an error.",
        [](Options& o) {
-         o.pos("FILE.gv", "the stream");
+         o.pos("FILE.gv", "the stream (- for standard input)");
          o.flag("--device", "the first board attached with the ID");
          o.flag("--emulated", "the emulated board (firmware on the RTL core, over umockdev)");
          o.exclusive("device", "emulated");

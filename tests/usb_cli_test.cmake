@@ -22,6 +22,11 @@ run(1 ${GV} play ${WORK}/b.gv --device --id 1209:7fff)
 expect_in("${LAST_ERR}" "no board 1209:7fff attached")
 run(0 ${GV} play ${WORK}/b.gv --emulated)
 expect_in("${LAST_OUT}" "8 frames, 8 equal to the model's: every frame matched bit for bit")
+# The stream from standard input: gv re-runs itself under umockdev before it reads it.
+execute_process(COMMAND ${GV} play - --emulated INPUT_FILE ${WORK}/b.gv RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc EQUAL 0 OR NOT out MATCHES "8 frames, 8 equal to the model's")
+  message(FATAL_ERROR "gv play - --emulated < b.gv: exit ${rc}\n${out}\n${err}")
+endif()
 run(0 ${GV} play ${WORK}/b.gv --emulated --lod 1)
 expect_in("${LAST_OUT}" "every frame matched bit for bit")
 
