@@ -230,16 +230,18 @@ EncodeResult encode_video(const GeometryVideo& v, const EncodeConfig& c) {
   StreamEncoder enc(sp);
   const std::vector<FramePlan> plan = plan_gop(frames, c.gop, c.bframes, c.pmode, c.bmode);
   const double verts = c.vertices > 0 ? c.vertices : static_cast<double>(v.n) * v.n;
-  const int gop = std::min(c.gop, frames);
-  // Shares per GOP: one I-frame, and P- and B-frames at p_share, b_share of it.
-  int np = 0, nb = 0;
-  for (const FramePlan& p : plan) {
-    if (p.display >= static_cast<uint32_t>(gop)) continue;
-    if (p.type == FrameType::kP) ++np;
-    if (p.type == FrameType::kB) ++nb;
-  }
-  const double shares = 1.0 + c.p_share * np + c.b_share * nb;
-  const double i_bytes = c.bpv * verts * gop / shares / 8.0;
+  // Constant rate: the file's bytes are bpv bits per vertex per frame, every byte counted. What
+  // is left after the sequence packet and the index goes to the frames in shares (an I-frame 1,
+  // P- and B-frames p_share and b_share of it, thesis Table 6.2), from a running total: each
+  // frame gets the bytes still unspent times its share of the shares still to come, so a frame
+  // that spends more or less than its share (a P-frame coded as an I-frame, a B-frame whose side
+  // information is over its budget) moves the budgets of the frames after it, and a partial GOP
+  // at the end gets its own shares, not a whole GOP's.
+  auto share_of = [&](FrameType t) { return t == FrameType::kI ? 1.0 : (t == FrameType::kP ? c.p_share : c.b_share); };
+  double shares_left = 0;
+  for (const FramePlan& p : plan) shares_left += share_of(p.type);
+  const double target_bytes = c.bpv * verts * frames / 8.0;
+  double bytes_left = target_bytes - static_cast<double>(enc.bytes() + StreamEncoder::index_bytes(plan.size()));
   const double area = static_cast<double>(v.n) * v.n;
   const double cut_sse = c.quality > 0 ? c.quality * c.quality * 3 * area : 0;
   Progress bar("encode " + v.name, plan.size());
@@ -248,7 +250,7 @@ EncodeResult encode_video(const GeometryVideo& v, const EncodeConfig& c) {
     const Frame target = quantize(v.frames[p.display], r.q);
     auto budget_of = [&](FrameType t) -> uint64_t {
       if (c.lossless || cut_sse > 0) return UINT64_MAX;
-      return static_cast<uint64_t>(i_bytes * (t == FrameType::kI ? 1.0 : (t == FrameType::kP ? c.p_share : c.b_share)));
+      return bytes_left > 0 ? static_cast<uint64_t>(bytes_left * share_of(t) / shares_left) : 0;
     };
     p.budget_bytes = budget_of(p.type);
     // Transform precision: the transforms act about each patch's centre, so local patches (short
@@ -303,7 +305,11 @@ EncodeResult encode_video(const GeometryVideo& v, const EncodeConfig& c) {
         best = std::move(tried.back());
       }
     }
+    const uint64_t before = enc.bytes();
     enc.commit(best);
+    bytes_left -= static_cast<double>(enc.bytes() - before);
+    shares_left = std::max(0.0, shares_left - share_of(p.type));
+    if (shares_left <= 0) shares_left = 1;  // the last frame: nothing after it
     r.recon[p.display] = enc.last_reconstruction();
     bar.tick(++done);
   }
@@ -588,6 +594,12 @@ void StreamEncoder::commit(const Trial& t) {
   }
   info_.push_back({t.plan.display, t.plan.type, offset, stream_.size() - offset, t.side_bytes, t.payload_bytes});
   index_.push_back({t.plan.display, t.plan.type, offset});
+}
+
+uint64_t StreamEncoder::index_bytes(size_t frames) {
+  std::vector<uint8_t> out;
+  append_index(out, std::vector<IndexEntry>(frames));
+  return out.size();
 }
 
 std::vector<uint8_t> StreamEncoder::finish() {

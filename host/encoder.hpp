@@ -77,6 +77,10 @@ class StreamEncoder {
   void add(const FramePlan& plan, const Frame& target) { commit(trial(plan, target)); }
   // Appends the index and the footer and returns the whole stream.
   std::vector<uint8_t> finish();
+  // The stream's bytes so far (the sequence packet and the committed frames' packets), and the
+  // bytes finish() will add for `frames` frames: what a rate target has to leave room for.
+  uint64_t bytes() const { return stream_.size(); }
+  static uint64_t index_bytes(size_t frames);
   // The model's reconstruction of the last frame added.
   const Frame& last_reconstruction() const { return last_; }
   const std::vector<EncodedFrameInfo>& frames() const { return info_; }

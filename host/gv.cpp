@@ -1194,7 +1194,8 @@ int cmd_prepare(const Args& a) {
   p.times.load = t_load;
   p.times.validate = t_val;
   write_prepared(a.str("output", ""), m, p, inputs, a.overwrite());
-  std::printf("%s: %zu frames at %dx%d; genus %d, %d boundary loops; cut %zu edges (%d paths added);\n"
+  if (verbosity() != Verbosity::kQuiet)
+    std::printf("%s: %zu frames at %dx%d; genus %d, %d boundary loops; cut %zu edges (%d paths added);\n"
               "  L2 stretch %.4f (mean-value start %.4f); %d corner and %d edge splits; stitch %zu groups, %zu runs\n"
               "  seconds: load %.2f, validate %.2f, cut %.2f, parametrize %.2f, rasterize %.2f\n",
               a.str("output", "").c_str(), p.video.frames.size(), p.param.n, p.param.n, p.topo.genus,

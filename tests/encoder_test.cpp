@@ -107,6 +107,23 @@ TEST(Encoder, TheThreadCountChangesNoByte) {
   }
 }
 
+// Constant rate: the whole file, sequence packet and index included, is the rate asked for,
+// with a partial GOP at the end and the encoder choosing P-frames as I-frames where it likes.
+TEST(Encoder, TheFileLandsOnItsRate) {
+  const GeometryVideo v = synth::ball(33, 23);  // GOP 10: two whole GOPs and three frames
+  for (double bpv : {1.0, 2.0, 4.0, 8.0}) {
+    EncodeConfig c;
+    c.gop = 10;
+    c.bframes = 1;
+    c.patches = 2;
+    c.bpv = bpv;
+    c.choose = true;
+    const EncodeResult r = encode_video(v, c);
+    const double actual = 8.0 * static_cast<double>(r.stream.size()) / (33.0 * 33.0 * 23);
+    EXPECT_NEAR(actual / bpv, 1.0, 0.03) << "asked " << bpv << " bpv, the file has " << actual;
+  }
+}
+
 TEST(Encoder, ConstantQualityMeetsItsTarget) {
   const GeometryVideo v = synth::torus(33, 8);
   EncodeConfig c;
