@@ -232,16 +232,19 @@ EncodeResult encode_video(const GeometryVideo& v, const EncodeConfig& c) {
   const double verts = c.vertices > 0 ? c.vertices : static_cast<double>(v.n) * v.n;
   // Constant rate: the file's bytes are bpv bits per vertex per frame, every byte counted. What
   // is left after the sequence packet and the index goes to the frames in shares (an I-frame 1,
-  // P- and B-frames p_share and b_share of it, thesis Table 6.2), from a running total: each
-  // frame gets the bytes still unspent times its share of the shares still to come, so a frame
-  // that spends more or less than its share (a P-frame coded as an I-frame, a B-frame whose side
-  // information is over its budget) moves the budgets of the frames after it, and a partial GOP
-  // at the end gets its own shares, not a whole GOP's.
+  // P- and B-frames p_share and b_share of it, thesis Table 6.2): per_share bytes a share, so a
+  // partial GOP at the end gets its own shares, not a whole GOP's. A running total moves each
+  // frame's budget by what the frames before it left unspent or spent over (a P-frame coded as
+  // an I-frame, side information over the budget), by at most 5% under and 10% over per_share:
+  // where the side information alone exceeds the rate (local transforms and blends at 1 bpvf)
+  // taking all of it back starves every later frame (measured on cowheavy, B-local at 1 bpvf:
+  // L2 680 uncapped, 117 with the cap), and the file is over its rate instead.
   auto share_of = [&](FrameType t) { return t == FrameType::kI ? 1.0 : (t == FrameType::kP ? c.p_share : c.b_share); };
   double shares_left = 0;
   for (const FramePlan& p : plan) shares_left += share_of(p.type);
   const double target_bytes = c.bpv * verts * frames / 8.0;
   double bytes_left = target_bytes - static_cast<double>(enc.bytes() + StreamEncoder::index_bytes(plan.size()));
+  const double per_share = std::max(0.0, bytes_left) / shares_left;
   const double area = static_cast<double>(v.n) * v.n;
   const double cut_sse = c.quality > 0 ? c.quality * c.quality * 3 * area : 0;
   Progress bar("encode " + v.name, plan.size());
@@ -250,7 +253,7 @@ EncodeResult encode_video(const GeometryVideo& v, const EncodeConfig& c) {
     const Frame target = quantize(v.frames[p.display], r.q);
     auto budget_of = [&](FrameType t) -> uint64_t {
       if (c.lossless || cut_sse > 0) return UINT64_MAX;
-      return bytes_left > 0 ? static_cast<uint64_t>(bytes_left * share_of(t) / shares_left) : 0;
+      return static_cast<uint64_t>(std::clamp(bytes_left / shares_left, 0.95 * per_share, 1.1 * per_share) * share_of(t));
     };
     p.budget_bytes = budget_of(p.type);
     // Transform precision: the transforms act about each patch's centre, so local patches (short
