@@ -231,10 +231,14 @@ done
 
 ## The 65² core and the UP5K
 
-The whole board now fits the UP5K's logic cells with almost none to spare (the table above): it
-places and routes, but at that fill no seed closes 24 MHz yet (the fmax above): most of each
-critical path is routing across a full part, and the paths move from one part of the sequencer
-to another as each is registered. Its kernels fit with room, each closing 24 MHz in the
+The whole board fits the UP5K's logic cells with almost none to spare (the table above) and
+closes 24 MHz on each seed, with little margin: at this fill most of each critical path is
+routing across a full part. What made it close: the reconstruction's sum is registered whole
+and saturated between the core's write register and the port, and every function of the
+configuration on a datapath (the saturation and overflow masks, the serial engine's shift,
+whether the idwt is bypassed) is a register; START and its checks, the table word count and
+the member-list check are registered too, each a clock later than the event it follows.
+Its kernels fit with room, each closing 24 MHz in the
 harnesses above: `idwt` in both
 forms, `stitch`, and `affine` and `blend` in their serial form. The low-area configuration
 (MaxGrid 65, 16 patches, two responses queued per read stream, serial kernels, a 16-bit memory
@@ -282,14 +286,18 @@ for it here. What the low-area core does to save area, and what is left:
   configuration fields written from the register port, the idwt's window and pipeline copies,
   the serial engine's bias and masks, queue entries), which take a logic cell each, the cycle
   counters, and the address and walk arithmetic of the read and write streams.
-- **Memory.** 128 KiB of SPRAM does not hold today's buffer plan at 65² (five frame buffers of
-  25 350 B, three 16 900 B coefficient planes, a 33 800 B weight table: about 216 KB). Three frame
-  buffers (two references and the output: 76 050 B), one coefficient plane at a time (16 900 B,
-  the firmware decoding the next channel while the core transforms this one) and the weights
-  (33 800 B) make 126 750 B, which fits with 4 KB for the coefficient tables and member list, if
-  the prediction is computed inside the last idwt pass instead of into its own buffers. Until
-  then the low-area co-simulation runs with 18-bit addresses, and the firmware refuses a sequence
-  whose buffers exceed the core's memory (CAPS.ADDR_BITS).
+- **Memory.** 128 KiB of SPRAM (131 072 B) does not hold today's buffer plan at 65² (five frame
+  buffers of 25 350 B, three 16 900 B coefficient planes, a 33 800 B weight table: about 216 KB).
+  An I-frame needs only its output and its coefficients (76 050 B), so the board decodes one
+  while the next frame's planes arrive (above). A P- or B-frame does not fit yet. Three frame
+  buffers (two references and the output: 76 050 B), one coefficient plane at a time
+  (16 900 B, the firmware decoding the next channel while the core transforms this one), the
+  weights (33 800 B), both affine tables and the blend table at 16 patches (3 072 + 1 152 B)
+  and the member list (1 032 B) make 132 006 B: 934 B too many, even with the prediction
+  computed inside the last idwt pass instead of into its own buffers. A 48-bit weight word
+  (its fields take 59 bits today, 43 at 16 patches) would leave 7.5 KB. Until then the
+  low-area co-simulation runs with 18-bit addresses, and the firmware refuses a sequence whose
+  buffers exceed the core's memory (CAPS.ADDR_BITS).
 - **SPI.** At SCK = clk/4 the SPI target moves 0.75 MB/s over one data line and 3 MB/s over four
   (`docs/spi.md`); a frame's raw coefficient planes at 65² (50 700 B) then take 17 ms over four
   lines, half a frame period at 30 frames/s. Overlapping the transfer with the core's passes
