@@ -123,7 +123,7 @@ class StreamEncoder {
 struct EncodeConfig {
   std::string name = "ball";  // synthetic sequence for gv synth / gv demo
   int n = 129, frames = 40, gop = 20, bframes = 1, patches = 4, bit_depth = 16;
-  double bpv = 2.0;           // bits per vertex per frame, averaged over a GOP
+  double bpv = 2.0;           // bits per vertex per frame: the whole file's bytes (encode_video)
   double vertices = 0;        // vertices that bpv counts; 0: the grid's N^2
   bool lossless = false;
   Filter filter = Filter::kDD137;

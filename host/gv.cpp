@@ -1471,8 +1471,9 @@ const std::vector<Verb>& verbs() {
        cmd_decode},
       {"encode", "mesh animation or prepared folder -> .gv stream",
        "INPUT: a mesh animation (as for gv prepare; it is prepared first) or a folder written by\n"
-       "gv prepare. --bpv: bits per original vertex per frame, averaged over a GOP (default 4).\n"
-       "I-frames get 1 share and P/B-frames --pbits/--bbits shares (default 0.3, thesis Table 6.2).\n"
+       "gv prepare. --bpv: bits per original vertex per frame, every byte of the file counted\n"
+       "(default 4). I-frames get 1 share and P/B-frames --pbits/--bbits shares (default 0.3,\n"
+       "thesis Table 6.2); bytes a frame leaves unspent go to the frames after it.\n"
        "--predict auto (default) tries every predictor per frame and codes a P-frame as an\n"
        "I-frame when that is better. --quality Q: constant quality, each frame cut to the fewest\n"
        "bytes with an RMS sample error of Q quantization steps. FILE.gv may not be an input.",
