@@ -23,7 +23,8 @@ echo "distance (section 7.1), symmetric RMS point-to-surface distance over $SAMP
 echo "direction, x 1e-4 of the first frame's bounding-box diagonal, averaged over frames (\`gv eval\`,"
 echo "\`gv compare\`). Rate: bits per original vertex per frame, every byte of the file counted."
 echo "Geometry images at 257x257, 4x4 patches, DD 13/7, GOP 20; P and B frames get 0.3 of an I-frame's"
-echo "bits (thesis Table 6.2). B-local: one B-frame between references, local transforms and blend."
+echo "bits (thesis Table 6.2). B-local: one B-frame between references, local transforms and blend. auto: the"
+echo "predictor chosen per frame with one B-frame between references; auto-noB: without B-frames, as gv encode does by default."
 echo
 } > "$OUT"
 
@@ -50,13 +51,17 @@ for seq in cowheavy horse-gallop; do
     echo "| coder | 1 bpvf | 2 bpvf | 4 bpvf | 8 bpvf | encode frames/s | decode frames/s |"
     echo "|---|---|---|---|---|---|---|"
   } >> "$OUT"
-  for mode in I-only P-global P-local B-local auto; do
+  CSV=$W/$seq-rd.csv  # the plot's data: bpvf,L2 per coder, one gnuplot data block each
+  : > "$CSV"
+  plot=""; block=0
+  for mode in I-only P-global P-local B-local auto auto-noB; do
     case $mode in
       I-only)   args="--gop 1 --predict identity" ;;
       P-global) args="--predict global" ;;
       P-local)  args="--predict local" ;;
       B-local)  args="--predict local --bframes 1 --blend local" ;;
       auto)     args="--predict auto --bframes 1" ;;
+      auto-noB) args="--predict auto --bframes 0" ;;  # gv encode's default
     esac
     row="| gv $mode |"
     efps=""; dfps=""
@@ -72,11 +77,15 @@ for seq in cowheavy horse-gallop; do
       d=$($GV decode "$f" -o "$W/decode.raw" -y 2>&1 | sed -n 's/.*output written: \([0-9.]*\) frames\/s.*/\1/p')
       rm -f "$W/decode.raw"
       row="$row $l2 (${rate}) |"
+      echo "$rate,$l2" >> "$CSV"
       efps="$efps $e"; dfps="$dfps $d"
     done
     em=$(echo $efps | awk '{s=0; for(i=1;i<=NF;i++) s+=$i; printf "%.1f", s/NF}')
     dm=$(echo $dfps | awk '{s=0; for(i=1;i<=NF;i++) s+=$i; printf "%.1f", s/NF}')
     echo "$row $em | $dm |" >> "$OUT"
+    printf '\n\n' >> "$CSV"
+    plot="$plot${plot:+, }'$CSV' index $block using 1:2 with linespoints title 'gv $mode'"
+    block=$((block + 1))
   done
   {
     echo
@@ -99,8 +108,27 @@ for seq in cowheavy horse-gallop; do
     l2=$($GV compare "$DATA/$seq" "$D" --samples $SAMPLES --csv | awk -F, '$1=="mean"{print $2}')
     rate=$(awk -v b=$bytes -v v=$V -v n=$n 'BEGIN{printf "%.3f", 8*b/(v*n)}')
     echo "| -qp $qp | $l2 | $rate |" >> "$OUT"
+    echo "$rate,$l2" >> "$CSV"
   done
-  echo >> "$OUT"
+  plot="$plot, '$CSV' index $block using 1:2 with linespoints title 'Draco -qp 8, 11, 14'"
+  # The rate-distortion plot: L2 against bpvf, both logarithmic.
+  gnuplot <<PLOT
+set terminal pngcairo size 900,560 noenhanced
+set output 'docs/rd-$seq.png'
+set datafile separator ','
+set logscale xy
+set xlabel 'bits per vertex per frame (every byte of the file)'
+set ylabel 'L2 shape distance x 1e-4'
+set title '$seq: gv against Draco per frame'
+set grid
+set key outside right
+plot $plot
+PLOT
+  {
+    echo
+    echo "![L2 against bpvf on $seq: gv and Draco](rd-$seq.png)"
+    echo
+  } >> "$OUT"
 done
 mv "$OUT" docs/results.md
 echo "results: wrote docs/results.md" >&2
