@@ -146,7 +146,8 @@ int main(int argc, char** argv) {
             std::fprintf(stderr, "core_timing_fit: %s: %s%s\n", name.c_str(), r.mismatch.c_str(), r.error.c_str());
             return 1;
           }
-          for (const sim::FrameStats& f : r.frames) {
+          for (const sim::FrameStats& fs : r.frames)
+          for (const sim::FrameStats::Start& f : fs.starts) {  // a START is a row of the fit
             const fw::CoreWork& w = f.work;
             const fw::CoreCycles& y = f.cycles;
             // The fast kernels take a beat a clock; the serial engine a term a clock.
@@ -156,15 +157,17 @@ int main(int argc, char** argv) {
             else
               xp.push_back({1.0, double(w.table_words), double(w.affine), 0.0, double(w.blend), 0.0});
             yp.push_back(y.prediction);
-            xi.push_back({1.0, double(w.line_samples), double(w.lines), double(w.passes)});
-            yi.push_back(y.idwt);
+            if (w.samples) {  // a PRED_ONLY START has no idwt
+              xi.push_back({1.0, double(w.line_samples), double(w.lines), double(w.passes)});
+              yi.push_back(y.idwt);
+            }
             if (w.members) {
               xs.push_back({1.0, double(w.members), double(w.larger)});
               ys.push_back(y.stitch);
             }
             yo.push_back(double(y.total) - y.prediction - y.idwt - y.stitch);
             if (out)
-              out << name << " lod " << lod << "," << "IPB"[static_cast<int>(f.type)] << "," << w.m << "," << w.levels << ","
+              out << name << " lod " << lod << "," << "IPB"[static_cast<int>(fs.type)] << "," << w.m << "," << w.levels << ","
                   << w.samples << "," << w.table_words << "," << w.affine << "," << w.blend << "," << w.affine_terms << ","
                   << w.blend_terms << "," << w.line_samples << "," << w.lines << "," << w.passes << "," << w.members << ","
                   << w.larger << "," << y.total << "," << y.prediction << "," << y.idwt << "," << y.stitch << "\n";
@@ -176,7 +179,7 @@ int main(int argc, char** argv) {
   for (double v : yo) other += v;
   other /= std::max<size_t>(1, yo.size());
   auto q = [](double v) { return static_cast<long long>(std::llround(v * 65536)); };
-  std::printf("fit over %zu training frames; firmware/core_timing.cpp:\n", yp.size());
+  std::printf("fit over %zu training STARTs; firmware/core_timing.cpp:\n", yp.size());
   std::printf("  {\"%s\", %lld, %lld, %lld, %lld, %lld, %lld, %lld, %lld, %lld, %lld, %lld, %lld, %lld, %lld}\n",
               kCosts.name, q(cp[0]), q(cp[1]), q(cp[2]), q(cp[3]), q(cp[4]), q(cp[5]), q(ci[0]), q(ci[1]), q(ci[2]),
               q(ci[3]), q(cs[0]), q(cs[1]), q(cs[2]), q(other));
@@ -222,7 +225,7 @@ int main(int argc, char** argv) {
       for (const sim::FrameStats& f : r.frames)
         if (static_cast<int>(f.type) == t) {
           got += f.cycles.total;
-          est += fw::core_cycles(f.work, kCosts);
+          est += sim::timed_clocks(f, kCosts);
           ++frames;
         }
       if (!frames) continue;

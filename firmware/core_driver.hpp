@@ -8,6 +8,7 @@
 #include "firmware/core_regs.hpp"
 #include "model/common.hpp"
 #include "model/affine.hpp"
+#include "model/blend.hpp"
 #include "model/decoder.hpp"
 #include "model/stitch.hpp"
 #include "model/syntax.hpp"
@@ -31,6 +32,12 @@ struct CoreBus {
   bool (*wait)(void* ctx) = nullptr;
   uint8_t* mem = nullptr;
   size_t mem_len = 0;
+  // A core whose memory is behind a link (the UP5K board's SPI, docs/spi.md) rather than `mem`
+  // itself: `mem` is the firmware's copy, put sends mem[at, at + len) to the core's memory and
+  // get fetches it back. The driver puts what it wrote (weights, list, tables, coefficients)
+  // before the core reads it and gets each frame it decoded. nullptr: the memory is shared.
+  void (*put)(void* ctx, uint32_t at, size_t len) = nullptr;
+  void (*get)(void* ctx, uint32_t at, size_t len) = nullptr;
 };
 
 // The core's cycle counters of the last frame.
@@ -38,32 +45,57 @@ struct CoreCycles {
   uint32_t total = 0, prediction = 0, idwt = 0, stitch = 0;
 };
 
+// How a frame is laid out and started (core_driver.cpp, Layout): in one START over buffers of
+// whole frames, or channel by channel (OPS.ONE_CHAN) over one coefficient plane and one
+// prediction plane, six STARTs at most, which fits the memory of the UP5K board. kAuto: channel
+// by channel on a core that takes nothing else (CAPS.CHAN_ONLY: the low-area one), else by frame.
+enum class CorePlan : uint8_t { kAuto, kFrame, kChannel };
+
+// The memory a plan gives the core's buffers (bytes; the firmware's own scratch follows them).
+struct CoreMemory {
+  size_t frames, coefficients, weights, tables, list, total;
+};
+
 class CoreDriver {
  public:
-  // Shared memory needed for sequences with header `h` at level of detail `lod`.
+  // The buffers of `plan` (kFrame or kChannel) for header `h` at level of detail `lod`, on a core
+  // with a 16-bit port (narrow: WEIGHT48 words) or a 64-bit one.
+  static CoreMemory memory_plan(const SequenceHeader& h, int lod, CorePlan plan, bool narrow);
+  // Shared memory needed for sequences with header `h` at level of detail `lod` (by either plan).
   static size_t memory_bytes(const SequenceHeader& h, int lod);
   // Starts a sequence: checks the core's ID, derives the stitch member list and the packed
   // weights into shared memory. `h`'s stitch view must be valid during this call only.
-  Status start(const SequenceHeader& h, int lod, const CoreBus& bus);
+  Status start(const SequenceHeader& h, int lod, const CoreBus& bus, CorePlan plan = CorePlan::kAuto);
   // Decodes one frame packet payload through the core. On error the references are unchanged.
   // kHardwareFault: the core reported an error or did not finish (core_error() says which).
   Status decode_frame(const uint8_t* payload, size_t len, DecodedFrame* out);
   void reset_references() { refs_.reset(); }
   const CoreCycles& cycles() const { return cycles_; }
-  // Plane c of the last P/B-frame's prediction, as the core left it in shared memory.
-  const Sample* prediction(int c) const { return plane_ptr(pred_from_, c); }
   uint32_t core_error() const { return error_; }
   bool started() const { return started_; }
+  bool per_channel() const { return per_channel_; }
   int lod() const { return lod_; }
 
  private:
   uint32_t frame_addr(int store) const { return frames_ + static_cast<uint32_t>(store) * 3u * plane_; }
   const Sample* plane_ptr(uint32_t addr, int c) const;
-  void write_affine_table(uint32_t at, const AffineParams& ap);
+  // A table of every channel's rows (chan < 0) or of channel chan's.
+  void write_affine_table(uint32_t at, const AffineParams& ap, int chan);
+  void write_blend_table(const BlendParams& bp, int chan);
+  // OPS of the frame for channel chan (< 0: all), PRED_ONLY for its prediction alone.
+  uint32_t ops_for(int chan, bool pred_only) const;
+  // One START with `ops`, waited for; its cycle counters are added to the frame's. go starts
+  // it, finish waits for it.
+  Status run(uint32_t ops);
+  void go(uint32_t ops);
+  Status finish();
+  // mem[at, at + len) to the core's memory (CoreBus::put), if it is behind a link.
+  void send(uint32_t at, size_t len);
   CoreBus bus_{};
   SequenceHeader h_{};
   int lod_ = 0, m_ = 0;
-  bool started_ = false;
+  bool started_ = false, per_channel_ = false;
+  uint64_t ops_ = 0;
   uint32_t plane_ = 0, cplane_ = 0;
   uint32_t frames_ = 0, coef_ = 0, weights_ = 0, aff_[2] = {}, blend_ = 0, list_ = 0, list_count_ = 0;
   uint8_t* ework_ = nullptr;
@@ -73,7 +105,6 @@ class CoreDriver {
   int32_t centers_[2][kMaxPatchGrid * kMaxPatchGrid * kChannels] = {};
   RefBuffer refs_;
   CoreCycles cycles_{};
-  uint32_t pred_from_ = 0;
   uint32_t error_ = 0;
 };
 

@@ -79,6 +79,9 @@ inline constexpr Field kOpsAff1Local{3, 1};
 inline constexpr Field kOpsBlend{4, 1};
 inline constexpr Field kOpsBlendLocal{5, 1};
 inline constexpr Field kOpsReconPred{6, 1};
+inline constexpr Field kOpsPredOnly{7, 1};
+inline constexpr Field kOpsOneChan{8, 1};
+inline constexpr Field kOpsChan{9, 2};
 inline constexpr Field kFracAffine{0, 5};
 inline constexpr Field kFracBlend{8, 5};
 inline constexpr Field kCountsAff0{0, 9};
@@ -90,6 +93,7 @@ inline constexpr Field kCapsSerial{12, 1};
 inline constexpr Field kCapsCfgReadable{13, 1};
 inline constexpr Field kCapsBeat{14, 2};
 inline constexpr Field kCapsMaxGrid{16, 13};
+inline constexpr Field kCapsChanOnly{29, 1};
 inline constexpr Field kWeightPatch0{0, 8};  // weight table
 inline constexpr Field kWeightPatch1{8, 8};  // weight table
 inline constexpr Field kWeightPatch2{16, 8};  // weight table
@@ -97,6 +101,13 @@ inline constexpr Field kWeightPatch3{24, 8};  // weight table
 inline constexpr Field kWeightW1{32, 9};  // weight table
 inline constexpr Field kWeightW2{41, 9};  // weight table
 inline constexpr Field kWeightW3{50, 9};  // weight table
+inline constexpr Field kWeight48Patch0{0, 4};  // weight table
+inline constexpr Field kWeight48Patch1{4, 4};  // weight table
+inline constexpr Field kWeight48Patch2{8, 4};  // weight table
+inline constexpr Field kWeight48Patch3{12, 4};  // weight table
+inline constexpr Field kWeight48W1{16, 9};  // weight table
+inline constexpr Field kWeight48W2{25, 9};  // weight table
+inline constexpr Field kWeight48W3{34, 9};  // weight table
 inline constexpr Field kMemberIndex{0, 20};  // stitch member list
 inline constexpr Field kMemberSize{20, 5};  // stitch member list
 inline constexpr Field kMemberLast{31, 1};  // stitch member list
@@ -119,7 +130,7 @@ struct ErrorBit {
 };
 inline constexpr ErrorBit kErrorBits[] = {
     {kErrGrid, "GRID", "GRID: grid size or level count"},
-    {kErrFormat, "FORMAT", "GRID: filter or bit depth"},
+    {kErrFormat, "FORMAT", "GRID: filter or bit depth; OPS: channel"},
     {kErrFrac, "FRAC", "FRAC: affine or blend precision"},
     {kErrCount, "COUNT", "COUNTS/BCOUNT/STITCH_COUNT: patch or member count"},
     {kErrAlign, "ALIGN", "an address or stride not 8-byte aligned"},

@@ -16,7 +16,8 @@
 namespace gv::fw {
 
 // The work of one START, from the registers as the firmware wrote them and the tables the core
-// will read (the weights, the member list). Each count is over the three channels.
+// will read (the weights, the member list). Each count is over the START's channels (three, or
+// one with OPS.ONE_CHAN; "3" below); a PRED_ONLY START has no idwt or stitch work.
 struct CoreWork {
   uint32_t m = 0, levels = 0;
   uint64_t samples = 0;       // 3 m^2: the coefficients loaded, the samples reconstructed
@@ -32,16 +33,16 @@ struct CoreWork {
   uint64_t larger = 0;        // stitch groups of more than two members (divided, not halved): 3 x their count
 };
 
-// reg[k]: the value written to the register at offset 4k (kNumRegs entries). A table or list
-// beyond mem[0..mem_len) counts as empty.
-CoreWork core_work(const uint32_t* reg, const uint8_t* mem, size_t mem_len);
+// reg[k]: the value written to the register at offset 4k (kNumRegs entries); caps: the core's
+// CAPS (its weight word format). A table or list beyond mem[0..mem_len) counts as empty.
+CoreWork core_work(const uint32_t* reg, const uint8_t* mem, size_t mem_len, uint32_t caps);
 
 // Clocks per unit of work in Q16 (65536 = one clock), for one configuration and memory, by the
 // core's own counters: CYC_PRED (prediction: table loads, affine, blend), CYC_IDWT, CYC_STITCH,
 // and the clocks of a frame outside them.
 struct CoreCosts {
   const char* name;
-  int64_t pred, table_word, affine, affine_term, blend, blend_term;  // CYC_PRED: per frame, per unit
+  int64_t pred, table_word, affine, affine_term, blend, blend_term;  // CYC_PRED: per START, per unit
   int64_t idwt, line_sample, line, pass;          // CYC_IDWT
   int64_t stitch, member, larger;                // CYC_STITCH (its per-frame cost only with members)
   int64_t other;                                 // the rest of CYCLES
@@ -51,6 +52,8 @@ struct CoreEstimate {
   uint64_t total = 0, pred = 0, idwt = 0, stitch = 0;
 };
 CoreEstimate core_estimate(const CoreWork& w, const CoreCosts& c);
+// The work of several STARTs (a frame decoded channel by channel), for reports: the counts add.
+CoreWork& operator+=(CoreWork& a, const CoreWork& b);
 inline uint64_t core_cycles(const CoreWork& w, const CoreCosts& c) { return core_estimate(w, c).total; }
 
 // The two configurations, each at the memory it was calibrated on (rtl/sim/core_sim.hpp): the

@@ -17,13 +17,15 @@ namespace gv::fw {
 class CoreFrames {
  public:
   void attach(const CoreBus& bus) { bus_ = bus; }
+  // How frames are laid out and started (core_driver.hpp); from the next sequence on.
+  void set_plan(CorePlan p) { plan_ = p; }
   const CoreBus& bus() const { return bus_; }
   static size_t workspace_bytes(const SequenceHeader& h, int lod) { return CoreDriver::memory_bytes(h, lod); }
   size_t workspace_needed(const SequenceHeader& h, int lod) const { return workspace_bytes(h, lod); }
   Status start(const SequenceHeader& h, int lod, uint8_t* ws, size_t len) {
     started_ = false;
     if (ws != bus_.mem || len > bus_.mem_len) return Status::kWorkspaceTooSmall;
-    const Status s = drv_.start(h, lod, bus_);
+    const Status s = drv_.start(h, lod, bus_, plan_);
     started_ = s == Status::kOk;
     return s;
   }
@@ -38,6 +40,7 @@ class CoreFrames {
  private:
   CoreBus bus_{};
   CoreDriver drv_;
+  CorePlan plan_ = CorePlan::kAuto;
   bool started_ = false;
 };
 

@@ -42,7 +42,7 @@ void SoftCore::write(uint32_t reg, uint32_t value) {
     error_ = check();
     est_ = CoreEstimate{};
     if (error_ == 0) {
-      work_ = core_work(reg_, mem_, mem_len_);  // before the frame: its tables and list as START finds them
+      work_ = core_work(reg_, mem_, mem_len_, read(kCaps));  // before the frame: its tables and list as START finds them
       if (costs_) est_ = core_estimate(work_, *costs_);
       error_ = run();
     }
@@ -61,8 +61,9 @@ uint32_t SoftCore::read(uint32_t reg) const {
       // The largest grid the idwt scratch holds, at most the default configuration's.
       uint32_t g = 1;
       while (g < kMaxGrid && static_cast<uint64_t>(g + 1) * (g + 1) <= tmp_len_) ++g;
+      // Its buffers are those of the fast core's 64-bit port (WEIGHT words: CAPS.BEAT 2).
       return static_cast<uint32_t>(field::kCapsAddrBits.put(32) | field::kCapsPatchBits.put(kPatchBits) |
-                                   field::kCapsCfgReadable.put(1) | field::kCapsMaxGrid.put(g));
+                                   field::kCapsCfgReadable.put(1) | field::kCapsBeat.put(2) | field::kCapsMaxGrid.put(g));
     }
     case kCycles: return static_cast<uint32_t>(est_.total);  // the timed model's, not a clock's
     case kCycPred: return static_cast<uint32_t>(est_.pred);
@@ -91,7 +92,10 @@ uint32_t SoftCore::check() const {
   if (m < 2 || m > max_grid || (grid & 0xE000u) != 0 || levels > kMaxLevels ||
       (levels != 0 && (((m - 1) & ((1u << levels) - 1)) != 0 || ((m - 1) >> levels) == 0)))
     e |= kErrGrid;
-  if (field::kGridFilter.get(grid) == 3 || bd < 8 || bd > 16) e |= kErrFormat;
+  const bool one = field::kOpsOneChan.get(ops);
+  if (field::kGridFilter.get(grid) == 3 || bd < 8 || bd > 16 || (one && field::kOpsChan.get(ops) == 3) ||
+      (field::kOpsPredOnly.get(ops) && !aff0 && !aff1 && !bl))
+    e |= kErrFormat;
   if (((aff0 || aff1) && (fa < 8 || fa > 24)) || (bl && (fb < 6 || fb > 16))) e |= kErrFrac;
   const uint32_t max_count = 1u << kPatchBits;
   if ((aff0 && (c0 == 0 || c0 > max_count)) || (aff1 && (c1 == 0 || c1 > max_count)) ||
@@ -103,22 +107,27 @@ uint32_t SoftCore::check() const {
   if (addr_or & 7u) e |= kErrAlign;
   if (cfg(kPlane) < area * 2 || cfg(kCplane) < area * 4) e |= kErrStride;
   if (e != 0) return e;  // the extents below assume a valid grid and strides
-  // Every buffer the frame uses lies inside the memory.
+  // Every buffer the frame uses lies inside the memory. With ONE_CHAN what it writes or blends is
+  // one plane, and a table one channel's rows.
   const uint64_t frame = 2ull * cfg(kPlane) + area * 2;
+  const uint64_t out = one ? area * 2 : frame, coefs = one ? area * 4 : 2ull * cfg(kCplane) + area * 4;
+  const uint64_t per = one ? 3 : 1;
   const bool local = (aff0 && field::kOpsAff0Local.get(ops)) || (aff1 && field::kOpsAff1Local.get(ops)) ||
                      (bl && field::kOpsBlendLocal.get(ops));
-  bool ok = extent(cfg(kCoef), 2ull * cfg(kCplane) + area * 4) && extent(cfg(kRec), frame) &&
-            (!field::kOpsReconPred.get(ops) || extent(cfg(kPred), frame)) && (!local || extent(cfg(kWeights), area * 8)) &&
-            extent(cfg(kStitchList), (cfg(kStitchCount) + 1) / 2 * 8ull);
+  const bool recon = !field::kOpsPredOnly.get(ops);
+  bool ok = (!recon || (extent(cfg(kCoef), coefs) && extent(cfg(kRec), out) &&
+                        (!field::kOpsReconPred.get(ops) || extent(cfg(kPred), out)) &&
+                        extent(cfg(kStitchList), (cfg(kStitchCount) + 1) / 2 * 8ull))) &&
+            (!local || extent(cfg(kWeights), area * 8));
   if (aff0)
-    ok = ok && extent(cfg(kAff0Src), frame) && extent(cfg(kAff0Dst), frame) &&
-         extent(cfg(kAff0Tab), 8ull * kAffineWordsPerPatch * c0);
+    ok = ok && extent(cfg(kAff0Src), frame) && extent(cfg(kAff0Dst), out) &&
+         extent(cfg(kAff0Tab), 8ull * kAffineWordsPerPatch / per * c0);
   if (aff1)
-    ok = ok && extent(cfg(kAff1Src), frame) && extent(cfg(kAff1Dst), frame) &&
-         extent(cfg(kAff1Tab), 8ull * kAffineWordsPerPatch * c1);
+    ok = ok && extent(cfg(kAff1Src), frame) && extent(cfg(kAff1Dst), out) &&
+         extent(cfg(kAff1Tab), 8ull * kAffineWordsPerPatch / per * c1);
   if (bl)
-    ok = ok && extent(cfg(kBlendSrc0), frame) && extent(cfg(kBlendSrc1), frame) && extent(cfg(kBlendDst), frame) &&
-         extent(cfg(kBlendTab), 8ull * kBlendWordsPerPatch * cb);
+    ok = ok && extent(cfg(kBlendSrc0), out) && extent(cfg(kBlendSrc1), out) && extent(cfg(kBlendDst), out) &&
+         extent(cfg(kBlendTab), 8ull * kBlendWordsPerPatch / per * cb);
   return ok ? 0 : kErrRange;
 }
 
@@ -161,18 +170,22 @@ uint32_t SoftCore::map_affine(int r) {
   const uint32_t count = static_cast<uint32_t>(
       r == 0 ? field::kCountsAff0.get(cfg(kCounts)) : field::kCountsAff1.get(cfg(kCounts)));
   const uint8_t* tab = mem_ + cfg(r == 0 ? kAff0Tab : kAff1Tab);
+  const int one = chan();  // -1: all three channels
   for (uint32_t p = 0; p < count; ++p)
     for (int c = 0; c < kChannels; ++c) {
-      const uint8_t* w = tab + 8 * (p * kAffineWordsPerPatch + 4 * static_cast<uint32_t>(c));
+      if (one >= 0 && c != one) continue;  // its rows are not in the table; its outputs are dropped
+      const uint8_t* w = tab + 8 * (one >= 0 ? p * kAffineWordsPerPatch / 3 : p * kAffineWordsPerPatch + 4 * static_cast<uint32_t>(c));
       rows_[p * kChannels + c] = AffineRow{word64(w), word64(w + 8), word64(w + 16), word64(w + 24)};
     }
   const uint32_t m = static_cast<uint32_t>(field::kGridM.get(cfg(kGrid)));
   const int bd = static_cast<int>(field::kGridBitDepth.get(cfg(kGrid)));
   const int fa = static_cast<int>(field::kFracAffine.get(cfg(kFrac)));
   const uint32_t src = cfg(r == 0 ? kAff0Src : kAff1Src), dst = cfg(r == 0 ? kAff0Dst : kAff1Dst);
+  Sample drop[kChunk];
   return chunks(static_cast<size_t>(m) * m, local, count, [&](size_t i, size_t n, const WeightEntry* w) {
     const Sample* in[kChannels] = {plane(src, 0) + i, plane(src, 1) + i, plane(src, 2) + i};
-    Sample* out[kChannels] = {plane(dst, 0) + i, plane(dst, 1) + i, plane(dst, 2) + i};
+    Sample* out[kChannels];
+    for (int c = 0; c < kChannels; ++c) out[c] = one < 0 ? plane(dst, c) + i : (c == one ? plane(dst, 0) + i : drop);
     affine_rows(in, out, n, bd, fa, rows_, w);
   });
 }
@@ -181,19 +194,25 @@ uint32_t SoftCore::map_blend() {
   const uint32_t count = static_cast<uint32_t>(field::kBcountCount.get(cfg(kBcount)));
   const bool local = field::kOpsBlendLocal.get(cfg(kOps));
   const uint8_t* tab = mem_ + cfg(kBlendTab);
+  const int one = chan();
   for (uint32_t p = 0; p < count; ++p)
     for (int c = 0; c < kChannels; ++c) {
-      const uint8_t* w = tab + 8 * (p * kBlendWordsPerPatch + 3 * static_cast<uint32_t>(c));
+      if (one >= 0 && c != one) continue;
+      const uint8_t* w = tab + 8 * (one >= 0 ? p * kBlendWordsPerPatch / 3 : p * kBlendWordsPerPatch + 3 * static_cast<uint32_t>(c));
       blend_rows_[p * kChannels + c] = BlendRow{word64(w), word64(w + 8), word64(w + 16)};
     }
   const uint32_t m = static_cast<uint32_t>(field::kGridM.get(cfg(kGrid)));
   const int fb = static_cast<int>(field::kFracBlend.get(cfg(kFrac)));
   const int bd = static_cast<int>(field::kGridBitDepth.get(cfg(kGrid)));
   const uint32_t s0 = cfg(kBlendSrc0), s1 = cfg(kBlendSrc1), dst = cfg(kBlendDst);
+  Sample drop[kChunk];
   return chunks(static_cast<size_t>(m) * m, local, count, [&](size_t i, size_t n, const WeightEntry* w) {
-    const Sample* p0[kChannels] = {plane(s0, 0) + i, plane(s0, 1) + i, plane(s0, 2) + i};
-    const Sample* p1[kChannels] = {plane(s1, 0) + i, plane(s1, 1) + i, plane(s1, 2) + i};
-    Sample* out[kChannels] = {plane(dst, 0) + i, plane(dst, 1) + i, plane(dst, 2) + i};
+    // ONE_CHAN: the sources and the output are the channel's planes; the others blend it again, dropped.
+    const int k[kChannels] = {0, one < 0 ? 1 : 0, one < 0 ? 2 : 0};
+    const Sample* p0[kChannels] = {plane(s0, k[0]) + i, plane(s0, k[1]) + i, plane(s0, k[2]) + i};
+    const Sample* p1[kChannels] = {plane(s1, k[0]) + i, plane(s1, k[1]) + i, plane(s1, k[2]) + i};
+    Sample* out[kChannels];
+    for (int c = 0; c < kChannels; ++c) out[c] = one < 0 ? plane(dst, c) + i : (c == one ? plane(dst, 0) + i : drop);
     blend_rows(p0, p1, out, n, bd, fb, blend_rows_, w);
   });
 }
@@ -223,7 +242,10 @@ uint32_t SoftCore::stitch() {
       if (field::kMemberSize.get(e) != n || n < 2) return kErrStitch;
       if (pass == 1) {
         const uint32_t start[2] = {0, n};
+        const int one = chan();
         Sample* planes[kChannels] = {plane(cfg(kRec), 0), plane(cfg(kRec), 1), plane(cfg(kRec), 2)};
+        if (one >= 0)  // the channel's plane, stitched three times over
+          for (Sample*& q : planes) q = plane(cfg(kRec), 0);
         gv::stitch(planes, StitchPlan{1, start, member});
       }
       n = 0;
@@ -241,10 +263,12 @@ uint32_t SoftCore::run() {
   if (field::kOpsAff0.get(ops)) e |= map_affine(0);
   if (e == 0 && field::kOpsAff1.get(ops)) e |= map_affine(1);
   if (e == 0 && field::kOpsBlend.get(ops)) e |= map_blend();
-  if (e != 0) return e;
+  if (e != 0 || field::kOpsPredOnly.get(ops)) return e;
   const size_t area = static_cast<size_t>(m) * m;
   const int64_t lo = sample_min(bd), hi = sample_max(bd);
+  const int one = chan();
   for (int c = 0; c < kChannels; ++c) {
+    if (one >= 0 && c > 0) break;  // ONE_CHAN: COEF, PRED and REC are the channel's planes
     Coef* coef = reinterpret_cast<Coef*>(mem_ + cfg(kCoef) + static_cast<uint32_t>(c) * cfg(kCplane));
     if (levels > 0) idwt(coef, m, levels, static_cast<Filter>(field::kGridFilter.get(grid)), bd, tmp_);
     const Sample* pred = field::kOpsReconPred.get(ops) ? plane(cfg(kPred), c) : nullptr;

@@ -40,6 +40,10 @@ class SoftCore {
 
  private:
   uint32_t cfg(uint32_t reg) const { return reg_[reg / 4]; }
+  // OPS.ONE_CHAN's channel, or -1 for all three.
+  int chan() const {
+    return field::kOpsOneChan.get(cfg(kOps)) ? static_cast<int>(field::kOpsChan.get(cfg(kOps))) : -1;
+  }
   uint32_t check() const;   // the ERROR bits START would set
   uint32_t run();           // one frame; returns ERROR bits found while running (STITCH, COUNT)
   bool extent(uint32_t addr, uint64_t bytes) const { return addr <= mem_len_ && bytes <= mem_len_ - addr; }

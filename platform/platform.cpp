@@ -290,7 +290,7 @@ struct Mcu : sc_module {
       FrameTime f;
       f.index = static_cast<uint32_t>(starts);
       f.start = now();
-      const fw::CoreWork w = fw::core_work(reg_shadow, nullptr, 0);
+      const fw::CoreWork w = fw::core_work(reg_shadow, nullptr, 0, static_cast<uint32_t>(fw::field::kCapsBeat.put(2)));
       const uint32_t bytes = starts < packet_bytes.size() ? packet_bytes[starts] : 0;
       const char type = fw::field::kOpsBlend.get(reg_shadow[fw::kOps / 4])              ? 'B'
                         : fw::field::kOpsReconPred.get(reg_shadow[fw::kOps / 4]) ? 'P'

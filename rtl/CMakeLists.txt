@@ -66,6 +66,6 @@ gv_core_sim_config(gv_core_sim)
 # The low-area configuration of the iCE40 UP5K (docs/hardware.md): grids up to 65, up to 16
 # patches, affine and blend serial, two responses queued per read stream (full rate at a read
 # latency of 1; the board's is 2, rtl/spram_ctrl.sv), a 16-bit memory port.
-set(GV_LOWAREA_PARAMS -GMaxGrid=65 -GPatchBits=4 -GRspDepth=2 "-GSerial=1'b1" -GAddrBits=18 "-GCfgReadable=1'b0" -GBeatBits=16)
+set(GV_LOWAREA_PARAMS -GMaxGrid=65 -GPatchBits=4 -GRspDepth=2 "-GSerial=1'b1" -GAddrBits=17 "-GCfgReadable=1'b0" -GBeatBits=16 "-GChanOnly=1'b1")
 set(GV_LOWAREA_PARAMS ${GV_LOWAREA_PARAMS} PARENT_SCOPE)
 gv_core_sim_config(gv_core_sim_lowarea ${GV_LOWAREA_PARAMS})

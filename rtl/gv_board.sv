@@ -56,7 +56,7 @@ module gv_board #(
   logic [BeatBits/8-1:0] c_wr_strb;
   gv_core #(
     .MaxGrid(MaxGrid), .PatchBits(PatchBits), .RspDepth(RspDepth), .Serial(1'b1), .AddrBits(AddrBits),
-    .CfgReadable(1'b0), .BeatBits(BeatBits)
+    .CfgReadable(1'b0), .BeatBits(BeatBits), .ChanOnly(1'b1)
   ) u_core (
     .clk_i, .rst_ni(rst_n),
     .reg_we_i(reg_we), .reg_addr_i(reg_addr), .reg_wdata_i(reg_wdata), .reg_rdata_o(reg_rdata),

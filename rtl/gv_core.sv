@@ -12,6 +12,10 @@
 //      instead of writing coefficients back (§12.2);
 //   3. per channel, `stitch` over the member list, in place in REC (§9).
 //
+// OPS.PRED_ONLY stops after step 1; OPS.ONE_CHAN does one channel, CHAN, through all three
+// (its output beats, its table rows, its planes), so a memory that holds one coefficient plane
+// and one prediction plane decodes a frame in three or six STARTs (docs/registers.md).
+//
 // Memory is reached through one read port (requests and in-order responses) and one write port
 // with byte strobes, both valid/ready, of BeatBits-bit beats: 64 for external memory, 16 for the
 // UP5K's SPRAM. The read and write generators speak in elements of the buffer formats
@@ -32,7 +36,8 @@ module gv_core #(
   parameter bit          Serial = 1'b0,  // affine and blend in their low-area form (patch_serial.sv)
   parameter int unsigned AddrBits = 32,   // the memory is 2^AddrBits bytes (17 for the UP5K's 128 KiB SPRAM)
   parameter bit          CfgReadable = 1'b1,  // 0: the configuration registers read as 0 (CAPS.CFG_READABLE)
-  parameter int unsigned BeatBits = 64   // the memory port's beat: 64 or 16 bits (CAPS.BEAT)
+  parameter int unsigned BeatBits = 64,  // the memory port's beat: 64 or 16 bits (CAPS.BEAT)
+  parameter bit          ChanOnly = 1'b0  // every START does one channel, OPS.ONE_CHAN (CAPS.CHAN_ONLY)
 ) (
   input  logic        clk_i,
   input  logic        rst_ni,
@@ -104,6 +109,7 @@ module gv_core #(
   logic [1:0]         filter;
   logic [4:0]         bit_depth;
   logic               aff0_en, aff0_local, aff1_en, aff1_local, blend_en, blend_local, recon_pred;
+  logic               pred_only, one_chan;
   logic [4:0]         afrac, bfrac;
   logic [8:0]         count0, count1, bcount;
   // Inside the core, addresses are of beats: START checked that every address register is
@@ -128,6 +134,8 @@ module gv_core #(
   assign blend_en     = cfg.ops.blend;
   assign blend_local  = cfg.ops.blend_local;
   assign recon_pred   = cfg.ops.recon_pred;
+  assign pred_only    = cfg.ops.pred_only;
+  assign one_chan     = ChanOnly || cfg.ops.one_chan;  // START refuses ChanOnly without it
   assign afrac        = cfg.frac.affine;
   assign bfrac        = cfg.frac.blend;
   assign count0       = cfg.counts.aff0;
@@ -140,7 +148,7 @@ module gv_core #(
   assign busy = step_q != S_IDLE;
   gv_core_regs #(
     .MaxGrid(MaxGrid), .PatchBits(PatchBits), .AddrBits(AddrBits), .Serial(Serial), .CfgReadable(CfgReadable),
-    .BeatBits(BeatBits)
+    .BeatBits(BeatBits), .ChanOnly(ChanOnly)
   ) u_regs (
     .clk_i, .rst_ni, .reg_we_i, .reg_addr_i, .reg_wdata_i, .reg_rdata_o,
     .busy_i(busy || start_q), .done_i(done_q), .err_i(err_q), .step_i(step_q),
@@ -170,7 +178,16 @@ module gv_core #(
   // No inverse level: the coefficients are the residual. Registered, as a function of the
   // configuration only (written while idle, a clock before START takes effect).
   always_ff @(posedge clk_i) bypass <= levels == 4'd0;
-  assign final_pass = bypass || (lv_q == 4'd1 && row_q);
+  // The channels of a START: all three, or ONE_CHAN's CHAN (registered likewise).
+  logic [1:0] ch_first_q, ch_last_q;
+  always_ff @(posedge clk_i) begin
+    ch_first_q <= one_chan ? cfg.ops.chan : 2'd0;
+    ch_last_q  <= one_chan ? cfg.ops.chan : 2'd2;
+  end
+  // The last pass: the row pass of level 1, as fp_q tracks it beside lv_q and row_q (below), so no
+  // compare of the level sits on the paths that depend on it.
+  logic fp_q;
+  assign final_pass = bypass || fp_q;
 
   // The level grid: g samples a side at stride st, so st * m between its rows. Registered: the
   // pass's level and direction change a clock before its walks start (init_q, hold), and the
@@ -284,12 +301,14 @@ module gv_core #(
     end
   end
 
-  // Words in a coefficient table: 12 per affine patch, 9 per blend patch (docs/registers.md).
+  // Words in a coefficient table: 12 per affine patch, 9 per blend patch (docs/registers.md);
+  // with ONE_CHAN one channel's rows, 4 and 3.
   logic [IdxBits-1:0] table_words;
   always_comb begin
     logic [IdxBits-1:0] c;
     c = step_q == S_LOAD0 ? IdxBits'(count0) : (step_q == S_LOAD1 ? IdxBits'(count1) : IdxBits'(bcount));
-    table_words = step_q == S_LOADB ? (c << 3) + c : (c << 3) + (c << 2);
+    if (one_chan) table_words = step_q == S_LOADB ? (c << 1) + c : c << 2;
+    else table_words = step_q == S_LOADB ? (c << 3) + c : (c << 3) + (c << 2);
   end
   // The load's words and last word, a clock behind step_q: a step's first request, and its end
   // (step_done), come after init_q.
@@ -411,13 +430,25 @@ module gv_core #(
   logic [1:0]             beat_q;
   logic [4*PatchBits-1:0] rec_patch;
   logic [4*WeightBits-1:0] rec_weight;
+  // The weight word: WEIGHT (64 bits) or, on a 16-bit port, WEIGHT48 ({head, asm_q[47:16]}: its
+  // three beats), whose 4-bit patch fields bound PatchBits.
+  logic [63:0] w_word;
+  assign w_word = Narrow ? 64'({a_data[15:0], asm_q[47:16]}) : word64;
+  if (Narrow && PatchBits > gv_reg_pkg::WEIGHT48_PATCH0_W) begin : g_patch_bits_check
+    $error("gv_core: a 16-bit port's WEIGHT48 words name at most 2^%0d patches", gv_reg_pkg::WEIGHT48_PATCH0_W);
+  end
+  localparam int unsigned WW1 = Narrow ? gv_reg_pkg::WEIGHT48_W1_LSB : gv_reg_pkg::WEIGHT_W1_LSB;
+  localparam int unsigned WW2 = Narrow ? gv_reg_pkg::WEIGHT48_W2_LSB : gv_reg_pkg::WEIGHT_W2_LSB;
+  localparam int unsigned WW3 = Narrow ? gv_reg_pkg::WEIGHT48_W3_LSB : gv_reg_pkg::WEIGHT_W3_LSB;
+  localparam int unsigned WP0 = Narrow ? gv_reg_pkg::WEIGHT48_PATCH0_LSB : gv_reg_pkg::WEIGHT_PATCH0_LSB;
+  localparam int unsigned WPW = Narrow ? gv_reg_pkg::WEIGHT48_PATCH0_W : gv_reg_pkg::WEIGHT_PATCH0_W;
   always_comb begin
     logic [WeightBits-1:0] w1, w2, w3;
-    w1 = rec_w_q[gv_reg_pkg::WEIGHT_W1_LSB +: WeightBits];
-    w2 = rec_w_q[gv_reg_pkg::WEIGHT_W2_LSB +: WeightBits];
-    w3 = rec_w_q[gv_reg_pkg::WEIGHT_W3_LSB +: WeightBits];
+    w1 = rec_w_q[WW1 +: WeightBits];
+    w2 = rec_w_q[WW2 +: WeightBits];
+    w3 = rec_w_q[WW3 +: WeightBits];
     for (int k = 0; k < 4; k++)
-      rec_patch[k*PatchBits +: PatchBits] = rec_w_q[gv_reg_pkg::WEIGHT_PATCH0_LSB + gv_reg_pkg::WEIGHT_PATCH0_W*k +: PatchBits];
+      rec_patch[k*PatchBits +: PatchBits] = rec_w_q[WP0 + WPW*k +: PatchBits];
     rec_weight = {w3, w2, w1, WeightBits'(256) - w1 - w2 - w3};  // the four weights sum to 256 (§8.3)
   end
 
@@ -630,17 +661,17 @@ module gv_core #(
   assign ga_pos = ga_walk_q[PosAt +: IdxBits];
   logic [IdxBits:0]   gb_w_q;                // stream B's beats
   logic               gb_done_q;
-  logic [2:0]         nsrc;                  // source words per record (Serial = 0: per four samples)
-  assign nsrc       = is_blend ? 3'd6 : 3'd3;
 
-  // Stream A's element size, in beats - 1: 64-bit table and weight words 3, 32-bit coefficients
-  // 1, samples 0 (Narrow only; a 64-bit beat holds any element).
+  // Stream A's element size, in beats - 1: 64-bit table words 3, 48-bit weight words 2 (WEIGHT48,
+  // a beat from each of its three planes), 32-bit coefficients 1, samples 0 (Narrow only; a
+  // 64-bit beat holds any element).
   logic [1:0] a_nb;
   logic       a_elem_end;  // the request is its element's last beat
   always_comb begin
     a_nb = 2'd0;
     if (Narrow) begin
-      if (is_load || (is_map && ga_j_q == 3'd7)) a_nb = 2'd3;
+      if (is_load) a_nb = 2'd3;
+      else if (is_map && ga_j_q == 3'd7) a_nb = 2'd2;
       else if (step_q == S_IDWT) a_nb = 2'd1;
     end
   end
@@ -649,30 +680,44 @@ module gv_core #(
   // Stream A's base: at init the step's buffer (for idwt and stitch, the channel's plane); in a
   // sample-major pass, after each element, the plane of the next word (source planes j = 0..5,
   // 7 the weights).
-  logic [2:0] ga_j_next;
+  // A blend of ONE_CHAN reads two source words, j = CHAN of source 0 and 3 + CHAN of source 1,
+  // each the channel's plane itself (BLEND_SRC0 and BLEND_SRC1).
+  logic [2:0] ga_j_next, j_first, j_src1, j_lastsrc;
   logic       map_last_word;  // the sample's last word: its weights, or its last source if none
   waddr_t     a_base_q, a_bx, a_by;
+  // A blend's first word, source 1's and its last source word, registered (a function of the
+  // configuration); the step only selects them.
+  logic [2:0] bl_first_q, bl_src1_q, bl_last_q;
+  always_ff @(posedge clk_i) begin
+    bl_first_q <= one_chan ? 3'(cfg.ops.chan) : 3'd0;
+    bl_src1_q  <= one_chan ? 3'd3 + 3'(cfg.ops.chan) : 3'd3;
+    bl_last_q  <= one_chan ? 3'd3 + 3'(cfg.ops.chan) : 3'd5;
+  end
+  assign j_first   = is_blend ? bl_first_q : 3'd0;
+  assign j_src1    = bl_src1_q;
+  assign j_lastsrc = is_blend ? bl_last_q : 3'd2;
   always_comb begin
-    map_last_word = ga_j_q == 3'd7 || (skip_w && ga_j_q + 1'b1 == nsrc);
-    if (map_last_word) ga_j_next = PerSample || ga_i_q[1:0] == 2'd3 ? 3'd0 : 3'd7;
-    else ga_j_next = ga_j_q + 1'b1 == nsrc ? 3'd7 : ga_j_q + 1'b1;
+    map_last_word = ga_j_q == 3'd7 || (skip_w && ga_j_q == j_lastsrc);
+    if (map_last_word) ga_j_next = PerSample || ga_i_q[1:0] == 2'd3 ? j_first : 3'd7;
+    else if (ga_j_q == j_lastsrc) ga_j_next = 3'd7;
+    else ga_j_next = one_chan && is_blend ? j_src1 : ga_j_q + 1'b1;
     a_bx = a_base_q;
     a_by = '0;
     if (init_q) begin
       a_bx = ws_a;
       if (step_q == S_IDWT) a_by = coff_q;
       else if (step_q == S_STITCH) a_by = poff_q;
+    end else if (Narrow && ga_j_q == 3'd7 && !a_elem_end) begin  // WEIGHT48's next plane
+      a_by = plane;
     end else begin  // a sample-major pass's request
-      unique case (ga_j_next)
-        3'd0:    a_bx = ws_a;
-        3'd3:    a_bx = ws_b;
-        3'd7:    a_bx = ws_w;
-        default: a_by = plane;
-      endcase
+      if (ga_j_next == 3'd7) a_bx = ws_w;
+      else if (ga_j_next == j_first) a_bx = ws_a;
+      else if (is_blend && ga_j_next == j_src1) a_bx = ws_b;
+      else a_by = plane;
     end
   end
   always_ff @(posedge clk_i) begin
-    if (init_q || (is_map && a_fire && a_elem_end)) a_base_q <= a_bx + a_by;
+    if (init_q || (is_map && a_fire && (a_elem_end || ga_j_q == 3'd7))) a_base_q <= a_bx + a_by;
   end
 
   // The beat of element n of 2^esz bytes in the base's buffer, and its sub-beat s (Narrow).
@@ -693,6 +738,7 @@ module gv_core #(
         a_req_valid = 1'b1;
         if (ga_j_q == 3'd7) begin
           a_req_tag = 8'd7;
+          if (Narrow) off = beat_of(ga_i_q, 2'd1, 2'd0);  // WEIGHT48: the sample's beat of the plane
         end else begin
           off       = beat_of(ga_i_q, 2'd1, 2'd0);
           a_req_tag = {3'd0, Narrow ? 2'd0 : ga_i_q[1:0], ga_j_q};  // the sample's lane, the source word
@@ -835,7 +881,7 @@ module gv_core #(
       if (is_map) w_by = '0;
       else if (step_q == S_IDWT && !final_pass) w_by = coff_q;
       else w_by = poff_q;
-    end else if (wc_q == 2'd2) begin
+    end else if (wc_q == ch_last_q) begin
       w_bx = ws_d;
       w_by = '0;
     end
@@ -872,7 +918,7 @@ module gv_core #(
       w_valid = is_blend ? bl_out_valid : aff_out_valid;
       w_data  = rep16(is_blend ? bl_out : aff_out);
       w_strb  = strb16(wi_q[1:0]);
-      w_last  = wi_q == last_sample && wc_q == 2'd2;
+      w_last  = wi_q == last_sample && wc_q == ch_last_q;
       aff_out_ready = !is_blend && w_ready;
       bl_out_ready  = is_blend && w_ready;
     end else if (step_q == S_IDWT && !final_pass) begin
@@ -903,8 +949,8 @@ module gv_core #(
   assign w_fire = w_valid && w_ready;
 
   // Stream A pops, per step.
-  assign rec_free = !rec_valid_q || (map_fire && beat_q == 2'd2);
-  assign rec_last = (a_tag[2:0] == 3'd7 && !a_more) || (skip_w && a_tag[2:0] == nsrc - 1'b1);  // completes a record
+  assign rec_free = !rec_valid_q || (map_fire && beat_q == ch_last_q);
+  assign rec_last = (a_tag[2:0] == 3'd7 && !a_more) || (skip_w && a_tag[2:0] == j_lastsrc);  // completes a record
   assign smp_pop  = is_map && a_pop && a_tag[2:0] != 3'd7;
   assign rec_take = is_map && a_pop && rec_last;
   // A lower beat of an element is popped into asm_q as soon as it is at the head; the element
@@ -948,15 +994,18 @@ module gv_core #(
   logic step_done;
   assign step_done = !hold && (is_load ? ca_i_q == tw_q : w_done_q && !wr_valid_q);
 
-  // The step after s (S_IDLE: the first after AFF0's), skipping disabled ones.
+  // The step after s (S_IDLE: the first after AFF0's), skipping disabled ones; PRED_ONLY ends
+  // the frame after the prediction (START refused it without a prediction pass).
+  step_e recon;
+  assign recon = pred_only ? S_IDLE : S_IDWT;
   function automatic step_e after(input step_e s, input logic a1, input logic b, input logic s_en);
     unique case (s)
       S_LOAD0:            after = S_AFF0;
-      S_IDLE, S_AFF0:  after = a1 ? S_LOAD1 : (b ? S_LOADB : S_IDWT);
+      S_IDLE, S_AFF0:  after = a1 ? S_LOAD1 : (b ? S_LOADB : recon);
       S_LOAD1:            after = S_AFF1;
-      S_AFF1:             after = b ? S_LOADB : S_IDWT;
+      S_AFF1:             after = b ? S_LOADB : recon;
       S_LOADB:            after = S_BLEND;
-      S_BLEND:            after = S_IDWT;
+      S_BLEND:            after = recon;
       S_IDWT:             after = s_en ? S_STITCH : S_IDLE;
       default:               after = S_IDLE;  // S_STITCH, S_ABORT
     endcase
@@ -1032,7 +1081,7 @@ module gv_core #(
   assign pass_clr = !rst_ni || run || adv_step;
   assign adv      = !start_q && !list_bad_q && step_q != S_ABORT && busy && step_done;
   assign adv_pass = adv && step_q == S_IDWT && !final_pass;
-  assign adv_chan = adv && !adv_pass && (step_q == S_IDWT || step_q == S_STITCH) && chan_q != 2'd2;
+  assign adv_chan = adv && !adv_pass && (step_q == S_IDWT || step_q == S_STITCH) && !one_chan && chan_q != 2'd2;
   assign adv_step = adv && !adv_pass && !adv_chan;
   always_ff @(posedge clk_i) begin
     if (pass_clr) begin
@@ -1047,9 +1096,11 @@ module gv_core #(
     if (run || adv_chan) begin
       lv_q  <= levels;
       row_q <= 1'b0;
+      fp_q  <= 1'b0;
     end else if (adv_pass) begin
       if (row_q) lv_q <= lv_q - 1'b1;
       row_q <= !row_q;
+      fp_q  <= !row_q && lv_q == 4'd1;
     end
   end
 
@@ -1076,13 +1127,13 @@ module gv_core #(
   // advanced by the read, consume and write fires.
   always_ff @(posedge clk_i) begin
     if (init_q || flush_q) begin
-      ga_i_q <= '0; ga_j_q <= '0; ga_s_q <= '0; ga_done_q <= 1'b0;
+      ga_i_q <= '0; ga_j_q <= j_first; ga_s_q <= '0; ga_done_q <= 1'b0;
       ga_walk_q <= '0;
       gb_w_q <= '0; gb_done_q <= 1'b0;
-      ca_i_q <= '0; ld_patch_q <= '0; ld_chan_q <= '0; ld_sel_q <= '0;
-      rec_valid_q <= 1'b0; beat_q <= '0; pair_lane_q <= 1'b0; pl_q <= '0;
+      ca_i_q <= '0; ld_patch_q <= '0; ld_chan_q <= ch_first_q; ld_sel_q <= '0;
+      rec_valid_q <= 1'b0; beat_q <= ch_first_q; pair_lane_q <= 1'b0; pl_q <= '0;
       half_q <= 1'b0; grp_q <= '0; se_q <= '0;
-      wi_q <= '0; wc_q <= '0; ww_walk_q <= '0; ww_s_q <= 1'b0;
+      wi_q <= '0; wc_q <= ch_first_q; ww_walk_q <= '0; ww_s_q <= 1'b0;
       ws_q <= '0; wb_k_q <= '0; w_done_q <= 1'b0;
     end else begin
       // Stream A requests: the element's beats, then the element.
@@ -1122,8 +1173,8 @@ module gv_core #(
         ca_i_q <= ca_i_q + 1'b1;
         if (ld_sel_q == (step_q == S_LOADB ? 2'd2 : 2'd3)) begin
           ld_sel_q <= '0;
-          if (ld_chan_q == 2'd2) begin
-            ld_chan_q  <= '0;
+          if (ld_chan_q == ch_last_q) begin
+            ld_chan_q  <= ch_first_q;
             ld_patch_q <= ld_patch_q + 1'b1;
           end else begin
             ld_chan_q <= ld_chan_q + 1'b1;
@@ -1135,12 +1186,12 @@ module gv_core #(
       if (is_map) begin
         if (rec_take) begin
           rec_valid_q <= 1'b1;
-          rec_w_q <= word64;
+          rec_w_q <= w_word;
           ca_i_q  <= ca_i_q + 1'b1;
-        end else if (map_fire && beat_q == 2'd2) begin
+        end else if (map_fire && beat_q == ch_last_q) begin
           rec_valid_q <= 1'b0;
         end
-        if (map_fire) beat_q <= beat_q == 2'd2 ? 2'd0 : beat_q + 1'b1;
+        if (map_fire) beat_q <= beat_q == ch_last_q ? ch_first_q : beat_q + 1'b1;
       end
       if (step_q == S_IDWT && final_pass && a_tag[1] &&
           (bypass ? w_fire : eng_in_valid && eng_in_ready))
@@ -1149,8 +1200,8 @@ module gv_core #(
       if (w_fire) begin
         if (w_last) w_done_q <= 1'b1;
         if (is_map) begin
-          if (wc_q == 2'd2) begin
-            wc_q <= '0;
+          if (wc_q == ch_last_q) begin
+            wc_q <= ch_first_q;
             wi_q <= wi_q + 1'b1;
           end else begin
             wc_q <= wc_q + 1'b1;
@@ -1208,5 +1259,7 @@ module gv_core #(
   `GV_ASSERT(CreditsB, b_inflight_q + CntBits'(b_count) <= CntBits'(RspDepth))
   // A step is one of the enumerated ones.
   `GV_ASSERT(StepKnown, step_q <= S_ABORT)
+  // fp_q is the last pass's flag: the row pass of level 1.
+  `GV_ASSERT(FinalPassTracked, !busy || step_q != S_IDWT || fp_q == (lv_q == 4'd1 && row_q))
 
 endmodule

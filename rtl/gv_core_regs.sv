@@ -10,6 +10,7 @@ module gv_core_regs #(
   parameter int unsigned AddrBits = 32,   // the memory is 2^AddrBits bytes
   parameter bit          Serial = 1'b0,   // reported in CAPS
   parameter int unsigned BeatBits = 64,   // reported in CAPS
+  parameter bit          ChanOnly = 1'b0, // every START does one channel (CAPS.CHAN_ONLY)
   parameter bit          CfgReadable = 1'b1,  // 0: the configuration registers read as 0 (no read mux), and
                                               // the buffer address registers live in a memory (buf_*)
   localparam int unsigned NumErrors = gv_reg_pkg::NumErrors,
@@ -139,6 +140,7 @@ module gv_core_regs #(
         reg_rdata_o[gv_reg_pkg::CAPS_CFG_READABLE_LSB]                                = CfgReadable;
         reg_rdata_o[gv_reg_pkg::CAPS_BEAT_LSB +: gv_reg_pkg::CAPS_BEAT_W]             = BeatBits == 16 ? 2'd0 : 2'd2;
         reg_rdata_o[gv_reg_pkg::CAPS_MAX_GRID_LSB +: gv_reg_pkg::CAPS_MAX_GRID_W]     = gv_reg_pkg::CAPS_MAX_GRID_W'(MaxGrid);
+        reg_rdata_o[gv_reg_pkg::CAPS_CHAN_ONLY_LSB]                                  = ChanOnly;
       end
       default:                      reg_rdata_o = CfgReadable && reg_cfg ? cfg_word : 32'd0;
     endcase
@@ -160,7 +162,8 @@ module gv_core_regs #(
         c.grid.levels > 4'(gv_reg_pkg::MaxLevels) ||
         (c.grid.levels != 4'd0 && ((mm1 & low) != '0 || (mm1 >> c.grid.levels) == '0)))
       check_o[gv_reg_pkg::E_GRID] = 1'b1;
-    if (c.grid.filter == 2'd3 || c.grid.bit_depth < 5'd8 || c.grid.bit_depth > 5'd16)
+    if (c.grid.filter == 2'd3 || c.grid.bit_depth < 5'd8 || c.grid.bit_depth > 5'd16 ||
+        (c.ops.one_chan && c.ops.chan == 2'd3) || (ChanOnly && !c.ops.one_chan) || (c.ops.pred_only && !aff_en && !c.ops.blend))
       check_o[gv_reg_pkg::E_FORMAT] = 1'b1;
     if ((aff_en && (c.frac.affine < 5'd8 || c.frac.affine > 5'd24)) ||
         (c.ops.blend && (c.frac.blend < 5'd6 || c.frac.blend > 5'd16)))

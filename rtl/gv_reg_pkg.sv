@@ -69,6 +69,9 @@ package gv_reg_pkg;
   localparam int unsigned OPS_BLEND_LSB = 4, OPS_BLEND_W = 1;
   localparam int unsigned OPS_BLEND_LOCAL_LSB = 5, OPS_BLEND_LOCAL_W = 1;
   localparam int unsigned OPS_RECON_PRED_LSB = 6, OPS_RECON_PRED_W = 1;
+  localparam int unsigned OPS_PRED_ONLY_LSB = 7, OPS_PRED_ONLY_W = 1;
+  localparam int unsigned OPS_ONE_CHAN_LSB = 8, OPS_ONE_CHAN_W = 1;
+  localparam int unsigned OPS_CHAN_LSB = 9, OPS_CHAN_W = 2;
   localparam int unsigned FRAC_AFFINE_LSB = 0, FRAC_AFFINE_W = 5;
   localparam int unsigned FRAC_BLEND_LSB = 8, FRAC_BLEND_W = 5;
   localparam int unsigned COUNTS_AFF0_LSB = 0, COUNTS_AFF0_W = 9;
@@ -80,6 +83,7 @@ package gv_reg_pkg;
   localparam int unsigned CAPS_CFG_READABLE_LSB = 13, CAPS_CFG_READABLE_W = 1;
   localparam int unsigned CAPS_BEAT_LSB = 14, CAPS_BEAT_W = 2;
   localparam int unsigned CAPS_MAX_GRID_LSB = 16, CAPS_MAX_GRID_W = 13;
+  localparam int unsigned CAPS_CHAN_ONLY_LSB = 29, CAPS_CHAN_ONLY_W = 1;
 
   // ERROR bits.
   localparam int unsigned E_GRID = 0;
@@ -119,7 +123,10 @@ package gv_reg_pkg;
     logic [12:0] m;
   } grid_t;
   typedef struct packed {
-    logic [24:0] rsvd_31_7;
+    logic [20:0] rsvd_31_11;
+    logic [1:0] chan;
+    logic one_chan;
+    logic pred_only;
     logic recon_pred;
     logic blend_local;
     logic blend;
@@ -179,6 +186,14 @@ package gv_reg_pkg;
   localparam int unsigned WEIGHT_W1_LSB = 32, WEIGHT_W1_W = 9;
   localparam int unsigned WEIGHT_W2_LSB = 41, WEIGHT_W2_W = 9;
   localparam int unsigned WEIGHT_W3_LSB = 50, WEIGHT_W3_W = 9;
+  localparam int unsigned WEIGHT48_BITS = 48;  // weight table
+  localparam int unsigned WEIGHT48_PATCH0_LSB = 0, WEIGHT48_PATCH0_W = 4;
+  localparam int unsigned WEIGHT48_PATCH1_LSB = 4, WEIGHT48_PATCH1_W = 4;
+  localparam int unsigned WEIGHT48_PATCH2_LSB = 8, WEIGHT48_PATCH2_W = 4;
+  localparam int unsigned WEIGHT48_PATCH3_LSB = 12, WEIGHT48_PATCH3_W = 4;
+  localparam int unsigned WEIGHT48_W1_LSB = 16, WEIGHT48_W1_W = 9;
+  localparam int unsigned WEIGHT48_W2_LSB = 25, WEIGHT48_W2_W = 9;
+  localparam int unsigned WEIGHT48_W3_LSB = 34, WEIGHT48_W3_W = 9;
   localparam int unsigned MEMBER_BITS = 32;  // stitch member list
   localparam int unsigned MEMBER_INDEX_LSB = 0, MEMBER_INDEX_W = 20;
   localparam int unsigned MEMBER_SIZE_LSB = 20, MEMBER_SIZE_W = 5;

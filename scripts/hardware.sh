@@ -50,15 +50,18 @@ build/tests/core_lowarea_cosim_test --gtest_filter='CoreCosim.Cycles*:CoreCosim.
   echo "### The low-area configuration"
   echo
   echo "The same streams through the core built with \`MaxGrid=65 PatchBits=4 RspDepth=2 Serial=1"
-  echo "CfgReadable=0 BeatBits=16\` (\`rtl/CMakeLists.txt\`, GV_LOWAREA_PARAMS): \`affine\` and \`blend\`"
-  echo "through one serial engine (\`rtl/patch_serial.sv\`), 4 and 3 clocks per weight entry a sample"
-  echo "uses; the SPRAM's 16-bit memory port (a coefficient two beats, a table or weight word four);"
+  echo "AddrBits=17 CfgReadable=0 BeatBits=16 ChanOnly=1\` (\`rtl/CMakeLists.txt\`, GV_LOWAREA_PARAMS):"
+  echo "the UP5K's 128 KiB of memory, every frame decoded channel by channel (OPS.ONE_CHAN: a"
+  echo "PRED_ONLY START, then one that reconstructs, per channel; the firmware's channel plan);"
+  echo "\`affine\` and \`blend\` through one serial engine (\`rtl/patch_serial.sv\`), 4 and 3 clocks per"
+  echo "weight entry a sample uses; the SPRAM's 16-bit memory port (a coefficient two beats, a table"
+  echo "word four, a WEIGHT48 word three, one from each of its planes);"
   echo "two responses queued per read stream, so the 4-clock read latency of the memory model costs it"
   echo "more than the board's 2: the 65² ball runs at the board's latency of 2, as rtl/spram_ctrl.sv; the"
   echo "rest as above. Every frame matched the model. Its"
   echo "budget is a frame rate, 30 frames/s at 24 MHz (800 000 clocks per frame); the ratio to the ideal"
   echo "is against the fast kernels' one sample per clock. The frame rates leave out the SPI traffic"
-  echo "of a frame's coefficients."
+  echo "of a frame's coefficients, which the board's figures below include."
   echo
   echo '```'
   grep -E '^core |^  slowest' $W/core_lowarea_cosim.txt
@@ -87,11 +90,18 @@ build/tests/core_lowarea_cosim_test --gtest_filter='CoreCosim.Cycles*:CoreCosim.
   echo "### The board"
   echo
   echo "The board top level (\`rtl/gv_board.sv\`: the SPI target of \`docs/spi.md\`, the SPRAM and its"
-  echo "arbiter, the low-area core with \`AddrBits=17 CfgReadable=0 BeatBits=16\`) through its pins, an"
-  echo "SPI master modelled pin by pin at SCK = clk/4: I-frames written, decoded and read back over SPI,"
-  echo "equal to the model, one of them at 65² while the next frame's coefficient planes are written"
-  echo "over SPI into a second area of the 128 KiB; and the SPI target's write rate (a frame's three 65²"
-  echo "coefficient planes, 50 700 B):"
+  echo "arbiter, the low-area core with \`AddrBits=17 CfgReadable=0 BeatBits=16 ChanOnly=1\`) through its"
+  echo "pins, an SPI master modelled pin by pin at SCK = clk/4: I-frames written, decoded and read back"
+  echo "over SPI, equal to the model, one of them at 65² while the next frame's coefficient planes are"
+  echo "written over SPI into a second area of the 128 KiB; the firmware itself (\`firmware/player.hpp\`"
+  echo "over \`firmware/core_driver.cpp\`, its copy of the memory sent and fetched over SPI through"
+  echo "\`CoreBus::put\` and \`get\`) decoding every conformance vector the board takes and 12 real"
+  echo "cowheavy frames at 65² (16 patches, local transforms and blends), every frame equal to the"
+  echo "model's, with the clocks of each frame type's slowest frame on the board (from the end of the"
+  echo "frame before: its registers, tables and coefficients over SPI, a channel's coefficients sent"
+  echo "while the core predicts it, the core's STARTs; and with the frame read back over SPI, which"
+  echo "the firmware needs for the next frames' affine centres); and the SPI target's write rate (a"
+  echo "frame's three 65² coefficient planes, 50 700 B):"
   echo
   echo '```'
   build/tests/board_cosim_test 2>/dev/null | grep -E '^board:'
@@ -236,15 +246,18 @@ closes 24 MHz on each seed, with little margin: at this fill most of each critic
 routing across a full part. What made it close: the reconstruction's sum is registered whole
 and saturated between the core's write register and the port, and every function of the
 configuration on a datapath (the saturation and overflow masks, the serial engine's shift,
-whether the idwt is bypassed) is a register; START and its checks, the table word count and
+whether the idwt is bypassed, a blend's source words) is a register, as is whether an idwt
+pass is the last; START and its checks, the table word count and
 the member-list check are registered too, each a clock later than the event it follows.
 Its kernels fit with room, each closing 24 MHz in the
 harnesses above: `idwt` in both
 forms, `stitch`, and `affine` and `blend` in their serial form. The low-area configuration
 (MaxGrid 65, 16 patches, two responses queued per read stream, serial kernels, a 16-bit memory
-port, 18-bit addresses, configuration registers without read-back) decodes every stream above bit-exactly,
-every frame inside the 800 000 clocks of 30 frames/s at 24 MHz; the board around it decodes
-frames written over its pins. By Yosys's counts the fast core fits the larger family, an
+port, 17-bit addresses, configuration registers without read-back, a channel a START) decodes every
+stream above bit-exactly in the UP5K's 128 KiB, every frame inside the 800 000 clocks of 30
+frames/s at 24 MHz; the board around it decodes, through its pins and driven by the firmware,
+every vector it takes and real cowheavy frames, at 30 frames/s or more with each frame's
+coefficients sent over SPI. By Yosys's counts the fast core fits the larger family, an
 ECP5-85F (LUT4 and MULT18 above); Debian 12 packages no nextpnr for ECP5, so there is no timing
 for it here. What the low-area core does to save area, and what is left:
 
@@ -271,7 +284,8 @@ for it here. What the low-area core does to save area, and what is left:
   thousands of LUT4 and 20–28 SB_MAC16.
 - **The memory port** of the low-area core is the SPRAM's own 16 bits (`BeatBits=16`, CAPS.BEAT):
   the read and write generators walk elements of the buffer formats, a sample one beat, a
-  coefficient or member entry two, a table or weight word four, assembled in one 48-bit register
+  coefficient or member entry two, a WEIGHT48 word three (a beat from each of its three planes,
+  read like three more sample planes), a table word four, assembled in one 48-bit register
   on the way in; the response queues, the write register, the SPI target's words and the SPRAM
   arbiter are 16 bits wide. The four SPRAMs make one port of 64 K beats (`rtl/spram_ctrl.sv`:
   Yosys picks one by the top address bits and maps the byte strobes onto their nibble write
@@ -286,23 +300,28 @@ for it here. What the low-area core does to save area, and what is left:
   configuration fields written from the register port, the idwt's window and pipeline copies,
   the serial engine's bias and masks, queue entries), which take a logic cell each, the cycle
   counters, and the address and walk arithmetic of the read and write streams.
-- **Memory.** 128 KiB of SPRAM (131 072 B) does not hold today's buffer plan at 65² (five frame
+- **Memory.** 128 KiB of SPRAM (131 072 B) does not hold the frame plan at 65² (five frame
   buffers of 25 350 B, three 16 900 B coefficient planes, a 33 800 B weight table: about 216 KB).
-  An I-frame needs only its output and its coefficients (76 050 B), so the board decodes one
-  while the next frame's planes arrive (above). A P- or B-frame does not fit yet. Three frame
-  buffers (two references and the output: 76 050 B), one coefficient plane at a time
-  (16 900 B, the firmware decoding the next channel while the core transforms this one), the
-  weights (33 800 B), both affine tables and the blend table at 16 patches (3 072 + 1 152 B)
-  and the member list (1 032 B) make 132 006 B: 934 B too many, even with the prediction
-  computed inside the last idwt pass instead of into its own buffers. A 48-bit weight word
-  (its fields take 59 bits today, 43 at 16 patches) would leave 7.5 KB. Until then the
-  low-area co-simulation runs with 18-bit addresses, and the firmware refuses a sequence whose
+  The low-area core takes a channel a START (`ChanOnly=1`, OPS.ONE_CHAN), and the firmware's
+  channel plan (`firmware/core_driver.cpp`) keeps only what one channel needs beside the three
+  frame buffers of the references and the output: per channel a PRED_ONLY START predicts into
+  the output's own plane (a second affine source into one spare plane), while the channel's
+  coefficients arrive in the one coefficient plane, then a START reconstructs in place over the
+  prediction (each sample's prediction is read before its reconstruction is written) and
+  stitches; the tables hold one channel's rows; the weights are WEIGHT48 words (43 bits at 16
+  patches) in three sample-sized planes. The figures of the board test above (its first line)
+  give the bytes: the plan fits with about 1.8 KB to spare. The firmware refuses a sequence whose
   buffers exceed the core's memory (CAPS.ADDR_BITS).
 - **SPI.** At SCK = clk/4 the SPI target moves 0.75 MB/s over one data line and 3 MB/s over four
-  (`docs/spi.md`); a frame's raw coefficient planes at 65² (50 700 B) then take 17 ms over four
-  lines, half a frame period at 30 frames/s. Overlapping the transfer with the core's passes
-  (one coefficient plane at a time) or sending the planes sparsely is what makes 30 frames/s
-  including the SPI traffic.
+  (`docs/spi.md`); a 65² coefficient plane (16 900 B) takes about 135 000 clocks over four lines.
+  The firmware sends a channel's plane while the core predicts that channel, and the next
+  channel's tables while it reconstructs this one, so a B-frame (whose prediction is the
+  longest) hides its coefficients' transfer, and I- and P-frames spend it instead of prediction
+  clocks they do not have; the board's figures above are its slowest frames with all of that.
+  Reading each decoded frame back (25 350 B, about 203 000 clocks), which this firmware needs
+  for the next frames' affine centres, is not overlapped yet: with it the board runs at 24–30
+  frames/s (the second figure of each line). Computing the centres in the core, or reading a
+  channel back while the next one is predicted, would take most of that off the frame.
 TEXT
 } >> "$OUT"
 mv "$OUT" docs/hardware.md

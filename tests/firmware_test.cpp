@@ -86,8 +86,9 @@ struct Played {
   std::vector<std::string> errors;
 };
 
-// through_core: the player over the software core; else the model's StreamDecoder.
-Played decode(const std::vector<uint8_t>& s, int lod, bool through_core) {
+// through_core: the player over the software core (frames laid out and started by `plan`);
+// else the model's StreamDecoder.
+Played decode(const std::vector<uint8_t>& s, int lod, bool through_core, CorePlan plan = CorePlan::kAuto) {
   struct Ctx {
     Played r;
     Player* player = nullptr;
@@ -126,6 +127,7 @@ Played decode(const std::vector<uint8_t>& s, int lod, bool through_core) {
   Player p(lod, k);
   ctx.player = &p;
   p.decoder().attach(core.bus());
+  p.decoder().set_plan(plan);
   p.feed(s.data(), s.size(), true);
   return ctx.r;
 }
@@ -138,6 +140,19 @@ TEST(Player, SoftCoreDecodesEveryVectorToItsRecordedMd5s) {
   for (const test::Md5List& l : test::md5_lists()) {
     ++lists;
     const Played r = play(read_file(l.stream.string()), l.lod);
+    EXPECT_TRUE(r.errors.empty()) << l.stream << ": " << (r.errors.empty() ? "" : r.errors[0]);
+    EXPECT_EQ(r.md5, slurp(l.md5)) << l.stream << " lod " << l.lod;
+  }
+  EXPECT_GE(lists, 7);
+}
+
+// The same through OPS.ONE_CHAN and PRED_ONLY: every frame channel by channel, predicted into
+// the reconstruction's own plane (the UP5K board's plan, which the software core must take too).
+TEST(Player, SoftCoreDecodesEveryVectorChannelByChannel) {
+  int lists = 0;
+  for (const test::Md5List& l : test::md5_lists()) {
+    ++lists;
+    const Played r = decode(read_file(l.stream.string()), l.lod, true, CorePlan::kChannel);
     EXPECT_TRUE(r.errors.empty()) << l.stream << ": " << (r.errors.empty() ? "" : r.errors[0]);
     EXPECT_EQ(r.md5, slurp(l.md5)) << l.stream << " lod " << l.lod;
   }

@@ -145,6 +145,12 @@ fw::CoreBus CoreSim::bus() {
 
 namespace gv::sim {
 
+uint64_t timed_clocks(const FrameStats& f, const fw::CoreCosts& c) {
+  uint64_t t = 0;
+  for (const FrameStats::Start& s : f.starts) t += fw::core_cycles(s.work, c);
+  return t;
+}
+
 namespace {
 
 const char* type_name(FrameType t) { return t == FrameType::kI ? "I" : (t == FrameType::kP ? "P" : "B"); }
@@ -195,19 +201,23 @@ std::string describe(const CycleSummary& s) {
 
 namespace {
 
-// A copy of a frame's three planes at one stage.
+// A copy of a frame's three planes at one stage, taken whole or (a frame decoded channel by
+// channel) a plane at a time; seen when all three are.
 struct Snapshot {
   bool seen = false;
+  int have = 0;  // a bit per channel taken
   std::vector<Sample> c[kChannels];
   const Sample* ptrs[kChannels] = {};
-  void take(const Sample* const* planes, int m) {
-    const size_t area = static_cast<size_t>(m) * m;
-    for (int k = 0; k < kChannels; ++k) {
-      c[k].assign(planes[k], planes[k] + area);
-      ptrs[k] = c[k].data();
-    }
-    seen = true;
+  void take_plane(int k, const Sample* plane, int m) {
+    c[k].assign(plane, plane + static_cast<size_t>(m) * m);
+    ptrs[k] = c[k].data();
+    have |= 1 << k;
+    seen = have == 7;
   }
+  void take(const Sample* const* planes, int m) {
+    for (int k = 0; k < kChannels; ++k) take_plane(k, planes[k], m);
+  }
+  void clear() { seen = false, have = 0; }
 };
 
 // What the model's own stream decoder does with a stream: its frames (display and MD5) and its
@@ -239,7 +249,8 @@ ModelRun model_run(const std::vector<uint8_t>& stream, int lod) {
 
 }  // namespace
 
-Lockstep run_lockstep(const std::vector<uint8_t>& stream, int lod, const MemoryOptions& opt, Progress* progress) {
+Lockstep run_lockstep(const std::vector<uint8_t>& stream, int lod, const MemoryOptions& opt, Progress* progress,
+                      fw::CorePlan core_plan) {
   Lockstep r;
   const auto t0 = std::chrono::steady_clock::now();
   Decoder model;
@@ -249,8 +260,10 @@ Lockstep run_lockstep(const std::vector<uint8_t>& stream, int lod, const MemoryO
   std::vector<uint32_t> plan_start, plan_member;
   StitchPlan plan{};
   // The stages of the frame being compared (Stage: affine 0, affine 1, reconstruction before
-  // stitch), as the model and as the core left them.
-  Snapshot model_stage[3], core_stage[3];
+  // stitch), as the model and as the core left them; the core's prediction as the last idwt pass
+  // found it (the channel plan overwrites it with the reconstruction).
+  Snapshot model_stage[3], core_stage[3], core_pred;
+  std::vector<FrameStats::Start> starts;  // the frame's STARTs so far
   StageObserver watch;
   watch.ctx = model_stage;
   watch.seen = [](void* c, Stage s, const Sample* const* planes, int m) {
@@ -296,29 +309,44 @@ Lockstep run_lockstep(const std::vector<uint8_t>& stream, int lod, const MemoryO
       const size_t mem = fw::CoreDriver::memory_bytes(h, lod);
       if (!sim || sim->mem_len() < mem) {  // a larger sequence: a larger memory
         sim = std::make_unique<CoreSim>(mem, opt);
-        // The core's stages: an affine pass's output once the pass is over, the reconstruction
-        // as the stitch passes begin.
+        // The core's stages: an affine pass's output once the pass is over, the prediction as
+        // the idwt passes begin, the reconstruction as the stitch passes begin (with ONE_CHAN,
+        // the channel's plane). And each START: its work as it begins, its counters as it ends.
         sim->on_step([&, s = sim.get()](fw::Step step) {
           const int m = static_cast<int>(fw::field::kGridM.get(s->written(fw::kGrid)));
-          const uint32_t plane = s->written(fw::kPlane);
+          const uint32_t plane = s->written(fw::kPlane), ops = s->written(fw::kOps);
+          const bool one = fw::field::kOpsOneChan.get(ops);
+          const int chan = static_cast<int>(fw::field::kOpsChan.get(ops));
           auto take = [&](Snapshot& snap, uint32_t reg) {
             const uint32_t base = s->written(reg);
-            if (base + uint64_t{kChannels} * plane > s->mem_len()) {  // never from the firmware
+            if (base + uint64_t{one ? 1u : kChannels} * plane > s->mem_len()) {  // never from the firmware
               if (r.error.empty()) r.error = "a stage buffer outside the simulated memory";
               return;
             }
-            const Sample* p[kChannels];
-            for (int c = 0; c < kChannels; ++c)
-              p[c] = reinterpret_cast<const Sample*>(s->mem() + base + static_cast<uint32_t>(c) * plane);
-            snap.take(p, m);
+            auto at = [&](uint32_t k) { return reinterpret_cast<const Sample*>(s->mem() + base + k * plane); };
+            if (one) {
+              snap.take_plane(chan, at(0), m);
+            } else {
+              const Sample* p[kChannels] = {at(0), at(1), at(2)};
+              snap.take(p, m);
+            }
           };
+          if (prev_step == fw::Step::kIdle && step != fw::Step::kIdle) {
+            uint32_t regs[fw::kNumRegs];
+            for (uint32_t k = 0; k < fw::kNumRegs; ++k) regs[k] = s->written(4 * k);
+            starts.push_back({fw::core_work(regs, s->mem(), s->mem_len(), s->read_reg(fw::kCaps)), {}});
+          }
           if (prev_step == fw::Step::kAff0) take(core_stage[0], fw::kAff0Dst);
           if (prev_step == fw::Step::kAff1) take(core_stage[1], fw::kAff1Dst);
+          if (step == fw::Step::kIdwt && fw::field::kOpsReconPred.get(ops)) take(core_pred, fw::kPred);
           if (step == fw::Step::kStitch) take(core_stage[2], fw::kRec);
+          if (step == fw::Step::kIdle && !starts.empty())
+            starts.back().cycles = fw::CoreCycles{s->read_reg(fw::kCycles), s->read_reg(fw::kCycPred),
+                                                  s->read_reg(fw::kCycIdwt), s->read_reg(fw::kCycStitch)};
           prev_step = step;
         });
       }
-      st = drv.start(h, lod, sim->bus());
+      st = drv.start(h, lod, sim->bus(), core_plan);
       if (st != Status::kOk) {
         std::snprintf(buf, sizeof buf, "sequence header at byte %zu: the firmware refused it: %s", pos, status_text(st));
         r.error = buf;
@@ -347,8 +375,10 @@ Lockstep run_lockstep(const std::vector<uint8_t>& stream, int lod, const MemoryO
       const int m = lod_size(h.n, lod);
       const size_t area = static_cast<size_t>(m) * m;
       DecodedFrame mf{}, cf{};
-      for (Snapshot& s : model_stage) s.seen = false;
-      for (Snapshot& s : core_stage) s.seen = false;
+      for (Snapshot& s : model_stage) s.clear();
+      for (Snapshot& s : core_stage) s.clear();
+      core_pred.clear();
+      starts.clear();
       if (st == Status::kOk) st = model.decode_frame(pk.payload, pk.payload_len, &mf);
       const Sample* const* mp = st == Status::kOk ? model.prediction() : nullptr;
       if (st != Status::kOk) {
@@ -402,8 +432,11 @@ Lockstep run_lockstep(const std::vector<uint8_t>& stream, int lod, const MemoryO
         if (model_stage[s].seen && core_stage[s].seen)
           differ(model_stage[s].ptrs, core_stage[s].ptrs, "affine", kAffineStage[s]);
       if (mp) {
-        const Sample* cpp[kChannels] = {drv.prediction(0), drv.prediction(1), drv.prediction(2)};
-        differ(mp, cpp, fh.type == FrameType::kB ? "blend" : "affine", "prediction");
+        if (!core_pred.seen) {
+          r.error = "frame " + std::to_string(index) + ": the core's prediction was not seen";
+          break;
+        }
+        differ(mp, core_pred.ptrs, fh.type == FrameType::kB ? "blend" : "affine", "prediction");
       }
       const Snapshot& mr = model_stage[2];
       const Snapshot& cr = core_stage[2];
@@ -425,10 +458,7 @@ Lockstep run_lockstep(const std::vector<uint8_t>& stream, int lod, const MemoryO
       f.n = m;
       for (int c = 0; c < kChannels; ++c) f.c[c].assign(cf.plane[c], cf.plane[c] + area);
       r.md5.push_back({fh.display, frame_md5(f)});
-      uint32_t regs[fw::kNumRegs];
-      for (uint32_t k = 0; k < fw::kNumRegs; ++k) regs[k] = sim->written(4 * k);
-      r.frames.push_back({fh.display, fh.type, drv.cycles(), ideal_cycles(h, fh, lod, plan.start[plan.groups]),
-                          fw::core_work(regs, sim->mem(), sim->mem_len())});
+      r.frames.push_back({fh.display, fh.type, drv.cycles(), ideal_cycles(h, fh, lod, plan.start[plan.groups]), starts});
       ++index;
       if (progress) progress->tick(index);
     }

@@ -82,8 +82,16 @@ struct FrameStats {
   FrameType type;
   fw::CoreCycles cycles;  // the core's own counters
   uint64_t ideal;         // the kernels' ideal: one sample per clock per kernel (see below)
-  fw::CoreWork work;      // what its START asked (firmware/core_timing.hpp), for the timed model
+  // Each START of the frame (one, or up to six channel by channel): what it asked
+  // (firmware/core_timing.hpp, for the timed model) and the core's counters for it.
+  struct Start {
+    fw::CoreWork work;
+    fw::CoreCycles cycles;
+  };
+  std::vector<Start> starts;
 };
+// The timed model's clocks for a frame: the sum over its STARTs.
+uint64_t timed_clocks(const FrameStats& f, const fw::CoreCosts& c);
 
 // A stream decoded through the core and through the model in lockstep (frame by frame, from
 // the same packets). Every frame's samples are compared; the first mismatch stops the run and
@@ -117,7 +125,8 @@ CycleSummary summarize(const Lockstep& r);
 // "I 37236 cycles/frame (ideal 35016, 1.063x), P ...": the per-type part of a report line.
 std::string describe(const CycleSummary& s);
 
+// `plan`: how the firmware lays frames out and starts them (firmware/core_driver.hpp).
 Lockstep run_lockstep(const std::vector<uint8_t>& stream, int lod, const MemoryOptions& opt = {},
-                      Progress* progress = nullptr);
+                      Progress* progress = nullptr, fw::CorePlan plan = fw::CorePlan::kAuto);
 
 }  // namespace gv::sim

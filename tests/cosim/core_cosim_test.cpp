@@ -78,6 +78,28 @@ TEST(CoreCosim, ConformanceVectorsMatchTheirMd5s) {
   EXPECT_GE(lists, 7);
 }
 
+// The fast core takes either plan: channel by channel (OPS.ONE_CHAN and PRED_ONLY, in the
+// low-area core the only one) decodes the conformance vectors to the same frames, with every
+// stage compared as in the frame plan. (The low-area core runs the channel plan in every test.)
+TEST(CoreCosim, ChannelPlanMatchesTheModel) {
+  if (kLowArea) GTEST_SKIP() << "the low-area core takes nothing but the channel plan (CAPS.CHAN_ONLY)";
+  int lists = 0;
+  for (const test::Md5List& l : test::md5_lists()) {
+    if (l.lod != 0) continue;
+    ++lists;
+    const sim::Lockstep r = sim::run_lockstep(read_file(l.stream.string()), l.lod, {}, nullptr, fw::CorePlan::kChannel);
+    const std::string name = l.stream.filename().string() + " by channel";
+    expect_clean(r, name);
+    EXPECT_EQ(md5_text(r), slurp(l.md5)) << name;
+    for (const sim::FrameStats& f : r.frames) {  // a START per channel, and one more per prediction pass
+      EXPECT_TRUE(f.starts.size() == 3 || (f.type != FrameType::kI && f.starts.size() == 6)) << name;
+      if (f.type == FrameType::kB) EXPECT_EQ(f.starts.size(), 6u) << name;
+    }
+    report(name.c_str(), r);
+  }
+  EXPECT_GE(lists, 5);
+}
+
 TEST(CoreCosim, MemoryStallsAndLatencyChangeNothing) {
   const struct {
     const char* vector;
@@ -205,16 +227,18 @@ TEST(CoreCosim, BadRegisterWritesAreRefused) {
   // CAPS reports the parameters the core was verilated with (rtl/CMakeLists.txt).
   const uint32_t caps = s.read_reg(fw::kCaps);
   const uint32_t addr_bits = f::kCapsAddrBits.get(caps);
-  EXPECT_EQ(addr_bits, kLowArea ? 18u : 32u);
+  EXPECT_EQ(addr_bits, kLowArea ? 17u : 32u);
   EXPECT_EQ(f::kCapsPatchBits.get(caps), kLowArea ? 4u : 8u);
   EXPECT_EQ(f::kCapsSerial.get(caps), kLowArea ? 1u : 0u);
   const bool readable = f::kCapsCfgReadable.get(caps);  // the low-area core has no configuration read mux
   EXPECT_EQ(readable, !kLowArea);
   EXPECT_EQ(f::kCapsMaxGrid.get(caps), kLowArea ? 65u : fw::kMaxGridDefault);
   EXPECT_EQ(f::kCapsBeat.get(caps), kLowArea ? 0u : 2u);  // 16-bit beats (the SPRAM) or 64-bit
+  EXPECT_EQ(f::kCapsChanOnly.get(caps), kLowArea ? 1u : 0u);  // a channel a START
+  const uint32_t one = static_cast<uint32_t>(f::kOpsOneChan.put(kLowArea));  // channel 0 on the low-area core
   auto program = [&](uint32_t grid) {
     s.write_reg(fw::kGrid, grid);
-    s.write_reg(fw::kOps, 0);
+    s.write_reg(fw::kOps, one);
     s.write_reg(fw::kPlane, 2048);
     s.write_reg(fw::kCplane, 4096);
     s.write_reg(fw::kCoef, 0x100);
@@ -240,7 +264,10 @@ TEST(CoreCosim, BadRegisterWritesAreRefused) {
       {fw::kPlane, 96, fw::kErrStride},
       {fw::kStitchCount, 1u << fw::kStitchCountBits, fw::kErrCount},
       {fw::kStitchCount, 17 * 17 + 1, fw::kErrCount},  // more members than samples
+      {fw::kOps, static_cast<uint32_t>(f::kOpsOneChan.put(1) | f::kOpsChan.put(3)), fw::kErrFormat},  // no channel 3
+      {fw::kOps, static_cast<uint32_t>(one | f::kOpsPredOnly.put(1)), fw::kErrFormat},  // nothing to predict
   };
+  if (kLowArea) bad.push_back({fw::kOps, 0, fw::kErrFormat});  // three channels on a CHAN_ONLY core
   if (addr_bits < 32) {  // an address beyond the core's memory, a stride beyond it
     bad.push_back({fw::kCoef, 0x100 | (1u << addr_bits), fw::kErrRange});
     bad.push_back({fw::kPlane, 2048 | (1u << 31), fw::kErrRange});
@@ -355,7 +382,7 @@ TEST(CoreCosim, TimedModelWithinFivePercentOfTheCore) {
       for (const sim::FrameStats& f : r.frames)
         if (static_cast<int>(f.type) == t) {
           got += f.cycles.total;
-          est += fw::core_cycles(f.work, costs);
+          est += sim::timed_clocks(f, costs);
           ++frames;
         }
       if (!frames) continue;
