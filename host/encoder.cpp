@@ -311,8 +311,7 @@ EncodeResult encode_video(const GeometryVideo& v, const EncodeConfig& c) {
     const uint64_t before = enc.bytes();
     enc.commit(best);
     bytes_left -= static_cast<double>(enc.bytes() - before);
-    shares_left = std::max(0.0, shares_left - share_of(p.type));
-    if (shares_left <= 0) shares_left = 1;  // the last frame: nothing after it
+    shares_left -= share_of(p.type);  // the frames after this one (each budget divides by it first)
     r.recon[p.display] = enc.last_reconstruction();
     bar.tick(++done);
   }

@@ -104,7 +104,7 @@ build/tests/core_lowarea_cosim_test --gtest_filter='CoreCosim.Cycles*:CoreCosim.
   echo "frame's three 65² coefficient planes, 50 700 B):"
   echo
   echo '```'
-  build/tests/board_cosim_test 2>/dev/null | grep -E '^board:'
+  build/tests/board_cosim_test 2>/dev/null | grep -E '^board:' | grep -vE '^board: cowheavy frame '
   for t in spi_target spi_target_quad spi_target_narrow; do build/tests/${t}_cosim_test --gtest_filter='*WriteRate' 2>/dev/null | grep -E '^spi_target'; done
   echo '```'
   echo
