@@ -191,6 +191,12 @@ void CoreDriver::send(uint32_t at, size_t len) {
   if (bus_.put && len) bus_.put(bus_.ctx, at, len);
 }
 
+// A plane of the frame into the firmware's copy (a reference's samples give the next frames'
+// affine centres), in channel order.
+void CoreDriver::fetch(uint32_t at) {
+  if (bus_.get) bus_.get(bus_.ctx, at, 2 * static_cast<size_t>(m_) * static_cast<size_t>(m_));
+}
+
 void CoreDriver::write_affine_table(uint32_t at, const AffineParams& ap, int chan) {
   uint8_t* p = bus_.mem + at;
   for (int q = 0; q < ap.count; ++q)
@@ -355,10 +361,12 @@ Status CoreDriver::decode_frame(const uint8_t* payload, size_t len, DecodedFrame
     if (nrefs == 2) write_blend_table(bp, -1);
     buffers(-1);
     st = run(ops_for(-1, false));
+    for (uint32_t c = 0; c < kChannels && st == Status::kOk; ++c) fetch(rec + c * plane_);
   } else {
     // Channel by channel: its prediction (a PRED_ONLY START) while its coefficients are decoded
-    // into the one plane (and, over a link, sent), then its reconstruction and stitch while the
-    // next channel's tables are written (a reconstruction reads no table).
+    // into the one plane (and, over a link, sent, and the channel before fetched: the core
+    // touches neither), then its reconstruction and stitch while the next channel's tables are
+    // written (a reconstruction reads no table).
     const bool predict = aff[0] || aff[1] || nrefs == 2;
     auto tables = [&](int c) {
       for (int r = 0; r < 2; ++r)
@@ -370,6 +378,7 @@ Status CoreDriver::decode_frame(const uint8_t* payload, size_t len, DecodedFrame
       buffers(c);
       if (predict) go(ops_for(c, true));
       const Status es = entropy(c, coef_);
+      if (c > 0) fetch(rec + static_cast<uint32_t>(c - 1) * plane_);
       if (predict) st = finish();
       if (st != Status::kOk) return st;
       if (es != Status::kOk) return es;
@@ -380,10 +389,9 @@ Status CoreDriver::decode_frame(const uint8_t* payload, size_t len, DecodedFrame
       if (c + 1 < kChannels) tables(c + 1);
       st = finish();
     }
+    if (st == Status::kOk) fetch(rec + 2 * plane_);
   }
   if (st != Status::kOk) return st;
-  if (bus_.get)  // the frame, into the firmware's copy (a reference's samples are the next frames' centres)
-    for (int c = 0; c < kChannels; ++c) bus_.get(bus_.ctx, rec + static_cast<uint32_t>(c) * plane_, 2 * static_cast<size_t>(m_) * static_cast<size_t>(m_));
 
   if (fh.type != FrameType::kB) refs_.push(dst, fh.display);
   out->display = fh.display;

@@ -35,7 +35,9 @@ struct CoreBus {
   // A core whose memory is behind a link (the UP5K board's SPI, docs/spi.md) rather than `mem`
   // itself: `mem` is the firmware's copy, put sends mem[at, at + len) to the core's memory and
   // get fetches it back. The driver puts what it wrote (weights, list, tables, coefficients)
-  // before the core reads it and gets each frame it decoded. nullptr: the memory is shared.
+  // before the core reads it and gets each frame it decoded, a plane at a time in channel order
+  // (in the channel plan each plane while the core predicts the next). nullptr: the memory is
+  // shared.
   void (*put)(void* ctx, uint32_t at, size_t len) = nullptr;
   void (*get)(void* ctx, uint32_t at, size_t len) = nullptr;
 };
@@ -91,6 +93,8 @@ class CoreDriver {
   Status finish();
   // mem[at, at + len) to the core's memory (CoreBus::put), if it is behind a link.
   void send(uint32_t at, size_t len);
+  // The plane at `at` from the core's memory into `mem` (CoreBus::get), if it is behind a link.
+  void fetch(uint32_t at);
   CoreBus bus_{};
   SequenceHeader h_{};
   int lod_ = 0, m_ = 0;

@@ -99,8 +99,9 @@ build/tests/core_lowarea_cosim_test --gtest_filter='CoreCosim.Cycles*:CoreCosim.
   echo "cowheavy frames at 65² (16 patches, local transforms and blends), every frame equal to the"
   echo "model's, with the clocks of each frame type's slowest frame on the board (from the end of the"
   echo "frame before: its registers, tables and coefficients over SPI, a channel's coefficients sent"
-  echo "while the core predicts it, the core's STARTs; and with the frame read back over SPI, which"
-  echo "the firmware needs for the next frames' affine centres); and the SPI target's write rate (a"
+  echo "while the core predicts it, the core's STARTs, in a run where the read-back costs nothing;"
+  echo "and with the frame read back over SPI, which the firmware needs for the next frames' affine"
+  echo "centres); and the SPI target's write rate (a"
   echo "frame's three 65² coefficient planes, 50 700 B):"
   echo
   echo '```'
@@ -319,9 +320,11 @@ for it here. What the low-area core does to save area, and what is left:
   longest) hides its coefficients' transfer, and I- and P-frames spend it instead of prediction
   clocks they do not have; the board's figures above are its slowest frames with all of that.
   Reading each decoded frame back (25 350 B, about 203 000 clocks), which this firmware needs
-  for the next frames' affine centres, is not overlapped yet: with it the board runs at 24–30
-  frames/s (the second figure of each line). Computing the centres in the core, or reading a
-  channel back while the next one is predicted, would take most of that off the frame.
+  for the next frames' affine centres, goes a channel at a time while the core predicts the
+  next (the last channel after the frame): with it the board runs at 27–30 frames/s (the second
+  figure of each line; the first comes from a run in which the read-back costs nothing). An I-
+  or P-frame has too little prediction to hide it behind; computing the centres in the core
+  would take the read-back out of decoding altogether.
 TEXT
 } >> "$OUT"
 mv "$OUT" docs/hardware.md

@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <random>
 #include <vector>
 
@@ -220,13 +221,44 @@ TEST(Board, DecodesAFrameWhileTheNextFramesCoefficientsArrive) {
   EXPECT_EQ(b.m.status(), 0);
 }
 
+// The model's frames of a stream, in decode order: each frame's three planes.
+using Planes = std::vector<std::vector<Sample>>;
+std::vector<Planes> model_frames(const std::vector<uint8_t>& stream, int lod) {
+  std::vector<Planes> out;
+  std::vector<uint8_t> ws;
+  struct Ctx {
+    std::vector<Planes>* out;
+    std::vector<uint8_t>* ws;
+  } ctx{&out, &ws};
+  StreamSink k;
+  k.ctx = &ctx;
+  k.sequence = [](void* c, const SequenceHeader&, size_t, size_t bytes, uint8_t** w) {
+    std::vector<uint8_t>& v = *static_cast<Ctx*>(c)->ws;
+    v.assign(bytes, 0);
+    *w = v.data();
+    return Status::kOk;
+  };
+  k.frame = [](void* c, const DecodedFrame& f, size_t) {
+    Planes p;
+    for (int ch = 0; ch < 3; ++ch) p.emplace_back(f.plane[ch], f.plane[ch] + static_cast<size_t>(f.n) * f.n);
+    static_cast<Ctx*>(c)->out->push_back(std::move(p));
+  };
+  StreamDecoder d(lod, k);
+  d.feed(stream.data(), stream.size(), true);
+  return out;
+}
+
 // The firmware's view of the board (fw::CoreBus): registers over REG_WRITE and REG_READ, the
 // interrupt pin for completion, and the memory the core reads and writes behind MEM_WRITE and
 // MEM_READ: the firmware keeps its copy in `mirror` and puts what it wrote, gets what it reads.
-// Counts the clocks the transfers take.
+// Counts the clocks the transfers take. With `oracle` (the model's frames in decode order) a get
+// costs nothing: the firmware's copy of each plane it fetches (in order, three a frame) is the
+// model's, so a frame's clocks are those of everything but its read-back.
 struct BoardBus {
   BoardSim& b;
   std::vector<uint64_t> mirror;
+  const std::vector<Planes>* oracle = nullptr;
+  size_t gets = 0;
   uint64_t put_bytes = 0, get_bytes = 0, get_clocks = 0;
   explicit BoardBus(BoardSim& sim, size_t bytes) : b(sim), mirror((bytes + 7) / 8) {}
   uint8_t* mem() { return reinterpret_cast<uint8_t*>(mirror.data()); }
@@ -253,6 +285,13 @@ struct BoardBus {
     };
     x.get = [](void* c, uint32_t at, size_t len) {
       BoardBus& m = *static_cast<BoardBus*>(c);
+      const size_t k = m.gets++;
+      if (m.oracle) {
+        const std::vector<Sample>& p = m.oracle->at(k / 3)[k % 3];
+        ASSERT_EQ(len, 2 * p.size());
+        std::memcpy(m.mem() + at, p.data(), len);
+        return;
+      }
       const uint64_t t0 = m.b.h.cycles;
       const std::vector<uint8_t> got = m.b.m.mem_read(at, len);
       std::copy(got.begin(), got.end(), m.mem() + at);
@@ -276,7 +315,8 @@ struct BoardRun {
   std::vector<Frame> frames;
 };
 
-BoardRun play_on_board(const std::vector<uint8_t>& stream, int lod, uint32_t seed) {
+BoardRun play_on_board(const std::vector<uint8_t>& stream, int lod, uint32_t seed,
+                       const std::vector<Planes>* oracle = nullptr) {
   BoardSim b(seed);
   struct Ctx {
     BoardRun r;
@@ -284,15 +324,18 @@ BoardRun play_on_board(const std::vector<uint8_t>& stream, int lod, uint32_t see
     std::unique_ptr<BoardBus> owned;
     BoardSim* sim = nullptr;
     fw::Player* player = nullptr;
+    const std::vector<Planes>* oracle = nullptr;
     uint64_t t = 0, got = 0;
   } ctx;
   ctx.sim = &b;
+  ctx.oracle = oracle;
   StreamSink k;
   k.ctx = &ctx;
   k.sequence = [](void* c, const SequenceHeader&, size_t, size_t bytes, uint8_t** ws) {
     Ctx& x = *static_cast<Ctx*>(c);
     x.owned = std::make_unique<BoardBus>(*x.sim, bytes);  // the firmware's copy of the memory
     x.bus = x.owned.get();
+    x.bus->oracle = x.oracle;
     x.player->decoder().attach(x.bus->bus());
     *ws = x.bus->mem();
     return Status::kOk;
@@ -344,7 +387,8 @@ TEST(Board, TheFirmwareDecodesEveryVectorThroughThePins) {
 // Real cowheavy frames at 65x65 (16 patches, local transforms and blends) through the firmware
 // and the pins, equal to the model's, and the board's frame rate with the SPI traffic of each
 // frame's coefficients and tables (the coefficients of a channel sent while the core predicts
-// it), and with the frame read back as well.
+// it; a second run in which the read-back costs nothing), and with the frame read back as well
+// (a channel while the core predicts the next).
 TEST(Board, RealCowheavyFramesAt65ThroughThePinsAt30FramesPerSecond) {
   const std::filesystem::path d = std::filesystem::path(GV_SOURCE_DIR) / ".." / "shared" / "data" / "cowheavy";
   if (!std::filesystem::exists(d)) GTEST_SKIP() << "../shared/data not present (a fresh clone has no shared data)";
@@ -382,14 +426,20 @@ TEST(Board, RealCowheavyFramesAt65ThroughThePinsAt30FramesPerSecond) {
   ASSERT_TRUE(r.errors.empty()) << r.errors[0];
   EXPECT_EQ(r.md5, want);
   ASSERT_EQ(r.frames.size(), 12u);
+  const std::vector<Planes> oracle = model_frames(s, 0);
+  const BoardRun q = play_on_board(s, 0, seed, &oracle);  // the same without the read-back's traffic
+  ASSERT_TRUE(q.errors.empty()) << q.errors[0];
+  EXPECT_EQ(q.md5, want);
+  ASSERT_EQ(q.frames.size(), 12u);
   std::map<char, std::pair<uint64_t, uint64_t>> worst;  // per type: the slowest frame, with and without its read-back
   for (size_t k = 1; k < r.frames.size(); ++k) {  // frame 0 carries the sequence's set-up
-    std::printf("board: cowheavy frame %zu (%c): %llu clocks, %llu of them reading it back, the core busy %llu\n", k,
-                r.frames[k].type, static_cast<unsigned long long>(r.frames[k].clocks),
-                static_cast<unsigned long long>(r.frames[k].read_back), static_cast<unsigned long long>(r.frames[k].core));
+    std::printf("board: cowheavy frame %zu (%c): %llu clocks (%llu of them reading it back, some while the core "
+                "predicts), %llu without the read-back, the core busy %llu\n", k, r.frames[k].type,
+                static_cast<unsigned long long>(r.frames[k].clocks), static_cast<unsigned long long>(r.frames[k].read_back),
+                static_cast<unsigned long long>(q.frames[k].clocks), static_cast<unsigned long long>(q.frames[k].core));
     auto& w = worst[r.frames[k].type];
     w.first = std::max(w.first, r.frames[k].clocks);
-    w.second = std::max(w.second, r.frames[k].clocks - r.frames[k].read_back);
+    w.second = std::max(w.second, q.frames[k].clocks);
   }
   for (const auto& [type, w] : worst) {
     std::printf("board: cowheavy 65x65 %c-frames through the firmware and the pins: %llu clocks with the "
