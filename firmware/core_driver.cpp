@@ -229,11 +229,6 @@ uint32_t CoreDriver::ops_for(int chan, bool pred_only) const {
   return static_cast<uint32_t>(ops);
 }
 
-Status CoreDriver::run(uint32_t ops) {
-  go(ops);
-  return finish();
-}
-
 void CoreDriver::go(uint32_t ops) {
   bus_.write(bus_.ctx, kOps, ops);
   bus_.write(bus_.ctx, kCtrl, 1);
@@ -360,7 +355,8 @@ Status CoreDriver::decode_frame(const uint8_t* payload, size_t len, DecodedFrame
       if (aff[r]) write_affine_table(aff_[r], ap[r], -1);
     if (nrefs == 2) write_blend_table(bp, -1);
     buffers(-1);
-    st = run(ops_for(-1, false));
+    go(ops_for(-1, false));
+    st = finish();
     for (uint32_t c = 0; c < kChannels && st == Status::kOk; ++c) fetch(rec + c * plane_);
   } else {
     // Channel by channel: its prediction (a PRED_ONLY START) while its coefficients are decoded

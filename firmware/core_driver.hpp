@@ -75,7 +75,6 @@ class CoreDriver {
   const CoreCycles& cycles() const { return cycles_; }
   uint32_t core_error() const { return error_; }
   bool started() const { return started_; }
-  bool per_channel() const { return per_channel_; }
   int lod() const { return lod_; }
 
  private:
@@ -86,9 +85,8 @@ class CoreDriver {
   void write_blend_table(const BlendParams& bp, int chan);
   // OPS of the frame for channel chan (< 0: all), PRED_ONLY for its prediction alone.
   uint32_t ops_for(int chan, bool pred_only) const;
-  // One START with `ops`, waited for; its cycle counters are added to the frame's. go starts
-  // it, finish waits for it.
-  Status run(uint32_t ops);
+  // One START with `ops`: go starts it, finish waits for it and adds its cycle counters to the
+  // frame's.
   void go(uint32_t ops);
   Status finish();
   // mem[at, at + len) to the core's memory (CoreBus::put), if it is behind a link.

@@ -97,23 +97,6 @@ CoreWork core_work(const uint32_t* reg, const uint8_t* mem, size_t mem_len, uint
   return w;
 }
 
-CoreWork& operator+=(CoreWork& a, const CoreWork& b) {
-  a.m = b.m;
-  a.levels = b.levels;
-  a.samples += b.samples;
-  a.table_words += b.table_words;
-  a.affine += b.affine;
-  a.blend += b.blend;
-  a.affine_terms += b.affine_terms;
-  a.blend_terms += b.blend_terms;
-  a.line_samples += b.line_samples;
-  a.lines += b.lines;
-  a.passes += b.passes;
-  a.members += b.members;
-  a.larger += b.larger;
-  return a;
-}
-
 namespace {
 uint64_t clocks(int64_t q16) { return q16 <= 0 ? 0 : static_cast<uint64_t>((q16 + 32768) >> 16); }
 int64_t n(uint64_t v) { return static_cast<int64_t>(v); }

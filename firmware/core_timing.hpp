@@ -52,8 +52,6 @@ struct CoreEstimate {
   uint64_t total = 0, pred = 0, idwt = 0, stitch = 0;
 };
 CoreEstimate core_estimate(const CoreWork& w, const CoreCosts& c);
-// The work of several STARTs (a frame decoded channel by channel), for reports: the counts add.
-CoreWork& operator+=(CoreWork& a, const CoreWork& b);
 inline uint64_t core_cycles(const CoreWork& w, const CoreCosts& c) { return core_estimate(w, c).total; }
 
 // The two configurations, each at the memory it was calibrated on (rtl/sim/core_sim.hpp): the
