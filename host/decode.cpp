@@ -49,6 +49,48 @@ struct Session {
   std::string refused;  // why the last sequence header was refused, for its error message
   uint64_t frames = 0, samples = 0;
   std::exception_ptr failure;  // thrown by the consumer or a limit; ends decoding
+  int lod = 0;
+  MeshLayer mesh;  // the original-connectivity layer of the current sequence (§17)
+  size_t pending_at = 0;  // the packet of the frame awaiting its vertex packet
+
+  // A frame of the layer's sequence that no vertex packet followed.
+  void missing_vertices() {
+    if (mesh.pending() < 0) return;
+    report.errors.push_back({pending_at, Status::kBadVertices, false,
+                             "frame " + std::to_string(mesh.pending()) + ": no vertex packet follows it (its original vertices are missing)"});
+    mesh.clear_pending();
+  }
+
+  void layer(const Packet& p, size_t offset) {
+    if (report.sequences.empty()) {
+      report.errors.push_back({offset, Status::kNoSequenceHeader, false, status_text(Status::kNoSequenceHeader)});
+      return;
+    }
+    SequenceInfo& s = report.sequences.back();
+    if (p.type == PacketType::kMesh) {
+      missing_vertices();
+      const Status st = mesh.header(p.payload, p.payload_len);
+      if (st != Status::kOk) {
+        report.errors.push_back({offset, st, false, std::string("mesh header: ") + status_text(st)});
+        return;
+      }
+      out.mesh(s, mesh.mesh());
+      return;
+    }
+    if (!mesh.active()) {
+      report.errors.push_back({offset, Status::kBadVertices, false, "vertex packet without a valid mesh header in its sequence"});
+      return;
+    }
+    VertexFrame v;
+    const long long want = mesh.pending();
+    const Status st = mesh.vertices(p.payload, p.payload_len, &v);
+    if (st != Status::kOk) {
+      report.errors.push_back({offset, st, false,
+                               "vertex packet" + (want >= 0 ? " of frame " + std::to_string(want) : std::string()) + ": " + status_text(st)});
+      return;
+    }
+    out.vertices(s, v);
+  }
 
   Status sequence(const SequenceHeader& h, size_t offset, size_t bytes, uint8_t** w) {
     refused.clear();
@@ -75,6 +117,8 @@ struct Session {
     s.max_frames = limits.max_frames;
     s.header.stitch_groups = s.header.stitch_runs = nullptr;
     report.sequences.push_back(std::move(s));
+    missing_vertices();
+    mesh.start(h, lod);
     return Status::kOk;
   }
 
@@ -104,6 +148,11 @@ struct Session {
     s.seen[f.display] = 1;
     ++s.decoded;
     out.frame(s, f);
+    if (mesh.active()) {
+      missing_vertices();
+      mesh.frame(f);
+      pending_at = offset;
+    }
     if (progress) progress->tick(frames);
   }
 
@@ -113,6 +162,7 @@ struct Session {
     else if (st == Status::kLimitExceeded) text = "packet longer than the decoder's limit of " + std::to_string(limits.max_packet) + " bytes (--max-packet)";
     refused.clear();  // the reason belongs to the header just refused, not to a later packet
     report.errors.push_back({offset, st, skipped, text});
+    mesh.drop_references();  // the stream decoder emptied its reference buffer too
   }
 };
 
@@ -144,6 +194,15 @@ StreamSink make_sink(Session& s) {
     Session& x = *static_cast<Session*>(c);
     if (!x.failure) x.error(off, st, skipped);
   };
+  k.layer = [](void* c, const Packet& p, size_t off) {
+    Session& x = *static_cast<Session*>(c);
+    if (x.failure) return;
+    try {
+      x.layer(p, off);
+    } catch (...) {
+      x.failure = std::current_exception();
+    }
+  };
   return k;
 }
 
@@ -161,7 +220,7 @@ void check_first(const std::string& name, const uint8_t* data, size_t len, int l
 struct StreamPump::State {
   State(std::string name, int lod, const DecodeLimits& l, FrameConsumer& out, Progress* progress)
       : limits(l),
-        session{limits, out, progress, report, {}, {}, 0, 0, nullptr},
+        session{limits, out, progress, report, {}, {}, 0, 0, nullptr, lod, {}, 0},
         dec(lod, make_sink(session), l.kernels ? l.kernels : &fast::best(), limits.max_packet) {
     report.path = std::move(name);
   }
@@ -245,6 +304,7 @@ bool StreamPump::step() {
   }
   if (!s.dec.ended()) return true;
   s.done = true;
+  s.session.missing_vertices();
   s.report.summary = s.dec.summary();
   if (s.session.progress) s.session.progress->finish();
   return false;

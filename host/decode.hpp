@@ -13,6 +13,7 @@
 
 #include "host/io.hpp"
 #include "model/decoder.hpp"
+#include "model/mesh.hpp"
 
 namespace gv {
 
@@ -64,6 +65,11 @@ class FrameConsumer {
   virtual void sequence(const SequenceInfo&) {}
   // `f`'s planes are valid during the call only.
   virtual void frame(const SequenceInfo& s, const DecodedFrame& f) = 0;
+  // A sequence with the original-connectivity layer (§17): its faces and vertex count, after
+  // sequence() and before its frames.
+  virtual void mesh(const SequenceInfo&, const MeshHeader&) {}
+  // A frame's original vertices (§17), after its frame(); `v.pos` is valid during the call only.
+  virtual void vertices(const SequenceInfo&, const VertexFrame&) {}
 };
 
 struct DecodeReport {

@@ -145,6 +145,49 @@ std::vector<uint8_t> mesh_file(const FloatImage& f, const std::string& ext, uint
   return out;
 }
 
+std::vector<Vec3> vertex_coordinates(const VertexFrame& v, const SequenceHeader& h) {
+  std::vector<Vec3> out(v.vertices);
+  for (uint32_t i = 0; i < v.vertices; ++i)
+    for (int c = 0; c < kChannels; ++c)  // (16 origin + pos step) 2^-(exponent + 4), §17.3
+      out[i][c] = std::ldexp(static_cast<double>(h.origin[c]) * (1 << kVertexFrac) + static_cast<double>(v.pos[3 * i + c]) * h.step[c],
+                             -(h.exponent + kVertexFrac));
+  return out;
+}
+
+std::vector<uint8_t> original_mesh_file(const std::vector<Vec3>& v, const MeshHeader& h, const std::string& ext, uint64_t number) {
+  std::vector<uint8_t> out;
+  if (ext == ".obj") {
+    std::ostringstream s;
+    s.precision(9);
+    s << "# gv decode: frame " << number << ", " << v.size() << " original vertices\n";
+    for (const Vec3& p : v) s << "v " << p[0] << ' ' << p[1] << ' ' << p[2] << '\n';
+    for (const auto& t : h.faces) s << "f " << t[0] + 1 << ' ' << t[1] + 1 << ' ' << t[2] + 1 << '\n';
+    const std::string str = s.str();
+    out.assign(str.begin(), str.end());
+  } else if (ext == ".ply") {
+    std::ostringstream s;
+    s << "ply\nformat binary_little_endian 1.0\ncomment gv decode frame " << number << "\nelement vertex " << v.size()
+      << "\nproperty float x\nproperty float y\nproperty float z\nelement face " << h.faces.size()
+      << "\nproperty list uchar int vertex_indices\nend_header\n";
+    const std::string hdr = s.str();
+    out.assign(hdr.begin(), hdr.end());
+    auto put = [&](const void* p, size_t k) { out.insert(out.end(), static_cast<const uint8_t*>(p), static_cast<const uint8_t*>(p) + k); };
+    for (const Vec3& p : v) {
+      const float x[3] = {static_cast<float>(p[0]), static_cast<float>(p[1]), static_cast<float>(p[2])};
+      put(x, sizeof x);
+    }
+    for (const auto& t : h.faces) {
+      const uint8_t three = 3;
+      const int32_t idx[3] = {static_cast<int32_t>(t[0]), static_cast<int32_t>(t[1]), static_cast<int32_t>(t[2])};
+      put(&three, 1);
+      put(idx, 12);
+    }
+  } else {
+    throw std::runtime_error("unknown mesh format '" + ext + "' (use .obj or .ply for the original mesh)");
+  }
+  return out;
+}
+
 std::string gltf_bin_name(const std::string& path) {
   const std::filesystem::path p(path);
   if (p.extension() != ".gltf") return "";

@@ -10,6 +10,7 @@
 #include "host/decode.hpp"
 #include "host/frame.hpp"
 #include "host/io.hpp"
+#include "host/mesh.hpp"
 #include "model/decoder.hpp"
 #include "model/syntax.hpp"
 
@@ -45,6 +46,10 @@ struct DecodedVideo {
 };
 
 FloatImage dequantize(const Frame& f, const SequenceHeader& h);
+// The original vertices of a frame of the original-connectivity layer, in coordinates (§17.3).
+std::vector<Vec3> vertex_coordinates(const VertexFrame& v, const SequenceHeader& h);
+// The original mesh of such a frame as a mesh file's bytes, by extension (.obj, .ply).
+std::vector<uint8_t> original_mesh_file(const std::vector<Vec3>& v, const MeshHeader& h, const std::string& ext, uint64_t number);
 FloatImage dequantize(const DecodedFrame& f, const SequenceHeader& h);
 // The decoded frames of `s` in coordinates, display order; `lod` as they were decoded.
 DecodedVideo coordinates(const StreamFrames& s, int lod);

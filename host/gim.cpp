@@ -379,4 +379,18 @@ std::vector<Tri> grid_triangles(int n) {
   return t;
 }
 
+std::vector<Vec2> original_uv(const Parametrization& p) {
+  std::vector<Vec2> uv(p.original_vertices);
+  std::vector<char> seen(p.original_vertices, 0);
+  for (size_t i = 0; i < p.cm.orig.size(); ++i) {
+    const int o = p.cm.orig[i];
+    if (o < 0 || static_cast<size_t>(o) >= p.original_vertices || seen[o]) continue;
+    seen[o] = 1;
+    uv[o] = p.uv[i];
+  }
+  for (size_t o = 0; o < seen.size(); ++o)
+    if (!seen[o]) throw std::runtime_error("parametrization: original vertex " + std::to_string(o + 1) + " has no place in the plane");
+  return uv;
+}
+
 }  // namespace gv

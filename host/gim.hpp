@@ -44,6 +44,10 @@ std::vector<std::vector<Vec3>> extended_positions(const MeshAnimation& m, const 
 
 Parametrization parametrize(const MeshAnimation& m, const std::set<Edge>& cut, const GimOptions& opt);
 
+// Each original vertex's (column, row) in the plane: that of its first copy in the cut mesh (a vertex on
+// the cut has several, all the same surface point).
+std::vector<Vec2> original_uv(const Parametrization& p);
+
 // For each grid sample: the cut face holding it and its barycentric coordinates.
 struct Raster {
   int n = 0;

@@ -24,6 +24,7 @@
 #include "host/metric.hpp"
 #include "host/prepare.hpp"
 #include "host/synth.hpp"
+#include "host/vertices.hpp"
 #include "host/view.hpp"
 #include "platform/platform.hpp"
 #include <CLI/CLI.hpp>
@@ -818,6 +819,43 @@ size_t original_vertices(const std::string& input, const Surfaces& s) {
   return static_cast<size_t>(std::count(used.begin(), used.end(), 1));
 }
 
+// gv encode --connectivity original: the grid size chosen by trial unless --size is given, and one
+// I-frame for the whole sequence unless --gop is (the layer's residuals chain from frame to frame).
+int encode_original_cmd(const Args& a, EncodeConfig c, double share) {
+  const std::string input = a.pos[0];
+  const auto t0 = std::chrono::steady_clock::now();
+  MeshAnimation m = load_animation(input);
+  for (const std::string& note : m.notes) inform("note: " + note);
+  validate(m);
+  OriginalConfig oc;
+  oc.bpv = c.bpv;
+  oc.share = share;
+  if (!a.has("gop")) c.gop = static_cast<int>(std::min<size_t>(m.frame_count(), 100000));
+  oc.gim = c;
+  if (a.has("size")) {
+    const int n = static_cast<int>(a.num("size", 257, 3, kMaxGrid));
+    if (default_levels(n) < 2) throw UsageError("--size " + std::to_string(n) + ": the grid must be c*2^L+1 with L >= 2");
+    oc.sizes = {n};
+  }
+  const OriginalResult r = encode_original(m, oc, [](const std::string& st) { inform(st); });
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  write_file_atomic(a.str("output", ""), r.stream);
+  int ni = 0, np = 0, nb = 0;
+  for (const auto& i : r.frames) (i.type == FrameType::kI ? ni : i.type == FrameType::kP ? np : nb)++;
+  const size_t verts = m.vertex_count(), frames = m.frame_count();
+  char b[640];
+  std::snprintf(b, sizeof b,
+                "%s: %zu bytes, %zu frames (%d I, %d P, %d B), %.3f bits per vertex per frame (%zu vertices), original connectivity\n"
+                "  grid %dx%d (of %zu tried), geometry images %llu bytes, mesh header %llu, vertex packets %llu (steps %u/%u in 1/16 sample)\n"
+                "  prepare and encode %.1f s (%.1f frames/s)",
+                a.str("output", "").c_str(), r.stream.size(), frames, ni, np, nb,
+                8.0 * r.stream.size() / (static_cast<double>(verts) * frames), verts, r.n, r.n, r.tried.size(),
+                static_cast<unsigned long long>(r.gim_bytes), static_cast<unsigned long long>(r.layer.mesh_bytes),
+                static_cast<unsigned long long>(r.layer.vertex_bytes), r.layer.step_t, r.layer.step_n, secs, frames / secs);
+  summary(a.str("output", ""), b);
+  return 0;
+}
+
 int cmd_encode(const Args& a) {
   EncodeConfig c;
   c.gop = static_cast<int>(a.num("gop", 20, 1, 100000));
@@ -839,7 +877,15 @@ int cmd_encode(const Args& a) {
       c.quality < 0 || c.p_share <= 0 || c.b_share <= 0)
     throw UsageError("option out of range (--gop >= 1, --bframes 0..16, --patches 1..16, --bpv > 0, --quality >= 0, --pbits/--bbits > 0)");
   const std::string input = a.pos[0];
+  const bool original = a.str("connectivity", "grid") == "original";
+  const double share = a.real("layer-share", 0.65, 0, 1);
+  if (a.has("layer-share") && !original) throw UsageError("--layer-share applies to --connectivity original");
+  if (original && (share <= 0 || share >= 1)) throw UsageError("--layer-share wants a value between 0 and 1");
+  if (original && (c.lossless || c.quality > 0)) throw UsageError("--connectivity original codes at a rate: use --bpv");
+  if (original && is_prepared_dir(input))
+    throw UsageError("--connectivity original needs the mesh animation as INPUT (a prepared folder does not hold the original meshes)");
   check_output(a.str("output", ""), input_paths(input), a.overwrite());
+  if (original) return encode_original_cmd(a, c, share);
   GeometryVideo video;
   size_t verts = 0;
   const auto t0 = std::chrono::steady_clock::now();
@@ -1111,10 +1157,35 @@ int cmd_eval(const Args& a) {
         throw std::runtime_error(path + ": byte " + std::to_string(s.offset) + ": a second sequence (gv eval measures one)");
       tris.clear();
     }
-    void frame(const SequenceInfo& s, const DecodedFrame& f) override {
-      if (f.display >= orig->frames.size())
-        throw std::runtime_error(path + ": display index " + std::to_string(f.display) + ", but " + orig_path + " has " +
+    std::vector<Tri> faces;                // the original-connectivity layer's, when the stream has one
+    std::map<uint32_t, double> vertex_rms;  // display: vertex RMS (x 1e-4), that layer only
+    void mesh(const SequenceInfo&, const MeshHeader& h) override {
+      faces.clear();
+      for (const auto& t : h.faces) faces.push_back({static_cast<int>(t[0]), static_cast<int>(t[1]), static_cast<int>(t[2])});
+    }
+    void vertices(const SequenceInfo& s, const VertexFrame& v) override {
+      check(v.display);
+      TriMesh g;
+      g.f = faces;
+      g.v = vertex_coordinates(v, s.header);
+      const SurfaceDistance d = surface_distance(orig->frames[v.display], g, samples);
+      rows[v.display] = {1e4 * d.rms() / diag, 1e4 * d.hausdorff() / diag};
+      const std::vector<Vec3>& o = orig->frames[v.display].v;
+      if (o.size() == g.v.size()) {
+        double e = 0;
+        for (size_t i = 0; i < o.size(); ++i)
+          for (int c = 0; c < 3; ++c) e += (o[i][c] - g.v[i][c]) * (o[i][c] - g.v[i][c]);
+        vertex_rms[v.display] = 1e4 * std::sqrt(e / static_cast<double>(o.size())) / diag;
+      }
+    }
+    void check(uint32_t display) const {
+      if (display >= orig->frames.size())
+        throw std::runtime_error(path + ": display index " + std::to_string(display) + ", but " + orig_path + " has " +
                                  std::to_string(orig->frames.size()) + " frames");
+    }
+    void frame(const SequenceInfo& s, const DecodedFrame& f) override {
+      check(f.display);
+      if (!faces.empty()) return;  // measured as the original mesh, in vertices()
       if (tris.empty()) tris = grid_triangles(f.n);
       const FloatImage img = dequantize(f, s.header);
       TriMesh g;
@@ -1141,7 +1212,9 @@ int cmd_eval(const Args& a) {
   const bool csv = a.has("csv"), js = a.has("json");
   const double n = static_cast<double>(m.rows.size());
   const double bpvf = 8.0 * static_cast<double>(rep.bytes) / (static_cast<double>(verts) * n);
-  double sl2 = 0, sh = 0;
+  double sl2 = 0, sh = 0, svr = 0;
+  for (const auto& [d, v] : m.vertex_rms) svr += v;
+  const bool layer = !m.faces.empty();
   json fr = json::array();
   if (csv) std::printf("frame,l2_e4,hausdorff_e4,bpvf\n");
   for (const auto& [d, v] : m.rows) {
@@ -1157,6 +1230,8 @@ int cmd_eval(const Args& a) {
   else if (js)
     std::printf("%s\n", json({{"frames", fr}, {"mean_l2_e4", sl2 / n}, {"mean_hausdorff_e4", sh / n}, {"bpvf", bpvf},
                               {"bytes", rep.bytes}, {"decode_fps", n / t_dec},
+                              {"connectivity", layer ? "original" : "grid"},
+                              {"mean_vertex_rms_e4", layer && m.vertex_rms.size() == m.rows.size() ? json(svr / n) : json(nullptr)},
                               {"reference", prepared ? "geometry images (resampling error not included)" : "original meshes"}})
                           .dump()
                           .c_str());
@@ -1476,7 +1551,10 @@ const std::vector<Verb>& verbs() {
        "thesis Table 6.2); bytes a frame leaves unspent go to the frames after it.\n"
        "--predict auto (default) tries every predictor per frame and codes a P-frame as an\n"
        "I-frame when that is better. --quality Q: constant quality, each frame cut to the fewest\n"
-       "bytes with an RMS sample error of Q quantization steps. FILE.gv may not be an input.",
+       "bytes with an RMS sample error of Q quantization steps. FILE.gv may not be an input.\n"
+       "--connectivity original: the stream also carries the original faces and, per frame, each\n"
+       "original vertex's residual against the decoded geometry image; gv decode then writes the\n"
+       "original mesh and gv eval measures it. --layer-share of the --bpv budget goes to that layer.",
        [](Options& o) {
          o.pos("INPUT", "meshes (folder, file, list, glob, .gltf/.glb) or a prepared folder");
          o.value("-o,--output", "FILE.gv", "the stream to write (- for standard output)")->required();
@@ -1492,6 +1570,10 @@ const std::vector<Verb>& verbs() {
                  "(default 0.05; 0 codes every one, the slow exhaustive search)");
          o.value("--pbits", "R", "a P-frame's share of the bits, an I-frame's being 1 (default 0.3)");
          o.value("--bbits", "R", "a B-frame's share of the bits (default 0.3)");
+         o.choice("--connectivity", {"grid", "original"},
+                  "grid: the geometry images' own mesh (default); original: add the layer that returns the "
+                  "original vertices and faces (docs/bitstream.md §17; mesh INPUT only)");
+         o.value("--layer-share", "R", "original: the layer's share of the bits, 0..1 (default 0.65)");
        },
        cmd_encode},
       {"eval", "L2 shape distance and bits per vertex of a stream against its original",

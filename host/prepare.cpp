@@ -224,6 +224,16 @@ void write_prepared(const std::string& dir, const MeshAnimation& m, const Prepar
       const std::string t = s.str();
       write_file_atomic((tmp / "param.obj").string(), std::vector<uint8_t>(t.begin(), t.end()));
     }
+    // Each original vertex's place in the plane (its first cut copy), for the original-connectivity
+    // mode (docs/bitstream.md §17).
+    {
+      std::ostringstream s;
+      s.precision(9);
+      s << "# gv original vertices in the plane: column row, one line per original vertex, in order\n";
+      for (const Vec2& q : original_uv(p.param)) s << q[0] << ' ' << q[1] << '\n';
+      const std::string t = s.str();
+      write_file_atomic((tmp / "vertices.txt").string(), std::vector<uint8_t>(t.begin(), t.end()));
+    }
     for (size_t f = 0; f < p.video.frames.size(); ++f) {
       char name[32];
       std::snprintf(name, sizeof name, "%04zu.gim", f + 1);

@@ -19,3 +19,12 @@ target_compile_options(gv_model_freestanding PRIVATE -ffreestanding -fno-excepti
 if(GV_SANITIZE)  # the freestanding check counts every external symbol: no sanitizer runtime here
   target_compile_options(gv_model_freestanding PRIVATE -fno-sanitize=all)
 endif()
+
+# The original-connectivity layer (docs/bitstream.md §17): its faces come through Draco's
+# edgebreaker (Debian's libdraco-dev), so it is a library of its own, outside the freestanding set
+# and the WebAssembly build (web/), which decodes geometry images only.
+if(NOT EMSCRIPTEN)
+  find_package(draco REQUIRED CONFIG)
+  add_library(gv_model_mesh STATIC mesh.cpp mesh_enc.cpp)
+  target_link_libraries(gv_model_mesh PUBLIC gv_model_enc draco::draco)
+endif()

@@ -61,6 +61,8 @@ enum class Status : uint8_t {
   kRangeOverflow,     // forward transform left the idwt datapath range (encoder side)
   kHardwareFault,     // a decoder core reported an error or did not finish (firmware side)
   kLimitExceeded,     // the stream asks for more than the decoding application allows (§13.1)
+  kBadMesh,           // the mesh header of the original-connectivity layer (§17.1)
+  kBadVertices,       // a vertex packet of the original-connectivity layer (§17.2)
 };
 
 // Short fixed English text per status, naming the syntax element at fault.

@@ -132,6 +132,9 @@ struct StreamSink {
   // A packet that failed (offset of its first byte), or a frame skipped while waiting for the
   // next I-frame (skipped = true).
   void (*error)(void* ctx, size_t offset, Status s, bool skipped) = nullptr;
+  // A packet of the original-connectivity layer (§17: a mesh header or a vertex packet), in stream
+  // order after the frame it belongs to. Optional: without it they are passed over.
+  void (*layer)(void* ctx, const Packet& p, size_t offset) = nullptr;
 };
 
 struct StreamSummary {
@@ -258,10 +261,12 @@ void BasicStreamDecoder<D>::packet(const Packet& pk, size_t at) {
         if (sink_.frame) sink_.frame(sink_.ctx, f, at);
       }
     }
-  } else {
+  } else if (pk.type == PacketType::kIndex) {
     uint32_t count;
     const Status is = parse_index_count(pk.payload, pk.payload_len, &count);
     if (is != Status::kOk) fail(at, is, false);
+  } else if (sink_.layer) {
+    sink_.layer(sink_.ctx, pk, at);
   }
 }
 

@@ -34,6 +34,8 @@ const char* status_text(Status s) {
     case Status::kWorkspaceTooSmall: return "workspace too small";
     case Status::kHardwareFault: return "decoder core fault";
     case Status::kLimitExceeded: return "exceeds the decoder's limits";
+    case Status::kBadMesh: return "mesh header: connectivity or vertex places invalid";
+    case Status::kBadVertices: return "vertex packet: field out of range, payload exhausted or reference layer missing";
     case Status::kRangeOverflow: return "value outside the idwt datapath range";
   }
   return "unknown status";
@@ -52,7 +54,7 @@ Status parse_packet(const uint8_t* data, size_t len, Packet* out) {
   const uint32_t want = crc32(data + 4, kPacketHeaderBytes - 4 + plen);
   ByteReader c(data + kPacketHeaderBytes + plen, 4);
   if (c.u32() != want) return Status::kBadCrc;
-  if (reserved != 0 || type < 1 || type > 3) return Status::kBadPacketType;
+  if (reserved != 0 || type < 1 || type > 5) return Status::kBadPacketType;
   out->type = static_cast<PacketType>(type);
   out->payload = data + kPacketHeaderBytes;
   out->payload_len = plen;

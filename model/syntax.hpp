@@ -14,7 +14,9 @@ inline constexpr size_t kFooterBytes = 12;  // u64 index offset + magic
 inline constexpr uint8_t kVersion = 1;
 inline constexpr int kMaxOverlap = 256;
 
-enum class PacketType : uint8_t { kSequence = 1, kFrame = 2, kIndex = 3 };
+// kMesh and kVertices carry the optional original-connectivity layer (§17); a decoder of geometry
+// images passes them over.
+enum class PacketType : uint8_t { kSequence = 1, kFrame = 2, kIndex = 3, kMesh = 4, kVertices = 5 };
 
 struct Packet {
   PacketType type;

@@ -1,0 +1,60 @@
+// gv host: the encoder of the original-connectivity layer (docs/bitstream.md §17). Given a coded
+// geometry video, it adds the mesh header (the original faces, each vertex's place in the plane)
+// and, after every frame, the vertex packet that takes each original vertex from the decoded
+// frame back to its own position, at steps chosen so the layer fills its byte budget.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "host/encoder.hpp"
+#include "host/mesh.hpp"
+#include "host/param.hpp"
+
+namespace gv {
+
+struct VertexLayerConfig {
+  uint64_t budget = 0;          // bytes for the mesh header and every vertex packet
+  int uv_frac = 4;              // places in 1/16 sample
+  double tangent_ratio = 3.3;   // tangential step / normal step (the L2 distance weighs the normal)
+  double rounding = 0.4;        // q = floor(|x| + rounding) towards the prediction (0.5: nearest)
+};
+
+struct VertexLayerResult {
+  std::vector<uint8_t> stream;  // the input stream with the layer's packets, a new index and footer
+  uint32_t step_t = 0, step_n = 0;
+  uint64_t mesh_bytes = 0, vertex_bytes = 0;  // packets included
+  double vertex_rms = 0;  // of the decoded vertices against the originals, in coordinates
+};
+
+// `gim` is a one-sequence stream of `m`'s geometry images; `uv` each original vertex's (column,
+// row) on its grid (original_uv). Throws std::runtime_error, naming the element, on a stream it
+// did not expect or a budget too small for the mesh header and the coarsest steps.
+VertexLayerResult add_vertex_layer(const std::vector<uint8_t>& gim, const MeshAnimation& m, const std::vector<Vec2>& uv,
+                                   const VertexLayerConfig& c, const std::function<void(const std::string&)>& note = {});
+
+// The original-connectivity mode end to end: for each candidate grid size (those the cut fits),
+// prepare, code the geometry images with (1 - share) of the bits and the layer with the rest, and
+// keep the stream whose decoded vertices are nearest the originals (vertex RMS, which follows the
+// L2 distance when the layer's steps set the error).
+struct OriginalConfig {
+  EncodeConfig gim;               // n, frames, vertices and bpv are set per candidate
+  double bpv = 10;                // the whole file
+  double share = 0.65;            // the layer's share of the bits
+  std::vector<int> sizes = {33, 65, 129, 257};
+  VertexLayerConfig layer;        // budget is set per candidate
+};
+struct OriginalResult {
+  std::vector<uint8_t> stream;
+  int n = 0;
+  uint64_t gim_bytes = 0;
+  VertexLayerResult layer;        // stream moved out
+  std::vector<EncodedFrameInfo> frames;
+  double vertex_rms_e4 = 0;       // x 1e-4 of the first frame's bounding-box diagonal
+  std::vector<std::pair<int, double>> tried;  // grid size, vertex RMS x 1e-4
+};
+OriginalResult encode_original(const MeshAnimation& m, const OriginalConfig& c, const std::function<void(const std::string&)>& note = {});
+
+}  // namespace gv
