@@ -40,6 +40,14 @@ std::string frame_md5(const Frame& f) {
 
 std::string frame_md5(const DecodedFrame& f) { return planes_md5(f.plane, static_cast<size_t>(f.n) * f.n); }
 
+std::string vertices_md5(const VertexFrame& v) {
+  std::vector<uint8_t> b;
+  b.reserve(size_t{v.vertices} * 3 * 8);
+  for (size_t i = 0; i < size_t{v.vertices} * 3; ++i)
+    for (int k = 0; k < 8; ++k) b.push_back(static_cast<uint8_t>(static_cast<uint64_t>(v.pos[i]) >> (8 * k)));
+  return md5_hex(b.data(), b.size());
+}
+
 Frame to_frame(const DecodedFrame& f) {
   Frame fr;
   fr.n = f.n;
@@ -206,6 +214,13 @@ struct GltfTopology {
 // equal after stitching) become one vertex, and the triangles that then have no surface (where
 // the border turns back at a corner, drop_folds) go with the vertices only they used.
 GltfTopology gltf_topology(const DecodedVideo& v, bool weld) {
+  if (!v.faces.empty()) {  // the original mesh (§17): its vertices and faces as they are
+    GltfTopology t;
+    t.sample.resize(v.frames[0].c[0].size());
+    for (size_t i = 0; i < t.sample.size(); ++i) t.sample[i] = i;
+    for (const auto& f : v.faces) t.index.insert(t.index.end(), f.begin(), f.end());
+    return t;
+  }
   const int n = v.n;
   const size_t area = static_cast<size_t>(n) * n;
   std::vector<uint32_t> vertex(area);

@@ -20,6 +20,8 @@ namespace gv {
 // (bitstream.md §14): the digest of `gv decode --md5` and of the conformance vectors.
 std::string frame_md5(const Frame& f);
 std::string frame_md5(const DecodedFrame& f);
+// MD5 of a frame's original vertices (§17) as int64 little-endian Q4 sample units, x y z per vertex.
+std::string vertices_md5(const VertexFrame& v);
 Frame to_frame(const DecodedFrame& f);
 
 // A one-sequence stream decoded into memory (for tests and small tools; gv decode streams).
@@ -39,6 +41,9 @@ StreamFrames decode_frames(const std::string& path, const std::vector<uint8_t>& 
 
 // Decoded frames in coordinates (bitstream.md §4.3), in display order.
 struct DecodedVideo {
+  // Frames of the original-connectivity layer (§17): each FloatImage's planes hold the original
+  // vertices (n = 0) and `faces` their triangles; empty for geometry images.
+  std::vector<std::array<uint32_t, 3>> faces;
   int n = 0;
   double fps = 30;
   std::vector<uint32_t> display;

@@ -368,6 +368,24 @@ int cmd_info(const Args& a) {
       line("%8zu %5u %4s %8s %-15s %8zu %9u %9u %6u %6u %6u\n", e.at, f.display, type_name(f.type), refs.c_str(), pred.c_str(),
            p.total_len, f.side_len, f.payload_len[0] + f.payload_len[1] + f.payload_len[2], f.payload_len[0],
            f.payload_len[1], f.payload_len[2]);
+    } else if (p.type == PacketType::kMesh) {
+      if (doc["sequences"].empty()) throw std::runtime_error(path + ": mesh header at byte " + std::to_string(e.at) + ": " + status_text(Status::kNoSequenceHeader));
+      MeshHeader mh;
+      const Status ms = parse_mesh_header(p.payload, p.payload_len, doc["sequences"].back()["grid"].get<int>(), &mh);
+      if (ms != Status::kOk) throw std::runtime_error(path + ": mesh header at byte " + std::to_string(e.at) + ": " + status_text(ms));
+      doc["sequences"].back()["mesh"] = {{"offset", e.at}, {"bytes", p.total_len}, {"vertices", mh.vertices},
+                                         {"faces", mh.faces.size()}, {"uv_frac", mh.uv_frac}};
+      line("%8zu mesh header: %u original vertices, %zu faces, places in 1/%d sample, %zu bytes\n", e.at, mh.vertices,
+           mh.faces.size(), 1 << mh.uv_frac, p.total_len);
+    } else if (p.type == PacketType::kVertices) {
+      VertexPacket vp;
+      const Status vs = parse_vertex_packet(p.payload, p.payload_len, &vp);
+      if (vs != Status::kOk || doc["sequences"].empty() || doc["sequences"].back()["frames"].empty())
+        throw std::runtime_error(path + ": vertex packet at byte " + std::to_string(e.at) + ": " + status_text(vs != Status::kOk ? vs : Status::kBadVertices));
+      doc["sequences"].back()["frames"].back()["vertices"] = {{"offset", e.at}, {"bytes", p.total_len}, {"temporal", vp.temporal},
+                                                             {"ref", vp.ref}, {"step_t", vp.step_t}, {"step_n", vp.step_n}};
+      line("%8zu %5u vertices %s steps %u/%u, %zu bytes\n", e.at, vp.display, vp.temporal ? ("from " + std::to_string(vp.ref) + ",").c_str() : "intra,",
+           vp.step_t, vp.step_n, p.total_len);
     } else {
       uint32_t count = 0;
       const Status is = parse_index_count(p.payload, p.payload_len, &count);
@@ -405,7 +423,7 @@ std::string sequence_name(const std::string& out, uint32_t seq, bool per_sequenc
 class DecodeOutput : public FrameConsumer {
  public:
   DecodeOutput(const Args& a, const std::string& path)
-      : path_(path), out_(a.str("output", "")), md5_(a.has("md5")), json_(a.has("json")), per_seq_(a.has("per-sequence")),
+      : path_(path), out_(a.str("output", "")), md5_(a.has("md5")), vmd5_(a.has("vertices-md5")), json_(a.has("json")), per_seq_(a.has("per-sequence")),
         only_(a.has("sequence") ? static_cast<long long>(a.num("sequence", 0, 0, 0xFFFFFFFFll)) : -1), gltf_opt_{!a.has("gltf-meshes"), a.has("weld"), a.has("normals")} {
     ext_ = std::filesystem::path(out_).extension().string();
     if (out_.empty()) return;
@@ -434,9 +452,43 @@ class DecodeOutput : public FrameConsumer {
                                ") follows sequence 0; choose one with --sequence K or write each with --per-sequence "
                                "(nothing written)");
     cur_ = s.header;
+    layer_ = false;
     if (pattern_) pattern_ = std::make_unique<FramePattern>(sequence_name(out_, s.index, per_seq_));
     gltf_.clear();
     if (raw_) { std::fclose(raw_); raw_ = nullptr; }
+  }
+  void mesh(const SequenceInfo& s, const MeshHeader& h) override {
+    if (only_ >= 0 && static_cast<long long>(s.index) != only_) return;
+    mesh_ = h;
+    layer_ = ext_ != ".raw";  // raw output keeps the geometry images' samples
+  }
+  // The original mesh of a frame (§17): in place of the grid for .obj, .ply and glTF output.
+  void vertices(const SequenceInfo& s, const VertexFrame& v) override {
+    const bool selected = only_ < 0 || static_cast<long long>(s.index) == only_;
+    if (vmd5_ && selected) {
+      const std::string m = vertices_md5(v);
+      if (json_) frames_.push_back({{"sequence", s.index}, {"display", v.display}, {"type", type_name(v.type)}, {"vertices_md5", m}});
+      else std::printf("%u %s\n", v.display, m.c_str());
+    }
+    if (out_.empty() || !selected || !layer_) return;
+    const std::vector<Vec3> pos = vertex_coordinates(v, cur_);
+    if (pattern_) {
+      const std::string tmp = staged_.stage(pattern_->name(uint64_t{v.display} + 1));
+      write_file_atomic(tmp, original_mesh_file(pos, mesh_, ext_, uint64_t{v.display} + 1));
+    } else {
+      FloatImage img;
+      for (int c = 0; c < kChannels; ++c) {
+        img.c[c].resize(pos.size());
+        for (size_t i = 0; i < pos.size(); ++i) img.c[c][i] = pos[i][c];
+      }
+      gltf_bytes_ += pos.size() * kChannels * sizeof(double);
+      if (gltf_bytes_ > kMaxGltfBytes)
+        throw std::runtime_error(sequence_name(out_, s.index, per_seq_) + ": a glTF file of this sequence would hold more than " +
+                                 std::to_string(kMaxGltfBytes >> 20) + " MiB of frames in memory; write frame files instead (nothing written)");
+      gltf_[v.display] = std::move(img);
+      gltf_name_ = sequence_name(out_, s.index, per_seq_);
+      gltf_n_ = 0;
+    }
   }
   void frame(const SequenceInfo& s, const DecodedFrame& f) override {
     const bool selected = only_ < 0 || static_cast<long long>(s.index) == only_;
@@ -445,7 +497,7 @@ class DecodeOutput : public FrameConsumer {
       if (json_) frames_.push_back({{"sequence", s.index}, {"display", f.display}, {"type", type_name(f.type)}, {"md5", m}});
       else std::printf("%u %s\n", f.display, m.c_str());
     }
-    if (out_.empty() || !selected) return;
+    if (out_.empty() || !selected || layer_) return;
     const std::string name = sequence_name(out_, s.index, per_seq_);
     if (pattern_) {
       const std::string tmp = staged_.stage(pattern_->name(uint64_t{f.display} + 1));
@@ -500,6 +552,7 @@ class DecodeOutput : public FrameConsumer {
     if (!gltf_.empty()) {
       DecodedVideo v;
       v.n = gltf_n_;
+      if (layer_) v.faces = mesh_.faces;
       v.fps = cur_.fps_den ? static_cast<double>(cur_.fps_num) / cur_.fps_den : 30;
       for (auto& [d, img] : gltf_) {
         v.display.push_back(d);
@@ -511,12 +564,14 @@ class DecodeOutput : public FrameConsumer {
     }
   }
   std::string path_, out_, ext_;
-  bool md5_, json_, per_seq_;
+  bool md5_, vmd5_, json_, per_seq_;
   long long only_;
   GltfExport gltf_opt_;
   std::unique_ptr<FramePattern> pattern_;
   StagedFiles staged_;
   SequenceHeader cur_{};
+  MeshHeader mesh_;
+  bool layer_ = false;  // the sequence's frames are written as its original mesh
   std::FILE* raw_ = nullptr;
   std::string raw_path_;
   uint64_t raw_frame_ = 0, raw_frames_ = 0;
@@ -740,7 +795,7 @@ int cmd_decode(const Args& a) {
       errs.push_back({{"offset", e.offset}, {"status", status_text(e.status)}, {"skipped", e.skipped}, {"message", e.text}});
     json doc = {{"file", path}, {"bytes", rep.bytes}, {"lod", lod}, {"sequences", seqs}, {"errors", errs},
                 {"frames_decoded", rep.summary.frames}, {"written", write}, {"seconds", seconds}, {"threads", fast::threads()}};
-    if (a.has("md5")) doc["frames"] = out.frames_json();
+    if (a.has("md5") || a.has("vertices-md5")) doc["frames"] = out.frames_json();
     std::printf("%s\n", doc.dump().c_str());
   }
   inform(path + ": " + std::to_string(rep.summary.frames) + " frames decoded in " + std::to_string(rep.sequences.size()) +
@@ -1287,8 +1342,15 @@ int cmd_compare(const Args& a) {
                              std::to_string(A.frames.size()));
   const int samples = static_cast<int>(a.num("samples", 40000, 1, 100000000));
   const double diag = bbox_diagonal(A.frames[0].v);
-  bool same = A.shared_connectivity && B.shared_connectivity;
-  for (size_t f = 0; f < A.frames.size() && same; ++f) same = A.frames[f].f == B.frames[f].f && A.frames[f].v.size() == B.frames[f].v.size();
+  // The same vertices and the same triangles, in any order and any rotation of their corners (the
+  // original-connectivity layer returns the faces in Draco's order): vertex RMS and KG then apply.
+  auto canonical = [](std::vector<Tri> f) {
+    for (Tri& t : f) std::rotate(t.begin(), std::min_element(t.begin(), t.end()), t.end());
+    std::sort(f.begin(), f.end());
+    return f;
+  };
+  bool same = A.shared_connectivity && B.shared_connectivity && A.frames[0].v.size() == B.frames[0].v.size() &&
+              (A.frames[0].f == B.frames[0].f || canonical(A.frames[0].f) == canonical(B.frames[0].f));
   const bool csv = a.has("csv"), js = a.has("json");
   if (csv) std::printf("frame,l2_e4,hausdorff_e4%s\n", same ? ",vertex_rms_e4,kg_percent" : "");
   else if (!js) std::printf("%6s %10s %12s%s\n", "frame", "L2 e-4", "Hausdorff e-4", same ? "  vertexRMS e-4     KG %" : "");
@@ -1533,6 +1595,7 @@ const std::vector<Verb>& verbs() {
          o.flag("-y,--overwrite", "replace existing outputs");
          o.value("--lod", "K", "decode at level of detail K: (N-1)/2^K + 1 samples a side (default 0)");
          o.flag("--md5", "print each frame's display index and MD5");
+         o.flag("--vertices-md5", "print each frame's display index and the MD5 of its original vertices (§17)");
          o.flag("--json", "print a JSON report: sequences, errors, missing frames (and the MD5s with --md5)");
          o.flag("--keep-going", "write the frames that decoded even when the stream is damaged");
          o.value("--sequence", "K", "decode sequence K only (0-based)");

@@ -41,15 +41,18 @@ int64_t floor_div(int64_t a, int64_t b) {  // b > 0
 // §17.3 unit(a): a scaled to length 2^14, each component rounded; false for a = 0.
 bool unit(const int64_t a_in[3], int32_t out[3]) {
   int64_t a[3] = {a_in[0], a_in[1], a_in[2]};
-  auto big = [&] {
-    for (int64_t x : a)
-      if (x >= (int64_t{1} << 30) || x <= -(int64_t{1} << 30)) return true;
-    return false;
+  auto top = [&] {
+    int64_t m = 0;
+    for (int64_t x : a) m = std::max(m, x < 0 ? -x : x);
+    return m;
   };
-  while (big())
+  if (top() == 0) return false;
+  // Scaled to 2^29 <= max |a_c| < 2^30 first, so the length is exact to 2^-29 and a.a < 2^62.
+  while (top() >= (int64_t{1} << 30))
     for (int64_t& x : a) x >>= 1;
+  while (top() < (int64_t{1} << 29))
+    for (int64_t& x : a) x *= 2;
   const uint64_t len = isqrt(static_cast<uint64_t>(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]));
-  if (len == 0) return false;
   for (int c = 0; c < 3; ++c)
     out[c] = static_cast<int32_t>(floor_div(a[c] * (int64_t{1} << (kUnitFrac + 1)) + static_cast<int64_t>(len),
                                             2 * static_cast<int64_t>(len)));

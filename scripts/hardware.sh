@@ -325,6 +325,28 @@ for it here. What the low-area core does to save area, and what is left:
   figure of each line; the first comes from a run in which the read-back costs nothing). An I-
   or P-frame has too little prediction to hide it behind; computing the centres in the core
   would take the read-back out of decoding altogether.
+## The original-connectivity layer: in the host or the firmware, not the core
+
+The layer of `bitstream.md` §17 (kernel `vertex`) turns each decoded frame into the user's own
+vertices. It stays out of the decoder core, for three reasons that follow from its arithmetic:
+
+- **Its input is the stitched frame, which the firmware already has.** The firmware reads every
+  decoded frame back for the next frames' affine centres; the layer samples the same words. In
+  the core it would need a second read of the output planes at random addresses (one 2×2 cell
+  per vertex, in the original vertex order), which the core's streaming ports do not do.
+- **Its work is small, and of another kind.** Per vertex: a bilinear sample (16 multiplies),
+  two cross products (12), two normalizations (three squares, an integer square root of a sum
+  below 2^62 and three divisions each) and the 3×3 residual product (9): for cowheavy's 2 904
+  vertices 124 872 multiplies, 5 808 square roots and 17 424 divisions a frame, counted from
+  §17.3. Square roots and 64-bit divisions would each be a new unit in the UP5K, whose 5 280
+  cells the core already fills.
+- **Its entropy decoding is §7.1's range coder**, which the firmware already runs for the
+  coefficients (the core never sees a bit string).
+
+The faces come once per sequence through Draco's edgebreaker; a device without Draco's decoder
+receives them from its host already decoded (they do not change from frame to frame). The model
+(`model/mesh.cpp`) is the reference: all of it but the faces is integer arithmetic on the frame's
+samples, so a firmware port needs no floating point. This firmware does not run the layer yet.
 TEXT
 } >> "$OUT"
 mv "$OUT" docs/hardware.md

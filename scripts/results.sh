@@ -2,7 +2,7 @@
 # Regenerates docs/results.md: gv against Draco on the shared sequences, all measured by the same
 # `gv eval` / `gv compare` (the thesis' L2 shape distance, x 1e-4 of the bounding-box diagonal).
 #   scripts/results.sh [DATA_DIR]      (default ../shared/data; needs a build and Debian's draco)
-# Takes about 25 minutes on 2 cores. Work files go to build/results/ (replaced on each run).
+# Takes about 30 minutes on 2 cores. Work files go to build/results/ (replaced on each run).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 DATA=${1:-../shared/data}
@@ -111,6 +111,38 @@ for seq in cowheavy horse-gallop; do
     echo "$rate,$l2" >> "$CSV"
   done
   plot="$plot, '$CSV' index $block using 1:2 with linespoints title 'Draco -qp 8, 11, 14'"
+  block=$((block + 1))
+  printf '\n\n' >> "$CSV"
+  # The original-connectivity mode (bitstream.md §17): the user's own mesh back, measured on it;
+  # the grid is chosen per sequence by gv encode. One rate is half of Draco -qp 11's.
+  half=$(awk -F'|' '$2 ~ /-qp 11/ {gsub(/ /, "", $4); printf "%.4f", $4 / 2}' "$OUT" | tail -1)
+  {
+    echo
+    echo "Original connectivity (\`gv encode --connectivity original\`, docs/bitstream.md §17): the original"
+    echo "vertices and faces decoded and measured, the grid chosen by gv encode, one I-frame. $half bpvf is half"
+    echo "of Draco -qp 11's rate. KG error and vertex RMS by \`gv compare\` of the decoded OBJ frames."
+    echo
+    echo "| target bpvf | L2 | bpvf | Hausdorff | vertex RMS | KG % | grid | faces, vertices |"
+    echo "|---|---|---|---|---|---|---|---|"
+  } >> "$OUT"
+  for bpv in 2 4 8 $half 16; do
+    echo "results: $seq original connectivity $bpv bpv" >&2
+    f=$W/$seq-original-$bpv.gv
+    enc=$($GV encode "$DATA/$seq" -o "$f" --bpv $bpv --connectivity original -y)
+    grid=$(echo "$enc" | sed -n 's/.*grid \([0-9]*x[0-9]*\).*/\1/p')
+    ev=$($GV eval "$DATA/$seq" "$f" --samples $SAMPLES --json)
+    l2=$(printf '%.4f' "$(echo "$ev" | sed -n 's/.*"mean_l2_e4":\([0-9.e+-]*\).*/\1/p')")
+    hd=$(printf '%.2f' "$(echo "$ev" | sed -n 's/.*"mean_hausdorff_e4":\([0-9.e+-]*\).*/\1/p')")
+    rate=$(printf '%.4f' "$(echo "$ev" | sed -n 's/.*"bpvf":\([0-9.e+-]*\).*/\1/p')")
+    rm -rf "$W/orig-frames"; mkdir -p "$W/orig-frames"
+    $GV decode "$f" -o "$W/orig-frames/f_%04d.obj" -q
+    cmp=$($GV compare "$DATA/$seq" "$W/orig-frames" --samples $SAMPLES --csv | awk -F, '$1=="mean"{printf "%.4f | %.4f", $4, $5}')
+    nf=$(grep -c '^f ' "$W/orig-frames/f_0001.obj"); nv=$(grep -c '^v ' "$W/orig-frames/f_0001.obj")
+    echo "| $bpv | $l2 | $rate | $hd | $cmp | $grid | $nf, $nv |" >> "$OUT"
+    echo "$rate,$l2" >> "$CSV"
+  done
+  rm -rf "$W/orig-frames"
+  plot="$plot, '$CSV' index $block using 1:2 with linespoints title 'gv original connectivity'"
   # The rate-distortion plot: L2 against bpvf, both logarithmic.
   gnuplot <<PLOT
 set terminal pngcairo size 900,560 noenhanced

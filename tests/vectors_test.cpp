@@ -49,7 +49,40 @@ TEST(Vectors, EveryStreamMatchesItsRecordedMd5s) {
     EXPECT_EQ(o.errors, 0u) << l.stream;
     EXPECT_EQ(o.md5, test::slurp(l.md5)) << l.stream << " lod " << l.lod;
   }
-  EXPECT_GE(lists, 7);
+  EXPECT_GE(lists, 8);
+}
+
+// The original-connectivity vector (§17): its original vertices, frame by frame, as recorded in
+// NAME.vmd5 ("display md5" over int64 Q4 positions), from the model's kernels and the fast ones,
+// and with the faces and vertex count of the mesh it was made from.
+TEST(Vectors, TheOriginalConnectivityVectorReturnsItsRecordedVertices) {
+  int vectors = 0;
+  for (const auto& e : fs::directory_iterator(kDir)) {
+    if (e.path().extension() != ".vmd5") continue;
+    ++vectors;
+    fs::path gv = e.path();
+    gv.replace_extension(".gv");
+    const std::vector<uint8_t> s = read_file(gv.string());
+    for (const Kernels* k : {&reference_kernels(), static_cast<const Kernels*>(nullptr)}) {
+      struct V : FrameConsumer {
+        std::string md5;
+        uint32_t nv = 0;
+        size_t faces = 0;
+        void frame(const SequenceInfo&, const DecodedFrame&) override {}
+        void mesh(const SequenceInfo&, const MeshHeader& h) override { nv = h.vertices; faces = h.faces.size(); }
+        void vertices(const SequenceInfo&, const VertexFrame& v) override { md5 += std::to_string(v.display) + " " + vertices_md5(v) + "\n"; }
+      } v;
+      DecodeLimits l;
+      l.kernels = k;
+      const DecodeReport rep = decode_bytes(gv.string(), s.data(), s.size(), 0, l, v);
+      EXPECT_TRUE(rep.clean()) << gv;
+      EXPECT_EQ(v.md5, test::slurp(e.path())) << gv << (k ? " model kernels" : " fast kernels");
+      const MeshAnimation m = synth::torus_mesh(40, 20, 6);  // what make_vectors coded
+      EXPECT_EQ(v.nv, m.vertex_count());
+      EXPECT_EQ(v.faces, m.faces.size());
+    }
+  }
+  EXPECT_EQ(vectors, 1);
 }
 
 // The same lists from the model's own kernels, and from every fast-kernel build this CPU runs, on

@@ -361,7 +361,7 @@ Lockstep run_lockstep(const std::vector<uint8_t>& stream, int lod, const MemoryO
       uint32_t count;
       st = parse_index_count(pk.payload, pk.payload_len, &count);
       if (st != Status::kOk) event(pos, status_text(st));
-    } else {
+    } else if (pk.type == PacketType::kFrame) {
       if (!started) {
         event(pos, status_text(Status::kNoSequenceHeader));
         continue;

@@ -2,6 +2,7 @@
 //   make_vectors <dir>   writes <name>.gv and <name>.md5 for every vector below.
 // Each stream is checked before it is written: the model's stream decoder must reproduce the
 // encoder's reconstruction of every frame, and lossless vectors must reproduce the source.
+#include <cmath>
 #include <cstdio>
 #include <map>
 #include <stdexcept>
@@ -11,6 +12,7 @@
 #include "host/export.hpp"
 #include "host/io.hpp"
 #include "host/synth.hpp"
+#include "host/vertices.hpp"
 #include "model/decoder.hpp"
 
 namespace {
@@ -44,6 +46,54 @@ std::string md5_lines(const std::vector<uint8_t>& s, int lod, std::map<uint32_t,
   for (const auto& [disp, m] : d.md5) out += std::to_string(disp) + " " + m + "\n";
   if (frames) *frames = std::move(d.frames);
   return out;
+}
+
+// The original-connectivity vector (§17): a twisting torus mesh of 800 vertices, 33², one GOP
+// with a B-frame, at 24 bpvf. Checked before it is written: every frame's original vertices decode, within the bound
+// the layer's steps set of the source mesh, with its faces.
+struct VertexVector {
+  std::vector<uint8_t> stream;
+  std::string md5, vmd5;
+};
+VertexVector mesh_vector() {
+  const MeshAnimation m = synth::torus_mesh(40, 20, 6);
+  OriginalConfig c;
+  c.gim.gop = 6;
+  c.gim.bframes = 1;
+  c.gim.choose = true;
+  c.gim.filter = Filter::kDD137;
+  c.bpv = 24;
+  c.sizes = {33};
+  const OriginalResult r = encode_original(m, c);
+  struct Check : FrameConsumer {
+    const MeshAnimation* m;
+    double bound = 0, worst = 0;
+    size_t faces = 0, frames = 0;
+    std::string vmd5;
+    void frame(const SequenceInfo&, const DecodedFrame&) override {}
+    void mesh(const SequenceInfo&, const MeshHeader& h) override { faces = h.faces.size(); }
+    void vertices(const SequenceInfo& s, const VertexFrame& v) override {
+      const std::vector<Vec3> p = vertex_coordinates(v, s.header);
+      for (size_t i = 0; i < p.size(); ++i) {
+        double e = 0;
+        for (int k = 0; k < 3; ++k) e += (p[i][k] - m->positions[v.display][i][k]) * (p[i][k] - m->positions[v.display][i][k]);
+        worst = std::max(worst, std::sqrt(e));
+      }
+      vmd5 += std::to_string(v.display) + " " + vertices_md5(v) + "\n";
+      ++frames;
+    }
+  } chk;
+  chk.m = &m;
+  const DecodeReport rep = decode_bytes("mesh vector", r.stream.data(), r.stream.size(), 0, {}, chk);
+  SequenceHeader h;
+  if (!rep.clean() || peek_sequence_header(r.stream.data(), r.stream.size(), &h) != Status::kOk)
+    throw std::runtime_error("orig_torus33_mesh_dd137: the stream does not decode cleanly");
+  const double unit = std::ldexp(double(h.step[0]), -(h.exponent + kVertexFrac));
+  const double st = r.layer.step_t * unit, sn = r.layer.step_n * unit;
+  const double bound = std::sqrt(2 * (0.6 * st) * (0.6 * st) + (0.6 * sn) * (0.6 * sn)) * 1.01 + 4 * unit;
+  if (chk.frames != m.frame_count() || chk.faces != m.faces.size() || chk.worst > bound)
+    throw std::runtime_error("orig_torus33_mesh_dd137: the original vertices do not come back within their steps");
+  return {r.stream, md5_lines(r.stream, 0, nullptr), chk.vmd5};
 }
 
 }  // namespace
@@ -90,6 +140,12 @@ int main(int argc, char** argv) {
       }
       std::printf("%-36s %7zu bytes, %d frames\n", v.name, r.stream.size(), v.frames);
     }
+    const VertexVector mv = mesh_vector();
+    const std::string name = dir + "/orig_torus33_mesh_dd137";
+    write_file_atomic(name + ".gv", mv.stream);
+    write_file_atomic(name + ".md5", std::vector<uint8_t>(mv.md5.begin(), mv.md5.end()));
+    write_file_atomic(name + ".vmd5", std::vector<uint8_t>(mv.vmd5.begin(), mv.vmd5.end()));
+    std::printf("%-36s %7zu bytes, 6 frames, original connectivity\n", "orig_torus33_mesh_dd137", mv.stream.size());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "make_vectors: %s\n", e.what());
     return 1;
