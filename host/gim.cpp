@@ -276,6 +276,96 @@ Parametrization parametrize(const MeshAnimation& m, const std::set<Edge>& cut, c
       cut_frames.push_back(std::move(cp));
     }
     minimize_stretch(p.cm.faces, cut_frames, fixed, p.uv, opt.stretch, &p.stretch);
+    // Boundary vertices slide along their segment (cut-nodes and corners stay), the two copies of
+    // a cut path mirrored so that the stitch's complementary pairs stay one surface point: the
+    // fans at cut-path ends, squeezed against the border by arc-length placement, open up. Each
+    // round is kept only if it lowers the stretch.
+    for (int round = 0; round < opt.slide_rounds; ++round) {
+      const StretchEnergy energy(p.cm.faces, cut_frames, opt.stretch.all_frames);
+      std::vector<long> twin(L, -1);  // loop index of the other copy
+      std::vector<double> mirror(L, 0);  // q + q_twin, mod Q
+      std::map<std::vector<int>, std::vector<size_t>> pairs;
+      for (size_t si = 0; si < segs.size(); ++si)
+        if (segs[si].mult == 2) pairs[segs[si].key].push_back(si);
+      for (const auto& [k, pr] : pairs) {
+        const Seg &A = segs[pr[0]], &B = segs[pr[1]];
+        const double sum = perim[A.begin] + perim[B.end % L];
+        for (size_t i = 1; A.begin + i < A.end; ++i) {
+          const size_t ka = A.begin + i, kb = (B.end + L - i) % L;
+          twin[ka] = static_cast<long>(kb);
+          twin[kb] = static_cast<long>(ka);
+          mirror[ka] = mirror[kb] = sum;
+        }
+      }
+      std::vector<char> is_start(L, 0);
+      for (const Seg& sg : segs) is_start[sg.begin] = 1;
+      auto corner = [&](double q) {
+        for (int c = 0; c < 4; ++c)
+          if (std::fabs(q - c * static_cast<double>(E)) < 1e-6) return true;
+        return false;
+      };
+      std::vector<Vec2> uv = p.uv;
+      std::vector<double> pq = perim;
+      auto wrap = [&](double q) { return std::fmod(q + 2.0 * Q, static_cast<double>(Q)); };
+      for (int pass = 0; pass < 6; ++pass)
+        for (size_t k = 0; k < L; ++k) {
+          if (is_start[k] || corner(pq[k]) || (twin[k] >= 0 && static_cast<size_t>(twin[k]) < k)) continue;
+          const size_t kp = (k + L - 1) % L, kn = (k + 1) % L;
+          double lo = pq[kp], hi = pq[kn], q0 = pq[k];
+          if (lo > q0) lo -= Q;
+          if (hi < q0) hi += Q;
+          const long t = twin[k];
+          if (t >= 0 && corner(pq[t])) continue;  // a corner's twin stays with it
+          double tlo = 0, thi = 0;  // the twin's neighbours bound q too, mirrored
+          if (t >= 0) {
+            const size_t tp = (static_cast<size_t>(t) + L - 1) % L, tn = (static_cast<size_t>(t) + 1) % L;
+            const double qt = pq[t];
+            double a = pq[tp], b = pq[tn];
+            if (a > qt) a -= Q;
+            if (b < qt) b += Q;
+            // q_twin = mirror - q: q_twin in (a, b) <=> q in (mirror - b, mirror - a), near q0.
+            tlo = q0 + (qt - b);
+            thi = q0 + (qt - a);
+            lo = std::max(lo, tlo);
+            hi = std::min(hi, thi);
+          }
+          auto place = [&](double q) {
+            Vec2 a = perimeter_point(n, wrap(q)), b{};
+            double e = energy.ring(loop[k], a, uv);
+            if (t >= 0) {
+              b = perimeter_point(n, wrap(mirror[k] - q));
+              e += energy.ring(loop[t], b, uv);
+            }
+            return e;
+          };
+          double best_q = q0, best_e = place(q0);
+          const double span = hi - lo;
+          for (double step = 0.25 * span; step > 0.002 * span; step *= 0.5)
+            for (double sg : {1.0, -1.0}) {
+              const double q = best_q + sg * step;
+              if (q <= lo + 0.01 * span || q >= hi - 0.01 * span) continue;
+              const double e = place(q);
+              if (e < best_e) { best_e = e; best_q = q; }
+            }
+          if (best_q != q0) {
+            pq[k] = wrap(best_q);
+            uv[loop[k]] = perimeter_point(n, pq[k]);
+            if (t >= 0) {
+              pq[t] = wrap(mirror[k] - best_q);
+              uv[loop[t]] = perimeter_point(n, pq[t]);
+            }
+          }
+        }
+      // The interior again, for the new boundary.
+      std::vector<Vec2> trial = uv;
+      StretchReport rep;
+      minimize_stretch(p.cm.faces, cut_frames, fixed, trial, opt.stretch, &rep);
+      if (!(rep.final < p.stretch.final)) break;
+      p.uv = trial;
+      perim = pq;
+      rep.floater = p.stretch.floater;
+      p.stretch = rep;
+    }
     // Stitch table: cut-node groups and complementary-pair runs.
     std::map<int, std::vector<uint16_t>> node_pos;
     for (size_t s = 0; s < segs.size(); ++s)

@@ -17,6 +17,7 @@ namespace gv {
 struct GimOptions {
   int n = 257;
   int lod = 2;              // cut-nodes on multiples of 2^lod: 257 decimates to 129 and 65 crack-free
+  int slide_rounds = 3;     // rounds of boundary vertices sliding along their segment (0: arc length)
   StretchOptions stretch;
 };
 

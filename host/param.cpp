@@ -237,6 +237,47 @@ double l2_stretch(const std::vector<Tri>& faces, const std::vector<Vec3>& pos, c
   return std::sqrt(num / a3) * std::sqrt(a2 / a3);
 }
 
+StretchEnergy::StretchEnergy(const std::vector<Tri>& faces, const std::vector<std::vector<Vec3>>& frames, bool all_frames)
+    : faces_(faces), frames_(frames), nf_(all_frames ? frames.size() : 1), vfaces_(frames[0].size()), area3_(nf_) {
+  for (size_t f = 0; f < faces.size(); ++f)
+    for (int v : faces[f]) vfaces_[v].push_back(static_cast<int>(f));
+  for (size_t k = 0; k < nf_; ++k) {
+    area3_[k].resize(faces.size());
+    for (size_t f = 0; f < faces.size(); ++f) {
+      const Tri& t = faces[f];
+      area3_[k][f] = norm(cross(sub(frames[k][t[1]], frames[k][t[0]]), sub(frames[k][t[2]], frames[k][t[0]]))) / 2;
+    }
+  }
+}
+
+double StretchEnergy::face(size_t f, const Vec2& a, const Vec2& b, const Vec2& c) const {
+  const Tri& t = faces_[f];
+  const double A = ((b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1])) / 2;
+  if (A <= 1e-14) return 1e300;
+  double e = 0;
+  for (size_t k = 0; k < nf_; ++k) {
+    const Vec3 &p1 = frames_[k][t[0]], &p2 = frames_[k][t[1]], &p3 = frames_[k][t[2]];
+    double ss = 0, tt = 0;
+    for (int d = 0; d < 3; ++d) {
+      const double Ss = (p1[d] * (b[1] - c[1]) + p2[d] * (c[1] - a[1]) + p3[d] * (a[1] - b[1])) / (2 * A);
+      const double St = (p1[d] * (c[0] - b[0]) + p2[d] * (a[0] - c[0]) + p3[d] * (b[0] - a[0])) / (2 * A);
+      ss += Ss * Ss;
+      tt += St * St;
+    }
+    e += area3_[k][f] * (ss + tt) / 2;
+  }
+  return e;
+}
+
+double StretchEnergy::ring(int v, const Vec2& q, const std::vector<Vec2>& uv) const {
+  double e = 0;
+  for (int f : vfaces_[v]) {
+    const Tri& t = faces_[f];
+    e += face(static_cast<size_t>(f), t[0] == v ? q : uv[t[0]], t[1] == v ? q : uv[t[1]], t[2] == v ? q : uv[t[2]]);
+  }
+  return e;
+}
+
 void minimize_stretch(const std::vector<Tri>& faces, const std::vector<std::vector<Vec3>>& frames,
                       const std::vector<char>& fixed, std::vector<Vec2>& uv, const StretchOptions& opt,
                       StretchReport* report) {
@@ -288,39 +329,9 @@ void minimize_stretch(const std::vector<Tri>& faces, const std::vector<std::vect
   // Then Sander et al.'s local optimization: move one free vertex at a time along random lines,
   // keeping the 1-ring unflipped, to lower the L2 stretch of its faces. It removes what the
   // global reweighting leaves, such as slivers squeezed against the fixed boundary.
-  std::vector<std::vector<int>> vfaces(nv);
-  for (size_t f = 0; f < faces.size(); ++f)
-    for (int v : faces[f]) vfaces[v].push_back(static_cast<int>(f));
-  std::vector<std::vector<double>> area3(nf, std::vector<double>(faces.size()));
-  for (size_t k = 0; k < nf; ++k)
-    for (size_t f = 0; f < faces.size(); ++f) {
-      const Tri& t = faces[f];
-      area3[k][f] = norm(cross(sub(frames[k][t[1]], frames[k][t[0]]), sub(frames[k][t[2]], frames[k][t[0]]))) / 2;
-    }
-  auto face_energy = [&](size_t f, const Vec2& q, int moved) {
-    const Tri& t = faces[f];
-    const Vec2 a = t[0] == moved ? q : uv[t[0]], b = t[1] == moved ? q : uv[t[1]], c = t[2] == moved ? q : uv[t[2]];
-    const double A = ((b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1])) / 2;
-    if (A <= 1e-14) return 1e300;
-    double e = 0;
-    for (size_t k = 0; k < nf; ++k) {
-      const Vec3 &p1 = frames[k][t[0]], &p2 = frames[k][t[1]], &p3 = frames[k][t[2]];
-      double ss = 0, tt = 0;
-      for (int d = 0; d < 3; ++d) {
-        const double Ss = (p1[d] * (b[1] - c[1]) + p2[d] * (c[1] - a[1]) + p3[d] * (a[1] - b[1])) / (2 * A);
-        const double St = (p1[d] * (c[0] - b[0]) + p2[d] * (a[0] - c[0]) + p3[d] * (b[0] - a[0])) / (2 * A);
-        ss += Ss * Ss;
-        tt += St * St;
-      }
-      e += area3[k][f] * (ss + tt) / 2;
-    }
-    return e;
-  };
-  auto ring_energy = [&](int v, const Vec2& q) {
-    double e = 0;
-    for (int f : vfaces[v]) e += face_energy(static_cast<size_t>(f), q, v);
-    return e;
-  };
+  const StretchEnergy energy(faces, frames, opt.all_frames);
+  const std::vector<std::vector<int>>& vfaces = energy.vertex_faces();
+  auto ring_energy = [&](int v, const Vec2& q) { return energy.ring(v, q, uv); };
   uint64_t rng = 0x9E3779B97F4A7C15ull;
   auto rnd = [&]() {
     rng ^= rng << 13; rng ^= rng >> 7; rng ^= rng << 17;

@@ -55,6 +55,24 @@ struct StretchReport {
   int iterations = 0;
 };
 
+// The L2 stretch energy of single faces for local moves (Sander et al.): per face, the sum over the
+// frames used of its 3-D area times its squared stretch; a flipped or degenerate face is 1e300.
+class StretchEnergy {
+ public:
+  StretchEnergy(const std::vector<Tri>& faces, const std::vector<std::vector<Vec3>>& frames, bool all_frames);
+  double face(size_t f, const Vec2& a, const Vec2& b, const Vec2& c) const;
+  // The energy of v's faces with v at q and every other vertex at uv.
+  double ring(int v, const Vec2& q, const std::vector<Vec2>& uv) const;
+  const std::vector<std::vector<int>>& vertex_faces() const { return vfaces_; }
+
+ private:
+  const std::vector<Tri>& faces_;
+  const std::vector<std::vector<Vec3>>& frames_;
+  size_t nf_;
+  std::vector<std::vector<int>> vfaces_;
+  std::vector<std::vector<double>> area3_;
+};
+
 // Minimizes the L2 stretch starting from the mean-value map, keeping fixed vertices in place.
 // `frames` are per-cut-vertex positions; the first is the reference frame.
 void minimize_stretch(const std::vector<Tri>& faces, const std::vector<std::vector<Vec3>>& frames,
