@@ -77,6 +77,25 @@ foreach(c ${clips})
   endif()
 endforeach()
 
+# The original mesh of the original-connectivity layer (bitstream.md §17) as glTF morph targets
+# (with normals too): valid, and read back as the OBJ frames gv decode writes of it.
+set(orig_vec ${CMAKE_CURRENT_LIST_DIR}/vectors/orig_torus33_mesh_dd137.gv)
+run(0 ${GV} decode ${orig_vec} -o ${WORK}/orig.glb -q)
+run(0 ${GV} decode ${orig_vec} -o ${WORK}/orig-normals.gltf --normals -q)
+execute_process(COMMAND ${NODE} ${VALIDATOR} ${WORK}/orig.glb ${WORK}/orig-normals.gltf RESULT_VARIABLE rc OUTPUT_VARIABLE report ERROR_VARIABLE err)
+message(STATUS "glTF validator (original mesh):\n${report}${err}")
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "the glTF validator found errors or warnings in the original mesh's glTF (exit ${rc})")
+endif()
+file(MAKE_DIRECTORY ${WORK}/orig-objs)
+run(0 ${GV} decode ${orig_vec} -o ${WORK}/orig-objs/f_%04d.obj -q)
+run(0 ${GV} compare ${WORK}/orig-objs ${WORK}/orig.glb --samples 2000 --json)
+string(JSON l2 GET "${LAST_OUT}" mean l2_e4)
+string(JSON shared GET "${LAST_OUT}" shared_connectivity)
+if(l2 GREATER 0.01 OR NOT shared)
+  message(FATAL_ERROR "orig.glb read back: L2 ${l2} e-4, shared connectivity ${shared}")
+endif()
+
 # Read back: gv's own morph-target glTF (welded or not) is the frames it decoded, and the
 # mesh-per-frame form is refused with the reason.
 file(MAKE_DIRECTORY ${WORK}/objs)

@@ -1,7 +1,7 @@
 # Fuzz targets (tests/fuzz/README.md). With GV_FUZZ=ON (clang) each links libFuzzer and CTest runs
 # it for GV_FUZZ_RUNS executions over its seed corpus, regression inputs and dictionary (label
 # fuzz); otherwise replay_main.cpp replays the seeds and regression inputs (label robustness).
-set(GV_FUZZ_TARGETS packet sequence_header stream firmware obj ply gltf)
+set(GV_FUZZ_TARGETS packet sequence_header stream firmware obj ply gltf layer)
 set(GV_FUZZ_RUNS 3000 CACHE STRING "libFuzzer executions per target in the test suite")
 add_library(gv_fuzz_common STATIC fuzz_common.cpp)
 target_link_libraries(gv_fuzz_common PUBLIC gv_host gv_firmware)
