@@ -913,7 +913,7 @@ int encode_original_cmd(const Args& a, EncodeConfig c, double share) {
 
 int cmd_encode(const Args& a) {
   EncodeConfig c;
-  c.gop = static_cast<int>(a.num("gop", 20, 1, 100000));
+  c.gop = static_cast<int>(a.num("gop", 60, 1, 100000));
   c.bframes = static_cast<int>(a.num("bframes", 0, 0, 16));
   c.patches = static_cast<int>(a.num("patches", 4, 1, kMaxPatchGrid));
   c.bpv = a.real("bpv", 4.0, 0, 1e6, true);
@@ -1502,9 +1502,9 @@ void rtl_options(Options& o) {
   o.value("--write-ready", "P", "probability per clock that the memory takes a write request (0..1], default 1");
 }
 
-// The options gv synth and gv encode share; `bframes` and `bpv` are the verb's defaults.
-void encoding_options(Options& o, int bframes, double bpv) {
-  o.value("--gop", "G", "frames from one I-frame to the next (default 20)");
+// The options gv synth and gv encode share; `bframes`, `bpv` and `gop` are the verb's defaults.
+void encoding_options(Options& o, int bframes, double bpv, int gop) {
+  o.value("--gop", "G", "the most frames from one I-frame to the next (default " + std::to_string(gop) + ")");
   o.value("--bframes", "B", "B-frames between reference frames, 0..16 (default " + std::to_string(bframes) + ")");
   o.value("--patches", "P", "patch grid of the affine prediction, PxP, 1..16 (default 4)");
   o.choice("--blend", {"global", "local"}, "the B-frames' blend weights: one per frame or one per patch (default local)");
@@ -1560,7 +1560,7 @@ const std::vector<Verb>& verbs() {
          o.choice("--sequence", {"ball", "torus", "tube"}, "the synthetic geometry video (default ball)");
          o.value("--size", "N", "geometry-image size, c*2^L+1 (default 129)");
          o.value("--frames", "F", "frames, 1..100000 (default 40)");
-         encoding_options(o, EncodeConfig{}.bframes, EncodeConfig{}.bpv);  // synth: vertices are the N^2 samples
+         encoding_options(o, EncodeConfig{}.bframes, EncodeConfig{}.bpv, EncodeConfig{}.gop);  // synth: vertices are the N^2 samples
          o.choice("--predict", {"identity", "global", "local"}, "the P- and B-frames' predictor (default local)");
        },
        cmd_synth},
@@ -1613,7 +1613,8 @@ const std::vector<Verb>& verbs() {
        "(default 4). I-frames get 1 share and P/B-frames --pbits/--bbits shares (default 0.3,\n"
        "thesis Table 6.2); bytes a frame leaves unspent go to the frames after it.\n"
        "--predict auto (default) tries every predictor per frame and codes a P-frame as an\n"
-       "I-frame when that is better. --quality Q: constant quality, each frame cut to the fewest\n"
+       "I-frame when that is better (a scene change), so the content places the I-frames and\n"
+       "--gop (default 60, 2 s at 30 frames/s) bounds how far apart they may be. --quality Q: constant quality, each frame cut to the fewest\n"
        "bytes with an RMS sample error of Q quantization steps. FILE.gv may not be an input.\n"
        "--connectivity original: the stream also carries the original faces and, per frame, each\n"
        "original vertex's residual against the decoded geometry image; gv decode then writes the\n"
@@ -1623,7 +1624,7 @@ const std::vector<Verb>& verbs() {
          o.value("-o,--output", "FILE.gv", "the stream to write (- for standard output)")->required();
          o.flag("-y,--overwrite", "replace FILE.gv if it exists");
          o.value("--size", "N", "geometry-image size for mesh input, c*2^L+1 (default 257)");
-         encoding_options(o, 0, 4.0);
+         encoding_options(o, 0, 4.0, 60);
          o.value("--quality", "Q", "constant quality: RMS sample error in quantization steps");
          o.exclusive("quality", "bpv");
          o.exclusive("quality", "lossless");

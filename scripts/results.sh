@@ -22,7 +22,7 @@ echo "Regenerate with \`scripts/results.sh\` ($(date -u +%Y-%m-%d), $(nproc) cor
 echo "distance (section 7.1), symmetric RMS point-to-surface distance over $SAMPLES area-uniform samples per"
 echo "direction, x 1e-4 of the first frame's bounding-box diagonal, averaged over frames (\`gv eval\`,"
 echo "\`gv compare\`). Rate: bits per original vertex per frame, every byte of the file counted."
-echo "Geometry images at 257x257, 4x4 patches, DD 13/7, GOP 20; P and B frames get 0.3 of an I-frame's"
+echo "Geometry images at 257x257, 4x4 patches, DD 13/7, I-frames where auto finds them cheaper and at least every 60 frames (gv encode's default --gop); P and B frames get 0.3 of an I-frame's"
 echo "bits (thesis Table 6.2). B-local: one B-frame between references, local transforms and blend. auto: the"
 echo "predictor chosen per frame with one B-frame between references; auto-noB: without B-frames, as gv encode does by default."
 echo
