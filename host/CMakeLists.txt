@@ -14,7 +14,7 @@ target_include_directories(gv_host PRIVATE ${KLU_INCLUDE_DIR})
 target_link_libraries(gv_host PRIVATE ${KLU_LIBRARY})
 # TinyGLTF comes before the model's mesh layer: Debian's libdraco.a carries its own build of
 # tinygltf (no file-system callbacks), which the linker would otherwise take for our glTF calls.
-target_link_libraries(gv_host PUBLIC TinyGLTF::TinyGLTF gv_model_enc gv_model_mesh gv_fast Eigen3::Eigen OpenSSL::Crypto PNG::PNG Threads::Threads nlohmann_json::nlohmann_json)
+target_link_libraries(gv_host PUBLIC TinyGLTF::TinyGLTF gv_model_enc gv_model_vertex gv_fast Eigen3::Eigen OpenSSL::Crypto PNG::PNG Threads::Threads nlohmann_json::nlohmann_json)
 
 # The USB transport to a board (libusb) and the emulated board (umockdev, the firmware's device).
 find_package(PkgConfig REQUIRED)

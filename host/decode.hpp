@@ -13,7 +13,7 @@
 
 #include "host/io.hpp"
 #include "model/decoder.hpp"
-#include "model/mesh.hpp"
+#include "model/vertex.hpp"
 
 namespace gv {
 

@@ -10,7 +10,7 @@
 #include "host/export.hpp"
 #include "host/metric.hpp"
 #include "host/prepare.hpp"
-#include "model/mesh_enc.hpp"
+#include "model/vertex_enc.hpp"
 #include "model/syntax_enc.hpp"
 
 namespace gv {

@@ -6,7 +6,7 @@ include(CMakePackageConfigHelpers)
 
 add_library(gv_lib SHARED gv.cpp)
 # The static libraries it is made of are position-independent (the freestanding builds are not).
-set_target_properties(gv_model gv_model_enc gv_model_mesh gv_host PROPERTIES POSITION_INDEPENDENT_CODE ON)
+set_target_properties(gv_model gv_model_enc gv_model_vertex gv_host PROPERTIES POSITION_INDEPENDENT_CODE ON)
 add_library(gv::gv ALIAS gv_lib)
 set_target_properties(gv_lib PROPERTIES OUTPUT_NAME gv VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
                                         CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON EXPORT_NAME gv)

@@ -25,6 +25,6 @@ endif()
 # and the WebAssembly build (web/), which decodes geometry images only.
 if(NOT EMSCRIPTEN)
   find_package(draco REQUIRED CONFIG)
-  add_library(gv_model_mesh STATIC mesh.cpp mesh_enc.cpp)
-  target_link_libraries(gv_model_mesh PUBLIC gv_model_enc draco::draco)
+  add_library(gv_model_vertex STATIC vertex.cpp vertex_enc.cpp)
+  target_link_libraries(gv_model_vertex PUBLIC gv_model_enc draco::draco)
 endif()

@@ -345,7 +345,7 @@ vertices. It stays out of the decoder core, for three reasons that follow from i
 
 The faces come once per sequence through Draco's edgebreaker; a device without Draco's decoder
 receives them from its host already decoded (they do not change from frame to frame). The model
-(`model/mesh.cpp`) is the reference: all of it but the faces is integer arithmetic on the frame's
+(`model/vertex.cpp`) is the reference: all of it but the faces is integer arithmetic on the frame's
 samples, so a firmware port needs no floating point. This firmware does not run the layer yet.
 TEXT
 } >> "$OUT"

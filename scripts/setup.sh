@@ -21,7 +21,7 @@ PACKAGES=(
   help2man man-db bash-completion # the installed man page and completion (lib/)
   clang libclang-rt-14-dev        # libFuzzer targets and the sanitizer build (tests/fuzz)
   draco                           # the per-frame baseline of scripts/results.sh
-  libdraco-dev                    # the original-connectivity layer's faces (model/mesh.cpp, §17)
+  libdraco-dev                    # the original-connectivity layer's faces (model/vertex.cpp, §17)
   python3                         # scripts/regtool.py (register contract), yosys-smtbmc
   yosys nextpnr-ice40             # synthesis figures, place and route (scripts/hardware.sh)
   fpga-icestorm                   # icepack: the board's bitstream (scripts/hardware.sh)

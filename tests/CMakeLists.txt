@@ -21,7 +21,7 @@ gv_test(geometry_test host geometry_test.cpp)
 gv_test(gltf_test host gltf_test.cpp)
 gv_test(encoder_test host encoder_test.cpp)
 gv_test(safety_test host safety_test.cpp)
-gv_test(mesh_test model mesh_test.cpp)
+gv_test(vertex_test model vertex_test.cpp)
 gv_test(firmware_test firmware firmware_test.cpp)
 target_link_libraries(firmware_test PRIVATE gv_firmware)
 # checkasm (tests/checkasm): every fast kernel against the model on random inputs, the seed printed

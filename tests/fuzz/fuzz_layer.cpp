@@ -6,7 +6,7 @@
 #include <cmath>
 #include <vector>
 
-#include "model/mesh.hpp"
+#include "model/vertex.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace gv;

@@ -5,7 +5,7 @@
 
 #include <vector>
 
-#include "mesh.hpp"
+#include "vertex.hpp"
 
 namespace gv {
 

@@ -1,5 +1,5 @@
 // gv encoder half of the original-connectivity layer (docs/bitstream.md §17).
-#include "mesh_enc.hpp"
+#include "vertex_enc.hpp"
 
 #include <draco/compression/encode.h>
 #include <draco/core/encoder_buffer.h>

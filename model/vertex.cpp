@@ -1,5 +1,5 @@
 // gv reference model: the original-connectivity layer (docs/bitstream.md §17).
-#include "mesh.hpp"
+#include "vertex.hpp"
 
 #include <draco/compression/decode.h>
 #include <draco/mesh/mesh.h>

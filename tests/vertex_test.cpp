@@ -14,8 +14,8 @@
 #include "host/metric.hpp"
 #include "host/synth.hpp"
 #include "host/vertices.hpp"
-#include "model/mesh.hpp"
-#include "model/mesh_enc.hpp"
+#include "model/vertex.hpp"
+#include "model/vertex_enc.hpp"
 #include "model/syntax_enc.hpp"
 
 namespace gv {
