@@ -115,7 +115,7 @@ for seq in cowheavy horse-gallop; do
   printf '\n\n' >> "$CSV"
   # The original-connectivity mode (bitstream.md §17): the user's own mesh back, measured on it;
   # the grid is chosen per sequence by gv encode. One rate is half of Draco -qp 11's.
-  half=$(awk -F'|' '$2 ~ /-qp 11/ {gsub(/ /, "", $4); printf "%.4f", $4 / 2}' "$OUT" | tail -1)
+  half=$(awk -F'|' '$2 ~ /-qp 11/ {gsub(/ /, "", $4); printf "%.4f\n", $4 / 2}' "$OUT" | tail -1)
   {
     echo
     echo "Original connectivity (\`gv encode --connectivity original\`, docs/bitstream.md §17): the original"
