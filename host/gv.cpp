@@ -465,11 +465,7 @@ class DecodeOutput : public FrameConsumer {
   // The original mesh of a frame (§17): in place of the grid for .obj, .ply and glTF output.
   void vertices(const SequenceInfo& s, const VertexFrame& v) override {
     const bool selected = only_ < 0 || static_cast<long long>(s.index) == only_;
-    if (vmd5_ && selected) {
-      const std::string m = vertices_md5(v);
-      if (json_) frames_.push_back({{"sequence", s.index}, {"display", v.display}, {"type", type_name(v.type)}, {"vertices_md5", m}});
-      else std::printf("%u %s\n", v.display, m.c_str());
-    }
+    if (vmd5_ && selected) digest(s, v.display, v.type, "vertices_md5", vertices_md5(v));
     if (out_.empty() || !selected || !layer_) return;
     const std::vector<Vec3> pos = vertex_coordinates(v, cur_);
     if (pattern_) {
@@ -492,11 +488,7 @@ class DecodeOutput : public FrameConsumer {
   }
   void frame(const SequenceInfo& s, const DecodedFrame& f) override {
     const bool selected = only_ < 0 || static_cast<long long>(s.index) == only_;
-    if (md5_ && selected) {
-      const std::string m = frame_md5(f);
-      if (json_) frames_.push_back({{"sequence", s.index}, {"display", f.display}, {"type", type_name(f.type)}, {"md5", m}});
-      else std::printf("%u %s\n", f.display, m.c_str());
-    }
+    if (md5_ && selected) digest(s, f.display, f.type, "md5", frame_md5(f));
     if (out_.empty() || !selected || layer_) return;
     const std::string name = sequence_name(out_, s.index, per_seq_);
     if (pattern_) {
@@ -541,6 +533,11 @@ class DecodeOutput : public FrameConsumer {
   json frames_json() const { return frames_; }
 
  private:
+  // A frame's digest: a "display md5" line, or a JSON entry under `key` with --json.
+  void digest(const SequenceInfo& s, uint32_t display, FrameType type, const char* key, const std::string& md5) {
+    if (json_) frames_.push_back({{"sequence", s.index}, {"display", display}, {"type", type_name(type)}, {key, md5}});
+    else std::printf("%u %s\n", display, md5.c_str());
+  }
   void finish_sequence() {
     if (raw_) {
       // The file ends with the last decoded display index (missing frames before it are holes).

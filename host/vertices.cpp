@@ -134,7 +134,7 @@ VertexLayerResult add_vertex_layer(const std::vector<uint8_t>& gim, const MeshAn
       }
       if (f.fh.type != FrameType::kB) {
         layers[f.fh.display] = q;
-        if (layers.size() > 2) layers.erase(layers.begin()->first == f.fh.display ? std::next(layers.begin()) : layers.begin());
+        if (layers.size() > 2) layers.erase(layers.begin());  // references come in display order: the oldest goes
       }
     }
     return bytes;
