@@ -6,12 +6,13 @@ find_package(Threads REQUIRED)
 find_package(TinyGLTF REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 2 REQUIRED)
+find_package(meshoptimizer REQUIRED)  # EXT_meshopt_compression input (gltfpack -c), host/gltf.cpp
 
 add_library(gv_host STATIC frame.cpp synth.cpp encoder.cpp io.cpp mesh.cpp cut.cpp param.cpp gim.cpp metric.cpp prepare.cpp gltf.cpp decode.cpp export.cpp vertices.cpp)
 find_path(KLU_INCLUDE_DIR klu.h PATH_SUFFIXES suitesparse REQUIRED)
 find_library(KLU_LIBRARY klu REQUIRED)
 target_include_directories(gv_host PRIVATE ${KLU_INCLUDE_DIR})
-target_link_libraries(gv_host PRIVATE ${KLU_LIBRARY})
+target_link_libraries(gv_host PRIVATE ${KLU_LIBRARY} meshoptimizer::meshoptimizer)
 # TinyGLTF comes before the model's mesh layer: Debian's libdraco.a carries its own build of
 # tinygltf (no file-system callbacks), which the linker would otherwise take for our glTF calls.
 target_link_libraries(gv_host PUBLIC TinyGLTF::TinyGLTF gv_model_enc gv_model_vertex gv_fast Eigen3::Eigen OpenSSL::Crypto PNG::PNG Threads::Threads nlohmann_json::nlohmann_json)

@@ -1,9 +1,13 @@
 // gv host: glTF 2.0 animation input (see gltf.hpp).
 #include "host/gltf.hpp"
 
+#include <meshoptimizer.h>
 #include <tiny_gltf.h>
 
 #include <Eigen/Dense>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -112,6 +116,148 @@ std::vector<double> sample_channel(const std::vector<std::vector<double>>& in, c
   return r;
 }
 
+// EXT_meshopt_compression (as gltfpack -c/-cc writes): a .glb whose buffer views are stored
+// compressed in its binary chunk, with an empty "fallback" buffer standing in for the data. The
+// views are decoded by Debian's meshoptimizer into their fallback buffers, which are appended to
+// the binary chunk, and the file is rebuilt as a plain .glb for TinyGLTF. Every count, stride and
+// range is checked before decoding, and the decoded bytes are bounded by `max_bytes`; the
+// decoder itself refuses malformed data. Returns false (nothing to do) when the file does not
+// use the extension.
+bool decode_meshopt_glb(const std::string& path, std::vector<unsigned char>& glb, size_t max_bytes) {
+  using nlohmann::json;
+  auto u32 = [&](size_t at) {
+    uint32_t v;
+    std::memcpy(&v, glb.data() + at, 4);
+    return v;
+  };
+  if (glb.size() < 20 || std::memcmp(glb.data(), "glTF", 4) != 0) return false;  // TinyGLTF names the fault
+  const size_t json_len = u32(12);
+  if (u32(16) != 0x4E4F534A || json_len > glb.size() - 20) return false;
+  json doc = json::parse(glb.begin() + 20, glb.begin() + 20 + static_cast<std::ptrdiff_t>(json_len), nullptr, false);
+  if (doc.is_discarded() || !doc.is_object()) return false;
+  auto uses = [&](const char* list) {
+    if (!doc.contains(list) || !doc[list].is_array()) return false;
+    for (const auto& e : doc[list])
+      if (e == "EXT_meshopt_compression") return true;
+    return false;
+  };
+  if (!uses("extensionsUsed") && !uses("extensionsRequired")) return false;
+  const std::string what = "glTF EXT_meshopt_compression: ";
+  // The binary chunk: buffer 0, without a uri.
+  const size_t bin_at = 20 + ((json_len + 3) & ~size_t{3});
+  std::vector<unsigned char> bin;
+  if (bin_at + 8 <= glb.size()) {
+    const size_t len = u32(bin_at);
+    if (u32(bin_at + 4) != 0x004E4942 || len > glb.size() - bin_at - 8) fail(path, what + "malformed binary chunk");
+    bin.assign(glb.begin() + static_cast<std::ptrdiff_t>(bin_at + 8), glb.begin() + static_cast<std::ptrdiff_t>(bin_at + 8 + len));
+  }
+  json& buffers = doc["buffers"];
+  json& views = doc["bufferViews"];
+  if (!buffers.is_array() || buffers.empty() || buffers[0].contains("uri") || !views.is_array())
+    fail(path, what + "the compressed data must be in the .glb's binary chunk (buffer 0)");
+  auto number = [&](const json& o, const char* k, uint64_t d, const std::string& where) -> uint64_t {
+    if (!o.contains(k)) return d;
+    if (!o[k].is_number_unsigned()) fail(path, what + where + ": " + k + " is not a non-negative integer");
+    return o[k].get<uint64_t>();
+  };
+  // Fallback buffers: decoded into, then appended to the binary chunk.
+  std::map<size_t, std::vector<unsigned char>> fallback;
+  size_t total = 0;
+  for (size_t b = 1; b < buffers.size(); ++b) {
+    const json& e = buffers[b];
+    if (!e.is_object() || !e.contains("extensions") || !e["extensions"].contains("EXT_meshopt_compression")) continue;
+    const uint64_t len = number(e, "byteLength", 0, "buffer " + std::to_string(b));
+    if (len > max_bytes - total) fail(path, what + "the decoded buffers exceed the reader's limit of " + std::to_string(max_bytes >> 20) + " MiB");
+    total += len;
+    fallback[b].assign(len, 0);
+  }
+  for (size_t k = 0; k < views.size(); ++k) {
+    json& v = views[k];
+    if (!v.is_object() || !v.contains("extensions") || !v["extensions"].contains("EXT_meshopt_compression")) continue;
+    const json& x = v["extensions"]["EXT_meshopt_compression"];
+    const std::string where = "buffer view " + std::to_string(k);
+    const uint64_t src = number(x, "buffer", 0, where), off = number(x, "byteOffset", 0, where), len = number(x, "byteLength", 0, where);
+    const uint64_t stride = number(x, "byteStride", 0, where), count = number(x, "count", 0, where);
+    const uint64_t dst = number(v, "buffer", 0, where), doff = number(v, "byteOffset", 0, where), dlen = number(v, "byteLength", 0, where);
+    const std::string mode = x.value("mode", std::string()), filter = x.value("filter", std::string("NONE"));
+    if (src != 0 || off > bin.size() || len > bin.size() - off) fail(path, what + where + ": the compressed range lies outside the binary chunk");
+    auto out = fallback.find(dst);
+    if (out == fallback.end()) fail(path, what + where + ": its buffer " + std::to_string(dst) + " is not a fallback buffer");
+    if (stride == 0 || stride > 256 || count > max_bytes / stride || count * stride > dlen || doff > out->second.size() ||
+        dlen > out->second.size() - doff)
+      fail(path, what + where + ": count " + std::to_string(count) + " x byteStride " + std::to_string(stride) + " does not fit its " +
+                     std::to_string(dlen) + " bytes");
+    unsigned char* to = out->second.data() + doff;
+    const unsigned char* from = bin.data() + off;
+    int rc = -1;
+    if (mode == "ATTRIBUTES") {
+      if (stride % 4) fail(path, what + where + ": ATTRIBUTES with byteStride " + std::to_string(stride) + ", not a multiple of 4");
+      rc = meshopt_decodeVertexBuffer(to, count, stride, from, len);
+    } else if (mode == "TRIANGLES" || mode == "INDICES") {
+      if (stride != 2 && stride != 4) fail(path, what + where + ": " + mode + " with byteStride " + std::to_string(stride) + ", not 2 or 4");
+      if (mode == "TRIANGLES" && count % 3) fail(path, what + where + ": TRIANGLES with a count not a multiple of 3");
+      rc = mode == "TRIANGLES" ? meshopt_decodeIndexBuffer(to, count, stride, from, len) : meshopt_decodeIndexSequence(to, count, stride, from, len);
+    } else {
+      fail(path, what + where + ": unknown mode '" + mode + "'");
+    }
+    if (rc != 0) fail(path, what + where + ": the compressed data is malformed (meshoptimizer: " + std::to_string(rc) + ")");
+    if (filter == "OCTAHEDRAL" && mode == "ATTRIBUTES" && (stride == 4 || stride == 8)) meshopt_decodeFilterOct(to, count, stride);
+    else if (filter == "QUATERNION" && mode == "ATTRIBUTES" && stride == 8) meshopt_decodeFilterQuat(to, count, stride);
+    else if (filter == "EXPONENTIAL" && mode == "ATTRIBUTES") meshopt_decodeFilterExp(to, count, stride);
+    else if (filter != "NONE") fail(path, what + where + ": filter " + filter + " does not apply to " + mode + " with byteStride " + std::to_string(stride));
+    v["extensions"].erase("EXT_meshopt_compression");
+  }
+  // Rebuild: the fallback buffers follow the binary chunk (4-byte aligned); the other buffers
+  // keep their order.
+  std::map<size_t, size_t> at;
+  for (auto& [b, data] : fallback) {
+    while (bin.size() % 4) bin.push_back(0);
+    at[b] = bin.size();
+    bin.insert(bin.end(), data.begin(), data.end());
+  }
+  std::vector<size_t> renumber(buffers.size());
+  json kept = json::array();
+  for (size_t b = 0; b < buffers.size(); ++b) {
+    if (fallback.count(b)) { renumber[b] = 0; continue; }
+    renumber[b] = kept.size();
+    kept.push_back(buffers[b]);
+  }
+  kept[0]["byteLength"] = bin.size();
+  for (auto& v : views) {
+    if (!v.is_object()) continue;
+    const uint64_t b = number(v, "buffer", 0, "a buffer view");
+    if (b >= buffers.size()) continue;  // TinyGLTF names the fault
+    if (fallback.count(b)) v["byteOffset"] = at[b] + number(v, "byteOffset", 0, "a buffer view");
+    v["buffer"] = renumber[b];
+  }
+  doc["buffers"] = kept;
+  for (const char* list : {"extensionsUsed", "extensionsRequired"})
+    if (doc.contains(list) && doc[list].is_array()) {
+      json l = json::array();
+      for (const auto& e : doc[list])
+        if (e != "EXT_meshopt_compression") l.push_back(e);
+      doc[list] = l;
+    }
+  std::string text = doc.dump();
+  while (text.size() % 4) text.push_back(' ');
+  while (bin.size() % 4) bin.push_back(0);
+  std::vector<unsigned char> out;
+  auto put = [&](uint32_t x) {
+    for (int i = 0; i < 4; ++i) out.push_back(static_cast<unsigned char>(x >> (8 * i)));
+  };
+  out.insert(out.end(), {'g', 'l', 'T', 'F'});
+  put(2);
+  put(static_cast<uint32_t>(12 + 8 + text.size() + 8 + bin.size()));
+  put(static_cast<uint32_t>(text.size()));
+  put(0x4E4F534A);
+  out.insert(out.end(), text.begin(), text.end());
+  put(static_cast<uint32_t>(bin.size()));
+  put(0x004E4942);
+  out.insert(out.end(), bin.begin(), bin.end());
+  glb.swap(out);
+  return true;
+}
+
 }  // namespace
 
 MeshAnimation load_gltf(const std::string& path, const GltfOptions& opt) {
@@ -120,8 +266,18 @@ MeshAnimation load_gltf(const std::string& path, const GltfOptions& opt) {
   std::string err, warn;
   std::string ext = path.size() >= 4 ? path.substr(path.size() - 4) : "";
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-  const bool ok = ext == ".glb" ? loader.LoadBinaryFromFile(&model, &err, &warn, path)
-                                : loader.LoadASCIIFromFile(&model, &err, &warn, path);
+  bool ok = false;
+  if (ext == ".glb") {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) fail(path, "cannot open");
+    std::vector<unsigned char> glb((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (in.bad()) fail(path, "read error");
+    decode_meshopt_glb(path, glb, opt.max_decoded_bytes);
+    const std::string dir = std::filesystem::path(path).parent_path().string();
+    ok = loader.LoadBinaryFromMemory(&model, &err, &warn, glb.data(), static_cast<unsigned>(glb.size()), dir.empty() ? "." : dir);
+  } else {
+    ok = loader.LoadASCIIFromFile(&model, &err, &warn, path);
+  }
   if (!ok) fail(path, "glTF: " + (err.empty() ? std::string("cannot load") : err));
   // The first node that holds a mesh.
   int mesh_node = -1;

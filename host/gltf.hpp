@@ -14,6 +14,8 @@ struct GltfOptions {
   int animation = 0;     // which animation
   // Sampling work allowed: frames x (vertices + nodes), so a small file cannot ask for hours.
   double max_work = 1 << 25;
+  // Bytes that EXT_meshopt_compression (gltfpack -c) may decode the file's buffers into.
+  size_t max_decoded_bytes = size_t{1} << 30;
 };
 
 MeshAnimation load_gltf(const std::string& path, const GltfOptions& opt = {});

@@ -981,6 +981,37 @@ int cmd_encode(const Args& a) {
   return 0;
 }
 
+// gv convert: a mesh animation as one glTF 2.0 file (morph targets, or a mesh per frame), its
+// vertices and faces as gv reads them: what engines and glTF tools such as gltfpack take.
+int cmd_convert(const Args& a) {
+  const std::string input = a.pos[0], out = a.str("output", "");
+  const std::string ext = std::filesystem::path(out).extension().string();
+  if (ext != ".gltf" && ext != ".glb") throw UsageError(out + ": gv convert writes .gltf or .glb");
+  check_output(out, input_paths(input), a.overwrite());
+  if (ext == ".gltf") check_output(gltf_bin_name(out), input_paths(input), a.overwrite());
+  EncodeConfig fps;
+  fps_option(a, fps);
+  MeshAnimation m = load_animation(input);
+  for (const std::string& note : m.notes) inform("note: " + note);
+  validate(m);
+  DecodedVideo v;
+  v.fps = static_cast<double>(fps.fps_num) / fps.fps_den;
+  for (const Tri& t : m.faces) v.faces.push_back({static_cast<uint32_t>(t[0]), static_cast<uint32_t>(t[1]), static_cast<uint32_t>(t[2])});
+  for (size_t f = 0; f < m.frame_count(); ++f) {
+    FloatImage img;
+    for (int c = 0; c < kChannels; ++c) {
+      img.c[c].resize(m.vertex_count());
+      for (size_t i = 0; i < m.vertex_count(); ++i) img.c[c][i] = m.positions[f][i][c];
+    }
+    v.display.push_back(static_cast<uint32_t>(f));
+    v.frames.push_back(std::move(img));
+  }
+  write_gltf(v, out, GltfExport{!a.has("gltf-meshes"), false, a.has("normals")});
+  summary(out, out + ": " + std::to_string(m.frame_count()) + " frames of " + std::to_string(m.vertex_count()) + " vertices and " +
+                   std::to_string(m.faces.size()) + " faces");
+  return 0;
+}
+
 // gv estimate: the platform model (platform/) on a stream, or a sequence encoded with the given
 // settings, for one device description or a sweep of one of its parameters.
 struct SweepPoint {
@@ -1637,6 +1668,22 @@ const std::vector<Verb>& verbs() {
          o.value("--layer-share", "R", "original: the layer's share of the bits, 0..1 (default 0.65)");
        },
        cmd_encode},
+      {"convert", "mesh animation -> one glTF 2.0 file of morph targets",
+       "INPUT: a mesh animation, as for gv prepare (a folder of per-frame .obj/.ply files, a file,\n"
+       "a list, a glob, or a glTF animation). Writes OUT.glb, or OUT.gltf with OUT.bin beside it:\n"
+       "the first frame as the base mesh and every frame a morph target shown in turn (STEP\n"
+       "weights, --fps frames a second), the vertices in the order gv reads them (unused ones\n"
+       "dropped) and the original faces (docs/formats.md). The form glTF tools and engines take,\n"
+       "such as gltfpack in scripts/results.sh. OUT is replaced only with --overwrite.",
+       [](Options& o) {
+         o.pos("INPUT", "meshes: folder, file, comma-separated list, quoted glob, .gltf/.glb");
+         o.value("-o,--output", "OUT", "OUT.gltf or OUT.glb")->required();
+         o.flag("-y,--overwrite", "replace OUT if it exists");
+         o.value("--fps", "N[/D]", "frames per second (default 30)");
+         o.flag("--gltf-meshes", "one mesh per frame instead of morph targets");
+         o.flag("--normals", "per-vertex normals of every frame");
+       },
+       cmd_convert},
       {"eval", "L2 shape distance and bits per vertex of a stream against its original",
        "Decodes FILE.gv through the model and measures it against ORIGINAL (a mesh animation or a\n"
        "prepared folder): per frame the L2 shape distance and Hausdorff distance (x 1e-4 of the\n"

@@ -20,7 +20,8 @@ PACKAGES=(
   pybind11-dev python3-dev python3-numpy  # the Python module (python/) and its test
   help2man man-db bash-completion # the installed man page and completion (lib/)
   clang libclang-rt-14-dev        # libFuzzer targets and the sanitizer build (tests/fuzz)
-  draco                           # the per-frame baseline of scripts/results.sh
+  draco gltfpack                  # the per-frame and morph-target baselines of scripts/results.sh
+  libmeshoptimizer-dev            # reading gltfpack's compressed glTF (EXT_meshopt_compression, host/gltf.cpp)
   libdraco-dev                    # the original-connectivity layer's faces (model/vertex.cpp, §17)
   python3                         # scripts/regtool.py (register contract), yosys-smtbmc
   yosys nextpnr-ice40             # synthesis figures, place and route (scripts/hardware.sh)

@@ -19,6 +19,8 @@ gv_test(web_decoder_test web web_decoder_test.cpp)
 target_link_libraries(web_decoder_test PRIVATE gv_web_decoder)
 gv_test(geometry_test host geometry_test.cpp)
 gv_test(gltf_test host gltf_test.cpp)
+find_package(meshoptimizer REQUIRED)
+target_link_libraries(gltf_test PRIVATE meshoptimizer::meshoptimizer)  # the compressed test files
 gv_test(encoder_test host encoder_test.cpp)
 gv_test(safety_test host safety_test.cpp)
 gv_test(vertex_test model vertex_test.cpp)
@@ -92,7 +94,8 @@ add_test(NAME estimate_cli_test COMMAND ${CMAKE_COMMAND} -DGV=$<TARGET_FILE:gv> 
 set_tests_properties(estimate_cli_test PROPERTIES LABELS "cli;platform" ENVIRONMENT SYSC_DISABLE_COPYRIGHT_MESSAGE=1)
 # gv decode's glTF through the Khronos validator (npm, installed by scripts/setup.sh).
 find_program(GV_NODE node REQUIRED)
-add_test(NAME gltf_export_test COMMAND ${CMAKE_COMMAND} -DGV=$<TARGET_FILE:gv> -DNODE=${GV_NODE}
+find_program(GV_GLTFPACK gltfpack)  # Debian's gltfpack (scripts/setup.sh); the test says so if it is missing
+add_test(NAME gltf_export_test COMMAND ${CMAKE_COMMAND} -DGV=$<TARGET_FILE:gv> -DNODE=${GV_NODE} -DGLTFPACK=${GV_GLTFPACK}
          -DVALIDATOR=${CMAKE_CURRENT_SOURCE_DIR}/gltf/validate.mjs -DWORK=${CMAKE_CURRENT_BINARY_DIR}/gltf_export
          -P ${CMAKE_CURRENT_SOURCE_DIR}/gltf_export_test.cmake)
 set_tests_properties(gltf_export_test PROPERTIES LABELS "cli;gltf")

@@ -96,6 +96,45 @@ if(l2 GREATER 0.01 OR NOT shared)
   message(FATAL_ERROR "orig.glb read back: L2 ${l2} e-4, shared connectivity ${shared}")
 endif()
 
+# gv convert: a mesh animation (the original mesh's OBJ frames) as morph targets, valid, and read
+# back as the same vertices and faces.
+run(0 ${GV} convert ${WORK}/orig-objs -o ${WORK}/conv.glb)
+run(0 ${GV} convert ${WORK}/orig-objs -o ${WORK}/conv.gltf --normals)
+run(1 ${GV} convert ${WORK}/orig-objs -o ${WORK}/conv.glb)
+expect_in("${LAST_ERR}" "conv.glb: exists")
+execute_process(COMMAND ${NODE} ${VALIDATOR} ${WORK}/conv.glb ${WORK}/conv.gltf RESULT_VARIABLE rc OUTPUT_VARIABLE report ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "the glTF validator found errors or warnings in gv convert's output (exit ${rc}):\n${report}${err}")
+endif()
+run(0 ${GV} compare ${WORK}/orig-objs ${WORK}/conv.glb --samples 2000 --json)
+string(JSON l2 GET "${LAST_OUT}" mean l2_e4)
+string(JSON vr GET "${LAST_OUT}" mean vertex_rms_e4)
+if(l2 GREATER 0.01 OR vr GREATER 0.01)
+  message(FATAL_ERROR "conv.glb read back: L2 ${l2} e-4, vertex RMS ${vr} e-4")
+endif()
+# Through Debian's gltfpack: its compressed output (EXT_meshopt_compression, -cc) reads back as
+# its uncompressed output at the same quantization, and both near the original.
+if(NOT GLTFPACK)
+  message(FATAL_ERROR "gltfpack not found: run scripts/setup.sh --deps-only (Debian's gltfpack)")
+endif()
+run(0 ${GLTFPACK} -i ${WORK}/conv.glb -o ${WORK}/pack-q.glb -vp 12)
+run(0 ${GLTFPACK} -i ${WORK}/conv.glb -o ${WORK}/pack-c.glb -vp 12 -cc)
+file(STRINGS ${WORK}/pack-c.glb meshopt REGEX "EXT_meshopt_compression")
+if(NOT meshopt)
+  message(FATAL_ERROR "gltfpack -cc wrote no EXT_meshopt_compression: the compressed path is not tested")
+endif()
+run(0 ${GV} compare ${WORK}/pack-q.glb ${WORK}/pack-c.glb --samples 2000 --json)
+string(JSON l2 GET "${LAST_OUT}" mean l2_e4)
+string(JSON h GET "${LAST_OUT}" mean hausdorff_e4)
+if(l2 GREATER 1e-6 OR h GREATER 1e-6)  # the same quantized positions; the metric's own rounding apart
+  message(FATAL_ERROR "gltfpack -cc read back ${l2} e-4 (L2), ${h} e-4 (Hausdorff) from its uncompressed twin")
+endif()
+run(0 ${GV} compare ${WORK}/orig-objs ${WORK}/pack-c.glb --samples 2000 --json)
+string(JSON l2 GET "${LAST_OUT}" mean l2_e4)
+if(l2 GREATER 10 OR l2 EQUAL 0)
+  message(FATAL_ERROR "gltfpack -vp 12 -cc: L2 ${l2} e-4 from the original; 12-bit positions are within 10e-4 and not exact")
+endif()
+
 # Read back: gv's own morph-target glTF (welded or not) is the frames it decoded, and the
 # mesh-per-frame form is refused with the reason.
 file(MAKE_DIRECTORY ${WORK}/objs)

@@ -2,12 +2,15 @@
 // positions the glTF specification defines for them (morph targets, skinning, node transforms).
 #include <gtest/gtest.h>
 
+#include <meshoptimizer.h>
 #include <tiny_gltf.h>
 
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "host/gltf.hpp"
 #include "host/mesh.hpp"
@@ -193,6 +196,96 @@ TEST(Gltf, SkinnedAnimation) {
   EXPECT_NEAR(a.positions[1][0][0], std::sqrt(0.5), 1e-6);
   EXPECT_NEAR(a.positions[1][0][2], std::sqrt(0.5), 1e-6);
   EXPECT_NEAR(a.positions[2][1][0], 1, 1e-6);  // base vertex (1,0,0) stays with joint 0
+}
+
+// A .glb in the form gltfpack -c writes (EXT_meshopt_compression): the tetrahedron's positions
+// and triangles compressed by meshoptimizer's encoder into the binary chunk, an empty fallback
+// buffer standing in for them. `edit` changes the JSON before it is written.
+void write_meshopt_glb(const fs::path& p, const std::function<void(nlohmann::json&)>& edit = {}) {
+  using nlohmann::json;
+  std::vector<unsigned char> vtx(meshopt_encodeVertexBufferBound(5, 12)), idx(meshopt_encodeIndexBufferBound(12, 5));
+  vtx.resize(meshopt_encodeVertexBuffer(vtx.data(), vtx.size(), kTet.data(), 5, 12));
+  idx.resize(meshopt_encodeIndexBuffer(idx.data(), idx.size(), reinterpret_cast<const unsigned int*>(std::vector<unsigned>(kTetIdx.begin(), kTetIdx.end()).data()), 12));
+  std::vector<unsigned char> bin = vtx;
+  while (bin.size() % 4) bin.push_back(0);
+  const size_t idx_at = bin.size();
+  bin.insert(bin.end(), idx.begin(), idx.end());
+  while (bin.size() % 4) bin.push_back(0);
+  json doc = {
+      {"asset", {{"version", "2.0"}}},
+      {"extensionsUsed", {"EXT_meshopt_compression"}},
+      {"extensionsRequired", {"EXT_meshopt_compression"}},
+      {"buffers", {{{"byteLength", bin.size()}}, {{"byteLength", 60 + 24}, {"extensions", {{"EXT_meshopt_compression", {{"fallback", true}}}}}}}},
+      {"bufferViews",
+       {{{"buffer", 1}, {"byteOffset", 0}, {"byteLength", 60}, {"byteStride", 12},
+         {"extensions", {{"EXT_meshopt_compression", {{"buffer", 0}, {"byteOffset", 0}, {"byteLength", vtx.size()}, {"byteStride", 12}, {"count", 5}, {"mode", "ATTRIBUTES"}}}}}},
+        {{"buffer", 1}, {"byteOffset", 60}, {"byteLength", 24},
+         {"extensions", {{"EXT_meshopt_compression", {{"buffer", 0}, {"byteOffset", idx_at}, {"byteLength", idx.size()}, {"byteStride", 2}, {"count", 12}, {"mode", "TRIANGLES"}}}}}}}},
+      {"accessors",
+       {{{"bufferView", 0}, {"componentType", 5126}, {"count", 5}, {"type", "VEC3"}, {"min", {-1, -1, 0}}, {"max", {1, 1, 1}}},
+        {{"bufferView", 1}, {"componentType", 5123}, {"count", 12}, {"type", "SCALAR"}}}},
+      {"meshes", {{{"primitives", {{{"attributes", {{"POSITION", 0}}}, {"indices", 1}}}}}}},
+      {"nodes", {{{"mesh", 0}, {"translation", {10, 0, 0}}}}},
+      {"scenes", {{{"nodes", {0}}}}},
+      {"scene", 0}};
+  if (edit) edit(doc);
+  std::string text = doc.dump();
+  while (text.size() % 4) text.push_back(' ');
+  std::ofstream o(p, std::ios::binary);
+  auto put = [&](uint32_t x) { o.write(reinterpret_cast<const char*>(&x), 4); };
+  o.write("glTF", 4);
+  put(2);
+  put(static_cast<uint32_t>(12 + 8 + text.size() + 8 + bin.size()));
+  put(static_cast<uint32_t>(text.size()));
+  put(0x4E4F534A);
+  o << text;
+  put(static_cast<uint32_t>(bin.size()));
+  put(0x004E4942);
+  o.write(reinterpret_cast<const char*>(bin.data()), static_cast<std::streamsize>(bin.size()));
+}
+
+TEST(Gltf, MeshoptCompressedGlbReadsAsItsUncompressedData) {
+  const fs::path dir = fs::temp_directory_path() / "gv_gltf_test";
+  fs::create_directories(dir);
+  write_meshopt_glb(dir / "meshopt.glb");
+  const MeshAnimation a = load_gltf((dir / "meshopt.glb").string());
+  ASSERT_EQ(a.frame_count(), 1u);
+  ASSERT_EQ(a.vertex_count(), 4u) << "the duplicated apex is welded";
+  ASSERT_EQ(a.faces.size(), 4u);
+  // The vertices as kTet places them, moved by the node's translation.
+  for (size_t v = 0; v < 4; ++v)
+    for (int c = 0; c < 3; ++c) EXPECT_EQ(a.positions[0][v][c], kTet[3 * v + c] + (c == 0 ? 10 : 0)) << v << " " << c;
+  validate(a);
+}
+
+TEST(Gltf, MalformedMeshoptDataGivesClearErrors) {
+  const fs::path dir = fs::temp_directory_path() / "gv_gltf_test";
+  fs::create_directories(dir);
+  using nlohmann::json;
+  auto view = [](json& d, int k) -> json& { return d["bufferViews"][k]["extensions"]["EXT_meshopt_compression"]; };
+  const std::vector<std::pair<std::function<void(json&)>, std::string>> cases = {
+      {[&](json& d) { view(d, 0)["byteLength"] = view(d, 0)["byteLength"].get<int>() - 3; }, "buffer view 0: the compressed data is malformed"},
+      {[&](json& d) { view(d, 1)["byteOffset"] = 1 << 20; }, "buffer view 1: the compressed range lies outside the binary chunk"},
+      {[&](json& d) { view(d, 0)["count"] = uint64_t{1} << 62; }, "buffer view 0: count 4611686018427387904 x byteStride 12 does not fit"},
+      {[&](json& d) { view(d, 0)["byteStride"] = 6; d["bufferViews"][0]["byteStride"] = 6; view(d, 0)["count"] = 10; },
+       "buffer view 0: ATTRIBUTES with byteStride 6, not a multiple of 4"},
+      {[&](json& d) { view(d, 1)["mode"] = "LINES"; }, "buffer view 1: unknown mode 'LINES'"},
+      {[&](json& d) { view(d, 0)["filter"] = "QUATERNION"; }, "filter QUATERNION does not apply to ATTRIBUTES with byteStride 12"},
+      {[&](json& d) { view(d, 0)["count"] = -5; }, "buffer view 0: count is not a non-negative integer"},
+      {[&](json& d) { d["buffers"][1]["byteLength"] = (uint64_t{1} << 30) + 1; }, "exceed the reader's limit of 1024 MiB"},
+      {[&](json& d) { d["bufferViews"][0]["buffer"] = 0; }, "buffer view 0: its buffer 0 is not a fallback buffer"},
+  };
+  for (const auto& [edit, want] : cases) {
+    write_meshopt_glb(dir / "bad_meshopt.glb", edit);
+    try {
+      load_gltf((dir / "bad_meshopt.glb").string());
+      ADD_FAILURE() << "no error; expected: " << want;
+    } catch (const std::exception& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find("bad_meshopt.glb: glTF EXT_meshopt_compression: "), std::string::npos) << m;
+      EXPECT_NE(m.find(want), std::string::npos) << m;
+    }
+  }
 }
 
 TEST(Gltf, BadFilesGiveClearErrors) {
