@@ -308,6 +308,20 @@ EncodeResult encode_video(const GeometryVideo& v, const EncodeConfig& c) {
         best = std::move(tried.back());
       }
     }
+    // A predictor whose side information leaves the packet over the frame's budget (local transforms and
+    // blends at low rates: 16 patches of 12 coefficients per reference) cannot keep the rate; the
+    // global ones, 1/16 of it, take its place.
+    const bool local = best.plan.tmode[0] == TransformMode::kLocal || best.plan.tmode[1] == TransformMode::kLocal ||
+                       (best.plan.type == FrameType::kB && best.plan.bmode == BlendMode::kLocal);
+    if (c.keep_rate && local && cut_sse == 0 && !c.lossless && best.payload.size() > best.plan.budget_bytes) {
+      FramePlan g = best.plan;
+      for (int k = 0; k < 2; ++k)
+        if (g.tmode[k] == TransformMode::kLocal) g.tmode[k] = TransformMode::kGlobal;
+      g.bmode = BlendMode::kGlobal;
+      precision(g);
+      best = enc.trial(g, target, 0);
+      ++r.local_fallbacks;
+    }
     const uint64_t before = enc.bytes();
     enc.commit(best);
     bytes_left -= static_cast<double>(enc.bytes() - before);

@@ -140,6 +140,9 @@ struct EncodeConfig {
   // quantization steps); 0 = constant rate (bpv).
   double quality = 0;
   double p_share = 0.3, b_share = 0.3;  // Table 6.2: P and B frames get 0.3 of an I-frame's bits
+  // Keep the rate: a frame whose local transforms or blends alone overrun its budget is coded
+  // with the global ones (EncodeResult::local_fallbacks). false: the predictor as asked, always.
+  bool keep_rate = true;
   int fps_num = 30, fps_den = 1;        // the header's informative frame rate, 1..65535 each
 };
 
@@ -148,6 +151,9 @@ struct EncodeResult {
   std::vector<uint8_t> stream;
   std::map<uint32_t, Frame> recon;  // the model's reconstruction, by display index
   std::vector<EncodedFrameInfo> info;
+  // Frames whose local transforms or blends alone came to more than the frame's budget, coded
+  // with the global ones instead so that the file keeps its rate.
+  int local_fallbacks = 0;
 };
 
 // The names of the command line, the library and the JSON outputs: legall53, dd97, dd137; identity,

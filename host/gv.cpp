@@ -137,6 +137,7 @@ void fps_option(const Args& a, EncodeConfig& c) {
 }
 
 EncodeConfig synth_config(const Args& a, EncodeConfig c) {
+  c.keep_rate = false;  // the synthetic streams exercise the predictor they name, at any rate
   c.name = a.str("sequence", c.name);
   c.n = static_cast<int>(a.num("size", c.n, 3, kMaxGrid));
   c.frames = static_cast<int>(a.num("frames", c.frames, 1, 100000));
@@ -884,6 +885,7 @@ int encode_original_cmd(const Args& a, EncodeConfig c, double share) {
   oc.share = share;
   if (!a.has("gop")) c.gop = static_cast<int>(std::min<size_t>(m.frame_count(), 100000));
   oc.gim = c;
+  if (a.has("bframes")) oc.bframes = {c.bframes};
   if (a.has("size")) {
     const int n = static_cast<int>(a.num("size", 257, 3, kMaxGrid));
     if (default_levels(n) < 2) throw UsageError("--size " + std::to_string(n) + ": the grid must be c*2^L+1 with L >= 2");
@@ -898,10 +900,10 @@ int encode_original_cmd(const Args& a, EncodeConfig c, double share) {
   char b[640];
   std::snprintf(b, sizeof b,
                 "%s: %zu bytes, %zu frames (%d I, %d P, %d B), %.3f bits per vertex per frame (%zu vertices), original connectivity\n"
-                "  grid %dx%d (of %zu tried), geometry images %llu bytes, mesh header %llu, vertex packets %llu (steps %u/%u in 1/16 sample)\n"
+                "  grid %dx%d, %d B-frames (of %zu tried), geometry images %llu bytes, mesh header %llu, vertex packets %llu (steps %u/%u in 1/16 sample)\n"
                 "  prepare and encode %.1f s (%.1f frames/s)",
                 a.str("output", "").c_str(), r.stream.size(), frames, ni, np, nb,
-                8.0 * r.stream.size() / (static_cast<double>(verts) * frames), verts, r.n, r.n, r.tried.size(),
+                8.0 * r.stream.size() / (static_cast<double>(verts) * frames), verts, r.n, r.n, r.bframes, r.tried.size(),
                 static_cast<unsigned long long>(r.gim_bytes), static_cast<unsigned long long>(r.layer.mesh_bytes),
                 static_cast<unsigned long long>(r.layer.vertex_bytes), r.layer.step_t, r.layer.step_n, secs, frames / secs);
   summary(a.str("output", ""), b);
@@ -911,13 +913,16 @@ int encode_original_cmd(const Args& a, EncodeConfig c, double share) {
 int cmd_encode(const Args& a) {
   EncodeConfig c;
   c.gop = static_cast<int>(a.num("gop", 60, 1, 100000));
-  c.bframes = static_cast<int>(a.num("bframes", 0, 0, 16));
+  c.bframes = static_cast<int>(a.num("bframes", 1, 0, 16));
   c.patches = static_cast<int>(a.num("patches", 4, 1, kMaxPatchGrid));
   c.bpv = a.real("bpv", 4.0, 0, 1e6, true);
   c.quality = a.real("quality", 0.0, 0, 1e9);
   c.lossless = a.has("lossless");
   c.p_share = a.real("pbits", 0.3, 0, 100, true);
-  c.b_share = a.real("bbits", 0.3, 0, 100, true);
+  // One B-frame between references at 0.1 of an I-frame's bits (Table 6.2 gives 0.3 and no
+  // B-frames): measured by gv eval on cowheavy and horse-gallop, L2 2-9% lower than no B-frames
+  // at 1, 2, 4 and 8 bpvf; 0.05, 0.07 and 0.15, or two or three B-frames, lost to 0.1.
+  c.b_share = a.real("bbits", 0.1, 0, 100, true);
   if (a.has("filter")) c.filter = filter_by_name(a.str("filter", ""));
   const std::string pred = a.str("predict", "auto");
   c.choose = pred == "auto";
@@ -967,6 +972,9 @@ int cmd_encode(const Args& a) {
   const auto t1 = std::chrono::steady_clock::now();
   const EncodeResult r = encode_video(video, c);
   const double t_enc = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+  if (r.local_fallbacks)
+    inform("note: " + std::to_string(r.local_fallbacks) + " frames used global transforms and blends: the local ones' side "
+           "information alone exceeded their share of --bpv");
   write_file_atomic(a.str("output", ""), r.stream);
   int ni = 0, np = 0, nb = 0;
   for (const auto& i : r.info) (i.type == FrameType::kI ? ni : i.type == FrameType::kP ? np : nb)++;
@@ -1638,8 +1646,9 @@ const std::vector<Verb>& verbs() {
       {"encode", "mesh animation or prepared folder -> .gv stream",
        "INPUT: a mesh animation (as for gv prepare; it is prepared first) or a folder written by\n"
        "gv prepare. --bpv: bits per original vertex per frame, every byte of the file counted\n"
-       "(default 4). I-frames get 1 share and P/B-frames --pbits/--bbits shares (default 0.3,\n"
-       "thesis Table 6.2); bytes a frame leaves unspent go to the frames after it.\n"
+       "(default 4). I-frames get 1 share, P-frames --pbits (default 0.3, thesis Table 6.2) and\n"
+       "B-frames --bbits (default 0.1, one B-frame between references: measured lower L2 than the\n"
+       "thesis' 0.3 or no B-frames); bytes a frame leaves unspent go to the frames after it.\n"
        "--predict auto (default) tries every predictor per frame and codes a P-frame as an\n"
        "I-frame when that is better (a scene change), so the content places the I-frames and\n"
        "--gop (default 60, 2 s at 30 frames/s) bounds how far apart they may be. --quality Q: constant quality, each frame cut to the fewest\n"
@@ -1652,7 +1661,7 @@ const std::vector<Verb>& verbs() {
          o.value("-o,--output", "FILE.gv", "the stream to write (- for standard output)")->required();
          o.flag("-y,--overwrite", "replace FILE.gv if it exists");
          o.value("--size", "N", "geometry-image size for mesh input, c*2^L+1 (default 257)");
-         encoding_options(o, 0, 4.0, 60);
+         encoding_options(o, 1, 4.0, 60);
          o.value("--quality", "Q", "constant quality: RMS sample error in quantization steps");
          o.exclusive("quality", "bpv");
          o.exclusive("quality", "lossless");
@@ -1661,7 +1670,7 @@ const std::vector<Verb>& verbs() {
                  "auto: code only the predictors whose estimated cost is within a factor 1+F of the least "
                  "(default 0.05; 0 codes every one, the slow exhaustive search)");
          o.value("--pbits", "R", "a P-frame's share of the bits, an I-frame's being 1 (default 0.3)");
-         o.value("--bbits", "R", "a B-frame's share of the bits (default 0.3)");
+         o.value("--bbits", "R", "a B-frame's share of the bits (default 0.1)");
          o.choice("--connectivity", {"grid", "original"},
                   "grid: the geometry images' own mesh (default); original: add the layer that returns the "
                   "original vertices and faces (docs/bitstream.md §17; mesh INPUT only)");

@@ -192,32 +192,36 @@ OriginalResult encode_original(const MeshAnimation& m, const OriginalConfig& c, 
       if (note) note(std::to_string(n) + "x" + std::to_string(n) + ": skipped (" + e.what() + ")");
       continue;
     }
-    EncodeConfig g = c.gim;
-    g.n = n;
-    g.frames = static_cast<int>(m.frame_count());
-    g.vertices = static_cast<double>(m.vertex_count());
-    g.bpv = c.bpv * (1 - c.share);
-    g.patches = std::min(g.patches, n);
-    const EncodeResult r = encode_video(p.video, g);
-    VertexLayerConfig lc = c.layer;
-    lc.budget = total > static_cast<double>(r.stream.size()) ? static_cast<uint64_t>(total) - r.stream.size() : 0;
-    VertexLayerResult vl = add_vertex_layer(r.stream, m, original_uv(p.param), lc, note);
-    const double rms = vl.vertex_rms / bbox_diagonal(m.positions[0]) * 1e4;
-    if (note) {
-      char b[160];
-      std::snprintf(b, sizeof b, "%dx%d: geometry images %zu bytes, layer %llu bytes, vertex RMS %.4f x 1e-4", n, n, r.stream.size(),
-                    static_cast<unsigned long long>(vl.mesh_bytes + vl.vertex_bytes), rms);
-      note(b);
-    }
-    best.tried.push_back({n, rms});
-    if (best.stream.empty() || rms < best.vertex_rms_e4) {
-      best.vertex_rms_e4 = rms;
-      best.n = n;
-      best.gim_bytes = r.stream.size();
-      best.frames = r.info;
-      best.stream = std::move(vl.stream);
-      vl.stream.clear();
-      best.layer = std::move(vl);
+    for (const int bf : c.bframes) {
+      EncodeConfig g = c.gim;
+      g.n = n;
+      g.frames = static_cast<int>(m.frame_count());
+      g.vertices = static_cast<double>(m.vertex_count());
+      g.bpv = c.bpv * (1 - c.share);
+      g.patches = std::min(g.patches, n);
+      g.bframes = bf;
+      const EncodeResult r = encode_video(p.video, g);
+      VertexLayerConfig lc = c.layer;
+      lc.budget = total > static_cast<double>(r.stream.size()) ? static_cast<uint64_t>(total) - r.stream.size() : 0;
+      VertexLayerResult vl = add_vertex_layer(r.stream, m, original_uv(p.param), lc, note);
+      const double rms = vl.vertex_rms / bbox_diagonal(m.positions[0]) * 1e4;
+      if (note) {
+        char b[192];
+        std::snprintf(b, sizeof b, "%dx%d, %d B-frames: geometry images %zu bytes, layer %llu bytes, vertex RMS %.4f x 1e-4", n, n, bf,
+                      r.stream.size(), static_cast<unsigned long long>(vl.mesh_bytes + vl.vertex_bytes), rms);
+        note(b);
+      }
+      best.tried.push_back({n, rms});
+      if (best.stream.empty() || rms < best.vertex_rms_e4) {
+        best.vertex_rms_e4 = rms;
+        best.n = n;
+        best.bframes = bf;
+        best.gim_bytes = r.stream.size();
+        best.frames = r.info;
+        best.stream = std::move(vl.stream);
+        vl.stream.clear();
+        best.layer = std::move(vl);
+      }
     }
   }
   if (best.stream.empty()) throw std::runtime_error(m.name + ": no grid size fits the cut");

@@ -44,6 +44,9 @@ struct OriginalConfig {
   double bpv = 10;                // the whole file
   double share = 0.65;            // the layer's share of the bits
   std::vector<int> sizes = {33, 65, 129, 257};
+  // B-frames between references, each tried with each size (one B-frame measured better at 4
+  // bpvf on cowheavy, none at 10: L2 7.38 / 8.12 and 0.915 / 0.797).
+  std::vector<int> bframes = {0, 1};
   VertexLayerConfig layer;        // budget is set per candidate
 };
 struct OriginalResult {
@@ -53,7 +56,8 @@ struct OriginalResult {
   VertexLayerResult layer;        // stream moved out
   std::vector<EncodedFrameInfo> frames;
   double vertex_rms_e4 = 0;       // x 1e-4 of the first frame's bounding-box diagonal
-  std::vector<std::pair<int, double>> tried;  // grid size, vertex RMS x 1e-4
+  int bframes = 0;
+  std::vector<std::pair<int, double>> tried;  // grid size, vertex RMS x 1e-4, per candidate
 };
 OriginalResult encode_original(const MeshAnimation& m, const OriginalConfig& c, const std::function<void(const std::string&)>& note = {});
 

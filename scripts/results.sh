@@ -11,6 +11,7 @@ BENCH=build/bench/bench_pipeline
 W=build/results
 SAMPLES=20000
 command -v draco_encoder >/dev/null || { echo "results: draco_encoder missing (apt-get install draco)"; exit 1; }
+command -v gltfpack >/dev/null || { echo "results: gltfpack missing (apt-get install gltfpack)"; exit 1; }
 [ -x "$GV" ] && [ -x "$BENCH" ] || { echo "results: build first (scripts/test.sh or scripts/setup.sh)"; exit 1; }
 [ -d "$DATA/cowheavy" ] || { echo "results: $DATA/cowheavy not found"; exit 1; }
 mkdir -p "$W"
@@ -22,9 +23,11 @@ echo "Regenerate with \`scripts/results.sh\` ($(date -u +%Y-%m-%d), $(nproc) cor
 echo "distance (section 7.1), symmetric RMS point-to-surface distance over $SAMPLES area-uniform samples per"
 echo "direction, x 1e-4 of the first frame's bounding-box diagonal, averaged over frames (\`gv eval\`,"
 echo "\`gv compare\`). Rate: bits per original vertex per frame, every byte of the file counted."
-echo "Geometry images at 257x257, 4x4 patches, DD 13/7, I-frames where auto finds them cheaper and at least every 60 frames (gv encode's default --gop); P and B frames get 0.3 of an I-frame's"
-echo "bits (thesis Table 6.2). B-local: one B-frame between references, local transforms and blend. auto: the"
-echo "predictor chosen per frame with one B-frame between references; auto-noB: without B-frames, as gv encode does by default."
+echo "Geometry images at 257x257, 4x4 patches, DD 13/7, I-frames where auto finds them cheaper and at least every 60 frames"
+echo "(gv encode's default --gop); P-frames get 0.3 of an I-frame's bits (thesis Table 6.2), B-frames 0.1 (gv encode's"
+echo "default --bbits). B-local: one B-frame between references, local transforms and blend (global where the local"
+echo "side information alone exceeds a frame's bits). auto: the predictor chosen per frame with one B-frame between"
+echo "references, as gv encode does by default; auto-noB: the same without B-frames."
 echo
 } > "$OUT"
 
@@ -56,12 +59,12 @@ for seq in cowheavy horse-gallop; do
   plot=""; block=0
   for mode in I-only P-global P-local B-local auto auto-noB; do
     case $mode in
-      I-only)   args="--gop 1 --predict identity" ;;
-      P-global) args="--predict global" ;;
-      P-local)  args="--predict local" ;;
+      I-only)   args="--gop 1 --bframes 0 --predict identity" ;;
+      P-global) args="--predict global --bframes 0" ;;
+      P-local)  args="--predict local --bframes 0" ;;
       B-local)  args="--predict local --bframes 1 --blend local" ;;
-      auto)     args="--predict auto --bframes 1" ;;
-      auto-noB) args="--predict auto --bframes 0" ;;  # gv encode's default
+      auto)     args="--predict auto" ;;  # gv encode's default: one B-frame at --bbits 0.1
+      auto-noB) args="--predict auto --bframes 0" ;;
     esac
     row="| gv $mode |"
     efps=""; dfps=""
@@ -113,6 +116,29 @@ for seq in cowheavy horse-gallop; do
   plot="$plot, '$CSV' index $block using 1:2 with linespoints title 'Draco -qp 8, 11, 14'"
   block=$((block + 1))
   printf '\n\n' >> "$CSV"
+  # gltfpack (Debian's, meshoptimizer): the whole animation as glTF morph targets (gv convert),
+  # positions quantized to -vp bits and compressed with -cc; read back by gv (its
+  # EXT_meshopt_compression decoder) and measured by gv compare.
+  {
+    echo
+    echo "gltfpack $(gltfpack -v 2>&1 | head -1 | sed 's/^gltfpack //') morph targets (\`gv convert\` to one .glb, then \`gltfpack -cc -vp N\`), measured by \`gv compare\`:"
+    echo
+    echo "| gltfpack | L2 | bpvf |"
+    echo "|---|---|---|"
+  } >> "$OUT"
+  $GV convert "$DATA/$seq" -o "$W/$seq-morph.glb" -y -q
+  for vp in 8 11 14 16; do
+    echo "results: $seq gltfpack -vp $vp" >&2
+    g=$W/$seq-gltfpack-$vp.glb
+    gltfpack -i "$W/$seq-morph.glb" -o "$g" -cc -vp $vp >/dev/null
+    l2=$($GV compare "$DATA/$seq" "$g" --samples $SAMPLES --csv | awk -F, '$1=="mean"{print $2}')
+    rate=$(awk -v b=$(stat -c %s "$g") -v v=$V -v n=$(ls "$P/frames" | wc -l) 'BEGIN{printf "%.3f", 8*b/(v*n)}')
+    echo "| -cc -vp $vp | $l2 | $rate |" >> "$OUT"
+    echo "$rate,$l2" >> "$CSV"
+  done
+  plot="$plot, '$CSV' index $block using 1:2 with linespoints title 'gltfpack -cc -vp 8, 11, 14, 16'"
+  block=$((block + 1))
+  printf '\n\n' >> "$CSV"
   # The original-connectivity mode (bitstream.md §17): the user's own mesh back, measured on it;
   # the grid is chosen per sequence by gv encode. One rate is half of Draco -qp 11's.
   half=$(awk -F'|' '$2 ~ /-qp 11/ {gsub(/ /, "", $4); printf "%.4f\n", $4 / 2}' "$OUT" | tail -1)
@@ -151,14 +177,14 @@ set datafile separator ','
 set logscale xy
 set xlabel 'bits per vertex per frame (every byte of the file)'
 set ylabel 'L2 shape distance x 1e-4'
-set title '$seq: gv against Draco per frame'
+set title '$seq: gv against Draco per frame and gltfpack morph targets'
 set grid
 set key outside right
 plot $plot
 PLOT
   {
     echo
-    echo "![L2 against bpvf on $seq: gv and Draco](rd-$seq.png)"
+    echo "![L2 against bpvf on $seq: gv, Draco and gltfpack](rd-$seq.png)"
     echo
   } >> "$OUT"
 done

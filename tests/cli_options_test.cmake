@@ -211,5 +211,8 @@ endforeach()
 if(checked LESS 30)
   message(FATAL_ERROR "checked only ${checked} options of the README's synopsis")
 endif()
-expect_not_in("${block}" "--bframes 1\\]")  # the default is 0
+expect_in("${block}" "--bframes 1\\]")  # gv encode's default: one B-frame between references
+run(0 ${GV} encode --help)
+expect_in("${LAST_OUT}" "--bframes B +B-frames between reference frames, 0..16 \\(default 1\\)")
+expect_in("${LAST_OUT}" "--bbits R +a B-frame's share of the bits \\(default 0.1\\)")
 message(STATUS "cli_options_test: all checks passed")
