@@ -873,6 +873,13 @@ size_t original_vertices(const std::string& input, const Surfaces& s) {
 }
 
 // gv encode --connectivity original: the grid size chosen by trial unless --size is given, and one
+// --stretch auto|first|all: which frames the parametrization's stretch is minimized over.
+void stretch_option(const Args& a, PrepareOptions& opt) {
+  const std::string s = a.str("stretch", "auto");
+  opt.choose_stretch = s == "auto";
+  opt.gim.stretch.all_frames = s == "all";
+}
+
 // I-frame for the whole sequence unless --gop is (the layer's residuals chain from frame to frame).
 int encode_original_cmd(const Args& a, EncodeConfig c, double share) {
   const std::string input = a.pos[0];
@@ -886,6 +893,10 @@ int encode_original_cmd(const Args& a, EncodeConfig c, double share) {
   if (!a.has("gop")) c.gop = static_cast<int>(std::min<size_t>(m.frame_count(), 100000));
   oc.gim = c;
   if (a.has("bframes")) oc.bframes = {c.bframes};
+  PrepareOptions popt;
+  stretch_option(a, popt);
+  oc.choose_stretch = popt.choose_stretch;
+  oc.stretch_all_frames = popt.gim.stretch.all_frames;
   if (a.has("size")) {
     const int n = static_cast<int>(a.num("size", 257, 3, kMaxGrid));
     if (default_levels(n) < 2) throw UsageError("--size " + std::to_string(n) + ": the grid must be c*2^L+1 with L >= 2");
@@ -900,10 +911,10 @@ int encode_original_cmd(const Args& a, EncodeConfig c, double share) {
   char b[640];
   std::snprintf(b, sizeof b,
                 "%s: %zu bytes, %zu frames (%d I, %d P, %d B), %.3f bits per vertex per frame (%zu vertices), original connectivity\n"
-                "  grid %dx%d, %d B-frames (of %zu tried), geometry images %llu bytes, mesh header %llu, vertex packets %llu (steps %u/%u in 1/16 sample)\n"
+                "  grid %dx%d, %d B-frames (of %zu tried), stretch over %s, geometry images %llu bytes, mesh header %llu, vertex packets %llu (steps %u/%u in 1/16 sample)\n"
                 "  prepare and encode %.1f s (%.1f frames/s)",
                 a.str("output", "").c_str(), r.stream.size(), frames, ni, np, nb,
-                8.0 * r.stream.size() / (static_cast<double>(verts) * frames), verts, r.n, r.n, r.bframes, r.tried.size(),
+                8.0 * r.stream.size() / (static_cast<double>(verts) * frames), verts, r.n, r.n, r.bframes, r.tried.size(), r.stretch_all_frames ? "every frame" : "the first frame",
                 static_cast<unsigned long long>(r.gim_bytes), static_cast<unsigned long long>(r.layer.mesh_bytes),
                 static_cast<unsigned long long>(r.layer.vertex_bytes), r.layer.step_t, r.layer.step_n, secs, frames / secs);
   summary(a.str("output", ""), b);
@@ -959,6 +970,7 @@ int cmd_encode(const Args& a) {
     validate(m);
     PrepareOptions opt;
     opt.gim.n = static_cast<int>(a.num("size", 257, 3, kMaxGrid));
+    stretch_option(a, opt);
     if (default_levels(opt.gim.n) < opt.gim.lod) throw UsageError("--size " + std::to_string(opt.gim.n) + ": the grid must be c*2^L+1 with L >= 2");
     Prepared p = prepare(m, opt, [](const std::string& st) { inform("prepare: " + st); });
     video = std::move(p.video);
@@ -1337,7 +1349,7 @@ int cmd_prepare(const Args& a) {
   opt.gim.n = static_cast<int>(a.num("size", 257, 3, kMaxGrid));
   opt.gim.lod = static_cast<int>(a.num("lod", 2, 0, kMaxLevels));
   opt.cut.frames = static_cast<int>(a.num("cut-frames", 0, 0, 1000000));
-  opt.gim.stretch.all_frames = a.has("stretch-all-frames");
+  stretch_option(a, opt);
   if (opt.gim.n < 9 || opt.gim.n > kMaxGrid || default_levels(opt.gim.n) < opt.gim.lod || opt.gim.lod < 0)
     throw UsageError("--size " + std::to_string(opt.gim.n) + " with --lod " + std::to_string(opt.gim.lod) +
                              ": the grid must be c*2^L+1 (L >= lod), 9..4097");
@@ -1368,6 +1380,13 @@ int cmd_prepare(const Args& a) {
               p.topo.boundary_loops, p.param.cut.size(), p.cut_report.iterations, p.param.stretch.final,
               p.param.stretch.floater, p.param.corner_splits, p.param.edge_splits, p.param.stitch.groups.size(),
               p.param.stitch.runs.size(), p.times.load, p.times.validate, p.times.cut, p.times.parametrize, p.times.rasterize);
+  if (verbosity() != Verbosity::kQuiet) {
+    std::printf("  stretch minimized over %s", p.stretch_all_frames ? "every frame" : "the first frame");
+    if (p.probe_l2_first > 0)
+      std::printf(" (L2 on %zu frames: first-frame map %.4f, every-frame map %.4f x 1e-4)",
+                  std::min<size_t>(m.frame_count(), kStretchProbeFrames), p.probe_l2_first, p.probe_l2_all);
+    std::printf("\n");
+  }
   return 0;
 }
 
@@ -1661,6 +1680,9 @@ const std::vector<Verb>& verbs() {
          o.value("-o,--output", "FILE.gv", "the stream to write (- for standard output)")->required();
          o.flag("-y,--overwrite", "replace FILE.gv if it exists");
          o.value("--size", "N", "geometry-image size for mesh input, c*2^L+1 (default 257)");
+         o.choice("--stretch", {"auto", "first", "all"},
+                  "mesh input: the parametrization's stretch over the first frame, every frame, or both and the "
+                  "nearer kept (default auto, as gv prepare)");
          encoding_options(o, 1, 4.0, 60);
          o.value("--quality", "Q", "constant quality: RMS sample error in quantization steps");
          o.exclusive("quality", "bpv");
@@ -1729,7 +1751,9 @@ const std::vector<Verb>& verbs() {
          o.value("--size", "N", "geometry-image size, c*2^L+1 (default 257)");
          o.value("--lod", "K", "cut-nodes on multiples of 2^K (default 2)");
          o.value("--cut-frames", "F", "frames the cut is chosen over (default 0: all)");
-         o.flag("--stretch-all-frames", "minimize the stretch over every frame, not the first");
+         o.choice("--stretch", {"auto", "first", "all"},
+                  "minimize the stretch over the first frame, over every frame, or (auto, default) both, "
+                  "keeping the map whose geometry images measure nearer the original");
        },
        cmd_prepare},
       {"compare", "surface distance (L2, Hausdorff) between two sequences, per frame",

@@ -14,6 +14,8 @@
 #include <stdexcept>
 
 #include "host/io.hpp"
+#include "host/metric.hpp"
+#include "host/parallel.hpp"
 
 #include <nlohmann/json.hpp>
 #include <stdlib.h>
@@ -49,12 +51,51 @@ Prepared prepare(const MeshAnimation& m, const PrepareOptions& opt,
   if (stage) stage("parametrize");
   p.param = parametrize(m, p.cut, opt.gim);
   p.times.parametrize = seconds_since(t0);
+  p.stretch_all_frames = opt.gim.stretch.all_frames;
   t0 = std::chrono::steady_clock::now();
   if (stage) stage("rasterize");
-  const Raster r = rasterize(p.param);
+  Raster r = rasterize(p.param);
   p.outside = r.outside;
   p.video = resample(m, p.param, r);
   p.times.rasterize = seconds_since(t0);
+  if (opt.choose_stretch && m.frame_count() > 1) {
+    // The other map, and the L2 shape distance of both on frames spread over the sequence.
+    t0 = std::chrono::steady_clock::now();
+    GimOptions other = opt.gim;
+    other.stretch.all_frames = !opt.gim.stretch.all_frames;
+    if (stage) stage(std::string("parametrize: the stretch over ") + (other.stretch.all_frames ? "every frame" : "the first frame"));
+    Parametrization q = parametrize(m, p.cut, other);
+    p.times.parametrize += seconds_since(t0);
+    t0 = std::chrono::steady_clock::now();
+    Raster qr = rasterize(q);
+    GeometryVideo qv = resample(m, q, qr);
+    const std::vector<Tri> grid = grid_triangles(p.param.n);
+    const double diag = bbox_diagonal(m.positions[0]);
+    const size_t frames = m.frame_count(), probes = std::min<size_t>(frames, kStretchProbeFrames);
+    auto probe = [&](const GeometryVideo& v) {
+      std::vector<double> l2(probes);
+      for_chunks(probes, 1, [&](size_t k, size_t, size_t) {
+        const size_t f = probes > 1 ? k * (frames - 1) / (probes - 1) : 0;
+        TriMesh g{std::vector<Vec3>(grid.empty() ? 0 : static_cast<size_t>(v.n) * v.n), grid};
+        for (size_t i = 0; i < g.v.size(); ++i) g.v[i] = {v.frames[f].c[0][i], v.frames[f].c[1][i], v.frames[f].c[2][i]};
+        l2[k] = surface_distance(TriMesh{m.positions[f], m.faces}, g, kStretchProbeSamples).rms() / diag * 1e4;
+      });
+      double s = 0;
+      for (double x : l2) s += x;
+      return s / static_cast<double>(probes);
+    };
+    if (stage) stage("parametrize: measuring both maps on " + std::to_string(probes) + " frames");
+    const double mine = probe(p.video), theirs = probe(qv);
+    (opt.gim.stretch.all_frames ? p.probe_l2_all : p.probe_l2_first) = mine;
+    (opt.gim.stretch.all_frames ? p.probe_l2_first : p.probe_l2_all) = theirs;
+    if (theirs < mine) {
+      p.param = std::move(q);
+      p.video = std::move(qv);
+      p.outside = qr.outside;
+      p.stretch_all_frames = other.stretch.all_frames;
+    }
+    p.times.rasterize += seconds_since(t0);
+  }
   return p;
 }
 
@@ -246,7 +287,10 @@ void write_prepared(const std::string& dir, const MeshAnimation& m, const Prepar
           {"frames", p.video.frames.size()}, {"vertices", m.vertex_count()}, {"faces", m.faces.size()},
           {"genus", p.topo.genus}, {"boundary_loops", p.topo.boundary_loops}, {"cut_edges", p.param.cut.size()},
           {"cut_paths_added", p.cut_report.iterations}, {"stretch_floater", p.param.stretch.floater},
-          {"stretch_final", p.param.stretch.final}, {"corner_splits", p.param.corner_splits},
+          {"stretch_final", p.param.stretch.final}, {"stretch_frames", p.stretch_all_frames ? "all" : "first"},
+          {"stretch_probe_l2_e4", {{"first", p.probe_l2_first > 0 ? nlohmann::json(p.probe_l2_first) : nlohmann::json(nullptr)},
+                                   {"all", p.probe_l2_all > 0 ? nlohmann::json(p.probe_l2_all) : nlohmann::json(nullptr)}}},
+          {"corner_splits", p.param.corner_splits},
           {"edge_splits", p.param.edge_splits}, {"stitch_groups", p.param.stitch.groups.size()},
           {"stitch_runs", p.param.stitch.runs.size()},
           {"seconds", {{"load", p.times.load}, {"validate", p.times.validate}, {"cut", p.times.cut},

@@ -15,7 +15,13 @@ namespace gv {
 struct PrepareOptions {
   GimOptions gim;
   CutOptions cut;
+  // Minimize the stretch on the first frame and averaged over every frame, and keep the map whose
+  // geometry images are nearer the original (the L2 shape distance, measured on kStretchProbe
+  // frames spread over the sequence): the first frame wins on cowheavy (resampling L2 1.88
+  // against 2.15), every frame on horse-gallop (1.74 against 2.49). false: gim.stretch as set.
+  bool choose_stretch = false;
 };
+inline constexpr int kStretchProbeFrames = 12, kStretchProbeSamples = 4000;
 
 struct PrepareTimes {
   double load = 0, validate = 0, cut = 0, parametrize = 0, rasterize = 0;
@@ -29,6 +35,10 @@ struct Prepared {
   Topology topo;
   PrepareTimes times;
   size_t outside = 0;
+  // With choose_stretch: the probe's L2 (x 1e-4 of the diagonal) of the first-frame map and of the
+  // every-frame map; 0 when not measured.
+  double probe_l2_first = 0, probe_l2_all = 0;
+  bool stretch_all_frames = false;  // the map kept minimizes the stretch over every frame
 };
 
 // Cuts, parametrizes and resamples a validated animation. `stage` reports progress.

@@ -181,12 +181,17 @@ VertexLayerResult add_vertex_layer(const std::vector<uint8_t>& gim, const MeshAn
 OriginalResult encode_original(const MeshAnimation& m, const OriginalConfig& c, const std::function<void(const std::string&)>& note) {
   const double total = c.bpv * static_cast<double>(m.vertex_count()) * static_cast<double>(m.frame_count()) / 8;
   OriginalResult best;
+  bool choose = c.choose_stretch, all_frames = c.stretch_all_frames;
   for (const int n : c.sizes) {
     PrepareOptions opt;
     opt.gim.n = n;
+    opt.choose_stretch = choose;
+    opt.gim.stretch.all_frames = all_frames;
     Prepared p;
     try {
       p = prepare(m, opt, [&](const std::string& st) { if (note) note("prepare " + std::to_string(n) + ": " + st); });
+      choose = false;  // the first size's choice holds for the others
+      all_frames = p.stretch_all_frames;
     } catch (const std::runtime_error& e) {
       if (c.sizes.size() == 1) throw;
       if (note) note(std::to_string(n) + "x" + std::to_string(n) + ": skipped (" + e.what() + ")");
@@ -216,6 +221,7 @@ OriginalResult encode_original(const MeshAnimation& m, const OriginalConfig& c, 
         best.vertex_rms_e4 = rms;
         best.n = n;
         best.bframes = bf;
+        best.stretch_all_frames = p.stretch_all_frames;
         best.gim_bytes = r.stream.size();
         best.frames = r.info;
         best.stream = std::move(vl.stream);

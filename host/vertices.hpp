@@ -47,6 +47,9 @@ struct OriginalConfig {
   // B-frames between references, each tried with each size (one B-frame measured better at 4
   // bpvf on cowheavy, none at 10: L2 7.38 / 8.12 and 0.915 / 0.797).
   std::vector<int> bframes = {0, 1};
+  // The parametrization's stretch: chosen by measurement on the first size (PrepareOptions::
+  // choose_stretch) and kept for the others, or over every frame / the first as set.
+  bool choose_stretch = true, stretch_all_frames = false;
   VertexLayerConfig layer;        // budget is set per candidate
 };
 struct OriginalResult {
@@ -57,6 +60,7 @@ struct OriginalResult {
   std::vector<EncodedFrameInfo> frames;
   double vertex_rms_e4 = 0;       // x 1e-4 of the first frame's bounding-box diagonal
   int bframes = 0;
+  bool stretch_all_frames = false;
   std::vector<std::pair<int, double>> tried;  // grid size, vertex RMS x 1e-4, per candidate
 };
 OriginalResult encode_original(const MeshAnimation& m, const OriginalConfig& c, const std::function<void(const std::string&)>& note = {});

@@ -36,11 +36,14 @@ for seq in cowheavy horse-gallop; do
   P=$W/$seq-257
   echo "results: $seq: prepare" >&2
   $GV prepare "$DATA/$seq" -o "$P" --size 257 -y > "$W/$seq-prepare.txt"
-  resample=$($GV compare "$DATA/$seq" "$P" --samples $SAMPLES --csv | awk -F, '$1=="mean"{print $2}')
+  floor=$($GV compare "$DATA/$seq" "$P" --samples $SAMPLES --csv | awk -F, '$1=="mean"{print $2, $3}')
+  resample=${floor% *}; hd0=${floor#* }
   {
     echo "## $seq ($V vertices, $(ls "$P/frames" | wc -l) frames)"
     echo
-    echo "Resampling error of the uncompressed 257x257 geometry images: $resample."
+    sf=$(sed -n 's/.*"stretch_frames": "\([a-z]*\)".*/\1/p' "$P/prepare.json")
+    echo "Resampling error of the uncompressed 257x257 geometry images: L2 $resample, Hausdorff $hd0 (the stretch"
+    echo "minimized over $( [ "$sf" = all ] && echo "every frame" || echo "the first frame"), as \`gv prepare --stretch auto\` measured nearer)."
     echo
     echo "Speed: \`bench_pipeline prepare\` (seconds per stage, least of 3 runs) and \`bench_pipeline encode\`"
     echo "(4 bpvf, no B-frames, one run), on 1 thread and on all:"

@@ -284,6 +284,39 @@ fs::path shared_data() {
   return {};
 }
 
+// --stretch auto: both maps are measured, and the one kept is the one that measured nearer, by
+// an independent measure of the kept geometry images (the probe's frames, more samples).
+TEST(Prepare, TheStretchChoiceKeepsTheMapThatMeasuresNearer) {
+  const MeshAnimation m = synth::tube_mesh(32, 40, 12);
+  PrepareOptions opt;
+  opt.gim.n = 33;
+  const Prepared fixed = prepare(m, opt);
+  EXPECT_EQ(fixed.probe_l2_first, 0) << "not measured without choose_stretch";
+  EXPECT_FALSE(fixed.stretch_all_frames);
+  opt.choose_stretch = true;
+  const Prepared p = prepare(m, opt);
+  ASSERT_GT(p.probe_l2_first, 0);
+  ASSERT_GT(p.probe_l2_all, 0);
+  EXPECT_NE(p.probe_l2_first, p.probe_l2_all);
+  EXPECT_EQ(p.stretch_all_frames, p.probe_l2_all < p.probe_l2_first);
+  PrepareOptions other = opt;
+  other.choose_stretch = false;
+  other.gim.stretch.all_frames = !p.stretch_all_frames;
+  const Prepared q = prepare(m, other);
+  const std::vector<Tri> tris = grid_triangles(opt.gim.n);
+  auto l2 = [&](const Prepared& x) {
+    double s = 0;
+    for (size_t f = 0; f < m.frame_count(); ++f) {
+      TriMesh b{{}, tris};
+      for (size_t i = 0; i < x.video.frames[f].c[0].size(); ++i)
+        b.v.push_back({x.video.frames[f].c[0][i], x.video.frames[f].c[1][i], x.video.frames[f].c[2][i]});
+      s += surface_distance(TriMesh{m.positions[f], m.faces}, b, 20000, 7).rms();
+    }
+    return s;
+  };
+  EXPECT_LT(l2(p), l2(q)) << "the map kept measures nearer on every frame, at another seed";
+}
+
 TEST(SharedData, CowheavyAndHorsePrepare) {
   const fs::path d = shared_data();
   if (d.empty()) GTEST_SKIP() << "../shared/data not present (a fresh clone has no shared data)";
