@@ -323,6 +323,7 @@ EncodeResult encode_video(const GeometryVideo& v, const EncodeConfig& c) {
       ++r.local_fallbacks;
     }
     const uint64_t before = enc.bytes();
+    r.sse += best.sse;
     enc.commit(best);
     bytes_left -= static_cast<double>(enc.bytes() - before);
     shares_left -= share_of(p.type);  // the frames after this one (each budget divides by it first)
@@ -333,6 +334,22 @@ EncodeResult encode_video(const GeometryVideo& v, const EncodeConfig& c) {
   r.stream = enc.finish();
   r.info = enc.frames();
   return r;
+}
+
+EncodeResult encode_video_best_share(const GeometryVideo& v, EncodeConfig c, const std::vector<double>& p_shares, double* chosen) {
+  if (p_shares.empty()) throw std::invalid_argument("encode_video_best_share: no share to try");
+  EncodeResult best;
+  bool have = false;
+  for (const double share : p_shares) {
+    c.p_share = share;
+    EncodeResult r = encode_video(v, c);
+    if (!have || r.sse < best.sse) {
+      best = std::move(r);
+      have = true;
+      if (chosen) *chosen = share;
+    }
+  }
+  return best;
 }
 
 StreamEncoder::StreamEncoder(const SequenceParams& seq) : seq_(seq) {

@@ -154,6 +154,7 @@ struct EncodeResult {
   // Frames whose local transforms or blends alone came to more than the frame's budget, coded
   // with the global ones instead so that the file keeps its rate.
   int local_fallbacks = 0;
+  double sse = 0;  // squared sample errors of every frame against its quantized target, in steps^2
 };
 
 // The names of the command line, the library and the JSON outputs: legall53, dd97, dd137; identity,
@@ -169,6 +170,12 @@ int default_levels(int n);
 // Encodes a geometry video: quantizes it, plans GOPs, gives I-frames 1 and P/B-frames 0.3 shares
 // of the bit budget (thesis Table 6.2), encodes closed loop.
 EncodeResult encode_video(const GeometryVideo& v, const EncodeConfig& c);
+
+// Rate allocation by measured distortion: encode_video with each P-frame share of `p_shares` in
+// turn (c.p_share is ignored), keeping the stream whose frames are nearest their targets
+// (EncodeResult::sse; the rate is the same). The share kept goes to *chosen.
+EncodeResult encode_video_best_share(const GeometryVideo& v, EncodeConfig c, const std::vector<double>& p_shares,
+                                     double* chosen = nullptr);
 
 // Least-squares affine fit (3x4, sample units) of `src` onto `dst` over samples with weight > 0;
 // `w` (n*n, may be empty for all ones) weights each sample. A ridge of relative strength `ridge`

@@ -929,7 +929,11 @@ int cmd_encode(const Args& a) {
   c.bpv = a.real("bpv", 4.0, 0, 1e6, true);
   c.quality = a.real("quality", 0.0, 0, 1e9);
   c.lossless = a.has("lossless");
-  c.p_share = a.real("pbits", 0.3, 0, 100, true);
+  // --pbits auto (the default at a rate): rate allocation by measured distortion, the P-frame
+  // share that leaves the least sample error of kAutoPShares (measured best: 0.3 on cowheavy at 2
+  // bpvf, L2 14.74 against 15.22 at 0.2; 0.2 on horse-gallop at 1 bpvf, 8.08 against 8.63).
+  const bool auto_p = a.str("pbits", "auto") == "auto";
+  c.p_share = auto_p ? 0.3 : a.real("pbits", 0.3, 0, 100, true);
   // One B-frame between references at 0.1 of an I-frame's bits (Table 6.2 gives 0.3 and no
   // B-frames): measured by gv eval on cowheavy and horse-gallop, L2 2-9% lower than no B-frames
   // at 1, 2, 4 and 8 bpvf; 0.05, 0.07 and 0.15, or two or three B-frames, lost to 0.1.
@@ -982,7 +986,10 @@ int cmd_encode(const Args& a) {
   c.vertices = static_cast<double>(verts);
   c.patches = std::min(c.patches, video.n);
   const auto t1 = std::chrono::steady_clock::now();
-  const EncodeResult r = encode_video(video, c);
+  static const std::vector<double> kAutoPShares = {0.2, 0.25, 0.3};
+  double p_chosen = c.p_share;
+  const bool search = auto_p && !c.lossless && c.quality == 0;
+  const EncodeResult r = search ? encode_video_best_share(video, c, kAutoPShares, &p_chosen) : encode_video(video, c);
   const double t_enc = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
   if (r.local_fallbacks)
     inform("note: " + std::to_string(r.local_fallbacks) + " frames used global transforms and blends: the local ones' side "
@@ -993,10 +1000,11 @@ int cmd_encode(const Args& a) {
   char b[512];
   std::snprintf(b, sizeof b,
                 "%s: %zu bytes, %d frames (%d I, %d P, %d B), %.3f bits per vertex per frame (%zu vertices)\n"
-                "  %s %.1f s, encode %.1f s (%.1f frames/s)",
+                "  %s %.1f s, encode %.1f s (%.1f frames/s)%s",
                 a.str("output", "").c_str(), r.stream.size(), c.frames, ni, np, nb,
                 8.0 * r.stream.size() / (static_cast<double>(verts) * c.frames), verts,
-                prepared ? "read" : "prepare", t_prep, t_enc, c.frames / t_enc);
+                prepared ? "read" : "prepare", t_prep, t_enc, c.frames / t_enc,
+                search ? (", P-frame share " + std::to_string(p_chosen).substr(0, 4) + " (of 0.2, 0.25, 0.3: the least sample error)").c_str() : "");
   summary(a.str("output", ""), b);
   return 0;
 }
@@ -1665,7 +1673,8 @@ const std::vector<Verb>& verbs() {
       {"encode", "mesh animation or prepared folder -> .gv stream",
        "INPUT: a mesh animation (as for gv prepare; it is prepared first) or a folder written by\n"
        "gv prepare. --bpv: bits per original vertex per frame, every byte of the file counted\n"
-       "(default 4). I-frames get 1 share, P-frames --pbits (default 0.3, thesis Table 6.2) and\n"
+       "(default 4). I-frames get 1 share, P-frames --pbits (default auto: 0.2, 0.25 or 0.3, the\n"
+       "one that leaves the least sample error; the thesis' Table 6.2 gives 0.3) and\n"
        "B-frames --bbits (default 0.1, one B-frame between references: measured lower L2 than the\n"
        "thesis' 0.3 or no B-frames); bytes a frame leaves unspent go to the frames after it.\n"
        "--predict auto (default) tries every predictor per frame and codes a P-frame as an\n"
@@ -1691,7 +1700,8 @@ const std::vector<Verb>& verbs() {
          o.value("--close-call", "F",
                  "auto: code only the predictors whose estimated cost is within a factor 1+F of the least "
                  "(default 0.05; 0 codes every one, the slow exhaustive search)");
-         o.value("--pbits", "R", "a P-frame's share of the bits, an I-frame's being 1 (default 0.3)");
+         o.value("--pbits", "R|auto", "a P-frame's share of the bits, an I-frame's being 1 (default auto: 0.2, 0.25 and 0.3 "
+                 "tried, the one with the least sample error kept)");
          o.value("--bbits", "R", "a B-frame's share of the bits (default 0.1)");
          o.choice("--connectivity", {"grid", "original"},
                   "grid: the geometry images' own mesh (default); original: add the layer that returns the "

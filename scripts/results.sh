@@ -23,11 +23,13 @@ echo "Regenerate with \`scripts/results.sh\` ($(date -u +%Y-%m-%d), $(nproc) cor
 echo "distance (section 7.1), symmetric RMS point-to-surface distance over $SAMPLES area-uniform samples per"
 echo "direction, x 1e-4 of the first frame's bounding-box diagonal, averaged over frames (\`gv eval\`,"
 echo "\`gv compare\`). Rate: bits per original vertex per frame, every byte of the file counted."
-echo "Geometry images at 257x257, 4x4 patches, DD 13/7, I-frames where auto finds them cheaper and at least every 60 frames"
-echo "(gv encode's default --gop); P-frames get 0.3 of an I-frame's bits (thesis Table 6.2), B-frames 0.1 (gv encode's"
-echo "default --bbits). B-local: one B-frame between references, local transforms and blend (global where the local"
-echo "side information alone exceeds a frame's bits). auto: the predictor chosen per frame with one B-frame between"
-echo "references, as gv encode does by default; auto-noB: the same without B-frames."
+echo "Geometry images at 257x257 unless said, 4x4 patches, DD 13/7, I-frames where auto finds them cheaper and at least every 60 frames"
+echo "(gv encode's default --gop); B-frames get 0.1 of an I-frame's bits (gv encode's default --bbits). P-frames: 0.3"
+echo "(thesis Table 6.2) in the P-global, P-local and B-local rows; in the auto rows gv encode's default --pbits auto, the"
+echo "share of 0.2, 0.25 and 0.3 that leaves the least sample error. B-local: one B-frame between references, local"
+echo "transforms and blend (global where the local side information alone exceeds a frame's bits). auto: the predictor"
+echo "chosen per frame with one B-frame between references, as gv encode does by default; auto-noB: the same without"
+echo "B-frames; auto-513: auto on 513x513 geometry images."
 echo
 } > "$OUT"
 
@@ -38,12 +40,16 @@ for seq in cowheavy horse-gallop; do
   $GV prepare "$DATA/$seq" -o "$P" --size 257 -y > "$W/$seq-prepare.txt"
   floor=$($GV compare "$DATA/$seq" "$P" --samples $SAMPLES --csv | awk -F, '$1=="mean"{print $2, $3}')
   resample=${floor% *}; hd0=${floor#* }
+  P5=$W/$seq-513  # the finer grid: its floor, and gv encode's default mode on it
+  $GV prepare "$DATA/$seq" -o "$P5" --size 513 -y > "$W/$seq-prepare-513.txt"
+  floor5=$($GV compare "$DATA/$seq" "$P5" --samples $SAMPLES --csv | awk -F, '$1=="mean"{print $2, $3}')
   {
     echo "## $seq ($V vertices, $(ls "$P/frames" | wc -l) frames)"
     echo
     sf=$(sed -n 's/.*"stretch_frames": "\([a-z]*\)".*/\1/p' "$P/prepare.json")
     echo "Resampling error of the uncompressed 257x257 geometry images: L2 $resample, Hausdorff $hd0 (the stretch"
     echo "minimized over $( [ "$sf" = all ] && echo "every frame" || echo "the first frame"), as \`gv prepare --stretch auto\` measured nearer)."
+    echo "At 513x513 (\`gv prepare --size 513\`): L2 ${floor5% *}, Hausdorff ${floor5#* }."
     echo
     echo "Speed: \`bench_pipeline prepare\` (seconds per stage, least of 3 runs) and \`bench_pipeline encode\`"
     echo "(4 bpvf, no B-frames, one run), on 1 thread and on all:"
@@ -60,21 +66,23 @@ for seq in cowheavy horse-gallop; do
   CSV=$W/$seq-rd.csv  # the plot's data: bpvf,L2 per coder, one gnuplot data block each
   : > "$CSV"
   plot=""; block=0
-  for mode in I-only P-global P-local B-local auto auto-noB; do
+  for mode in I-only P-global P-local B-local auto auto-noB auto-513; do
+    src=$P
     case $mode in
-      I-only)   args="--gop 1 --bframes 0 --predict identity" ;;
-      P-global) args="--predict global --bframes 0" ;;
-      P-local)  args="--predict local --bframes 0" ;;
-      B-local)  args="--predict local --bframes 1 --blend local" ;;
-      auto)     args="--predict auto" ;;  # gv encode's default: one B-frame at --bbits 0.1
+      I-only)   args="--gop 1 --bframes 0 --predict identity --pbits 0.3" ;;
+      P-global) args="--predict global --bframes 0 --pbits 0.3" ;;
+      P-local)  args="--predict local --bframes 0 --pbits 0.3" ;;
+      B-local)  args="--predict local --bframes 1 --blend local --pbits 0.3" ;;
+      auto)     args="--predict auto" ;;  # gv encode's default: one B-frame at --bbits 0.1, --pbits auto
       auto-noB) args="--predict auto --bframes 0" ;;
+      auto-513) args="--predict auto"; src=$P5 ;;
     esac
     row="| gv $mode |"
     efps=""; dfps=""
     for bpv in 1 2 4 8; do
       echo "results: $seq $mode $bpv bpv" >&2
       f=$W/$seq-$mode-$bpv.gv
-      enc=$($GV encode "$P" -o "$f" --bpv $bpv $args -y)
+      enc=$($GV encode "$src" -o "$f" --bpv $bpv $args -y)
       e=$(echo "$enc" | sed -n 's/.*(\([0-9.]*\) frames\/s).*/\1/p')
       ev=$($GV eval "$DATA/$seq" "$f" --samples $SAMPLES --json)
       l2=$(printf '%.4f' "$(echo "$ev" | sed -n 's/.*"mean_l2_e4":\([0-9.e+-]*\).*/\1/p')")

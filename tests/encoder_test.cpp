@@ -2,6 +2,7 @@
 // exporters read back (issue: the geometry video encoder).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -122,6 +123,44 @@ TEST(Encoder, TheFileLandsOnItsRate) {
     const double actual = 8.0 * static_cast<double>(r.stream.size()) / (33.0 * 33.0 * 23);
     EXPECT_NEAR(actual / bpv, 1.0, 0.03) << "asked " << bpv << " bpv, the file has " << actual;
   }
+}
+
+// --pbits auto: of the shares tried, the stream kept is the one whose decoded frames are nearest
+// their quantized targets, measured here again from the decoded stream, and it is byte for byte
+// the stream encode_video writes at that share.
+TEST(Encoder, TheShareSearchKeepsTheStreamNearestItsTargets) {
+  const GeometryVideo v = synth::ball(33, 13);
+  EncodeConfig c;
+  c.gop = 13;
+  c.bframes = 1;
+  c.patches = 2;
+  c.bpv = 1;
+  c.choose = true;
+  const std::vector<double> shares = {0.1, 0.3, 0.9};
+  auto sse_of = [&](const EncodeResult& r) {
+    const std::map<uint32_t, Frame> d = decode(r.stream);
+    double se = 0;
+    for (const auto& [k, f] : d) {
+      const Frame t = quantize(v.frames[k], r.q);
+      for (int ch = 0; ch < 3; ++ch)
+        for (size_t i = 0; i < f.c[ch].size(); ++i) se += std::pow(static_cast<double>(f.c[ch][i]) - t.c[ch][i], 2);
+    }
+    return se;
+  };
+  std::vector<double> sse;
+  for (double s : shares) {
+    c.p_share = s;
+    const EncodeResult r = encode_video(v, c);
+    sse.push_back(sse_of(r));
+    EXPECT_NEAR(r.sse, sse.back(), 1e-6 * sse.back()) << "EncodeResult::sse at share " << s;
+  }
+  ASSERT_NE(sse[0], sse[2]) << "the shares make no difference here: the search is not tested";
+  double chosen = 0;
+  const EncodeResult best = encode_video_best_share(v, c, shares, &chosen);
+  const size_t k = static_cast<size_t>(std::min_element(sse.begin(), sse.end()) - sse.begin());
+  EXPECT_EQ(chosen, shares[k]);
+  c.p_share = shares[k];
+  EXPECT_EQ(best.stream, encode_video(v, c).stream);
 }
 
 TEST(Encoder, ConstantQualityMeetsItsTarget) {
