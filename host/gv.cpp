@@ -889,7 +889,7 @@ int encode_original_cmd(const Args& a, EncodeConfig c, double share) {
   validate(m);
   OriginalConfig oc;
   oc.bpv = c.bpv;
-  oc.share = share;
+  if (a.has("layer-share")) oc.shares = {share};
   if (!a.has("gop")) c.gop = static_cast<int>(std::min<size_t>(m.frame_count(), 100000));
   oc.gim = c;
   if (a.has("bframes")) oc.bframes = {c.bframes};
@@ -911,10 +911,10 @@ int encode_original_cmd(const Args& a, EncodeConfig c, double share) {
   char b[640];
   std::snprintf(b, sizeof b,
                 "%s: %zu bytes, %zu frames (%d I, %d P, %d B), %.3f bits per vertex per frame (%zu vertices), original connectivity\n"
-                "  grid %dx%d, %d B-frames (of %zu tried), stretch over %s, geometry images %llu bytes, mesh header %llu, vertex packets %llu (steps %u/%u in 1/16 sample)\n"
+                "  grid %dx%d, %d B-frames, layer share %.2f (of %zu tried), stretch over %s, geometry images %llu bytes, mesh header %llu, vertex packets %llu (steps %u/%u in 1/16 sample)\n"
                 "  prepare and encode %.1f s (%.1f frames/s)",
                 a.str("output", "").c_str(), r.stream.size(), frames, ni, np, nb,
-                8.0 * r.stream.size() / (static_cast<double>(verts) * frames), verts, r.n, r.n, r.bframes, r.tried.size(), r.stretch_all_frames ? "every frame" : "the first frame",
+                8.0 * r.stream.size() / (static_cast<double>(verts) * frames), verts, r.n, r.n, r.bframes, r.share, r.tried.size(), r.stretch_all_frames ? "every frame" : "the first frame",
                 static_cast<unsigned long long>(r.gim_bytes), static_cast<unsigned long long>(r.layer.mesh_bytes),
                 static_cast<unsigned long long>(r.layer.vertex_bytes), r.layer.step_t, r.layer.step_n, secs, frames / secs);
   summary(a.str("output", ""), b);
@@ -1683,7 +1683,8 @@ const std::vector<Verb>& verbs() {
        "bytes with an RMS sample error of Q quantization steps. FILE.gv may not be an input.\n"
        "--connectivity original: the stream also carries the original faces and, per frame, each\n"
        "original vertex's residual against the decoded geometry image; gv decode then writes the\n"
-       "original mesh and gv eval measures it. --layer-share of the --bpv budget goes to that layer.",
+       "original mesh and gv eval measures it. --layer-share of the --bpv budget goes to that layer\n"
+       "(default: the grid size, the B-frames and the share whose decoded vertices are nearest).",
        [](Options& o) {
          o.pos("INPUT", "meshes (folder, file, list, glob, .gltf/.glb) or a prepared folder");
          o.value("-o,--output", "FILE.gv", "the stream to write (- for standard output)")->required();
@@ -1706,7 +1707,8 @@ const std::vector<Verb>& verbs() {
          o.choice("--connectivity", {"grid", "original"},
                   "grid: the geometry images' own mesh (default); original: add the layer that returns the "
                   "original vertices and faces (docs/bitstream.md §17; mesh INPUT only)");
-         o.value("--layer-share", "R", "original: the layer's share of the bits, 0..1 (default 0.65)");
+         o.value("--layer-share", "R", "original: the layer's share of the bits, 0..1 (default: 0.65, 0.5, 0.35 and 0.2 "
+                 "tried, the nearest vertices kept)");
        },
        cmd_encode},
       {"convert", "mesh animation -> one glTF 2.0 file of morph targets",

@@ -180,8 +180,49 @@ VertexLayerResult add_vertex_layer(const std::vector<uint8_t>& gim, const MeshAn
 
 OriginalResult encode_original(const MeshAnimation& m, const OriginalConfig& c, const std::function<void(const std::string&)>& note) {
   const double total = c.bpv * static_cast<double>(m.vertex_count()) * static_cast<double>(m.frame_count()) / 8;
+  if (c.shares.empty() || c.bframes.empty()) throw std::invalid_argument("encode_original: no layer share or B-frame count to try");
   OriginalResult best;
+  // One candidate: the geometry images at (1 - share) of the rate, the layer filling the rest;
+  // kept if its vertices are the nearest yet.
+  auto attempt = [&](const Prepared& p, int bf, double share) {
+    const int n = p.param.n;
+    EncodeConfig g = c.gim;
+    g.n = n;
+    g.frames = static_cast<int>(m.frame_count());
+    g.vertices = static_cast<double>(m.vertex_count());
+    g.bpv = c.bpv * (1 - share);
+    g.patches = std::min(g.patches, n);
+    g.bframes = bf;
+    const EncodeResult r = encode_video(p.video, g);
+    VertexLayerConfig lc = c.layer;
+    lc.budget = total > static_cast<double>(r.stream.size()) ? static_cast<uint64_t>(total) - r.stream.size() : 0;
+    VertexLayerResult vl = add_vertex_layer(r.stream, m, original_uv(p.param), lc, note);
+    const double rms = vl.vertex_rms / bbox_diagonal(m.positions[0]) * 1e4;
+    if (note) {
+      char b[224];
+      std::snprintf(b, sizeof b, "%dx%d, %d B-frames, layer share %.2f: geometry images %zu bytes, layer %llu bytes, vertex RMS %.4f x 1e-4",
+                    n, n, bf, share, r.stream.size(), static_cast<unsigned long long>(vl.mesh_bytes + vl.vertex_bytes), rms);
+      note(b);
+    }
+    best.tried.push_back({n, rms});
+    if (best.stream.empty() || rms < best.vertex_rms_e4) {
+      best.vertex_rms_e4 = rms;
+      best.n = n;
+      best.bframes = bf;
+      best.share = share;
+      best.stretch_all_frames = p.stretch_all_frames;
+      best.gim_bytes = r.stream.size();
+      best.frames = r.info;
+      best.stream = std::move(vl.stream);
+      vl.stream.clear();
+      best.layer = std::move(vl);
+      return true;
+    }
+    return false;
+  };
+  // The grid and the B-frames at the first share, then the other shares on the grid kept.
   bool choose = c.choose_stretch, all_frames = c.stretch_all_frames;
+  Prepared kept;
   for (const int n : c.sizes) {
     PrepareOptions opt;
     opt.gim.n = n;
@@ -197,40 +238,19 @@ OriginalResult encode_original(const MeshAnimation& m, const OriginalConfig& c, 
       if (note) note(std::to_string(n) + "x" + std::to_string(n) + ": skipped (" + e.what() + ")");
       continue;
     }
-    for (const int bf : c.bframes) {
-      EncodeConfig g = c.gim;
-      g.n = n;
-      g.frames = static_cast<int>(m.frame_count());
-      g.vertices = static_cast<double>(m.vertex_count());
-      g.bpv = c.bpv * (1 - c.share);
-      g.patches = std::min(g.patches, n);
-      g.bframes = bf;
-      const EncodeResult r = encode_video(p.video, g);
-      VertexLayerConfig lc = c.layer;
-      lc.budget = total > static_cast<double>(r.stream.size()) ? static_cast<uint64_t>(total) - r.stream.size() : 0;
-      VertexLayerResult vl = add_vertex_layer(r.stream, m, original_uv(p.param), lc, note);
-      const double rms = vl.vertex_rms / bbox_diagonal(m.positions[0]) * 1e4;
-      if (note) {
-        char b[192];
-        std::snprintf(b, sizeof b, "%dx%d, %d B-frames: geometry images %zu bytes, layer %llu bytes, vertex RMS %.4f x 1e-4", n, n, bf,
-                      r.stream.size(), static_cast<unsigned long long>(vl.mesh_bytes + vl.vertex_bytes), rms);
-        note(b);
-      }
-      best.tried.push_back({n, rms});
-      if (best.stream.empty() || rms < best.vertex_rms_e4) {
-        best.vertex_rms_e4 = rms;
-        best.n = n;
-        best.bframes = bf;
-        best.stretch_all_frames = p.stretch_all_frames;
-        best.gim_bytes = r.stream.size();
-        best.frames = r.info;
-        best.stream = std::move(vl.stream);
-        vl.stream.clear();
-        best.layer = std::move(vl);
-      }
-    }
+    bool better = false;
+    for (const int bf : c.bframes) better |= attempt(p, bf, c.shares[0]);
+    if (better) kept = std::move(p);
   }
   if (best.stream.empty()) throw std::runtime_error(m.name + ": no grid size fits the cut");
+  const int bf = best.bframes;
+  for (size_t k = 1; k < c.shares.size(); ++k) {
+    try {
+      attempt(kept, bf, c.shares[k]);
+    } catch (const std::runtime_error& e) {  // a share too small for the layer (its mesh header alone)
+      if (note) note("layer share " + std::to_string(c.shares[k]).substr(0, 4) + ": skipped (" + e.what() + ")");
+    }
+  }
   return best;
 }
 

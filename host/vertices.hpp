@@ -42,7 +42,10 @@ VertexLayerResult add_vertex_layer(const std::vector<uint8_t>& gim, const MeshAn
 struct OriginalConfig {
   EncodeConfig gim;               // n, frames, vertices and bpv are set per candidate
   double bpv = 10;                // the whole file
-  double share = 0.65;            // the layer's share of the bits
+  // The layer's shares of the bits: the first with every grid size and B-frame count, the others
+  // on the grid and B-frames kept (measured at 2 bpvf on cowheavy: 0.35 gave L2 18.2, 0.65 26.4;
+  // at 10 bpvf 0.65 is best).
+  std::vector<double> shares = {0.65, 0.5, 0.35, 0.2};
   std::vector<int> sizes = {33, 65, 129, 257};
   // B-frames between references, each tried with each size (one B-frame measured better at 4
   // bpvf on cowheavy, none at 10: L2 7.38 / 8.12 and 0.915 / 0.797).
@@ -60,6 +63,7 @@ struct OriginalResult {
   std::vector<EncodedFrameInfo> frames;
   double vertex_rms_e4 = 0;       // x 1e-4 of the first frame's bounding-box diagonal
   int bframes = 0;
+  double share = 0;               // the layer share kept
   bool stretch_all_frames = false;
   std::vector<std::pair<int, double>> tried;  // grid size, vertex RMS x 1e-4, per candidate
 };

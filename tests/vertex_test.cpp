@@ -146,6 +146,8 @@ class OriginalMode : public ::testing::Test {
     c.gim.choose = true;
     c.bpv = 24;
     c.sizes = {33};
+    c.bframes = {0};
+    c.shares = {0.65};
     result_ = new OriginalResult(encode_original(*anim_, c));
   }
   static void TearDownTestSuite() {

@@ -64,6 +64,9 @@ VertexVector mesh_vector() {
   c.gim.filter = Filter::kDD137;
   c.bpv = 24;
   c.sizes = {33};
+  c.bframes = {1};     // the vector holds a B-frame
+  c.shares = {0.65};
+  c.choose_stretch = false;  // as recorded: the first frame's stretch
   const OriginalResult r = encode_original(m, c);
   struct Check : FrameConsumer {
     const MeshAnimation* m;
