@@ -2,7 +2,7 @@
 # Regenerates docs/results.md: gv against Draco on the shared sequences, all measured by the same
 # `gv eval` / `gv compare` (the thesis' L2 shape distance, x 1e-4 of the bounding-box diagonal).
 #   scripts/results.sh [DATA_DIR]      (default ../shared/data; needs a build and Debian's draco)
-# Takes about 30 minutes on 2 cores. Work files go to build/results/ (replaced on each run).
+# Takes about 40 minutes on 2 cores. Work files go to build/results/ (replaced on each run).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 DATA=${1:-../shared/data}
@@ -156,7 +156,7 @@ for seq in cowheavy horse-gallop; do
   {
     echo
     echo "Original connectivity (\`gv encode --connectivity original\`, docs/bitstream.md §17): the original"
-    echo "vertices and faces decoded and measured, the grid chosen by gv encode, one I-frame. $half bpvf is half"
+    echo "vertices and faces decoded and measured, the grid, B-frames and layer share chosen by gv encode (nearest decoded vertices), one I-frame. $half bpvf is half"
     echo "of Draco -qp 11's rate. KG error and vertex RMS by \`gv compare\` of the decoded OBJ frames."
     echo
     echo "| target bpvf | L2 | bpvf | Hausdorff | vertex RMS | KG % | grid | faces, vertices |"

@@ -293,5 +293,27 @@ TEST_F(OriginalMode, DamagedLayerPacketsAreReportedAndTheRestDecodes) {
   }
 }
 
+// The encoder's choice: every B-frame count at the first share, then the other shares on the grid
+// kept; the stream kept is the candidate with the nearest vertices, at the rate.
+TEST(OriginalChoice, KeepsTheCandidateWithTheNearestVertices) {
+  const MeshAnimation m = synth::torus_mesh(24, 12, 6);
+  OriginalConfig c;
+  c.gim.gop = 6;
+  c.gim.choose = true;
+  c.bpv = 12;
+  c.sizes = {33};
+  c.bframes = {0, 1};
+  c.shares = {0.65, 0.35};
+  const OriginalResult r = encode_original(m, c);
+  ASSERT_EQ(r.tried.size(), 3u);
+  double least = r.tried[0].second;
+  for (const auto& t : r.tried) least = std::min(least, t.second);
+  EXPECT_EQ(r.vertex_rms_e4, least);
+  EXPECT_NE(r.tried[0].second, r.tried[2].second) << "the shares make no difference: the choice is not tested";
+  EXPECT_TRUE(r.share == 0.65 || r.share == 0.35);
+  const double bpvf = 8.0 * r.stream.size() / (double(m.vertex_count()) * m.frame_count());
+  EXPECT_NEAR(bpvf, 12, 12 * 0.03);
+}
+
 }  // namespace
 }  // namespace gv
