@@ -238,7 +238,7 @@ bool decode_meshopt_glb(const std::string& path, std::vector<unsigned char>& glb
         if (e != "EXT_meshopt_compression") l.push_back(e);
       doc[list] = l;
     }
-  std::string text = doc.dump();
+  std::string text = doc.dump(-1, ' ', false, json::error_handler_t::replace);  // invalid UTF-8 in a name is no reason to refuse
   while (text.size() % 4) text.push_back(' ');
   while (bin.size() % 4) bin.push_back(0);
   std::vector<unsigned char> out;
@@ -272,7 +272,11 @@ MeshAnimation load_gltf(const std::string& path, const GltfOptions& opt) {
     if (!in) fail(path, "cannot open");
     std::vector<unsigned char> glb((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     if (in.bad()) fail(path, "read error");
-    decode_meshopt_glb(path, glb, opt.max_decoded_bytes);
+    try {
+      decode_meshopt_glb(path, glb, opt.max_decoded_bytes);
+    } catch (const nlohmann::json::exception& e) {  // a field of the wrong JSON type
+      fail(path, std::string("glTF EXT_meshopt_compression: a field has the wrong type (") + e.what() + ")");
+    }
     const std::string dir = std::filesystem::path(path).parent_path().string();
     ok = loader.LoadBinaryFromMemory(&model, &err, &warn, glb.data(), static_cast<unsigned>(glb.size()), dir.empty() ? "." : dir);
   } else {

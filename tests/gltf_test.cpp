@@ -274,6 +274,8 @@ TEST(Gltf, MalformedMeshoptDataGivesClearErrors) {
       {[&](json& d) { view(d, 0)["count"] = -5; }, "buffer view 0: count is not a non-negative integer"},
       {[&](json& d) { d["buffers"][1]["byteLength"] = (uint64_t{1} << 30) + 1; }, "exceed the reader's limit of 1024 MiB"},
       {[&](json& d) { d["bufferViews"][0]["buffer"] = 0; }, "buffer view 0: its buffer 0 is not a fallback buffer"},
+      {[&](json& d) { view(d, 1)["mode"] = 7; }, "a field has the wrong type"},
+      {[&](json& d) { view(d, 0)["filter"] = json::array(); }, "a field has the wrong type"},
   };
   for (const auto& [edit, want] : cases) {
     write_meshopt_glb(dir / "bad_meshopt.glb", edit);
