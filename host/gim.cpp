@@ -469,6 +469,14 @@ std::vector<Tri> grid_triangles(int n) {
   return t;
 }
 
+TriMesh grid_mesh(const FloatImage& f, const std::vector<Tri>& grid) {
+  TriMesh m;
+  m.f = grid;
+  m.v.resize(static_cast<size_t>(f.n) * f.n);
+  for (size_t i = 0; i < m.v.size(); ++i) m.v[i] = {f.c[0][i], f.c[1][i], f.c[2][i]};
+  return m;
+}
+
 std::vector<Vec2> original_uv(const Parametrization& p) {
   std::vector<Vec2> uv(p.original_vertices);
   std::vector<char> seen(p.original_vertices, 0);

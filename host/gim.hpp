@@ -10,6 +10,7 @@
 #include "host/cut.hpp"
 #include "host/frame.hpp"
 #include "host/mesh.hpp"
+#include "host/metric.hpp"
 #include "host/param.hpp"
 
 namespace gv {
@@ -64,5 +65,7 @@ GeometryVideo resample(const MeshAnimation& m, const Parametrization& p, const R
 // The regular triangulation of an N x N grid, §14 (model/output.hpp), as Tri. Vertex (r, c) is
 // r*N + c.
 std::vector<Tri> grid_triangles(int n);
+// A geometry image as a mesh: its samples on `grid`, the triangulation grid_triangles(f.n).
+TriMesh grid_mesh(const FloatImage& f, const std::vector<Tri>& grid);
 
 }  // namespace gv

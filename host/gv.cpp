@@ -273,11 +273,7 @@ int cmd_demo(const Args& a) {
   const double diag = bbox_diagonal(m.positions[0]);
   double sum = 0;
   for (auto& [disp, f] : d.frames) {
-    const FloatImage img = dequantize(f, h);
-    TriMesh g;
-    g.f = tris;
-    for (size_t i = 0; i < static_cast<size_t>(n) * n; ++i) g.v.push_back({img.c[0][i], img.c[1][i], img.c[2][i]});
-    sum += surface_distance(TriMesh{m.positions[disp], m.faces}, g, 10000).rms() / diag;
+    sum += surface_distance(TriMesh{m.positions[disp], m.faces}, grid_mesh(dequantize(f, h), tris), 10000).rms() / diag;
   }
   std::printf("decoded  %zu frames through the model's stream decoder, %u errors (%.0f frames/s)\n", d.frames.size(),
               d.summary.errors, d.frames.size() / t_dec);
@@ -819,13 +815,7 @@ Surfaces load_surfaces(const std::string& path) {
   if (is_prepared_dir(path)) {
     const GeometryVideo v = read_prepared(path);
     const std::vector<Tri> tris = grid_triangles(v.n);
-    for (const FloatImage& f : v.frames) {
-      TriMesh m;
-      m.f = tris;
-      m.v.resize(static_cast<size_t>(v.n) * v.n);
-      for (size_t i = 0; i < m.v.size(); ++i) m.v[i] = {f.c[0][i], f.c[1][i], f.c[2][i]};
-      s.frames.push_back(std::move(m));
-    }
+    for (const FloatImage& f : v.frames) s.frames.push_back(grid_mesh(f, tris));
     s.shared_connectivity = true;
     return s;
   }
@@ -1298,11 +1288,7 @@ int cmd_eval(const Args& a) {
       check(f.display);
       if (!faces.empty()) return;  // measured as the original mesh, in vertices()
       if (tris.empty()) tris = grid_triangles(f.n);
-      const FloatImage img = dequantize(f, s.header);
-      TriMesh g;
-      g.f = tris;
-      g.v.resize(static_cast<size_t>(f.n) * f.n);
-      for (size_t i = 0; i < g.v.size(); ++i) g.v[i] = {img.c[0][i], img.c[1][i], img.c[2][i]};
+      const TriMesh g = grid_mesh(dequantize(f, s.header), tris);
       const SurfaceDistance d = surface_distance(orig->frames[f.display], g, samples);
       rows[f.display] = {1e4 * d.rms() / diag, 1e4 * d.hausdorff() / diag};
     }

@@ -76,9 +76,7 @@ Prepared prepare(const MeshAnimation& m, const PrepareOptions& opt,
       std::vector<double> l2(probes);
       for_chunks(probes, 1, [&](size_t k, size_t, size_t) {
         const size_t f = probes > 1 ? k * (frames - 1) / (probes - 1) : 0;
-        TriMesh g{std::vector<Vec3>(grid.empty() ? 0 : static_cast<size_t>(v.n) * v.n), grid};
-        for (size_t i = 0; i < g.v.size(); ++i) g.v[i] = {v.frames[f].c[0][i], v.frames[f].c[1][i], v.frames[f].c[2][i]};
-        l2[k] = surface_distance(TriMesh{m.positions[f], m.faces}, g, kStretchProbeSamples).rms() / diag * 1e4;
+        l2[k] = surface_distance(TriMesh{m.positions[f], m.faces}, grid_mesh(v.frames[f], grid), kStretchProbeSamples).rms() / diag * 1e4;
       });
       double s = 0;
       for (double x : l2) s += x;
