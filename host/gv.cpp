@@ -870,6 +870,16 @@ void stretch_option(const Args& a, PrepareOptions& opt) {
   opt.gim.stretch.all_frames = s == "all";
 }
 
+// --size N, or auto (the default where meshes are resampled: PrepareOptions::choose_size).
+bool size_given(const Args& a) { return a.has("size") && a.str("size", "") != "auto"; }
+void size_option(const Args& a, PrepareOptions& opt) {
+  opt.choose_size = !size_given(a);
+  opt.gim.n = opt.choose_size ? opt.auto_grid[0] : static_cast<int>(a.num("size", 257, 3, kMaxGrid));
+  if (opt.gim.n < 9 || default_levels(opt.gim.n) < opt.gim.lod || opt.gim.lod < 0)
+    throw UsageError("--size " + std::to_string(opt.gim.n) + " with --lod " + std::to_string(opt.gim.lod) +
+                     ": the grid must be c*2^L+1 (L >= lod), 9..4097");
+}
+
 // I-frame for the whole sequence unless --gop is (the layer's residuals chain from frame to frame).
 int encode_original_cmd(const Args& a, EncodeConfig c, double share) {
   const std::string input = a.pos[0];
@@ -887,7 +897,7 @@ int encode_original_cmd(const Args& a, EncodeConfig c, double share) {
   stretch_option(a, popt);
   oc.choose_stretch = popt.choose_stretch;
   oc.stretch_all_frames = popt.gim.stretch.all_frames;
-  if (a.has("size")) {
+  if (size_given(a)) {
     const int n = static_cast<int>(a.num("size", 257, 3, kMaxGrid));
     if (default_levels(n) < 2) throw UsageError("--size " + std::to_string(n) + ": the grid must be c*2^L+1 with L >= 2");
     oc.sizes = {n};
@@ -920,8 +930,7 @@ int cmd_encode(const Args& a) {
   c.quality = a.real("quality", 0.0, 0, 1e9);
   c.lossless = a.has("lossless");
   // --pbits auto (the default at a rate): rate allocation by measured distortion, the P-frame
-  // share that leaves the least sample error of kAutoPShares (measured best: 0.3 on cowheavy at 2
-  // bpvf, L2 14.74 against 15.22 at 0.2; 0.2 on horse-gallop at 1 bpvf, 8.08 against 8.63).
+  // share of kAutoPShares that leaves the least sample error.
   const bool auto_p = a.str("pbits", "auto") == "auto";
   c.p_share = auto_p ? 0.3 : a.real("pbits", 0.3, 0, 100, true);
   // One B-frame between references at 0.1 of an I-frame's bits (Table 6.2 gives 0.3 and no
@@ -955,7 +964,7 @@ int cmd_encode(const Args& a) {
   if (prepared) {
     video = read_prepared(input);
     verts = prepared_vertices(input);
-    if (a.has("size") && a.num("size", 0, 3, kMaxGrid) != video.n)
+    if (size_given(a) && a.num("size", 0, 3, kMaxGrid) != video.n)
       throw UsageError("--size " + a.str("size", "") + ": " + input + " is a prepared folder of " + std::to_string(video.n) + "x" +
                        std::to_string(video.n) + " geometry images; --size applies to mesh input (run gv prepare again to resample)");
   } else {
@@ -963,10 +972,10 @@ int cmd_encode(const Args& a) {
     for (const std::string& note : m.notes) inform("note: " + note);
     validate(m);
     PrepareOptions opt;
-    opt.gim.n = static_cast<int>(a.num("size", 257, 3, kMaxGrid));
+    size_option(a, opt);
     stretch_option(a, opt);
-    if (default_levels(opt.gim.n) < opt.gim.lod) throw UsageError("--size " + std::to_string(opt.gim.n) + ": the grid must be c*2^L+1 with L >= 2");
     Prepared p = prepare(m, opt, [](const std::string& st) { inform("prepare: " + st); });
+    if (opt.choose_size) inform("prepare: grid " + p.grid_choice);
     video = std::move(p.video);
     verts = m.vertex_count();
   }
@@ -976,7 +985,6 @@ int cmd_encode(const Args& a) {
   c.vertices = static_cast<double>(verts);
   c.patches = std::min(c.patches, video.n);
   const auto t1 = std::chrono::steady_clock::now();
-  static const std::vector<double> kAutoPShares = {0.2, 0.25, 0.3};
   double p_chosen = c.p_share;
   const bool search = auto_p && !c.lossless && c.quality == 0;
   const EncodeResult r = search ? encode_video_best_share(video, c, kAutoPShares, &p_chosen) : encode_video(video, c);
@@ -1340,13 +1348,10 @@ int cmd_eval(const Args& a) {
 
 int cmd_prepare(const Args& a) {
   PrepareOptions opt;
-  opt.gim.n = static_cast<int>(a.num("size", 257, 3, kMaxGrid));
   opt.gim.lod = static_cast<int>(a.num("lod", 2, 0, kMaxLevels));
   opt.cut.frames = static_cast<int>(a.num("cut-frames", 0, 0, 1000000));
+  size_option(a, opt);
   stretch_option(a, opt);
-  if (opt.gim.n < 9 || opt.gim.n > kMaxGrid || default_levels(opt.gim.n) < opt.gim.lod || opt.gim.lod < 0)
-    throw UsageError("--size " + std::to_string(opt.gim.n) + " with --lod " + std::to_string(opt.gim.lod) +
-                             ": the grid must be c*2^L+1 (L >= lod), 9..4097");
   const auto t0 = std::chrono::steady_clock::now();
   auto since = [](std::chrono::steady_clock::time_point t) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
@@ -1380,6 +1385,7 @@ int cmd_prepare(const Args& a) {
       std::printf(" (L2 on %zu frames: first-frame map %.4f, every-frame map %.4f x 1e-4)",
                   std::min<size_t>(m.frame_count(), kStretchProbeFrames), p.probe_l2_first, p.probe_l2_all);
     std::printf("\n");
+    if (opt.choose_size) std::printf("  grid %s\n", p.grid_choice.c_str());
   }
   return 0;
 }
@@ -1675,7 +1681,8 @@ const std::vector<Verb>& verbs() {
          o.pos("INPUT", "meshes (folder, file, list, glob, .gltf/.glb) or a prepared folder");
          o.value("-o,--output", "FILE.gv", "the stream to write (- for standard output)")->required();
          o.flag("-y,--overwrite", "replace FILE.gv if it exists");
-         o.value("--size", "N", "geometry-image size for mesh input, c*2^L+1 (default 257)");
+         o.value("--size", "N|auto", "geometry-image size for mesh input, c*2^L+1 (default auto, as gv prepare; with "
+                 "--connectivity original, auto tries 33, 65, 129 and 257 at the rate)");
          o.choice("--stretch", {"auto", "first", "all"},
                   "mesh input: the parametrization's stretch over the first frame, every frame, or both and the "
                   "nearer kept (default auto, as gv prepare)");
@@ -1738,7 +1745,8 @@ const std::vector<Verb>& verbs() {
        "animation (.gltf/.glb: morph targets or skinning). Validates the animation, computes one\n"
        "global cut over all frames, maps it to the square (cut-nodes on multiples of 2^K, default\n"
        "K = 2: N, (N-1)/2+1 and (N-1)/4+1 decimate without cracks), minimizes the L2 stretch,\n"
-       "resamples every frame on the N x N grid (default 257) and writes DIR: prepare.json,\n"
+       "resamples every frame on the N x N grid (default auto: 257, or 513 where 257's resampling\n"
+       "error is above 1e-4 of the diagonal and 513 measures nearer) and writes DIR: prepare.json,\n"
        "stitch.txt, cut.txt, param.obj, frames/NNNN.gim (docs/formats.md) and preview.png. DIR is\n"
        "written beside its place and swapped in when complete; an existing DIR is replaced only\n"
        "with --overwrite (-y) and only if gv prepare wrote it. DIR may not be INPUT or hold it.",
@@ -1746,7 +1754,8 @@ const std::vector<Verb>& verbs() {
          o.pos("INPUT", "meshes: folder, file, comma-separated list, quoted glob, .gltf/.glb");
          o.value("-o,--output", "DIR", "the folder to write")->required();
          o.flag("-y,--overwrite", "replace DIR if gv prepare wrote it");
-         o.value("--size", "N", "geometry-image size, c*2^L+1 (default 257)");
+         o.value("--size", "N|auto", "geometry-image size, c*2^L+1 (default auto: 257, or 513 where 257's resampling L2 "
+                 "on 12 frames is above 1e-4 of the diagonal, 513's is less and its samples fit in 4 GiB)");
          o.value("--lod", "K", "cut-nodes on multiples of 2^K (default 2)");
          o.value("--cut-frames", "F", "frames the cut is chosen over (default 0: all)");
          o.choice("--stretch", {"auto", "first", "all"},

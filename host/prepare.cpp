@@ -37,6 +37,68 @@ void put_u32(std::vector<uint8_t>& b, uint32_t v) {
 
 }  // namespace
 
+namespace {
+
+// The L2 shape distance (x 1e-4 of the first frame's diagonal) of a geometry video's frames to the
+// original, on kStretchProbeFrames frames spread over the sequence, kStretchProbeSamples samples
+// per direction: the probe both choices of prepare() measure by.
+double probe_l2(const MeshAnimation& m, const GeometryVideo& v) {
+  const std::vector<Tri> grid = grid_triangles(v.n);
+  const double diag = bbox_diagonal(m.positions[0]);
+  const size_t frames = m.frame_count(), probes = std::min<size_t>(frames, kStretchProbeFrames);
+  std::vector<double> l2(probes);
+  for_chunks(probes, 1, [&](size_t k, size_t, size_t) {
+    const size_t f = probes > 1 ? k * (frames - 1) / (probes - 1) : 0;
+    l2[k] = surface_distance(TriMesh{m.positions[f], m.faces}, grid_mesh(v.frames[f], grid), kStretchProbeSamples).rms() / diag * 1e4;
+  });
+  double s = 0;
+  for (double x : l2) s += x;
+  return s / static_cast<double>(probes);
+}
+
+// Parametrizes and resamples on gim.n x gim.n; with `choose_stretch` both stretch maps, keeping
+// the nearer by the probe. Sets p.param, p.video, p.outside, p.stretch_all_frames, p.probe_l2*.
+void map_and_resample(const MeshAnimation& m, const GimOptions& gim, bool choose_stretch, Prepared& p,
+                      const std::function<void(const std::string&)>& stage) {
+  auto t0 = std::chrono::steady_clock::now();
+  const std::string at = " (" + std::to_string(gim.n) + "x" + std::to_string(gim.n) + ")";
+  if (stage) stage("parametrize" + at);
+  p.param = parametrize(m, p.cut, gim);
+  p.times.parametrize += seconds_since(t0);
+  p.stretch_all_frames = gim.stretch.all_frames;
+  t0 = std::chrono::steady_clock::now();
+  if (stage) stage("rasterize" + at);
+  Raster r = rasterize(p.param);
+  p.outside = r.outside;
+  p.video = resample(m, p.param, r);
+  p.times.rasterize += seconds_since(t0);
+  p.probe_l2_first = p.probe_l2_all = 0;
+  if (!choose_stretch || m.frame_count() < 2) return;
+  // The other map, and the L2 shape distance of both on frames spread over the sequence.
+  t0 = std::chrono::steady_clock::now();
+  GimOptions other = gim;
+  other.stretch.all_frames = !gim.stretch.all_frames;
+  if (stage) stage(std::string("parametrize: the stretch over ") + (other.stretch.all_frames ? "every frame" : "the first frame") + at);
+  Parametrization q = parametrize(m, p.cut, other);
+  p.times.parametrize += seconds_since(t0);
+  t0 = std::chrono::steady_clock::now();
+  Raster qr = rasterize(q);
+  GeometryVideo qv = resample(m, q, qr);
+  if (stage) stage("parametrize: measuring both maps on " + std::to_string(std::min<size_t>(m.frame_count(), kStretchProbeFrames)) + " frames");
+  const double mine = probe_l2(m, p.video), theirs = probe_l2(m, qv);
+  (gim.stretch.all_frames ? p.probe_l2_all : p.probe_l2_first) = mine;
+  (gim.stretch.all_frames ? p.probe_l2_first : p.probe_l2_all) = theirs;
+  if (theirs < mine) {
+    p.param = std::move(q);
+    p.video = std::move(qv);
+    p.outside = qr.outside;
+    p.stretch_all_frames = other.stretch.all_frames;
+  }
+  p.times.rasterize += seconds_since(t0);
+}
+
+}  // namespace
+
 Prepared prepare(const MeshAnimation& m, const PrepareOptions& opt,
                  const std::function<void(const std::string&)>& stage) {
   Prepared p;
@@ -47,52 +109,48 @@ Prepared prepare(const MeshAnimation& m, const PrepareOptions& opt,
     if (stage) stage("global cut: path " + std::to_string(it + 1));
   });
   p.times.cut = seconds_since(t0);
-  t0 = std::chrono::steady_clock::now();
-  if (stage) stage("parametrize");
-  p.param = parametrize(m, p.cut, opt.gim);
-  p.times.parametrize = seconds_since(t0);
-  p.stretch_all_frames = opt.gim.stretch.all_frames;
-  t0 = std::chrono::steady_clock::now();
-  if (stage) stage("rasterize");
-  Raster r = rasterize(p.param);
-  p.outside = r.outside;
-  p.video = resample(m, p.param, r);
-  p.times.rasterize = seconds_since(t0);
-  if (opt.choose_stretch && m.frame_count() > 1) {
-    // The other map, and the L2 shape distance of both on frames spread over the sequence.
-    t0 = std::chrono::steady_clock::now();
-    GimOptions other = opt.gim;
-    other.stretch.all_frames = !opt.gim.stretch.all_frames;
-    if (stage) stage(std::string("parametrize: the stretch over ") + (other.stretch.all_frames ? "every frame" : "the first frame"));
-    Parametrization q = parametrize(m, p.cut, other);
-    p.times.parametrize += seconds_since(t0);
-    t0 = std::chrono::steady_clock::now();
-    Raster qr = rasterize(q);
-    GeometryVideo qv = resample(m, q, qr);
-    const std::vector<Tri> grid = grid_triangles(p.param.n);
-    const double diag = bbox_diagonal(m.positions[0]);
-    const size_t frames = m.frame_count(), probes = std::min<size_t>(frames, kStretchProbeFrames);
-    auto probe = [&](const GeometryVideo& v) {
-      std::vector<double> l2(probes);
-      for_chunks(probes, 1, [&](size_t k, size_t, size_t) {
-        const size_t f = probes > 1 ? k * (frames - 1) / (probes - 1) : 0;
-        l2[k] = surface_distance(TriMesh{m.positions[f], m.faces}, grid_mesh(v.frames[f], grid), kStretchProbeSamples).rms() / diag * 1e4;
-      });
-      double s = 0;
-      for (double x : l2) s += x;
-      return s / static_cast<double>(probes);
-    };
-    if (stage) stage("parametrize: measuring both maps on " + std::to_string(probes) + " frames");
-    const double mine = probe(p.video), theirs = probe(qv);
-    (opt.gim.stretch.all_frames ? p.probe_l2_all : p.probe_l2_first) = mine;
-    (opt.gim.stretch.all_frames ? p.probe_l2_first : p.probe_l2_all) = theirs;
-    if (theirs < mine) {
-      p.param = std::move(q);
-      p.video = std::move(qv);
-      p.outside = qr.outside;
-      p.stretch_all_frames = other.stretch.all_frames;
-    }
-    p.times.rasterize += seconds_since(t0);
+  GimOptions gim = opt.gim;
+  if (opt.choose_size) gim.n = opt.auto_grid[0];
+  map_and_resample(m, gim, opt.choose_stretch, p, stage);
+  if (!opt.choose_size) return p;
+  // The grid: the larger one where the smaller's resampling error is above the floor and the
+  // larger measures nearer (the stretch map kept at the smaller grid is used).
+  const int small = opt.auto_grid[0], large = opt.auto_grid[1];
+  p.grid_sizes = opt.auto_grid;
+  const double measured = p.stretch_all_frames ? p.probe_l2_all : p.probe_l2_first;
+  const double kept = measured > 0 ? measured : probe_l2(m, p.video);
+  p.probe_l2_size[0] = kept;
+  const double big_bytes = static_cast<double>(m.frame_count()) * large * large * kChannels * sizeof(double);
+  char why[256];
+  if (kept <= opt.auto_grid_floor_e4) {
+    std::snprintf(why, sizeof why, "%d: its resampling L2 %.3f x 1e-4 is within %.1f", small, kept, opt.auto_grid_floor_e4);
+    p.grid_choice = why;
+    return p;
+  }
+  if (big_bytes > opt.auto_grid_max_bytes) {
+    std::snprintf(why, sizeof why, "%d (resampling L2 %.3f x 1e-4): %d would hold %.1f GB of samples, over %.0f GiB (--size %d to use it)",
+                  small, kept, large, big_bytes / 1e9, opt.auto_grid_max_bytes / (1ull << 30), large);
+    p.grid_choice = why;
+    return p;
+  }
+  Prepared big;
+  big.cut = p.cut;
+  gim.n = large;
+  gim.stretch.all_frames = p.stretch_all_frames;
+  map_and_resample(m, gim, false, big, stage);
+  if (stage) stage("rasterize: measuring " + std::to_string(gim.n) + "x" + std::to_string(gim.n) + " on " +
+                   std::to_string(std::min<size_t>(m.frame_count(), kStretchProbeFrames)) + " frames");
+  p.probe_l2_size[1] = probe_l2(m, big.video);
+  p.times.parametrize += big.times.parametrize;
+  p.times.rasterize += big.times.rasterize;
+  const bool larger = p.probe_l2_size[1] < kept;
+  std::snprintf(why, sizeof why, "%d: resampling L2 %.3f at %d, %.3f at %d (x 1e-4, above %.1f at %d)", larger ? large : small,
+                kept, small, p.probe_l2_size[1], large, opt.auto_grid_floor_e4, small);
+  p.grid_choice = why;
+  if (larger) {
+    p.param = std::move(big.param);
+    p.video = std::move(big.video);
+    p.outside = big.outside;
   }
   return p;
 }
@@ -280,12 +338,18 @@ void write_prepared(const std::string& dir, const MeshAnimation& m, const Prepar
     }
     write_png16((tmp / "preview.png").string(), p.video.frames[0]);
     {
+      nlohmann::json grid_probe = nlohmann::json::object();
+      for (int k = 0; k < 2; ++k)
+        if (p.grid_sizes[k] > 0)
+          grid_probe[std::to_string(p.grid_sizes[k])] = p.probe_l2_size[k] > 0 ? nlohmann::json(p.probe_l2_size[k]) : nlohmann::json(nullptr);
       const nlohmann::json j = {
           {"format", "gv-prepare"}, {"version", 1}, {"source", m.name}, {"grid", p.param.n},
           {"frames", p.video.frames.size()}, {"vertices", m.vertex_count()}, {"faces", m.faces.size()},
           {"genus", p.topo.genus}, {"boundary_loops", p.topo.boundary_loops}, {"cut_edges", p.param.cut.size()},
           {"cut_paths_added", p.cut_report.iterations}, {"stretch_floater", p.param.stretch.floater},
           {"stretch_final", p.param.stretch.final}, {"stretch_frames", p.stretch_all_frames ? "all" : "first"},
+          {"grid_probe_l2_e4", grid_probe},
+          {"grid_choice", p.grid_choice},
           {"stretch_probe_l2_e4", {{"first", p.probe_l2_first > 0 ? nlohmann::json(p.probe_l2_first) : nlohmann::json(nullptr)},
                                    {"all", p.probe_l2_all > 0 ? nlohmann::json(p.probe_l2_all) : nlohmann::json(nullptr)}}},
           {"corner_splits", p.param.corner_splits},

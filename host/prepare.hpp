@@ -2,6 +2,7 @@
 // globally cut, parametrized and resampled geometry video, with its files (docs/formats.md).
 #pragma once
 
+#include <array>
 #include <functional>
 #include <string>
 
@@ -20,6 +21,18 @@ struct PrepareOptions {
   // frames spread over the sequence): the first frame wins on cowheavy (resampling L2 1.88
   // against 2.15), every frame on horse-gallop (1.74 against 2.49). false: gim.stretch as set.
   bool choose_stretch = false;
+  // Choose the grid (gim.n is then not used): auto_grid[0], or auto_grid[1] where the smaller
+  // grid's resampling L2 (the same probe) is above auto_grid_floor_e4, the larger one's samples
+  // (doubles) fit in auto_grid_max_bytes and it measures nearer. The floor is the error of Draco
+  // -qp 11, mid quality, on the shared sequences (0.91 and 0.79 x 1e-4): above it no rate reaches
+  // that quality. Both shared sequences take 513 (resampling L2 cowheavy 1.88 -> 0.68,
+  // horse-gallop 1.74 -> 0.65; Hausdorff 53.0 -> 25.7, 36.1 -> 17.7), at 4x the samples and 2.5x
+  // gv encode's time, with its L2 within 1% or lower at 1, 2, 4 and 8 bpvf.
+  bool choose_size = false;
+  std::array<int, 2> auto_grid = {257, 513};
+  double auto_grid_floor_e4 = 1.0;
+  // 4 GiB / (513^2 x 3 x 8 bytes) = 680 frames (cowheavy's 204 take 1.3 GB; gv encode peaks at 2.7 GB).
+  double auto_grid_max_bytes = 4.0 * (1ull << 30);
 };
 inline constexpr int kStretchProbeFrames = 12, kStretchProbeSamples = 4000;
 
@@ -39,6 +52,10 @@ struct Prepared {
   // every-frame map; 0 when not measured.
   double probe_l2_first = 0, probe_l2_all = 0;
   bool stretch_all_frames = false;  // the map kept minimizes the stretch over every frame
+  // With choose_size: the grids tried and the probe's L2 on each; 0 when not measured.
+  std::array<int, 2> grid_sizes = {0, 0};
+  std::array<double, 2> probe_l2_size = {0, 0};
+  std::string grid_choice;  // with choose_size: the grid kept and why, for the user
 };
 
 // Cuts, parametrizes and resamples a validated animation. `stage` reports progress.

@@ -28,8 +28,8 @@ echo "(gv encode's default --gop); B-frames get 0.1 of an I-frame's bits (gv enc
 echo "(thesis Table 6.2) in the P-global, P-local and B-local rows; in the auto rows gv encode's default --pbits auto, the"
 echo "share of 0.2, 0.25 and 0.3 that leaves the least sample error. B-local: one B-frame between references, local"
 echo "transforms and blend (global where the local side information alone exceeds a frame's bits). auto: the predictor"
-echo "chosen per frame with one B-frame between references, as gv encode does by default; auto-noB: the same without"
-echo "B-frames; auto-513: auto on 513x513 geometry images."
+echo "chosen per frame with one B-frame between references, on the grid gv prepare --size auto chooses: gv encode's"
+echo "defaults; auto-257: the same on 257x257; auto-noB: auto-257 without B-frames."
 echo
 } > "$OUT"
 
@@ -40,16 +40,18 @@ for seq in cowheavy horse-gallop; do
   $GV prepare "$DATA/$seq" -o "$P" --size 257 -y > "$W/$seq-prepare.txt"
   floor=$($GV compare "$DATA/$seq" "$P" --samples $SAMPLES --csv | awk -F, '$1=="mean"{print $2, $3}')
   resample=${floor% *}; hd0=${floor#* }
-  P5=$W/$seq-513  # the finer grid: its floor, and gv encode's default mode on it
-  $GV prepare "$DATA/$seq" -o "$P5" --size 513 -y > "$W/$seq-prepare-513.txt"
-  floor5=$($GV compare "$DATA/$seq" "$P5" --samples $SAMPLES --csv | awk -F, '$1=="mean"{print $2, $3}')
+  PA=$W/$seq-auto  # gv prepare's default grid (--size auto): its floor, and gv encode's defaults on it
+  $GV prepare "$DATA/$seq" -o "$PA" -y > "$W/$seq-prepare-auto.txt"
+  floora=$($GV compare "$DATA/$seq" "$PA" --samples $SAMPLES --csv | awk -F, '$1=="mean"{print $2, $3}')
+  na=$(sed -n 's/.*"grid": \([0-9]*\).*/\1/p' "$PA/prepare.json")
   {
     echo "## $seq ($V vertices, $(ls "$P/frames" | wc -l) frames)"
     echo
     sf=$(sed -n 's/.*"stretch_frames": "\([a-z]*\)".*/\1/p' "$P/prepare.json")
     echo "Resampling error of the uncompressed 257x257 geometry images: L2 $resample, Hausdorff $hd0 (the stretch"
     echo "minimized over $( [ "$sf" = all ] && echo "every frame" || echo "the first frame"), as \`gv prepare --stretch auto\` measured nearer)."
-    echo "At 513x513 (\`gv prepare --size 513\`): L2 ${floor5% *}, Hausdorff ${floor5#* }."
+    echo "On the grid \`gv prepare\` chooses (--size auto, the default), ${na}x${na}: L2 ${floora% *}, Hausdorff ${floora#* }"
+    echo "($(sed -n 's/.*"grid_choice": "\([^"]*\)".*/\1/p' "$PA/prepare.json"))."
     echo
     echo "Speed: \`bench_pipeline prepare\` (seconds per stage, least of 3 runs) and \`bench_pipeline encode\`"
     echo "(4 bpvf, no B-frames, one run), on 1 thread and on all:"
@@ -66,16 +68,16 @@ for seq in cowheavy horse-gallop; do
   CSV=$W/$seq-rd.csv  # the plot's data: bpvf,L2 per coder, one gnuplot data block each
   : > "$CSV"
   plot=""; block=0
-  for mode in I-only P-global P-local B-local auto auto-noB auto-513; do
+  for mode in I-only P-global P-local B-local auto auto-257 auto-noB; do
     src=$P
     case $mode in
       I-only)   args="--gop 1 --bframes 0 --predict identity --pbits 0.3" ;;
       P-global) args="--predict global --bframes 0 --pbits 0.3" ;;
       P-local)  args="--predict local --bframes 0 --pbits 0.3" ;;
       B-local)  args="--predict local --bframes 1 --blend local --pbits 0.3" ;;
-      auto)     args="--predict auto" ;;  # gv encode's default: one B-frame at --bbits 0.1, --pbits auto
+      auto)     args="--predict auto"; src=$PA ;;  # gv encode's defaults: one B-frame at --bbits 0.1, --pbits auto
+      auto-257) args="--predict auto" ;;
       auto-noB) args="--predict auto --bframes 0" ;;
-      auto-513) args="--predict auto"; src=$P5 ;;
     esac
     row="| gv $mode |"
     efps=""; dfps=""

@@ -317,6 +317,45 @@ TEST(Prepare, TheStretchChoiceKeepsTheMapThatMeasuresNearer) {
   EXPECT_LT(l2(p), l2(q)) << "the map kept measures nearer on every frame, at another seed";
 }
 
+// --size auto: the larger grid only where the smaller one's probe is above the floor and the
+// larger's samples fit the memory bound; where both are measured, the one kept is nearer by an
+// independent measure (every frame, more samples, another seed) of both grids' geometry images.
+TEST(Prepare, TheGridChoiceKeepsTheSmallerUnlessTheLargerMeasuresNearer) {
+  const MeshAnimation m = synth::tube_mesh(32, 40, 6);
+  PrepareOptions opt;
+  opt.choose_size = true;
+  opt.auto_grid = {17, 33};
+  opt.auto_grid_floor_e4 = 1e9;
+  const Prepared within = prepare(m, opt);
+  EXPECT_EQ(within.param.n, 17);
+  EXPECT_GT(within.probe_l2_size[0], 0);
+  EXPECT_EQ(within.probe_l2_size[1], 0) << "the larger grid is not tried when the smaller is within the floor";
+  opt.auto_grid_floor_e4 = 0;
+  opt.auto_grid_max_bytes = 6.0 * 33 * 33 * 3 * sizeof(double) - 1;
+  const Prepared bounded = prepare(m, opt);
+  EXPECT_EQ(bounded.param.n, 17);
+  EXPECT_EQ(bounded.probe_l2_size[1], 0);
+  EXPECT_NE(bounded.grid_choice.find("--size 33"), std::string::npos) << bounded.grid_choice;
+  opt.auto_grid_max_bytes = 6.0 * 33 * 33 * 3 * sizeof(double);
+  const Prepared p = prepare(m, opt);
+  ASSERT_GT(p.probe_l2_size[1], 0);
+  EXPECT_EQ(p.probe_l2_size[0], within.probe_l2_size[0]) << "the smaller grid's probe is the same";
+  const int kept = p.probe_l2_size[1] < p.probe_l2_size[0] ? 33 : 17;
+  EXPECT_EQ(p.param.n, kept);
+  EXPECT_EQ(p.video.n, kept);
+  PrepareOptions other;
+  other.gim.n = kept == 33 ? 17 : 33;
+  const Prepared q = prepare(m, other);
+  auto l2 = [&](const Prepared& x) {
+    const std::vector<Tri> tris = grid_triangles(x.video.n);
+    double s = 0;
+    for (size_t f = 0; f < m.frame_count(); ++f)
+      s += surface_distance(TriMesh{m.positions[f], m.faces}, grid_mesh(x.video.frames[f], tris), 20000, 7).rms();
+    return s;
+  };
+  EXPECT_LT(l2(p), l2(q)) << "the grid kept measures nearer on every frame, at another seed";
+}
+
 TEST(SharedData, CowheavyAndHorsePrepare) {
   const fs::path d = shared_data();
   if (d.empty()) GTEST_SKIP() << "../shared/data not present (a fresh clone has no shared data)";
