@@ -176,6 +176,9 @@ EncodeResult encode_video(const GeometryVideo& v, const EncodeConfig& c);
 // (EncodeResult::sse; the rate is the same). The share kept goes to *chosen.
 EncodeResult encode_video_best_share(const GeometryVideo& v, EncodeConfig c, const std::vector<double>& p_shares,
                                      double* chosen = nullptr);
+// gv encode --pbits auto's shares (measured best: 0.3 on cowheavy at 2 bpvf, L2 14.74 against
+// 15.22 at 0.2; 0.2 on horse-gallop at 1 bpvf, 8.08 against 8.63).
+inline const std::vector<double> kAutoPShares = {0.2, 0.25, 0.3};
 
 // Least-squares affine fit (3x4, sample units) of `src` onto `dst` over samples with weight > 0;
 // `w` (n*n, may be empty for all ones) weights each sample. A ridge of relative strength `ridge`

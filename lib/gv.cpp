@@ -215,9 +215,13 @@ std::vector<uint8_t> encode(const Animation& a, const EncodeOptions& o) {
     const MeshAnimation m = internal_animation(a);
     validate(m);
     PrepareOptions po;
-    po.gim.n = o.size;
-    if (o.size < 9 || o.size > kMaxGrid || default_levels(o.size) < po.gim.lod)
-      throw Error("size " + std::to_string(o.size) + ": the grid must be c*2^L+1 with L >= 2, 9..4097");
+    po.choose_size = o.size == 0;
+    po.gim.n = po.choose_size ? po.auto_grid[0] : o.size;
+    if (po.gim.n < 9 || po.gim.n > kMaxGrid || default_levels(po.gim.n) < po.gim.lod)
+      throw Error("size " + std::to_string(o.size) + ": the grid must be c*2^L+1 with L >= 2, 9..4097, or 0 (chosen)");
+    if (o.stretch != "auto" && o.stretch != "first" && o.stretch != "all") throw Error("stretch '" + o.stretch + "': auto, first or all");
+    po.choose_stretch = o.stretch == "auto";
+    po.gim.stretch.all_frames = o.stretch == "all";
     EncodeConfig c;
     c.gop = o.gop;
     c.bframes = o.bframes;
@@ -225,9 +229,11 @@ std::vector<uint8_t> encode(const Animation& a, const EncodeOptions& o) {
     c.bpv = o.bpv;
     c.quality = o.quality;
     c.lossless = o.lossless;
+    c.p_share = o.pbits > 0 ? o.pbits : 0.3;
+    c.b_share = o.bbits;
     if (c.gop < 1 || c.bframes < 0 || c.bframes > 16 || c.patches < 1 || c.patches > kMaxPatchGrid || !(c.bpv > 0) ||
-        !(c.quality >= 0))
-      throw Error("encode options out of range (gop >= 1, bframes 0..16, patches 1..16, bpv > 0, quality >= 0)");
+        !(c.quality >= 0) || !(o.pbits >= 0) || !(o.bbits > 0))
+      throw Error("encode options out of range (gop >= 1, bframes 0..16, patches 1..16, bpv > 0, quality >= 0, pbits >= 0, bbits > 0)");
     if (!parse_filter(o.filter, &c.filter)) throw Error("filter '" + o.filter + "': legall53, dd97 or dd137");
     c.choose = o.predict == "auto";
     if (!c.choose && !parse_predictor(o.predict, &c.pmode))
@@ -237,7 +243,8 @@ std::vector<uint8_t> encode(const Animation& a, const EncodeOptions& o) {
     c.frames = static_cast<int>(p.video.frames.size());
     c.vertices = static_cast<double>(m.vertex_count());
     c.patches = std::min(c.patches, p.video.n);
-    return encode_video(p.video, c).stream;
+    const bool search = o.pbits == 0 && !c.lossless && c.quality == 0;
+    return (search ? encode_video_best_share(p.video, c, kAutoPShares) : encode_video(p.video, c)).stream;
   });
 }
 

@@ -164,11 +164,13 @@ PYBIND11_MODULE(gv, m) {
         },
         py::arg("input"), "A mesh animation as gv prepare reads it: (faces (T, 3) int32, positions (F, V, 3) float64)");
 
+  static const gv::EncodeOptions kEncode;
   m.def(
       "encode",
       [](py::array_t<int64_t, py::array::c_style | py::array::forcecast> faces,
          py::array_t<double, py::array::c_style | py::array::forcecast> positions, int size, double bpv, double quality,
-         bool lossless, int gop, int bframes, int patches, const std::string& predict, const std::string& filter) {
+         bool lossless, int gop, int bframes, double pbits, double bbits, int patches, const std::string& predict,
+         const std::string& filter, const std::string& stretch) {
         gv::EncodeOptions o;
         o.size = size;
         o.bpv = bpv;
@@ -176,9 +178,12 @@ PYBIND11_MODULE(gv, m) {
         o.lossless = lossless;
         o.gop = gop;
         o.bframes = bframes;
+        o.pbits = pbits;
+        o.bbits = bbits;
         o.patches = patches;
         o.predict = predict;
         o.filter = filter;
+        o.stretch = stretch;
         const gv::Animation a = animation(faces, positions);
         std::vector<uint8_t> s;
         {
@@ -187,10 +192,15 @@ PYBIND11_MODULE(gv, m) {
         }
         return py::bytes(reinterpret_cast<const char*>(s.data()), s.size());
       },
-      py::arg("faces"), py::arg("positions"), py::arg("size") = 257, py::arg("bpv") = 4.0, py::arg("quality") = 0.0,
-      py::arg("lossless") = false, py::arg("gop") = 20, py::arg("bframes") = 0, py::arg("patches") = 4,
-      py::arg("predict") = "auto", py::arg("filter") = "dd137",
-      "Prepares and encodes a mesh animation (gv encode): faces (T, 3), positions (F, V, 3). Returns the .gv stream as bytes.");
+      // The defaults are the library's, which are gv encode's.
+      py::arg("faces"), py::arg("positions"), py::arg("size") = kEncode.size, py::arg("bpv") = kEncode.bpv,
+      py::arg("quality") = kEncode.quality, py::arg("lossless") = kEncode.lossless, py::arg("gop") = kEncode.gop,
+      py::arg("bframes") = kEncode.bframes, py::arg("pbits") = kEncode.pbits, py::arg("bbits") = kEncode.bbits,
+      py::arg("patches") = kEncode.patches, py::arg("predict") = kEncode.predict, py::arg("filter") = kEncode.filter,
+      py::arg("stretch") = kEncode.stretch,
+      "Prepares and encodes a mesh animation with gv encode's defaults: faces (T, 3), positions (F, V, 3). size 0: "
+      "257 or 513 chosen as gv prepare --size auto; pbits 0: the P-frame share of 0.2, 0.25, 0.3 with the least "
+      "sample error. Returns the .gv stream as bytes.");
 
   m.def(
       "evaluate",

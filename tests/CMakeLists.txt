@@ -119,7 +119,7 @@ add_test(NAME install_test COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR
          -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
 set_tests_properties(install_test PROPERTIES LABELS install TIMEOUT 600)
 # The Python module in the build tree: NumPy decode of every vector, encode, evaluate, errors.
-add_test(NAME python_test COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${PROJECT_BINARY_DIR}/python
+add_test(NAME python_test COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${PROJECT_BINARY_DIR}/python GV_BIN=$<TARGET_FILE:gv>
          ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_gv.py ${CMAKE_CURRENT_SOURCE_DIR}/vectors)
 set_tests_properties(python_test PROPERTIES LABELS python)
 endif()

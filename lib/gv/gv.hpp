@@ -133,16 +133,21 @@ struct Animation {
 // 30 frames/s). Unused vertices are dropped.
 GV_API Animation read_animation(const std::string& input);
 
+// The defaults are gv encode's.
 struct EncodeOptions {
-  int size = 257;          // geometry-image side N = c*2^L + 1
+  int size = 0;            // geometry-image side N = c*2^L + 1; 0: chosen as gv prepare --size auto (257 or 513)
   double bpv = 4;          // bits per original vertex per frame, averaged over a GOP
   double quality = 0;      // > 0: constant quality instead, an RMS sample error in quantization steps
   bool lossless = false;   // every coefficient bit plane
-  int gop = 20;            // frames from one I-frame to the next
-  int bframes = 0;         // B-frames between reference frames, 0..16
+  int gop = 60;            // most frames from one I-frame to the next
+  int bframes = 1;         // B-frames between reference frames, 0..16
+  double pbits = 0;        // a P-frame's share of the bits (an I-frame's being 1); 0: the one of 0.2, 0.25 and 0.3
+                           // that leaves the least sample error, as gv encode --pbits auto
+  double bbits = 0.1;      // a B-frame's share
   int patches = 4;         // patch grid of the affine prediction
   std::string predict = "auto";  // auto (chosen per frame), identity, global, local
   std::string filter = "dd137";  // legall53, dd97, dd137
+  std::string stretch = "auto";  // the stretch minimized over the first frame, all frames, or auto (both, nearer kept)
 };
 
 // Prepares the animation (global cut, parametrization, geometry images, stitch table) and

@@ -11,6 +11,7 @@ import glob
 import hashlib
 import os
 import re
+import subprocess
 import sys
 import tempfile
 import unittest
@@ -122,6 +123,21 @@ class Encode(unittest.TestCase):
         # A second encode at a higher rate is no worse.
         better = gv.evaluate(faces, pos, gv.encode(faces, pos, size=17, bpv=64, gop=4), samples=2000)
         self.assertLessEqual(better["mean_l2_e4"], e["mean_l2_e4"] * 1.05)
+
+    @unittest.skipUnless(os.environ.get("GV_BIN"), "GV_BIN (the gv command) not set")
+    def test_defaults_are_gv_encodes(self):
+        # The same animation through gv encode with no options and gv.encode with none: the same bytes.
+        faces, pos = torus()
+        with tempfile.TemporaryDirectory() as t:
+            for f in range(pos.shape[0]):
+                with open(os.path.join(t, "%02d.obj" % f), "w") as o:
+                    o.writelines("v %r %r %r\n" % tuple(float(x) for x in p) for p in pos[f])
+                    o.writelines("f %d %d %d\n" % tuple(int(i) + 1 for i in tri) for tri in faces)
+            out = os.path.join(t, "cli.gv")
+            subprocess.run([os.environ["GV_BIN"], "encode", t, "-o", out, "-q"], check=True)
+            with open(out, "rb") as f:
+                cli = f.read()
+        self.assertEqual(gv.encode(faces, pos), cli)
 
     def test_bad_input_raises_gv_error(self):
         faces, pos = torus()
