@@ -241,7 +241,7 @@ TEST_F(OriginalMode, ALowerLevelOfDetailStillReturnsEveryVertex) {
 
 TEST_F(OriginalMode, DamagedLayerPacketsAreReportedAndTheRestDecodes) {
   // Rewrite one packet's payload (with a valid CRC, as an attacker would) and decode.
-  auto rewrite = [&](PacketType which, int nth, const std::function<void(std::vector<uint8_t>&)>& edit) {
+  auto rewrite = [&](PacketType which, int nth, const std::function<void(std::vector<uint8_t>&)>& edit, bool drop = false) {
     const std::vector<uint8_t>& s = result_->stream;
     std::vector<uint8_t> out;
     PacketReader r;
@@ -250,7 +250,10 @@ TEST_F(OriginalMode, DamagedLayerPacketsAreReportedAndTheRestDecodes) {
       const PacketEvent e = r.next(s.data() + r.offset(), s.size() - r.offset(), true);
       if (e.kind == PacketEvent::kEnd) break;
       std::vector<uint8_t> pay(e.packet.payload, e.packet.payload + e.packet.payload_len);
-      if (e.packet.type == which && seen++ == nth) edit(pay);
+      if (e.packet.type == which && seen++ == nth) {
+        if (drop) continue;
+        edit(pay);
+      }
       if (e.packet.type != PacketType::kIndex) append_packet(out, e.packet.type, pay);
     }
     return out;
@@ -290,7 +293,23 @@ TEST_F(OriginalMode, DamagedLayerPacketsAreReportedAndTheRestDecodes) {
     EXPECT_NE(rep.messages()[0].find(c.message), std::string::npos) << c.what << ": " << rep.messages()[0];
     EXPECT_EQ(got.gim_md5.size(), frames) << c.what;  // the geometry images all decode
     EXPECT_EQ(got.verts.size(), c.vertex_frames) << c.what;
+    // Each damaged packet is reported once, and a vertex packet that failed is not also "missing".
+    for (const std::string& m : rep.messages()) {
+      EXPECT_EQ(m.find("no vertex packet follows"), std::string::npos) << c.what << ": " << m;
+      EXPECT_EQ(m.find("mesh header: mesh header"), std::string::npos) << c.what << ": " << m;
+      EXPECT_EQ(m.find(": vertex packet:"), std::string::npos) << c.what << ": " << m;
+    }
   }
+  // A vertex packet dropped: its frame is named once as missing its vertices.
+  const std::vector<uint8_t> s = rewrite(PacketType::kVertices, 3, {}, true);
+  Collected got;
+  const DecodeReport rep = decode_bytes("dropped.gv", s.data(), s.size(), 0, {}, got);
+  const std::vector<std::string> msgs = rep.messages();
+  ASSERT_FALSE(msgs.empty());
+  EXPECT_NE(msgs[0].find("frame 3: no vertex packet follows it"), std::string::npos) << msgs[0];
+  EXPECT_EQ(std::count_if(msgs.begin(), msgs.end(), [](const std::string& m) { return m.find("no vertex packet") != std::string::npos; }), 1);
+  EXPECT_EQ(got.gim_md5.size(), frames);
+  EXPECT_EQ(got.verts.size(), 3u);
 }
 
 // The encoder's choice: every B-frame count at the first share, then the other shares on the grid
