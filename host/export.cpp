@@ -153,6 +153,65 @@ std::vector<uint8_t> mesh_file(const FloatImage& f, const std::string& ext, uint
   return out;
 }
 
+StreamMeasure measure_stream(const std::vector<TriMesh>& original, int samples, const std::string& name,
+                             const std::string& original_name, const std::function<DecodeReport(FrameConsumer&)>& decode) {
+  struct Measure : FrameConsumer {
+    const std::vector<TriMesh>* orig = nullptr;
+    const std::string *name = nullptr, *orig_name = nullptr;
+    double diag = 0;
+    int samples = 0;
+    std::vector<Tri> tris, faces;  // faces: the original-connectivity layer's, when the stream has one
+    StreamMeasure out;
+    void sequence(const SequenceInfo& s) override {
+      if (s.index > 0)
+        throw std::runtime_error(*name + ": byte " + std::to_string(s.offset) + ": a second sequence (one is measured)");
+      tris.clear();
+    }
+    void mesh(const SequenceInfo&, const MeshHeader& h) override {
+      faces.clear();
+      for (const auto& t : h.faces) faces.push_back({static_cast<int>(t[0]), static_cast<int>(t[1]), static_cast<int>(t[2])});
+      out.layer = true;
+    }
+    void check(uint32_t display) const {
+      if (display >= orig->size())
+        throw std::runtime_error(*name + ": display index " + std::to_string(display) + ", but " + *orig_name + " has " +
+                                 std::to_string(orig->size()) + " frames");
+    }
+    void measure(uint32_t display, const TriMesh& g) {
+      const SurfaceDistance d = surface_distance((*orig)[display], g, samples);
+      out.rows[display] = {1e4 * d.rms() / diag, 1e4 * d.hausdorff() / diag};
+    }
+    void vertices(const SequenceInfo& s, const VertexFrame& v) override {
+      check(v.display);
+      TriMesh g;
+      g.f = faces;
+      g.v = vertex_coordinates(v, s.header);
+      measure(v.display, g);
+      const std::vector<Vec3>& o = (*orig)[v.display].v;
+      if (o.size() == g.v.size()) {
+        double e = 0;
+        for (size_t i = 0; i < o.size(); ++i)
+          for (int c = 0; c < 3; ++c) e += (o[i][c] - g.v[i][c]) * (o[i][c] - g.v[i][c]);
+        out.vertex_rms[v.display] = 1e4 * std::sqrt(e / static_cast<double>(o.size())) / diag;
+      }
+    }
+    void frame(const SequenceInfo& s, const DecodedFrame& f) override {
+      check(f.display);
+      if (!faces.empty()) return;  // measured as the original mesh, in vertices()
+      if (tris.empty()) tris = grid_triangles(f.n);
+      measure(f.display, grid_mesh(dequantize(f, s.header), tris));
+    }
+  } m;
+  if (original.empty()) throw std::runtime_error(original_name + ": no frames");
+  m.orig = &original;
+  m.name = &name;
+  m.orig_name = &original_name;
+  m.diag = bbox_diagonal(original[0].v);
+  m.samples = samples;
+  m.out.report = decode(m);
+  return std::move(m.out);
+}
+
 std::vector<Vec3> vertex_coordinates(const VertexFrame& v, const SequenceHeader& h) {
   std::vector<Vec3> out(v.vertices);
   for (uint32_t i = 0; i < v.vertices; ++i)

@@ -3,6 +3,7 @@
 // target per frame or a mesh per frame).
 #pragma once
 
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -11,6 +12,7 @@
 #include "host/frame.hpp"
 #include "host/io.hpp"
 #include "host/mesh.hpp"
+#include "host/metric.hpp"
 #include "model/decoder.hpp"
 #include "model/syntax.hpp"
 
@@ -56,6 +58,22 @@ std::vector<Vec3> vertex_coordinates(const VertexFrame& v, const SequenceHeader&
 // The original mesh of such a frame as a mesh file's bytes, by extension (.obj, .ply).
 std::vector<uint8_t> original_mesh_file(const std::vector<Vec3>& v, const MeshHeader& h, const std::string& ext, uint64_t number);
 FloatImage dequantize(const DecodedFrame& f, const SequenceHeader& h);
+
+// A stream decoded and measured against the original frames it shows (gv eval, libgv's evaluate):
+// per display index the thesis' L2 shape distance and the Hausdorff distance, x 1e-4 of the
+// diagonal of original[0]'s bounding box, `samples` points per direction. Measured on the
+// original mesh where the stream has the original-connectivity layer (§17), with the vertex RMS
+// where the original has as many vertices; else on the geometry image as a grid mesh.
+struct StreamMeasure {
+  std::map<uint32_t, std::pair<double, double>> rows;  // display: L2, Hausdorff
+  std::map<uint32_t, double> vertex_rms;                // display: vertex RMS, the layer's frames
+  bool layer = false;                                   // measured on the original mesh
+  DecodeReport report;
+};
+// `decode` runs decode_file or decode_bytes into the consumer it is given. A second sequence, or
+// a display index past the original's frames, throws naming `name` (the stream) and `original_name`.
+StreamMeasure measure_stream(const std::vector<TriMesh>& original, int samples, const std::string& name,
+                             const std::string& original_name, const std::function<DecodeReport(FrameConsumer&)>& decode);
 // The decoded frames of `s` in coordinates, display order; `lod` as they were decoded.
 DecodedVideo coordinates(const StreamFrames& s, int lod);
 

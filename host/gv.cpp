@@ -1250,65 +1250,14 @@ int cmd_eval(const Args& a) {
   const Surfaces orig = load_surfaces(a.pos[0]);
   const bool prepared = is_prepared_dir(a.pos[0]);
   const size_t verts = original_vertices(a.pos[0], orig);
-  const double diag = bbox_diagonal(orig.frames[0].v);
   const int samples = static_cast<int>(a.num("samples", 40000, 1, 100000000));
   const int lod = static_cast<int>(a.num("lod", 0, 0, kMaxLevels));
-  struct Measure : FrameConsumer {
-    const Surfaces* orig;
-    std::string path, orig_path;
-    double diag;
-    int samples;
-    std::vector<Tri> tris;
-    std::map<uint32_t, std::pair<double, double>> rows;  // display: L2, Hausdorff (x 1e-4)
-    Progress* bar;
-    void sequence(const SequenceInfo& s) override {
-      if (s.index > 0)
-        throw std::runtime_error(path + ": byte " + std::to_string(s.offset) + ": a second sequence (gv eval measures one)");
-      tris.clear();
-    }
-    std::vector<Tri> faces;                // the original-connectivity layer's, when the stream has one
-    std::map<uint32_t, double> vertex_rms;  // display: vertex RMS (x 1e-4), that layer only
-    void mesh(const SequenceInfo&, const MeshHeader& h) override {
-      faces.clear();
-      for (const auto& t : h.faces) faces.push_back({static_cast<int>(t[0]), static_cast<int>(t[1]), static_cast<int>(t[2])});
-    }
-    void vertices(const SequenceInfo& s, const VertexFrame& v) override {
-      check(v.display);
-      TriMesh g;
-      g.f = faces;
-      g.v = vertex_coordinates(v, s.header);
-      const SurfaceDistance d = surface_distance(orig->frames[v.display], g, samples);
-      rows[v.display] = {1e4 * d.rms() / diag, 1e4 * d.hausdorff() / diag};
-      const std::vector<Vec3>& o = orig->frames[v.display].v;
-      if (o.size() == g.v.size()) {
-        double e = 0;
-        for (size_t i = 0; i < o.size(); ++i)
-          for (int c = 0; c < 3; ++c) e += (o[i][c] - g.v[i][c]) * (o[i][c] - g.v[i][c]);
-        vertex_rms[v.display] = 1e4 * std::sqrt(e / static_cast<double>(o.size())) / diag;
-      }
-    }
-    void check(uint32_t display) const {
-      if (display >= orig->frames.size())
-        throw std::runtime_error(path + ": display index " + std::to_string(display) + ", but " + orig_path + " has " +
-                                 std::to_string(orig->frames.size()) + " frames");
-    }
-    void frame(const SequenceInfo& s, const DecodedFrame& f) override {
-      check(f.display);
-      if (!faces.empty()) return;  // measured as the original mesh, in vertices()
-      if (tris.empty()) tris = grid_triangles(f.n);
-      const TriMesh g = grid_mesh(dequantize(f, s.header), tris);
-      const SurfaceDistance d = surface_distance(orig->frames[f.display], g, samples);
-      rows[f.display] = {1e4 * d.rms() / diag, 1e4 * d.hausdorff() / diag};
-    }
-  } m;
-  m.orig = &orig;
-  m.path = a.pos[1];
-  m.orig_path = a.pos[0];
-  m.diag = diag;
-  m.samples = samples;
   Progress bar("eval", 0);
   const auto t0 = std::chrono::steady_clock::now();
-  const DecodeReport rep = decode_file(a.pos[1], lod, limits_from(a), m, &bar);
+  const StreamMeasure m = measure_stream(orig.frames, samples, a.pos[1], a.pos[0], [&](FrameConsumer& out) {
+    return decode_file(a.pos[1], lod, limits_from(a), out, &bar);
+  });
+  const DecodeReport& rep = m.report;
   const double t_dec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   for (const std::string& e : rep.messages()) std::fprintf(stderr, "%s\n", e.c_str());
   if (m.rows.size() != orig.frames.size())
@@ -1319,7 +1268,7 @@ int cmd_eval(const Args& a) {
   const double bpvf = 8.0 * static_cast<double>(rep.bytes) / (static_cast<double>(verts) * n);
   double sl2 = 0, sh = 0, svr = 0;
   for (const auto& [d, v] : m.vertex_rms) svr += v;
-  const bool layer = !m.faces.empty();
+  const bool layer = m.layer;
   json fr = json::array();
   if (csv) std::printf("frame,l2_e4,hausdorff_e4,bpvf\n");
   for (const auto& [d, v] : m.rows) {

@@ -252,34 +252,23 @@ Evaluation evaluate(const Animation& original, const std::vector<uint8_t>& strea
   return guarded([&] {
     const MeshAnimation m = internal_animation(original);
     if (samples < 1) throw Error("samples must be >= 1");
-    const double diag = bbox_diagonal(m.positions[0]);
+    std::vector<TriMesh> frames;
+    for (const auto& p : m.positions) frames.push_back(TriMesh{p, m.faces});
+    const StreamMeasure sm = measure_stream(frames, samples, "stream", "the original", [&](FrameConsumer& out) {
+      return decode_bytes("stream", stream.data(), stream.size(), 0, {}, out);
+    });
+    if (!sm.report.errors.empty()) throw Error(sm.report.messages()[0]);
+    if (sm.rows.size() != m.frame_count())
+      throw Error("stream: decoded " + std::to_string(sm.rows.size()) + " frames, the original has " + std::to_string(m.frame_count()));
     Evaluation e;
-    Reader r = Reader::from_bytes(stream, 0, {}, "stream");
-    std::vector<Tri> tris;
-    std::map<uint32_t, Distance> rows;
-    for (VideoFrame f; r.next(f);) {
-      if (f.sequence > 0) throw Error("stream: a second sequence (evaluate measures one)");
-      if (f.display >= m.frame_count())
-        throw Error("stream: display index " + std::to_string(f.display) + ", the original has " + std::to_string(m.frame_count()) + " frames");
-      if (tris.empty()) tris = grid_triangles(f.n);
-      TriMesh g;  // in double, as gv eval measures: origin + sample * scale is exact
-      g.f = tris;
-      const size_t area = static_cast<size_t>(f.n) * static_cast<size_t>(f.n);
-      g.v.resize(area);
-      for (size_t i = 0; i < area; ++i)
-        for (int c = 0; c < 3; ++c) g.v[i][c] = f.origin[c] + f.samples[c * area + i] * f.scale[c];
-      const SurfaceDistance d = surface_distance(TriMesh{m.positions[f.display], m.faces}, g, samples);
-      rows[f.display] = {f.display, 1e4 * d.rms() / diag, 1e4 * d.hausdorff() / diag};
+    e.original_connectivity = sm.layer;
+    const double n = static_cast<double>(sm.rows.size());
+    for (const auto& [d, v] : sm.rows) {
+      e.frames.push_back({d, v.first, v.second});
+      e.mean_l2_e4 += v.first / n;
+      e.mean_hausdorff_e4 += v.second / n;
     }
-    if (!r.damage().empty()) throw Error("stream: byte " + std::to_string(r.damage()[0].offset) + ": " + r.damage()[0].message);
-    if (rows.size() != m.frame_count())
-      throw Error("stream: decoded " + std::to_string(rows.size()) + " frames, the original has " + std::to_string(m.frame_count()));
-    for (const auto& [d, row] : rows) {
-      e.frames.push_back(row);
-      e.mean_l2_e4 += row.l2_e4 / static_cast<double>(rows.size());
-      e.mean_hausdorff_e4 += row.hausdorff_e4 / static_cast<double>(rows.size());
-    }
-    e.bpvf = 8.0 * static_cast<double>(stream.size()) / (static_cast<double>(m.vertex_count()) * static_cast<double>(rows.size()));
+    e.bpvf = 8.0 * static_cast<double>(stream.size()) / (static_cast<double>(m.vertex_count()) * n);
     return e;
   });
 }

@@ -220,6 +220,7 @@ PYBIND11_MODULE(gv, m) {
         d["mean_l2_e4"] = e.mean_l2_e4;
         d["mean_hausdorff_e4"] = e.mean_hausdorff_e4;
         d["bpvf"] = e.bpvf;
+        d["original_connectivity"] = e.original_connectivity;
         return d;
       },
       py::arg("faces"), py::arg("positions"), py::arg("stream"), py::arg("samples") = 40000,

@@ -164,9 +164,11 @@ struct Evaluation {
   std::vector<Distance> frames;  // display order
   double mean_l2_e4 = 0, mean_hausdorff_e4 = 0;
   double bpvf = 0;  // bits per original vertex per frame, every byte of the stream counted
+  bool original_connectivity = false;  // measured on the stream's original mesh (its layer), not the grid
 };
 // Decodes `stream` and measures it against `original`, whose frames its display indices are:
-// gv eval. `samples` surface points per direction.
+// gv eval (the original mesh where the stream carries it, else the geometry images). `samples`
+// surface points per direction.
 GV_API Evaluation evaluate(const Animation& original, const std::vector<uint8_t>& stream, int samples = 40000);
 
 }  // namespace gv

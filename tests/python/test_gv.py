@@ -9,6 +9,7 @@ that bad input raises gv.Error naming what is wrong.
 """
 import glob
 import hashlib
+import json
 import os
 import re
 import subprocess
@@ -124,20 +125,46 @@ class Encode(unittest.TestCase):
         better = gv.evaluate(faces, pos, gv.encode(faces, pos, size=17, bpv=64, gop=4), samples=2000)
         self.assertLessEqual(better["mean_l2_e4"], e["mean_l2_e4"] * 1.05)
 
+    @staticmethod
+    def write_obj_frames(folder, faces, pos):
+        for f in range(pos.shape[0]):
+            with open(os.path.join(folder, "%02d.obj" % f), "w") as o:
+                o.writelines("v %r %r %r\n" % tuple(float(x) for x in p) for p in pos[f])
+                o.writelines("f %d %d %d\n" % tuple(int(i) + 1 for i in tri) for tri in faces)
+
     @unittest.skipUnless(os.environ.get("GV_BIN"), "GV_BIN (the gv command) not set")
     def test_defaults_are_gv_encodes(self):
         # The same animation through gv encode with no options and gv.encode with none: the same bytes.
         faces, pos = torus()
         with tempfile.TemporaryDirectory() as t:
-            for f in range(pos.shape[0]):
-                with open(os.path.join(t, "%02d.obj" % f), "w") as o:
-                    o.writelines("v %r %r %r\n" % tuple(float(x) for x in p) for p in pos[f])
-                    o.writelines("f %d %d %d\n" % tuple(int(i) + 1 for i in tri) for tri in faces)
+            self.write_obj_frames(t, faces, pos)
             out = os.path.join(t, "cli.gv")
             subprocess.run([os.environ["GV_BIN"], "encode", t, "-o", out, "-q"], check=True)
             with open(out, "rb") as f:
                 cli = f.read()
         self.assertEqual(gv.encode(faces, pos), cli)
+
+    @unittest.skipUnless(os.environ.get("GV_BIN"), "GV_BIN (the gv command) not set")
+    def test_evaluate_is_gv_eval(self):
+        # gv.evaluate and gv eval give the same figures, on the grid and on the original mesh.
+        faces, pos = torus()
+        with tempfile.TemporaryDirectory() as t:
+            frames = os.path.join(t, "frames")
+            os.mkdir(frames)
+            self.write_obj_frames(frames, faces, pos)
+            for extra, original in ((["--size", "17"], False), (["--connectivity", "original", "--size", "33"], True)):
+                out = os.path.join(t, "s.gv")
+                subprocess.run([os.environ["GV_BIN"], "encode", frames, "-o", out, "-q", "-y", "--bpv", "24"] + extra,
+                               check=True)
+                cli = json.loads(subprocess.run([os.environ["GV_BIN"], "eval", frames, out, "--samples", "3000", "--json"],
+                                                check=True, capture_output=True, text=True).stdout)
+                with open(out, "rb") as f:
+                    e = gv.evaluate(faces, pos, f.read(), samples=3000)
+                self.assertEqual(e["original_connectivity"], original)
+                self.assertEqual(cli["connectivity"], "original" if original else "grid")
+                self.assertAlmostEqual(e["mean_l2_e4"], cli["mean_l2_e4"], places=9)
+                self.assertAlmostEqual(e["mean_hausdorff_e4"], cli["mean_hausdorff_e4"], places=9)
+                self.assertAlmostEqual(e["bpvf"], cli["bpvf"], places=9)
 
     def test_bad_input_raises_gv_error(self):
         faces, pos = torus()
