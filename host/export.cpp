@@ -206,7 +206,7 @@ StreamMeasure measure_stream(const std::vector<TriMesh>& original, int samples, 
   m.orig = &original;
   m.name = &name;
   m.orig_name = &original_name;
-  m.diag = bbox_diagonal(original[0].v);
+  m.diag = measure_diagonal(original[0].v, original_name);
   m.samples = samples;
   m.out.report = decode(m);
   return std::move(m.out);

@@ -1345,7 +1345,7 @@ int cmd_compare(const Args& a) {
     throw std::runtime_error(a.pos[1] + ": " + std::to_string(B.frames.size()) + " frames, " + a.pos[0] + " has " +
                              std::to_string(A.frames.size()));
   const int samples = static_cast<int>(a.num("samples", 40000, 1, 100000000));
-  const double diag = bbox_diagonal(A.frames[0].v);
+  const double diag = measure_diagonal(A.frames[0].v, a.pos[0]);
   // The same vertices and the same triangles, in any order and any rotation of their corners (the
   // original-connectivity layer returns the faces in Draco's order): vertex RMS and KG then apply.
   auto canonical = [](std::vector<Tri> f) {

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <numeric>
 #include <random>
 
@@ -200,6 +201,14 @@ double bbox_diagonal(const std::vector<Vec3>& v) {
   for (const Vec3& p : v) b.add(p);
   const Vec3 d = sub(b.hi, b.lo);
   return std::sqrt(dot(d, d));
+}
+
+double measure_diagonal(const std::vector<Vec3>& first_frame, const std::string& name) {
+  const double d = bbox_diagonal(first_frame);
+  if (!(d > 0) || !std::isfinite(d))
+    throw std::runtime_error(name + ": the first frame's vertices are all at one point (its bounding-box diagonal, "
+                             "the scale of the distances, is 0)");
+  return d;
 }
 
 }  // namespace gv

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "host/mesh.hpp"
@@ -44,5 +45,8 @@ struct SurfaceDistance {
 SurfaceDistance surface_distance(const TriMesh& a, const TriMesh& b, int samples = 40000, uint64_t seed = 1);
 
 double bbox_diagonal(const std::vector<Vec3>& v);
+// The scale of the error measures (x 1e-4 of the first frame's bounding-box diagonal): throws,
+// naming `name`, where that frame's vertices are all at one point.
+double measure_diagonal(const std::vector<Vec3>& first_frame, const std::string& name);
 
 }  // namespace gv

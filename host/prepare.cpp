@@ -45,6 +45,7 @@ namespace {
 double probe_l2(const MeshAnimation& m, const GeometryVideo& v) {
   const std::vector<Tri> grid = grid_triangles(v.n);
   const double diag = bbox_diagonal(m.positions[0]);
+  if (!(diag > 0)) return std::nan("");  // the first frame is a point: no scale to measure by
   const size_t frames = m.frame_count(), probes = std::min<size_t>(frames, kStretchProbeFrames);
   std::vector<double> l2(probes);
   for_chunks(probes, 1, [&](size_t k, size_t, size_t) {
@@ -86,6 +87,7 @@ void map_and_resample(const MeshAnimation& m, const GimOptions& gim, bool choose
   GeometryVideo qv = resample(m, q, qr);
   if (stage) stage("parametrize: measuring both maps on " + std::to_string(std::min<size_t>(m.frame_count(), kStretchProbeFrames)) + " frames");
   const double mine = probe_l2(m, p.video), theirs = probe_l2(m, qv);
+  if (!std::isfinite(mine) || !std::isfinite(theirs)) return;  // not measurable: the map as set
   (gim.stretch.all_frames ? p.probe_l2_all : p.probe_l2_first) = mine;
   (gim.stretch.all_frames ? p.probe_l2_first : p.probe_l2_all) = theirs;
   if (theirs < mine) {
@@ -122,6 +124,11 @@ Prepared prepare(const MeshAnimation& m, const PrepareOptions& opt,
   p.probe_l2_size[0] = kept;
   const double big_bytes = static_cast<double>(m.frame_count()) * large * large * kChannels * sizeof(double);
   char why[256];
+  if (!std::isfinite(kept)) {
+    p.probe_l2_size[0] = 0;
+    p.grid_choice = std::to_string(small) + ": the first frame's vertices are all at one point, so the resampling error has no scale";
+    return p;
+  }
   if (kept <= opt.auto_grid_floor_e4) {
     std::snprintf(why, sizeof why, "%d: its resampling L2 %.3f x 1e-4 is within %.1f", small, kept, opt.auto_grid_floor_e4);
     p.grid_choice = why;

@@ -356,6 +356,30 @@ TEST(Prepare, TheGridChoiceKeepsTheSmallerUnlessTheLargerMeasuresNearer) {
   EXPECT_LT(l2(p), l2(q)) << "the grid kept measures nearer on every frame, at another seed";
 }
 
+// A first frame with every vertex at one point gives the measures no scale: the choices are not
+// made on NaN (the smaller grid and the map as set are kept, and said why), and the measures
+// refuse it naming the input.
+TEST(Prepare, AFirstFrameAtOnePointIsNotMeasured) {
+  MeshAnimation m = synth::tube_mesh(32, 40, 4);
+  for (Vec3& v : m.positions[0]) v = {0.5, 0.5, 0.5};
+  PrepareOptions opt;
+  opt.choose_size = opt.choose_stretch = true;
+  opt.auto_grid = {17, 33};
+  opt.auto_grid_floor_e4 = 0;
+  const Prepared p = prepare(m, opt);
+  EXPECT_EQ(p.param.n, 17);
+  EXPECT_EQ(p.probe_l2_first, 0);
+  EXPECT_EQ(p.probe_l2_size[0], 0);
+  EXPECT_NE(p.grid_choice.find("all at one point"), std::string::npos) << p.grid_choice;
+  try {
+    measure_diagonal(m.positions[0], "collapsed");
+    ADD_FAILURE() << "measured against a first frame with no extent";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("collapsed: the first frame's vertices are all at one point"), std::string::npos) << e.what();
+  }
+  EXPECT_NEAR(measure_diagonal(m.positions[1], "x"), bbox_diagonal(m.positions[1]), 0);
+}
+
 TEST(SharedData, CowheavyAndHorsePrepare) {
   const fs::path d = shared_data();
   if (d.empty()) GTEST_SKIP() << "../shared/data not present (a fresh clone has no shared data)";
