@@ -35,10 +35,6 @@ void put_u32(std::vector<uint8_t>& b, uint32_t v) {
   for (int i = 0; i < 4; ++i) b.push_back(static_cast<uint8_t>(v >> (8 * i)));
 }
 
-}  // namespace
-
-namespace {
-
 // The L2 shape distance (x 1e-4 of the first frame's diagonal) of a geometry video's frames to the
 // original, on kStretchProbeFrames frames spread over the sequence, kStretchProbeSamples samples
 // per direction: the probe both choices of prepare() measure by.
@@ -87,6 +83,7 @@ void map_and_resample(const MeshAnimation& m, const GimOptions& gim, bool choose
   GeometryVideo qv = resample(m, q, qr);
   if (stage) stage("parametrize: measuring both maps on " + std::to_string(std::min<size_t>(m.frame_count(), kStretchProbeFrames)) + " frames");
   const double mine = probe_l2(m, p.video), theirs = probe_l2(m, qv);
+  p.times.rasterize += seconds_since(t0);
   if (!std::isfinite(mine) || !std::isfinite(theirs)) return;  // not measurable: the map as set
   (gim.stretch.all_frames ? p.probe_l2_all : p.probe_l2_first) = mine;
   (gim.stretch.all_frames ? p.probe_l2_first : p.probe_l2_all) = theirs;
@@ -96,7 +93,6 @@ void map_and_resample(const MeshAnimation& m, const GimOptions& gim, bool choose
     p.outside = qr.outside;
     p.stretch_all_frames = other.stretch.all_frames;
   }
-  p.times.rasterize += seconds_since(t0);
 }
 
 }  // namespace
