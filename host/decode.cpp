@@ -71,7 +71,7 @@ struct Session {
       missing_vertices();
       const Status st = mesh.header(p.payload, p.payload_len);
       if (st != Status::kOk) {
-        report.errors.push_back({offset, st, false, st == Status::kBadMesh ? status_text(st) : std::string("mesh header: ") + status_text(st)});
+        report.errors.push_back({offset, st, false, std::string("mesh header: ") + status_text(st)});
         return;
       }
       out.mesh(s, mesh.mesh());
@@ -85,10 +85,8 @@ struct Session {
     const long long want = mesh.pending();
     const Status st = mesh.vertices(p.payload, p.payload_len, &v);
     if (st != Status::kOk) {
-      // The model's text for kBadVertices begins "vertex packet: "; the frame is named here instead.
-      std::string why = status_text(st);
-      if (st == Status::kBadVertices) why = why.substr(why.find(": ") + 2);
-      report.errors.push_back({offset, st, false, "vertex packet" + (want >= 0 ? " of frame " + std::to_string(want) : std::string()) + ": " + why});
+      report.errors.push_back({offset, st, false,
+                               "vertex packet" + (want >= 0 ? " of frame " + std::to_string(want) : std::string()) + ": " + status_text(st)});
       mesh.clear_pending();  // reported here: not again as a frame that no vertex packet followed
       return;
     }

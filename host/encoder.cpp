@@ -352,6 +352,16 @@ EncodeResult encode_video_best_share(const GeometryVideo& v, EncodeConfig c, con
   return best;
 }
 
+EncodeResult encode_prepared(const GeometryVideo& v, EncodeConfig c, double vertices, bool auto_p_share, double* p_chosen) {
+  c.n = v.n;
+  c.frames = static_cast<int>(v.frames.size());
+  c.vertices = vertices;
+  c.patches = std::min(c.patches, v.n);
+  if (p_chosen) *p_chosen = 0;
+  if (auto_p_share && !c.lossless && c.quality == 0) return encode_video_best_share(v, c, kAutoPShares, p_chosen);
+  return encode_video(v, c);
+}
+
 StreamEncoder::StreamEncoder(const SequenceParams& seq) : seq_(seq) {
   seq_payload_ = write_sequence_payload(seq_);
   const Status st = parse_sequence_header(seq_payload_.data(), seq_payload_.size(), &header_);

@@ -179,6 +179,12 @@ EncodeResult encode_video_best_share(const GeometryVideo& v, EncodeConfig c, con
 // gv encode --pbits auto's shares (measured best: 0.3 on cowheavy at 2 bpvf, L2 14.74 against
 // 15.22 at 0.2; 0.2 on horse-gallop at 1 bpvf, 8.08 against 8.63).
 inline const std::vector<double> kAutoPShares = {0.2, 0.25, 0.3};
+// gv encode's last step, shared with libgv: `c` sized to `v` (grid, frame count, patch grid at
+// most N) and to `vertices` original vertices for the rate. With `auto_p_share` at a rate (not
+// lossless, no quality target) encode_video_best_share over kAutoPShares, the share kept to
+// *p_chosen; else encode_video, and *p_chosen = 0.
+EncodeResult encode_prepared(const GeometryVideo& v, EncodeConfig c, double vertices, bool auto_p_share,
+                             double* p_chosen = nullptr);
 
 // Least-squares affine fit (3x4, sample units) of `src` onto `dst` over samples with weight > 0;
 // `w` (n*n, may be empty for all ones) weights each sample. A ridge of relative strength `ridge`

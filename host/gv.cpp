@@ -865,9 +865,7 @@ size_t original_vertices(const std::string& input, const Surfaces& s) {
 // gv encode --connectivity original: the grid size chosen by trial unless --size is given, and one
 // --stretch auto|first|all: which frames the parametrization's stretch is minimized over.
 void stretch_option(const Args& a, PrepareOptions& opt) {
-  const std::string s = a.str("stretch", "auto");
-  opt.choose_stretch = s == "auto";
-  opt.gim.stretch.all_frames = s == "all";
+  if (!set_stretch(opt, a.str("stretch", "auto"))) throw UsageError("--stretch " + a.str("stretch", "") + ": auto, first or all");
 }
 
 // --size N, or auto (the default where meshes are resampled: PrepareOptions::choose_size).
@@ -980,14 +978,11 @@ int cmd_encode(const Args& a) {
     verts = m.vertex_count();
   }
   const double t_prep = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  c.n = video.n;
-  c.frames = static_cast<int>(video.frames.size());
-  c.vertices = static_cast<double>(verts);
-  c.patches = std::min(c.patches, video.n);
+  const int frames = static_cast<int>(video.frames.size());
   const auto t1 = std::chrono::steady_clock::now();
-  double p_chosen = c.p_share;
-  const bool search = auto_p && !c.lossless && c.quality == 0;
-  const EncodeResult r = search ? encode_video_best_share(video, c, kAutoPShares, &p_chosen) : encode_video(video, c);
+  double p_chosen = 0;
+  const EncodeResult r = encode_prepared(video, c, static_cast<double>(verts), auto_p, &p_chosen);
+  const bool search = p_chosen > 0;
   const double t_enc = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
   if (r.local_fallbacks)
     inform("note: " + std::to_string(r.local_fallbacks) + " frames used global transforms and blends: the local ones' side "
@@ -999,9 +994,9 @@ int cmd_encode(const Args& a) {
   std::snprintf(b, sizeof b,
                 "%s: %zu bytes, %d frames (%d I, %d P, %d B), %.3f bits per vertex per frame (%zu vertices)\n"
                 "  %s %.1f s, encode %.1f s (%.1f frames/s)%s",
-                a.str("output", "").c_str(), r.stream.size(), c.frames, ni, np, nb,
-                8.0 * r.stream.size() / (static_cast<double>(verts) * c.frames), verts,
-                prepared ? "read" : "prepare", t_prep, t_enc, c.frames / t_enc,
+                a.str("output", "").c_str(), r.stream.size(), frames, ni, np, nb,
+                8.0 * r.stream.size() / (static_cast<double>(verts) * frames), verts,
+                prepared ? "read" : "prepare", t_prep, t_enc, frames / t_enc,
                 search ? (", P-frame share " + std::to_string(p_chosen).substr(0, 4) + " (of 0.2, 0.25, 0.3: the least sample error)").c_str() : "");
   summary(a.str("output", ""), b);
   return 0;

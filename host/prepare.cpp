@@ -117,14 +117,13 @@ Prepared prepare(const MeshAnimation& m, const PrepareOptions& opt,
   p.grid_sizes = opt.auto_grid;
   const double measured = p.stretch_all_frames ? p.probe_l2_all : p.probe_l2_first;
   const double kept = measured > 0 ? measured : probe_l2(m, p.video);
-  p.probe_l2_size[0] = kept;
   const double big_bytes = static_cast<double>(m.frame_count()) * large * large * kChannels * sizeof(double);
   char why[256];
   if (!std::isfinite(kept)) {
-    p.probe_l2_size[0] = 0;
     p.grid_choice = std::to_string(small) + ": the first frame's vertices are all at one point, so the resampling error has no scale";
     return p;
   }
+  p.probe_l2_size[0] = kept;
   if (kept <= opt.auto_grid_floor_e4) {
     std::snprintf(why, sizeof why, "%d: its resampling L2 %.3f x 1e-4 is within %.1f", small, kept, opt.auto_grid_floor_e4);
     p.grid_choice = why;

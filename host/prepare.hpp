@@ -35,6 +35,14 @@ struct PrepareOptions {
   double auto_grid_max_bytes = 4.0 * (1ull << 30);
 };
 inline constexpr int kStretchProbeFrames = 12, kStretchProbeSamples = 4000;
+// The stretch by name, as gv prepare --stretch takes it: auto (choose_stretch), first or all.
+// False, `opt` unchanged, for any other name.
+inline bool set_stretch(PrepareOptions& opt, const std::string& name) {
+  if (name != "auto" && name != "first" && name != "all") return false;
+  opt.choose_stretch = name == "auto";
+  opt.gim.stretch.all_frames = name == "all";
+  return true;
+}
 
 struct PrepareTimes {
   double load = 0, validate = 0, cut = 0, parametrize = 0, rasterize = 0;

@@ -219,9 +219,7 @@ std::vector<uint8_t> encode(const Animation& a, const EncodeOptions& o) {
     po.gim.n = po.choose_size ? po.auto_grid[0] : o.size;
     if (po.gim.n < 9 || po.gim.n > kMaxGrid || default_levels(po.gim.n) < po.gim.lod)
       throw Error("size " + std::to_string(o.size) + ": the grid must be c*2^L+1 with L >= 2, 9..4097, or 0 (chosen)");
-    if (o.stretch != "auto" && o.stretch != "first" && o.stretch != "all") throw Error("stretch '" + o.stretch + "': auto, first or all");
-    po.choose_stretch = o.stretch == "auto";
-    po.gim.stretch.all_frames = o.stretch == "all";
+    if (!set_stretch(po, o.stretch)) throw Error("stretch '" + o.stretch + "': auto, first or all");
     EncodeConfig c;
     c.gop = o.gop;
     c.bframes = o.bframes;
@@ -239,12 +237,7 @@ std::vector<uint8_t> encode(const Animation& a, const EncodeOptions& o) {
     if (!c.choose && !parse_predictor(o.predict, &c.pmode))
       throw Error("predict '" + o.predict + "': auto, identity, global or local");
     const Prepared p = prepare(m, po);
-    c.n = p.video.n;
-    c.frames = static_cast<int>(p.video.frames.size());
-    c.vertices = static_cast<double>(m.vertex_count());
-    c.patches = std::min(c.patches, p.video.n);
-    const bool search = o.pbits == 0 && !c.lossless && c.quality == 0;
-    return (search ? encode_video_best_share(p.video, c, kAutoPShares) : encode_video(p.video, c)).stream;
+    return encode_prepared(p.video, c, static_cast<double>(m.vertex_count()), o.pbits == 0).stream;
   });
 }
 

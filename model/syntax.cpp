@@ -34,8 +34,8 @@ const char* status_text(Status s) {
     case Status::kWorkspaceTooSmall: return "workspace too small";
     case Status::kHardwareFault: return "decoder core fault";
     case Status::kLimitExceeded: return "exceeds the decoder's limits";
-    case Status::kBadMesh: return "mesh header: connectivity or vertex places invalid";
-    case Status::kBadVertices: return "vertex packet: field out of range, payload exhausted or reference layer missing";
+    case Status::kBadMesh: return "connectivity or vertex places invalid";
+    case Status::kBadVertices: return "field out of range, payload exhausted or reference layer missing";
     case Status::kRangeOverflow: return "value outside the idwt datapath range";
   }
   return "unknown status";
