@@ -16,14 +16,14 @@ namespace {
 
 using namespace gv;
 
-double error_e4(const Frame& a, const FloatImage& src, const Quantizer& q) {
+double error_e4(const Frame& a, const GeometryImage& src, const Quantizer& q) {
   double se = 0, lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
   for (int c = 0; c < 3; ++c)
     for (size_t i = 0; i < src.c[c].size(); ++i) {
-      const double e = q.to_coord(c, a.c[c][i]) - src.c[c][i];
+      const double x = src.c[c][i], e = q.to_coord(c, a.c[c][i]) - x;
       se += e * e;
-      lo[c] = std::min(lo[c], src.c[c][i]);
-      hi[c] = std::max(hi[c], src.c[c][i]);
+      lo[c] = std::min(lo[c], x);
+      hi[c] = std::max(hi[c], x);
     }
   const double diag = std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
                                 (hi[2] - lo[2]) * (hi[2] - lo[2]));

@@ -23,9 +23,9 @@ Quantizer Quantizer::fit(const GeometryVideo& v, int bit_depth) {
     lo[c] = std::numeric_limits<double>::infinity();
     hi[c] = -lo[c];
   }
-  for (const FloatImage& f : v.frames)
+  for (const GeometryImage& f : v.frames)
     for (int c = 0; c < kChannels; ++c)
-      for (double x : f.c[c]) {
+      for (const double x : f.c[c]) {
         if (!std::isfinite(x)) throw std::runtime_error(v.name + ": non-finite coordinate");
         lo[c] = std::min(lo[c], x);
         hi[c] = std::max(hi[c], x);
@@ -56,7 +56,7 @@ Quantizer Quantizer::fit(const GeometryVideo& v, int bit_depth) {
   throw std::runtime_error(v.name + ": coordinates too large to quantize");
 }
 
-Frame quantize(const FloatImage& f, const Quantizer& q) {
+Frame quantize(const GeometryImage& f, const Quantizer& q) {
   Frame out;
   out.n = f.n;
   for (int c = 0; c < kChannels; ++c) {

@@ -11,11 +11,18 @@
 
 namespace gv {
 
-// One frame of an N x N geometry image: three planes x, y, z, row-major.
-struct FloatImage {
+// One frame of an N x N geometry image: three planes x, y, z, row-major, coordinates of type T.
+template <class T>
+struct Planes {
+  using value_type = T;
   int n = 0;
-  std::array<std::vector<double>, kChannels> c;
+  std::array<std::vector<T>, kChannels> c;
 };
+// The encoder's input: float, as a prepared folder stores it (.gim), half the memory of double (a
+// 513x513 frame is 3.2 MB), and gv encode of a mesh quantizes the very values gv prepare writes.
+using GeometryImage = Planes<float>;
+// Decoded coordinates (§4.3 in double precision, docs/bitstream.md §14).
+using FloatImage = Planes<double>;
 struct Frame {
   int n = 0;
   std::array<std::vector<Sample>, kChannels> c;
@@ -26,7 +33,7 @@ struct Frame {
 struct GeometryVideo {
   std::string name;
   int n = 0;
-  std::vector<FloatImage> frames;
+  std::vector<GeometryImage> frames;
   StitchTable stitch;
 };
 
@@ -42,6 +49,6 @@ struct Quantizer {
   static Quantizer fit(const GeometryVideo& v, int bit_depth);
 };
 
-Frame quantize(const FloatImage& f, const Quantizer& q);
+Frame quantize(const GeometryImage& f, const Quantizer& q);
 
 }  // namespace gv

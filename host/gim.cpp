@@ -445,7 +445,7 @@ GeometryVideo resample(const MeshAnimation& m, const Parametrization& p, const R
   v.frames.resize(pos.size());
   for_chunks(pos.size(), 1, [&](size_t f, size_t, size_t) {  // the frames at once on the pool
     const auto& fr = pos[f];
-    FloatImage& img = v.frames[f];
+    GeometryImage& img = v.frames[f];
     img.n = p.n;
     for (auto& c : img.c) c.resize(area);
     for (size_t i = 0; i < area; ++i) {
@@ -453,7 +453,7 @@ GeometryVideo resample(const MeshAnimation& m, const Parametrization& p, const R
       for (int c = 0; c < 3; ++c) {
         double x = 0;
         for (int k = 0; k < 3; ++k) x += r.bary[i][k] * fr[p.cm.orig[t[k]]][c];
-        img.c[c][i] = x;
+        img.c[c][i] = static_cast<float>(x);
       }
     }
   });
@@ -469,13 +469,16 @@ std::vector<Tri> grid_triangles(int n) {
   return t;
 }
 
-TriMesh grid_mesh(const FloatImage& f, const std::vector<Tri>& grid) {
+template <class T>
+TriMesh grid_mesh(const Planes<T>& f, const std::vector<Tri>& grid) {
   TriMesh m;
   m.f = grid;
   m.v.resize(static_cast<size_t>(f.n) * f.n);
   for (size_t i = 0; i < m.v.size(); ++i) m.v[i] = {f.c[0][i], f.c[1][i], f.c[2][i]};
   return m;
 }
+template TriMesh grid_mesh(const GeometryImage& f, const std::vector<Tri>& grid);
+template TriMesh grid_mesh(const FloatImage& f, const std::vector<Tri>& grid);
 
 std::vector<Vec2> original_uv(const Parametrization& p) {
   std::vector<Vec2> uv(p.original_vertices);

@@ -66,6 +66,7 @@ GeometryVideo resample(const MeshAnimation& m, const Parametrization& p, const R
 // r*N + c.
 std::vector<Tri> grid_triangles(int n);
 // A geometry image as a mesh: its samples on `grid`, the triangulation grid_triangles(f.n).
-TriMesh grid_mesh(const FloatImage& f, const std::vector<Tri>& grid);
+template <class T>
+TriMesh grid_mesh(const Planes<T>& f, const std::vector<Tri>& grid);  // T: float or double
 
 }  // namespace gv

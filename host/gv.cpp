@@ -815,7 +815,7 @@ Surfaces load_surfaces(const std::string& path) {
   if (is_prepared_dir(path)) {
     const GeometryVideo v = read_prepared(path);
     const std::vector<Tri> tris = grid_triangles(v.n);
-    for (const FloatImage& f : v.frames) s.frames.push_back(grid_mesh(f, tris));
+    for (const GeometryImage& f : v.frames) s.frames.push_back(grid_mesh(f, tris));
     s.shared_connectivity = true;
     return s;
   }

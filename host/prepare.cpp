@@ -117,7 +117,7 @@ Prepared prepare(const MeshAnimation& m, const PrepareOptions& opt,
   p.grid_sizes = opt.auto_grid;
   const double measured = p.stretch_all_frames ? p.probe_l2_all : p.probe_l2_first;
   const double kept = measured > 0 ? measured : probe_l2(m, p.video);
-  const double big_bytes = static_cast<double>(m.frame_count()) * large * large * kChannels * sizeof(double);
+  const double big_bytes = static_cast<double>(m.frame_count()) * large * large * kChannels * sizeof(GeometryImage::value_type);
   char why[256];
   if (!std::isfinite(kept)) {
     p.grid_choice = std::to_string(small) + ": the first frame's vertices are all at one point, so the resampling error has no scale";
@@ -157,15 +157,14 @@ Prepared prepare(const MeshAnimation& m, const PrepareOptions& opt,
   return p;
 }
 
-void write_gim(const std::string& path, const FloatImage& img) {
+void write_gim(const std::string& path, const GeometryImage& img) {
   std::vector<uint8_t> b;
   for (char ch : {'G', 'V', 'G', 'I'}) b.push_back(static_cast<uint8_t>(ch));
   put_u32(b, 1);
   put_u32(b, static_cast<uint32_t>(img.n));
   put_u32(b, 3);
   for (int c = 0; c < 3; ++c)
-    for (double x : img.c[c]) {
-      const float f = static_cast<float>(x);
+    for (const float f : img.c[c]) {
       uint32_t u;
       std::memcpy(&u, &f, 4);
       put_u32(b, u);
@@ -173,7 +172,7 @@ void write_gim(const std::string& path, const FloatImage& img) {
   write_file_atomic(path, b);
 }
 
-FloatImage read_gim(const std::string& path) {
+GeometryImage read_gim(const std::string& path) {
   const std::vector<uint8_t> b = read_file(path);
   auto u32 = [&](size_t at) {
     return static_cast<uint32_t>(b[at]) | (static_cast<uint32_t>(b[at + 1]) << 8) |
@@ -184,24 +183,22 @@ FloatImage read_gim(const std::string& path) {
   const uint32_t n = u32(8), ch = u32(12);
   if (n < 3 || n > 4097 || ch != 3) throw std::runtime_error(path + ": bad size or channel count");
   if (b.size() != 16 + 12ull * n * n) throw std::runtime_error(path + ": length does not match " + std::to_string(n) + "x" + std::to_string(n));
-  FloatImage img;
+  GeometryImage img;
   img.n = static_cast<int>(n);
   size_t at = 16;
   for (int c = 0; c < 3; ++c) {
     img.c[c].resize(static_cast<size_t>(n) * n);
-    for (double& x : img.c[c]) {
+    for (float& f : img.c[c]) {
       const uint32_t u = u32(at);
       at += 4;
-      float f;
       std::memcpy(&f, &u, 4);
       if (!std::isfinite(f)) throw std::runtime_error(path + ": non-finite sample");
-      x = f;
     }
   }
   return img;
 }
 
-void write_png16(const std::string& path, const FloatImage& img) {
+void write_png16(const std::string& path, const GeometryImage& img) {
   const std::string tmp = path + ".part";
   FILE* f = std::fopen(tmp.c_str(), "wb");
   if (!f) throw std::runtime_error(path + ": cannot create");

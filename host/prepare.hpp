@@ -23,7 +23,7 @@ struct PrepareOptions {
   bool choose_stretch = false;
   // Choose the grid (gim.n is then not used): auto_grid[0], or auto_grid[1] where the smaller
   // grid's resampling L2 (the same probe) is above auto_grid_floor_e4, the larger one's samples
-  // (doubles) fit in auto_grid_max_bytes and it measures nearer. The floor is the error of Draco
+  // (float) fit in auto_grid_max_bytes and it measures nearer. The floor is the error of Draco
   // -qp 11, mid quality, on the shared sequences (0.91 and 0.79 x 1e-4): above it no rate reaches
   // that quality. Both shared sequences take 513 (resampling L2 cowheavy 1.88 -> 0.68,
   // horse-gallop 1.74 -> 0.65; Hausdorff 53.0 -> 25.7, 36.1 -> 17.7), at 4x the samples and 2.5x
@@ -31,7 +31,8 @@ struct PrepareOptions {
   bool choose_size = false;
   std::array<int, 2> auto_grid = {257, 513};
   double auto_grid_floor_e4 = 1.0;
-  // 4 GiB / (513^2 x 3 x 8 bytes) = 680 frames (cowheavy's 204 take 1.3 GB; gv encode peaks at 2.7 GB).
+  // 4 GiB / (513^2 x 3 x 4 bytes) = 1360 frames (cowheavy's 204 take 0.64 GB; gv encode of its
+  // meshes at 2 bpvf peaks at 1.5 GB, /usr/bin/time).
   double auto_grid_max_bytes = 4.0 * (1ull << 30);
 };
 inline constexpr int kStretchProbeFrames = 12, kStretchProbeSamples = 4000;
@@ -88,10 +89,10 @@ size_t prepared_vertices(const std::string& dir);
 
 // Raw geometry image (docs/formats.md): "GVGI", u32 version 1, u32 N, u32 3, then float32 x, y, z
 // planes, little-endian, row-major.
-void write_gim(const std::string& path, const FloatImage& img);
-FloatImage read_gim(const std::string& path);
+void write_gim(const std::string& path, const GeometryImage& img);
+GeometryImage read_gim(const std::string& path);
 
 // A 16-bit RGB PNG of an image, each channel scaled to its own range.
-void write_png16(const std::string& path, const FloatImage& img);
+void write_png16(const std::string& path, const GeometryImage& img);
 
 }  // namespace gv

@@ -13,8 +13,8 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-FloatImage blank(int n) {
-  FloatImage f;
+GeometryImage blank(int n) {
+  GeometryImage f;
   f.n = n;
   for (auto& p : f.c) p.assign(static_cast<size_t>(n) * n, 0.0);
   return f;
@@ -65,7 +65,7 @@ GeometryVideo ball(int n, int frames) {
   v.stitch = octahedral_stitch(n);
   const int e = n - 1;
   for (int t = 0; t < frames; ++t) {
-    FloatImage f = blank(n);
+    GeometryImage f = blank(n);
     const double ph = 2 * kPi * t / 24.0;
     const double squash = 1.0 + 0.25 * std::sin(ph);          // vertical scale
     const double bounce = 0.8 * std::fabs(std::sin(ph / 2));   // height
@@ -102,7 +102,7 @@ GeometryVideo torus(int n, int frames) {
   const int e = n - 1;
   const double R = 1.0, a = 0.35;
   for (int t = 0; t < frames; ++t) {
-    FloatImage f = blank(n);
+    GeometryImage f = blank(n);
     const double twist = 0.6 * std::sin(2 * kPi * t / 30.0);
     for (int r = 0; r < n; ++r)
       for (int c = 0; c < n; ++c) {
@@ -129,7 +129,7 @@ GeometryVideo tube(int n, int frames) {
   const int e = n - 1;
   const double a = 0.12, L = 2.0;
   for (int t = 0; t < frames; ++t) {
-    FloatImage f = blank(n);
+    GeometryImage f = blank(n);
     const double bend = 1.2 * std::sin(2 * kPi * t / 36.0) + 1e-3;  // curvature * length
     const double kappa = bend / L;
     for (int r = 0; r < n; ++r)

@@ -182,7 +182,7 @@ void check_prepared(const MeshAnimation& m, int n, double max_error_e4) {
   ASSERT_EQ(parse_sequence_header(pay.data(), pay.size(), &h), Status::kOk) << m.name;
   const double diag = bbox_diagonal(m.positions[0]);
   const int per = 4 * (n - 1);
-  auto sample = [&](const FloatImage& f, int q) {
+  auto sample = [&](const GeometryImage& f, int q) {
     int r, c;
     perimeter_rc(n, q, &r, &c);
     const size_t i = static_cast<size_t>(r) * n + c;
@@ -190,7 +190,7 @@ void check_prepared(const MeshAnimation& m, int n, double max_error_e4) {
   };
   for (const auto& g : p.video.stitch.groups)
     for (uint16_t q : g) EXPECT_EQ(q % 4, 0) << m.name << ": cut-node off the coarse grid";
-  for (const FloatImage& f : p.video.frames) {
+  for (const GeometryImage& f : p.video.frames) {
     for (const StitchRun& r : p.video.stitch.runs)
       for (int k = 0; k < r.length; ++k) {
         const Vec3 a = sample(f, (r.a + k) % per), b = sample(f, (r.b - k + per) % per);
@@ -331,12 +331,12 @@ TEST(Prepare, TheGridChoiceKeepsTheSmallerUnlessTheLargerMeasuresNearer) {
   EXPECT_GT(within.probe_l2_size[0], 0);
   EXPECT_EQ(within.probe_l2_size[1], 0) << "the larger grid is not tried when the smaller is within the floor";
   opt.auto_grid_floor_e4 = 0;
-  opt.auto_grid_max_bytes = 6.0 * 33 * 33 * 3 * sizeof(double) - 1;
+  opt.auto_grid_max_bytes = 6.0 * 33 * 33 * 3 * sizeof(GeometryImage::value_type) - 1;
   const Prepared bounded = prepare(m, opt);
   EXPECT_EQ(bounded.param.n, 17);
   EXPECT_EQ(bounded.probe_l2_size[1], 0);
   EXPECT_NE(bounded.grid_choice.find("--size 33"), std::string::npos) << bounded.grid_choice;
-  opt.auto_grid_max_bytes = 6.0 * 33 * 33 * 3 * sizeof(double);
+  opt.auto_grid_max_bytes = 6.0 * 33 * 33 * 3 * sizeof(GeometryImage::value_type);
   const Prepared p = prepare(m, opt);
   ASSERT_GT(p.probe_l2_size[1], 0);
   EXPECT_EQ(p.probe_l2_size[0], within.probe_l2_size[0]) << "the smaller grid's probe is the same";
