@@ -327,7 +327,7 @@ EncodeResult encode_video(const GeometryVideo& v, const EncodeConfig& c) {
     enc.commit(best);
     bytes_left -= static_cast<double>(enc.bytes() - before);
     shares_left -= share_of(p.type);  // the frames after this one (each budget divides by it first)
-    r.recon[p.display] = enc.last_reconstruction();
+    if (c.keep_recon) r.recon[p.display] = enc.last_reconstruction();
     bar.tick(++done);
   }
   bar.finish();

@@ -143,13 +143,16 @@ struct EncodeConfig {
   // Keep the rate: a frame whose local transforms or blends alone overrun its budget is coded
   // with the global ones (EncodeResult::local_fallbacks). false: the predictor as asked, always.
   bool keep_rate = true;
+  // EncodeResult::recon (gv demo's check, the tests); false spares its 6 N^2 bytes a frame (320 MB
+  // for cowheavy at 513x513, twice while the P-frame share is searched).
+  bool keep_recon = true;
   int fps_num = 30, fps_den = 1;        // the header's informative frame rate, 1..65535 each
 };
 
 struct EncodeResult {
   Quantizer q;
   std::vector<uint8_t> stream;
-  std::map<uint32_t, Frame> recon;  // the model's reconstruction, by display index
+  std::map<uint32_t, Frame> recon;  // the model's reconstruction, by display index (if keep_recon)
   std::vector<EncodedFrameInfo> info;
   // Frames whose local transforms or blends alone came to more than the frame's budget, coded
   // with the global ones instead so that the file keeps its rate.

@@ -981,6 +981,7 @@ int cmd_encode(const Args& a) {
   const int frames = static_cast<int>(video.frames.size());
   const auto t1 = std::chrono::steady_clock::now();
   double p_chosen = 0;
+  c.keep_recon = false;
   const EncodeResult r = encode_prepared(video, c, static_cast<double>(verts), auto_p, &p_chosen);
   const bool search = p_chosen > 0;
   const double t_enc = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();

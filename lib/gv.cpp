@@ -236,6 +236,7 @@ std::vector<uint8_t> encode(const Animation& a, const EncodeOptions& o) {
     c.choose = o.predict == "auto";
     if (!c.choose && !parse_predictor(o.predict, &c.pmode))
       throw Error("predict '" + o.predict + "': auto, identity, global or local");
+    c.keep_recon = false;
     const Prepared p = prepare(m, po);
     return encode_prepared(p.video, c, static_cast<double>(m.vertex_count()), o.pbits == 0).stream;
   });
