@@ -32,7 +32,7 @@ struct PrepareOptions {
   std::array<int, 2> auto_grid = {257, 513};
   double auto_grid_floor_e4 = 1.0;
   // 4 GiB / (513^2 x 3 x 4 bytes) = 1360 frames (cowheavy's 204 take 0.64 GB; gv encode of its
-  // meshes at 2 bpvf peaks at 1.5 GB, /usr/bin/time).
+  // meshes at 2 bpvf peaks at 0.94 GB, /usr/bin/time).
   double auto_grid_max_bytes = 4.0 * (1ull << 30);
 };
 inline constexpr int kStretchProbeFrames = 12, kStretchProbeSamples = 4000;
