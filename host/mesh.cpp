@@ -14,6 +14,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <sstream>
 #include <stdexcept>
@@ -420,6 +421,14 @@ MeshAnimation load_animation(const std::string& input) {
 void validate(const MeshAnimation& m) {
   const std::string& first = m.frame_files.empty() ? m.name : m.frame_files[0];
   const size_t nv = m.vertex_count();
+  // Coordinates: the geometry images hold float32 (GeometryImage, the .gim format).
+  for (size_t f = 0; f < m.positions.size(); ++f)
+    for (size_t v = 0; v < m.positions[f].size(); ++v)
+      for (int c = 0; c < 3; ++c)
+        if (!(std::fabs(m.positions[f][v][c]) <= std::numeric_limits<float>::max()))
+          fail(f < m.frame_files.size() ? m.frame_files[f] : m.name,
+               "vertex " + std::to_string(v + 1) + " has a coordinate beyond float32 range (" +
+                   std::to_string(m.positions[f][v][c]).substr(0, 24) + ")");
   // Degenerate faces: repeated corners, or zero area in every frame.
   for (size_t i = 0; i < m.faces.size(); ++i) {
     const Tri& t = m.faces[i];

@@ -98,6 +98,7 @@ TEST(MeshInput, EveryValidationErrorNamesTheFileAndElement) {
     EXPECT_NE(e.find(want), std::string::npos) << e;
   };
   check("v 0 0 0\nv 1 0 0\nv 0 1 0\nv nan 0 1\nf 1 2 3\nf 1 2 4\n", "vertex 4 has a non-finite coordinate");
+  check("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1e39\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 4\n", "vertex 4 has a coordinate beyond float32 range");
   check("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nv 0 0 -1\nf 1 2 3\nf 2 1 4\nf 1 2 5\n", "edge 1-2 is non-manifold");
   // Two fans sharing only vertex 1 (a bowtie).
   check("v 0 0 0\nv 1 0 0\nv 1 1 0\nv -1 0 0\nv -1 -1 0\nf 1 2 3\nf 1 4 5\n", "vertex 1 is non-manifold");
