@@ -82,6 +82,22 @@ TEST(Encoder, AutoChoosesIdentityForAStillAndIntraAtASceneChange) {
 // The output does not depend on the thread count (--threads): the stream, the decoded frames,
 // and with the exhaustive search (close_call 0) as with the default. The pool is set to 1, then
 // to 2 and 3 threads (more than this machine may have: TBB still runs that many tasks at once).
+TEST(Encoder, KeepingNoReconstructionChangesNoByte) {
+  // gv encode and libgv encode with keep_recon false (host/encoder.hpp): only memory may change.
+  const GeometryVideo v = synth::torus(33, 7);
+  EncodeConfig c;
+  c.gop = 7;
+  c.bframes = 1;
+  c.bpv = 3.0;
+  c.choose = true;
+  const EncodeResult kept = encode_video(v, c);
+  c.keep_recon = false;
+  const EncodeResult lean = encode_video(v, c);
+  EXPECT_EQ(lean.stream, kept.stream);
+  EXPECT_EQ(kept.recon.size(), v.frames.size());
+  EXPECT_TRUE(lean.recon.empty());
+}
+
 TEST(Encoder, TheThreadCountChangesNoByte) {
   const GeometryVideo v = synth::torus(65, 7);
   for (double close : {0.0, EncodeConfig{}.close_call}) {
