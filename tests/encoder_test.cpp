@@ -33,6 +33,17 @@ double rms(const Frame& a, const Frame& b) {
   return std::sqrt(se / (3.0 * a.c[0].size()));
 }
 
+// The predictor chosen per frame (gv encode's --predict auto) at a GOP, B-frames, patch grid and rate.
+EncodeConfig chosen(int gop, int bframes, int patches, double bpv) {
+  EncodeConfig c;
+  c.gop = gop;
+  c.bframes = bframes;
+  c.patches = patches;
+  c.bpv = bpv;
+  c.choose = true;
+  return c;
+}
+
 TEST(Encoder, EveryModeDecodesToTheEncodersReconstruction) {
   const GeometryVideo v = synth::tube(33, 12);
   for (bool choose : {false, true})
@@ -85,11 +96,7 @@ TEST(Encoder, AutoChoosesIdentityForAStillAndIntraAtASceneChange) {
 TEST(Encoder, KeepingNoReconstructionChangesNoByte) {
   // gv encode and libgv encode with keep_recon false (host/encoder.hpp): only memory may change.
   const GeometryVideo v = synth::torus(33, 7);
-  EncodeConfig c;
-  c.gop = 7;
-  c.bframes = 1;
-  c.bpv = 3.0;
-  c.choose = true;
+  EncodeConfig c = chosen(7, 1, 4, 3.0);
   const EncodeResult kept = encode_video(v, c);
   c.keep_recon = false;
   const EncodeResult lean = encode_video(v, c);
@@ -101,12 +108,7 @@ TEST(Encoder, KeepingNoReconstructionChangesNoByte) {
 TEST(Encoder, TheThreadCountChangesNoByte) {
   const GeometryVideo v = synth::torus(65, 7);
   for (double close : {0.0, EncodeConfig{}.close_call}) {
-    EncodeConfig c;
-    c.gop = 7;
-    c.bframes = 1;
-    c.patches = 4;
-    c.bpv = 3.0;
-    c.choose = true;
+    EncodeConfig c = chosen(7, 1, 4, 3.0);
     c.close_call = close;
     std::vector<std::vector<uint8_t>> streams;
     std::vector<StreamFrames> frames;
@@ -146,12 +148,7 @@ TEST(Encoder, TheFileLandsOnItsRate) {
 // the stream encode_video writes at that share.
 TEST(Encoder, TheShareSearchKeepsTheStreamNearestItsTargets) {
   const GeometryVideo v = synth::ball(33, 13);
-  EncodeConfig c;
-  c.gop = 13;
-  c.bframes = 1;
-  c.patches = 2;
-  c.bpv = 1;
-  c.choose = true;
+  EncodeConfig c = chosen(13, 1, 2, 1);
   const std::vector<double> shares = {0.1, 0.3, 0.9};
   auto sse_of = [&](const EncodeResult& r) {
     const std::map<uint32_t, Frame> d = decode(r.stream);
