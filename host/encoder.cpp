@@ -275,12 +275,24 @@ EncodeResult encode_video(const GeometryVideo& v, const EncodeConfig& c) {
         cands.push_back(q);
       }
     } else if (c.choose && p.type == FrameType::kB) {
+      // Identity transforms: a B-frame midway between its references is predicted about as well
+      // by their blend alone as with a transform of each (the motion is near linear over two
+      // frames), for 9 blend coefficients of side information, or 9 bits with the even blend,
+      // instead of 33 (cowheavy at 257x257, 2 bpvf: 70 bytes a B-frame with global transforms,
+      // 20 with identity; 90 of 98 B-frames chose identity and the L2 fell from 14.74 to 14.26).
       cands.clear();
-      for (auto [m, b] : {std::pair{TransformMode::kGlobal, BlendMode::kGlobal}, std::pair{TransformMode::kLocal, BlendMode::kGlobal},
-                          std::pair{TransformMode::kLocal, BlendMode::kLocal}}) {
+      struct Choice {
+        TransformMode m;
+        BlendMode b;
+        bool even;
+      };
+      for (const Choice& ch : {Choice{TransformMode::kIdentity, BlendMode::kGlobal, false}, Choice{TransformMode::kIdentity, BlendMode::kGlobal, true},
+                               Choice{TransformMode::kGlobal, BlendMode::kGlobal, false}, Choice{TransformMode::kLocal, BlendMode::kGlobal, false},
+                               Choice{TransformMode::kLocal, BlendMode::kLocal, false}}) {
         FramePlan q = p;
-        q.tmode[0] = q.tmode[1] = m;
-        q.bmode = b;
+        q.tmode[0] = q.tmode[1] = ch.m;
+        q.bmode = ch.b;
+        q.even_blend = ch.even;
         precision(q);
         cands.push_back(q);
       }
@@ -480,7 +492,7 @@ StreamEncoder::Setup StreamEncoder::setup_on(int lane, const FramePlan& plan, co
     // Predictions from each reference alone: blend with (1, 0, 0) and (0, 1, 0).
     const int count = blend_count(header_, plan.bmode);
     Frame p0, p1;
-    for (int which = 0; which < 2; ++which) {
+    for (int which = 0; which < 2 && !plan.even_blend; ++which) {
       fp.blend.assign(static_cast<size_t>(count) * kBlendCoefs, 0);
       for (int p = 0; p < count; ++p)
         for (int c = 0; c < kChannels; ++c)
@@ -488,7 +500,13 @@ StreamEncoder::Setup StreamEncoder::setup_on(int lane, const FramePlan& plan, co
       predict();
       (which == 0 ? p0 : p1) = frame_of(pred, n);
     }
-    for (int p = 0; p < count; ++p) {
+    if (plan.even_blend) {
+      fp.blend.assign(static_cast<size_t>(count) * kBlendCoefs, 0);
+      for (int p = 0; p < count; ++p)
+        for (int c = 0; c < kChannels; ++c)
+          fp.blend[p * kBlendCoefs + 3 * c] = fp.blend[p * kBlendCoefs + 3 * c + 1] = 1 << (fp.blend_frac - 1);
+    }
+    for (int p = 0; p < count && !plan.even_blend; ++p) {
       const std::vector<double> mask =
           count == 1 ? std::vector<double>{} : patch_mask(n, P, p, header_.overlap);
       for (int c = 0; c < kChannels; ++c) {

@@ -26,6 +26,9 @@ struct FramePlan {
   BlendMode bmode = BlendMode::kGlobal;
   uint64_t budget_bytes = UINT64_MAX;  // the whole frame packet; UINT64_MAX = lossless
   int affine_frac = 16, translation_frac = 2;  // precision of the transforms (bitstream.md §6.2)
+  // B: blend the two predictions half and half, (1/2, 1/2, 0) on every channel (the side
+  // information's own predictor, §6.3: nine one-bit codes), instead of the least-squares fit.
+  bool even_blend = false;
 };
 
 // I P P ... with `bframes` B-frames between references, every `gop` frames an I-frame.
@@ -129,8 +132,8 @@ struct EncodeConfig {
   Filter filter = Filter::kDD137;
   TransformMode pmode = TransformMode::kLocal;
   BlendMode bmode = BlendMode::kLocal;
-  // Per frame, try every predictor (identity, global, local; for B also both blends) at the
-  // frame's budget and keep the one with the least error; code a P-frame as an I-frame when that
+  // Per frame, try every predictor (identity, global, local; for B identity with a fitted or an
+  // even blend, and global and local with both blends) at the frame's budget and keep the one with the least error; code a P-frame as an I-frame when that
   // is better (a "scene change", thesis section 6.3).
   bool choose = false;
   // With choose: only the predictors whose estimate (Trial::estimate) is within a factor

@@ -931,10 +931,14 @@ int cmd_encode(const Args& a) {
   // share of kAutoPShares that leaves the least sample error.
   const bool auto_p = a.str("pbits", "auto") == "auto";
   c.p_share = auto_p ? 0.3 : a.real("pbits", 0.3, 0, 100, true);
-  // One B-frame between references at 0.1 of an I-frame's bits (Table 6.2 gives 0.3 and no
-  // B-frames): measured by gv eval on cowheavy and horse-gallop, L2 2-9% lower than no B-frames
-  // at 1, 2, 4 and 8 bpvf; 0.05, 0.07 and 0.15, or two or three B-frames, lost to 0.1.
-  c.b_share = a.real("bbits", 0.1, 0, 100, true);
+  // One B-frame between references at 0.06 of an I-frame's bits (Table 6.2 gives 0.3 and no
+  // B-frames): measured by gv eval on cowheavy and horse-gallop, one B-frame is 2-9% lower in L2
+  // than none at 1, 2, 4 and 8 bpvf, and two or three lose to one. Since B-frames may predict
+  // with identity transforms (9 or fewer side bytes' worth of blend instead of 33 coefficients),
+  // 0.06 is lower than 0.1 at 1, 2, 4 and 8 bpvf on both (257x257: cowheavy 28.48, 14.10, 7.66,
+  // 4.47 against 28.94, 14.26, 7.74, 4.52); at 2 bpvf on cowheavy 0.05 gives 14.23, 0.08 14.16,
+  // 0.12 14.62.
+  c.b_share = a.real("bbits", 0.06, 0, 100, true);
   if (a.has("filter")) c.filter = filter_by_name(a.str("filter", ""));
   const std::string pred = a.str("predict", "auto");
   c.choose = pred == "auto";
@@ -1612,7 +1616,7 @@ const std::vector<Verb>& verbs() {
        "gv prepare. --bpv: bits per original vertex per frame, every byte of the file counted\n"
        "(default 4). I-frames get 1 share, P-frames --pbits (default auto: 0.2, 0.25 or 0.3, the\n"
        "one that leaves the least sample error; the thesis' Table 6.2 gives 0.3) and\n"
-       "B-frames --bbits (default 0.1, one B-frame between references: measured lower L2 than the\n"
+       "B-frames --bbits (default 0.06, one B-frame between references: measured lower L2 than the\n"
        "thesis' 0.3 or no B-frames); bytes a frame leaves unspent go to the frames after it.\n"
        "--predict auto (default) tries every predictor per frame and codes a P-frame as an\n"
        "I-frame when that is better (a scene change), so the content places the I-frames and\n"
@@ -1641,7 +1645,7 @@ const std::vector<Verb>& verbs() {
                  "(default 0.05; 0 codes every one, the slow exhaustive search)");
          o.value("--pbits", "R|auto", "a P-frame's share of the bits, an I-frame's being 1 (default auto: 0.2, 0.25 and 0.3 "
                  "tried, the one with the least sample error kept)");
-         o.value("--bbits", "R", "a B-frame's share of the bits (default 0.1)");
+         o.value("--bbits", "R", "a B-frame's share of the bits (default 0.06)");
          o.choice("--connectivity", {"grid", "original"},
                   "grid: the geometry images' own mesh (default); original: add the layer that returns the "
                   "original vertices and faces (docs/bitstream.md §17; mesh INPUT only)");

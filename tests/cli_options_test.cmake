@@ -214,5 +214,5 @@ endif()
 expect_in("${block}" "--bframes 1\\]")  # gv encode's default: one B-frame between references
 run(0 ${GV} encode --help)
 expect_in("${LAST_OUT}" "--bframes B +B-frames between reference frames, 0..16 \\(default 1\\)")
-expect_in("${LAST_OUT}" "--bbits R +a B-frame's share of the bits \\(default 0.1\\)")
+expect_in("${LAST_OUT}" "--bbits R +a B-frame's share of the bits \\(default 0.06\\)")
 message(STATUS "cli_options_test: all checks passed")

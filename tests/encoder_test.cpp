@@ -90,9 +90,6 @@ TEST(Encoder, AutoChoosesIdentityForAStillAndIntraAtASceneChange) {
     if (i.display >= 2 && i.display < 6) { EXPECT_LE(i.side_bytes, 8u) << i.display; }
 }
 
-// The output does not depend on the thread count (--threads): the stream, the decoded frames,
-// and with the exhaustive search (close_call 0) as with the default. The pool is set to 1, then
-// to 2 and 3 threads (more than this machine may have: TBB still runs that many tasks at once).
 TEST(Encoder, KeepingNoReconstructionChangesNoByte) {
   // gv encode and libgv encode with keep_recon false (host/encoder.hpp): only memory may change.
   const GeometryVideo v = synth::torus(33, 7);
@@ -105,6 +102,9 @@ TEST(Encoder, KeepingNoReconstructionChangesNoByte) {
   EXPECT_TRUE(lean.recon.empty());
 }
 
+// The output does not depend on the thread count (--threads): the stream, the decoded frames,
+// and with the exhaustive search (close_call 0) as with the default. The pool is set to 1, then
+// to 2 and 3 threads (more than this machine may have: TBB still runs that many tasks at once).
 TEST(Encoder, TheThreadCountChangesNoByte) {
   const GeometryVideo v = synth::torus(65, 7);
   for (double close : {0.0, EncodeConfig{}.close_call}) {
@@ -257,6 +257,61 @@ TEST(Encoder, BFramesBlendTheirReferences) {
   b.budget_bytes = 0;  // prediction only
   const Trial t = enc.trial(b, quantize(v.frames[1], q));
   EXPECT_LT(std::sqrt(t.sse / (3.0 * 65 * 65)), 3.0);
+}
+
+TEST(Encoder, BFramesMidwayPredictFromTheirReferencesBlendAlone) {
+  // The torus gliding at a constant velocity: the mean of the two references is the frame between
+  // them, so transforms could only add side information, and the predictor chosen by measured
+  // error is the blend alone.
+  GeometryVideo v = synth::torus(33, 1);
+  for (int t = 1; t < 13; ++t) {
+    GeometryImage f = v.frames[0];
+    for (int c = 0; c < 3; ++c)
+      for (float& x : f.c[c]) x += static_cast<float>(0.02 * t * (c + 1));
+    v.frames.push_back(std::move(f));
+  }
+  const EncodeResult r = encode_video(v, chosen(13, 1, 4, 2.0));
+  int b_frames = 0;
+  for (const EncodedFrameInfo& i : r.info) {
+    if (i.type != FrameType::kB) continue;
+    ++b_frames;
+    // A global transform of each reference and a blend are 33 coefficients, more than 8 bytes
+    // (the identity of every coefficient alone is 33 bits); identity transforms leave 9.
+    EXPECT_LE(i.side_bytes, 8u) << "B-frame " << i.display;
+  }
+  EXPECT_EQ(b_frames, 6);
+}
+
+TEST(Encoder, AnEvenBlendIsNineBitsAndTheMeanOfTheReferences) {
+  const GeometryVideo v = synth::torus(33, 3);
+  const Quantizer q = Quantizer::fit(v, 16);
+  SequenceParams sp;
+  sp.n = 33;
+  sp.levels = default_levels(33);
+  sp.patch_grid = 2;
+  sp.overlap = 16;
+  sp.stitch = v.stitch;
+  StreamEncoder enc(sp);
+  enc.add(FramePlan{}, quantize(v.frames[0], q));
+  const Frame r0 = enc.last_reconstruction();
+  FramePlan p;
+  p.type = FrameType::kP;
+  p.display = 2;
+  enc.add(p, quantize(v.frames[2], q));
+  const Frame r1 = enc.last_reconstruction();
+  FramePlan b;
+  b.type = FrameType::kB;
+  b.display = 1;
+  b.ref[0] = 0;
+  b.ref[1] = 2;
+  b.even_blend = true;
+  b.budget_bytes = 0;  // prediction only: the reconstruction is the prediction
+  const Trial t = enc.trial(b, quantize(v.frames[1], q));
+  EXPECT_EQ(t.side_bytes, 2u);  // nine se(0), one bit each (bitstream.md §6.3)
+  // §11 with alpha = beta = 2^(Fb - 1) and gamma = 0: (P0 + P1) / 2, rounded half up.
+  for (int c = 0; c < 3; ++c)
+    for (size_t i = 0; i < r0.c[c].size(); ++i)
+      ASSERT_EQ(t.recon.c[c][i], (r0.c[c][i] + r1.c[c][i] + 1) >> 1) << "channel " << c << " sample " << i;
 }
 
 TEST(Export, ObjPlyAndGltfReadBack) {

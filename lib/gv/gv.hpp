@@ -143,7 +143,7 @@ struct EncodeOptions {
   int bframes = 1;         // B-frames between reference frames, 0..16
   double pbits = 0;        // a P-frame's share of the bits (an I-frame's being 1); 0: the one of 0.2, 0.25 and 0.3
                            // that leaves the least sample error, as gv encode --pbits auto
-  double bbits = 0.1;      // a B-frame's share
+  double bbits = 0.06;     // a B-frame's share
   int patches = 4;         // patch grid of the affine prediction
   std::string predict = "auto";  // auto (chosen per frame), identity, global, local
   std::string filter = "dd137";  // legall53, dd97, dd137
