@@ -44,6 +44,18 @@ EncodeConfig chosen(int gop, int bframes, int patches, double bpv) {
   return c;
 }
 
+// A StreamEncoder's sequence for v's grid and stitch, with a patch grid and overlap.
+SequenceParams sequence_of(const GeometryVideo& v, int patch_grid = SequenceParams{}.patch_grid,
+                           int overlap = SequenceParams{}.overlap) {
+  SequenceParams sp;
+  sp.n = v.n;
+  sp.levels = default_levels(v.n);
+  sp.patch_grid = patch_grid;
+  sp.overlap = overlap;
+  sp.stitch = v.stitch;
+  return sp;
+}
+
 TEST(Encoder, EveryModeDecodesToTheEncodersReconstruction) {
   const GeometryVideo v = synth::tube(33, 12);
   for (bool choose : {false, true})
@@ -194,11 +206,7 @@ TEST(Encoder, ConstantQualityMeetsItsTarget) {
 TEST(Encoder, AFrameSpendsItsBudgetAndNoMore) {
   const GeometryVideo v = synth::torus(65, 5);
   const Quantizer q = Quantizer::fit(v, 16);
-  SequenceParams sp;
-  sp.n = 65;
-  sp.levels = default_levels(65);
-  sp.stitch = v.stitch;
-  StreamEncoder enc(sp);
+  StreamEncoder enc(sequence_of(v));
   FramePlan i;
   FramePlan p;
   p.type = FrameType::kP;
@@ -233,13 +241,7 @@ TEST(Encoder, BFramesBlendTheirReferences) {
   // On the ball (affine motion), a B-frame between two references predicts almost exactly.
   const GeometryVideo v = synth::ball(65, 3);
   const Quantizer q = Quantizer::fit(v, 16);
-  SequenceParams sp;
-  sp.n = 65;
-  sp.levels = default_levels(65);
-  sp.patch_grid = 2;
-  sp.overlap = 32;
-  sp.stitch = v.stitch;
-  StreamEncoder enc(sp);
+  StreamEncoder enc(sequence_of(v, 2, 32));
   FramePlan i;
   enc.add(i, quantize(v.frames[0], q));
   FramePlan p;
@@ -285,13 +287,7 @@ TEST(Encoder, BFramesMidwayPredictFromTheirReferencesBlendAlone) {
 TEST(Encoder, AnEvenBlendIsNineBitsAndTheMeanOfTheReferences) {
   const GeometryVideo v = synth::torus(33, 3);
   const Quantizer q = Quantizer::fit(v, 16);
-  SequenceParams sp;
-  sp.n = 33;
-  sp.levels = default_levels(33);
-  sp.patch_grid = 2;
-  sp.overlap = 16;
-  sp.stitch = v.stitch;
-  StreamEncoder enc(sp);
+  StreamEncoder enc(sequence_of(v, 2, 16));
   enc.add(FramePlan{}, quantize(v.frames[0], q));
   const Frame r0 = enc.last_reconstruction();
   FramePlan p;
