@@ -133,8 +133,9 @@ struct EncodeConfig {
   TransformMode pmode = TransformMode::kLocal;
   BlendMode bmode = BlendMode::kLocal;
   // Per frame, try every predictor (identity, global, local; for B identity with a fitted or an
-  // even blend, and global and local with both blends) at the frame's budget and keep the one with the least error; code a P-frame as an I-frame when that
-  // is better (a "scene change", thesis section 6.3).
+  // even blend, global, and local with both blends) at the frame's budget and keep the one with
+  // the least error; code a P-frame as an I-frame when that is better (a "scene change", thesis
+  // section 6.3).
   bool choose = false;
   // With choose: only the predictors whose estimate (Trial::estimate) is within a factor
   // 1 + close_call of the least are coded and compared; 0 codes every one.

@@ -934,8 +934,8 @@ int cmd_encode(const Args& a) {
   // One B-frame between references at 0.06 of an I-frame's bits (Table 6.2 gives 0.3 and no
   // B-frames): measured by gv eval on cowheavy and horse-gallop, one B-frame is 2-9% lower in L2
   // than none at 1, 2, 4 and 8 bpvf, and two or three lose to one. Since B-frames may predict
-  // with identity transforms (9 or fewer side bytes' worth of blend instead of 33 coefficients),
-  // 0.06 is lower than 0.1 at 1, 2, 4 and 8 bpvf on both (257x257: cowheavy 28.48, 14.10, 7.66,
+  // with identity transforms (side information of 9 blend coefficients, or 9 bits for the even
+  // blend, instead of 33 coefficients), 0.06 is lower than 0.1 at 1, 2, 4 and 8 bpvf on both (257x257: cowheavy 28.48, 14.10, 7.66,
   // 4.47 against 28.94, 14.26, 7.74, 4.52); at 2 bpvf on cowheavy 0.05 gives 14.23, 0.08 14.16,
   // 0.12 14.62.
   c.b_share = a.real("bbits", 0.06, 0, 100, true);
