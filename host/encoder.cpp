@@ -489,45 +489,48 @@ StreamEncoder::Setup StreamEncoder::setup_on(int lane, const FramePlan& plan, co
       throw std::runtime_error("frame " + std::to_string(plan.display) + ": " + status_text(st));
   };
   if (plan.type == FrameType::kB) {
-    // Predictions from each reference alone: blend with (1, 0, 0) and (0, 1, 0).
     const int count = blend_count(header_, plan.bmode);
-    Frame p0, p1;
-    for (int which = 0; which < 2 && !plan.even_blend; ++which) {
+    auto every_blend = [&](int32_t alpha, int32_t beta) {  // (alpha, beta, 0) on every patch and channel
       fp.blend.assign(static_cast<size_t>(count) * kBlendCoefs, 0);
       for (int p = 0; p < count; ++p)
-        for (int c = 0; c < kChannels; ++c)
-          fp.blend[p * kBlendCoefs + 3 * c + which] = 1 << fp.blend_frac;
-      predict();
-      (which == 0 ? p0 : p1) = frame_of(pred, n);
-    }
-    if (plan.even_blend) {
-      fp.blend.assign(static_cast<size_t>(count) * kBlendCoefs, 0);
-      for (int p = 0; p < count; ++p)
-        for (int c = 0; c < kChannels; ++c)
-          fp.blend[p * kBlendCoefs + 3 * c] = fp.blend[p * kBlendCoefs + 3 * c + 1] = 1 << (fp.blend_frac - 1);
-    }
-    for (int p = 0; p < count && !plan.even_blend; ++p) {
-      const std::vector<double> mask =
-          count == 1 ? std::vector<double>{} : patch_mask(n, P, p, header_.overlap);
-      for (int c = 0; c < kChannels; ++c) {
-        Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
-        Eigen::Vector3d atb = Eigen::Vector3d::Zero();
-        for (size_t i = 0; i < static_cast<size_t>(n) * n; ++i) {
-          if (!mask.empty() && mask[i] <= 0) continue;
-          const Eigen::Vector3d x(p0.c[c][i], p1.c[c][i], 1.0);
-          ata += x * x.transpose();
-          atb += x * static_cast<double>(target.c[c][i]);
+        for (int c = 0; c < kChannels; ++c) {
+          fp.blend[p * kBlendCoefs + 3 * c] = alpha;
+          fp.blend[p * kBlendCoefs + 3 * c + 1] = beta;
         }
-        const double ridge = 1e-6 * (ata.trace() + 1.0);
-        Eigen::Matrix3d reg = ata;
-        reg(0, 0) += ridge;
-        reg(1, 1) += ridge;
-        const Eigen::Vector3d prior(0.5, 0.5, 0.0);
-        const Eigen::Vector3d s = reg.ldlt().solve(atb + ridge * Eigen::Vector3d(prior(0), prior(1), 0));
-        fp.blend[p * kBlendCoefs + 3 * c] = static_cast<int32_t>(quantize_coef(s(0), fp.blend_frac, fp.blend_frac + 2));
-        fp.blend[p * kBlendCoefs + 3 * c + 1] = static_cast<int32_t>(quantize_coef(s(1), fp.blend_frac, fp.blend_frac + 2));
-        fp.blend[p * kBlendCoefs + 3 * c + 2] = static_cast<int32_t>(
-            quantize_coef(s(2), fp.gamma_frac, header_.bit_depth + 1 + fp.gamma_frac));
+    };
+    if (plan.even_blend) {
+      every_blend(1 << (fp.blend_frac - 1), 1 << (fp.blend_frac - 1));
+    } else {
+      // The predictions from each reference alone, blends (1, 0, 0) and (0, 1, 0); then the fit.
+      every_blend(1 << fp.blend_frac, 0);
+      predict();
+      const Frame p0 = frame_of(pred, n);
+      every_blend(0, 1 << fp.blend_frac);
+      predict();
+      const Frame p1 = frame_of(pred, n);
+      for (int p = 0; p < count; ++p) {
+        const std::vector<double> mask =
+            count == 1 ? std::vector<double>{} : patch_mask(n, P, p, header_.overlap);
+        for (int c = 0; c < kChannels; ++c) {
+          Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
+          Eigen::Vector3d atb = Eigen::Vector3d::Zero();
+          for (size_t i = 0; i < static_cast<size_t>(n) * n; ++i) {
+            if (!mask.empty() && mask[i] <= 0) continue;
+            const Eigen::Vector3d x(p0.c[c][i], p1.c[c][i], 1.0);
+            ata += x * x.transpose();
+            atb += x * static_cast<double>(target.c[c][i]);
+          }
+          const double ridge = 1e-6 * (ata.trace() + 1.0);
+          Eigen::Matrix3d reg = ata;
+          reg(0, 0) += ridge;
+          reg(1, 1) += ridge;
+          const Eigen::Vector3d prior(0.5, 0.5, 0.0);
+          const Eigen::Vector3d s = reg.ldlt().solve(atb + ridge * prior);
+          fp.blend[p * kBlendCoefs + 3 * c] = static_cast<int32_t>(quantize_coef(s(0), fp.blend_frac, fp.blend_frac + 2));
+          fp.blend[p * kBlendCoefs + 3 * c + 1] = static_cast<int32_t>(quantize_coef(s(1), fp.blend_frac, fp.blend_frac + 2));
+          fp.blend[p * kBlendCoefs + 3 * c + 2] = static_cast<int32_t>(
+              quantize_coef(s(2), fp.gamma_frac, header_.bit_depth + 1 + fp.gamma_frac));
+        }
       }
     }
   }
