@@ -18,38 +18,95 @@
 namespace gv {
 
 std::vector<FramePlan> plan_gop(int frames, int gop, int bframes, TransformMode pmode,
-                                BlendMode bmode) {
+                                BlendMode bmode, const std::vector<int>& repeat_of) {
   // Closed GOPs: references at g, g + (b+1), g + 2(b+1), ... and at the GOP's last frame; the
-  // frames between two references are B-frames of both.
+  // frames between two references are B-frames of both. Positions count the GOP's frames that
+  // repeat none (`at`); each repeat follows the reference it copies.
   std::vector<FramePlan> out;
   if (gop < 1) gop = 1;
   if (bframes < 0) bframes = 0;
+  const auto repeats = [&](int d) { return !repeat_of.empty() && repeat_of[static_cast<size_t>(d)] >= 0; };
   for (int g = 0; g < frames; g += gop) {
     const int end = std::min(frames, g + gop);
+    std::vector<uint32_t> at;
+    for (int d = g; d < end; ++d)
+      if (!repeats(d)) at.push_back(static_cast<uint32_t>(d));
+    const int m = static_cast<int>(at.size());
+    auto push = [&](const FramePlan& f) {  // a reference, then the copies of it
+      out.push_back(f);
+      for (int d = static_cast<int>(f.display) + 1; d < end; ++d) {
+        if (!repeats(d) || repeat_of[static_cast<size_t>(d)] != static_cast<int>(f.display)) continue;
+        FramePlan r;
+        r.type = FrameType::kB;
+        r.display = static_cast<uint32_t>(d);
+        r.ref[0] = r.ref[1] = f.display;
+        r.repeat = true;
+        out.push_back(r);
+      }
+    };
+    // A frame that a later one repeats is made a reference, so that the repeat can copy it
+    // (horse-gallop at 257x257, 1 bpvf: L2 5.93, against 6.22 with a B-frame coded twice).
+    std::vector<bool> repeated(static_cast<size_t>(m), false);
+    for (int q = 0; q < m; ++q)
+      for (int d = static_cast<int>(at[q]) + 1; d < end && !repeated[q]; ++d)
+        repeated[q] = repeats(d) && repeat_of[static_cast<size_t>(d)] == static_cast<int>(at[q]);
     int prev = -1;
-    for (int a = g; a < end; a = (a + bframes + 1 < end || a == end - 1) ? a + bframes + 1 : end - 1) {
+    for (int a = 0;;) {
       FramePlan ref;
-      ref.display = static_cast<uint32_t>(a);
+      ref.display = at[a];
       if (prev < 0) {
         ref.type = FrameType::kI;
       } else {
         ref.type = FrameType::kP;
-        ref.ref[0] = static_cast<uint32_t>(prev);
+        ref.ref[0] = at[prev];
         ref.tmode[0] = pmode;
       }
-      out.push_back(ref);
+      push(ref);
       for (int b = prev + 1; prev >= 0 && b < a; ++b) {
         FramePlan bp;
         bp.type = FrameType::kB;
-        bp.display = static_cast<uint32_t>(b);
-        bp.ref[0] = static_cast<uint32_t>(prev);
-        bp.ref[1] = static_cast<uint32_t>(a);
+        bp.display = at[b];
+        bp.ref[0] = at[prev];
+        bp.ref[1] = at[a];
         bp.tmode[0] = bp.tmode[1] = pmode;
         bp.bmode = bmode;
         out.push_back(bp);
       }
       prev = a;
-      if (a == end - 1) break;
+      if (a == m - 1) break;
+      int next = std::min(a + bframes + 1, m - 1);
+      for (int q = a + 1; q < next; ++q)
+        if (repeated[q]) {
+          next = q;
+          break;
+        }
+      a = next;
+    }
+  }
+  return out;
+}
+
+std::vector<int> find_repeats(const GeometryVideo& v, const Quantizer& q, int gop) {
+  const int frames = static_cast<int>(v.frames.size());
+  std::vector<int> out(static_cast<size_t>(frames), -1);
+  if (gop < 1) gop = 1;
+  const size_t n = static_cast<size_t>(v.n);
+  double inv[kChannels];  // samples per coordinate unit: the step is step * 2^-exponent (§4.3)
+  for (int c = 0; c < kChannels; ++c) inv[c] = std::ldexp(1.0 / q.step[c], q.exponent);
+  const double limit = 0.25 * kChannels * static_cast<double>(n * n);  // RMS 1/2 step
+  for (int j = 1; j < frames; ++j) {
+    for (int k = j / gop * gop; k < j && out[static_cast<size_t>(j)] < 0; ++k) {
+      if (out[static_cast<size_t>(k)] >= 0) continue;
+      const GeometryImage& a = v.frames[static_cast<size_t>(j)];
+      const GeometryImage& b = v.frames[static_cast<size_t>(k)];
+      double sum = 0;
+      for (size_t r = 0; r < n && sum <= limit; ++r)  // row by row: most pairs differ in the first
+        for (int c = 0; c < kChannels; ++c)
+          for (size_t i = r * n; i < (r + 1) * n; ++i) {
+            const double e = (static_cast<double>(a.c[c][i]) - b.c[c][i]) * inv[c];
+            sum += e * e;
+          }
+      if (sum <= limit) out[static_cast<size_t>(j)] = k;
     }
   }
   return out;
@@ -228,7 +285,8 @@ EncodeResult encode_video(const GeometryVideo& v, const EncodeConfig& c) {
   sp.fps_num = c.fps_num;
   sp.fps_den = c.fps_den;
   StreamEncoder enc(sp);
-  const std::vector<FramePlan> plan = plan_gop(frames, c.gop, c.bframes, c.pmode, c.bmode);
+  const std::vector<int> repeat_of = c.repeats ? find_repeats(v, r.q, c.gop) : std::vector<int>{};
+  const std::vector<FramePlan> plan = plan_gop(frames, c.gop, c.bframes, c.pmode, c.bmode, repeat_of);
   const double verts = c.vertices > 0 ? c.vertices : static_cast<double>(v.n) * v.n;
   // Constant rate: the file's bytes are bpv bits per vertex per frame, every byte counted. What
   // is left after the sequence packet and the index goes to the frames in shares (an I-frame 1,
@@ -240,10 +298,15 @@ EncodeResult encode_video(const GeometryVideo& v, const EncodeConfig& c) {
   // taking all of it back starves every later frame (measured on cowheavy, B-local at 1 bpvf:
   // L2 680 uncapped, 117 with the cap), and the file is over its rate instead.
   auto share_of = [&](FrameType t) { return t == FrameType::kI ? 1.0 : (t == FrameType::kP ? c.p_share : c.b_share); };
+  auto plan_share = [&](const FramePlan& p) { return p.repeat ? 0.0 : share_of(p.type); };
   double shares_left = 0;
-  for (const FramePlan& p : plan) shares_left += share_of(p.type);
+  for (const FramePlan& p : plan) shares_left += plan_share(p);
   const double target_bytes = c.bpv * verts * frames / 8.0;
   double bytes_left = target_bytes - static_cast<double>(enc.bytes() + StreamEncoder::index_bytes(plan.size()));
+  // Repeats take no share: their packets (header and blend, no payload) come off the top.
+  const double repeat_bytes = static_cast<double>(StreamEncoder::repeat_bytes());
+  for (const FramePlan& p : plan)
+    if (p.repeat) bytes_left -= repeat_bytes;
   const double per_share = std::max(0.0, bytes_left) / shares_left;
   const double area = static_cast<double>(v.n) * v.n;
   const double cut_sse = c.quality > 0 ? c.quality * c.quality * 3 * area : 0;
@@ -255,7 +318,7 @@ EncodeResult encode_video(const GeometryVideo& v, const EncodeConfig& c) {
       if (c.lossless || cut_sse > 0) return UINT64_MAX;
       return static_cast<uint64_t>(std::clamp(bytes_left / shares_left, 0.95 * per_share, 1.1 * per_share) * share_of(t));
     };
-    p.budget_bytes = budget_of(p.type);
+    p.budget_bytes = p.repeat && !c.lossless && cut_sse == 0 ? 0 : budget_of(p.type);
     // Transform precision: the transforms act about each patch's centre, so local patches (short
     // lever arms) need fewer fraction bits than the global transform (measured on cowheavy: Q10
     // local and Q14 global predict as well as Q16 at a third of the side information).
@@ -266,7 +329,9 @@ EncodeResult encode_video(const GeometryVideo& v, const EncodeConfig& c) {
     };
     precision(p);
     std::vector<FramePlan> cands{p};
-    if (c.choose && p.type == FrameType::kP) {
+    if (p.repeat) {
+      ++r.repeats;
+    } else if (c.choose && p.type == FrameType::kP) {
       cands.clear();
       for (TransformMode m : {TransformMode::kIdentity, TransformMode::kGlobal, TransformMode::kLocal}) {
         FramePlan q = p;
@@ -337,8 +402,8 @@ EncodeResult encode_video(const GeometryVideo& v, const EncodeConfig& c) {
     const uint64_t before = enc.bytes();
     r.sse += best.sse;
     enc.commit(best);
-    bytes_left -= static_cast<double>(enc.bytes() - before);
-    shares_left -= share_of(p.type);  // the frames after this one (each budget divides by it first)
+    bytes_left -= static_cast<double>(enc.bytes() - before) - (p.repeat ? repeat_bytes : 0);
+    shares_left -= plan_share(p);  // the frames after this one (each budget divides by it first)
     if (c.keep_recon) r.recon[p.display] = enc.last_reconstruction();
     bar.tick(++done);
   }
@@ -498,7 +563,9 @@ StreamEncoder::Setup StreamEncoder::setup_on(int lane, const FramePlan& plan, co
           fp.blend[p * kBlendCoefs + 3 * c + 1] = beta;
         }
     };
-    if (plan.even_blend) {
+    if (plan.repeat) {
+      every_blend(1 << fp.blend_frac, 0);
+    } else if (plan.even_blend) {
       every_blend(1 << (fp.blend_frac - 1), 1 << (fp.blend_frac - 1));
     } else {
       // The predictions from each reference alone, blends (1, 0, 0) and (0, 1, 0); then the fit.
@@ -552,6 +619,19 @@ StreamEncoder::Setup StreamEncoder::setup_on(int lane, const FramePlan& plan, co
   su.side_bytes = write_side(fp).size();
   su.estimate = estimate_cost(mag, plan.budget_bytes, su.side_bytes);
   return su;
+}
+
+uint64_t StreamEncoder::repeat_bytes() {
+  FrameParams fp;  // as setup_on sets a repeat up, with empty channels
+  fp.type = FrameType::kB;
+  fp.blend_frac = 12;
+  fp.gamma_frac = 0;
+  fp.blend.assign(kBlendCoefs, 0);
+  for (int c = 0; c < kChannels; ++c) {
+    fp.blend[3 * c] = 1 << fp.blend_frac;
+    fp.cut[c] = 0;
+  }
+  return kPacketOverhead + write_frame_payload(fp).size();
 }
 
 Trial StreamEncoder::trial_on(int lane, const FramePlan& plan, const Frame& target, double cut_for_sse) {

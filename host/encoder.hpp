@@ -29,12 +29,24 @@ struct FramePlan {
   // B: blend the two predictions half and half, (1/2, 1/2, 0) on every channel (the side
   // information's own predictor, §6.3: nine one-bit codes), instead of the least-squares fit.
   bool even_blend = false;
+  // B: a repeat of reference 0 (a looped animation plays a frame again), its prediction alone:
+  // identity transforms, blend (1, 0, 0), no share of the budget (plan_gop's repeat_of).
+  bool repeat = false;
 };
 
 // I P P ... with `bframes` B-frames between references, every `gop` frames an I-frame.
 // Returned in decode order (each B after the reference that follows it in display order).
+// repeat_of (empty, or one entry a frame): -1, or the earlier frame of the same GOP that the frame
+// repeats, itself no repeat. A repeat is left out of the GOP's pattern and comes right after the
+// frame it repeats, which is made a reference (the pattern's next reference comes no later): a
+// B-frame that copies it (FramePlan::repeat).
 std::vector<FramePlan> plan_gop(int frames, int gop, int bframes, TransformMode pmode,
-                                BlendMode bmode);
+                                BlendMode bmode, const std::vector<int>& repeat_of = {});
+
+// The frames of `v` that repeat an earlier frame of their GOP (`gop` frames from frame 0) up to
+// rounding: an RMS difference of at most half a quantization step of `q` over every sample. For
+// each frame -1 or the first such earlier frame that is no repeat itself: plan_gop's repeat_of.
+std::vector<int> find_repeats(const GeometryVideo& v, const Quantizer& q, int gop);
 
 struct EncodedFrameInfo {
   uint32_t display;
@@ -84,6 +96,8 @@ class StreamEncoder {
   // bytes finish() will add for `frames` frames: what a rate target has to leave room for.
   uint64_t bytes() const { return stream_.size(); }
   static uint64_t index_bytes(size_t frames);
+  // The packet of a repeat (FramePlan::repeat) at a rate: header and blend, no payload.
+  static uint64_t repeat_bytes();
   // The model's reconstruction of the last frame added.
   const Frame& last_reconstruction() const { return last_; }
   const std::vector<EncodedFrameInfo>& frames() const { return info_; }
@@ -147,6 +161,10 @@ struct EncodeConfig {
   // Keep the rate: a frame whose local transforms or blends alone overrun its budget is coded
   // with the global ones (EncodeResult::local_fallbacks). false: the predictor as asked, always.
   bool keep_rate = true;
+  // Code each frame that repeats an earlier one of its GOP (find_repeats) as a copy of it, or as
+  // that frame's B-frame again: a looped animation's later loops cost little more than their
+  // packet headers. false: every frame in the GOP pattern.
+  bool repeats = true;
   // EncodeResult::recon (gv demo's check, the tests); false spares its 6 N^2 bytes a frame (320 MB
   // for cowheavy at 513x513, twice while the P-frame share is searched).
   bool keep_recon = true;
@@ -157,6 +175,7 @@ struct EncodeResult {
   Quantizer q;
   std::vector<uint8_t> stream;
   std::map<uint32_t, Frame> recon;  // the model's reconstruction, by display index (if keep_recon)
+  int repeats = 0;                  // frames coded as repeats (EncodeConfig::repeats)
   std::vector<EncodedFrameInfo> info;
   // Frames whose local transforms or blends alone came to more than the frame's budget, coded
   // with the global ones instead so that the file keeps its rate.

@@ -939,6 +939,7 @@ int cmd_encode(const Args& a) {
   // 4.47 against 28.94, 14.26, 7.74, 4.52); at 2 bpvf on cowheavy 0.05 gives 14.23, 0.08 14.16,
   // 0.12 14.62.
   c.b_share = a.real("bbits", 0.06, 0, 100, true);
+  c.repeats = a.str("repeats", "on") == "on";
   if (a.has("filter")) c.filter = filter_by_name(a.str("filter", ""));
   const std::string pred = a.str("predict", "auto");
   c.choose = pred == "auto";
@@ -997,9 +998,10 @@ int cmd_encode(const Args& a) {
   for (const auto& i : r.info) (i.type == FrameType::kI ? ni : i.type == FrameType::kP ? np : nb)++;
   char b[512];
   std::snprintf(b, sizeof b,
-                "%s: %zu bytes, %d frames (%d I, %d P, %d B), %.3f bits per vertex per frame (%zu vertices)\n"
+                "%s: %zu bytes, %d frames (%d I, %d P, %d B%s), %.3f bits per vertex per frame (%zu vertices)\n"
                 "  %s %.1f s, encode %.1f s (%.1f frames/s)%s",
                 a.str("output", "").c_str(), r.stream.size(), frames, ni, np, nb,
+                r.repeats ? ("; " + std::to_string(r.repeats) + " copies of earlier frames").c_str() : "",
                 8.0 * r.stream.size() / (static_cast<double>(verts) * frames), verts,
                 prepared ? "read" : "prepare", t_prep, t_enc, frames / t_enc,
                 search ? (", P-frame share " + std::to_string(p_chosen).substr(0, 4) + " (of 0.2, 0.25, 0.3: the least sample error)").c_str() : "");
@@ -1646,6 +1648,9 @@ const std::vector<Verb>& verbs() {
          o.value("--pbits", "R|auto", "a P-frame's share of the bits, an I-frame's being 1 (default auto: 0.2, 0.25 and 0.3 "
                  "tried, the one with the least sample error kept)");
          o.value("--bbits", "R", "a B-frame's share of the bits (default 0.06)");
+         o.choice("--repeats", {"on", "off"},
+                  "on: a frame equal to an earlier one of its GOP up to rounding is coded as a copy of it "
+                  "(default); off: every frame in the GOP pattern");
          o.choice("--connectivity", {"grid", "original"},
                   "grid: the geometry images' own mesh (default); original: add the layer that returns the "
                   "original vertices and faces (docs/bitstream.md §17; mesh INPUT only)");

@@ -29,7 +29,9 @@ echo "(thesis Table 6.2) in the P-global, P-local and B-local rows; in the auto 
 echo "share of 0.2, 0.25 and 0.3 that leaves the least sample error. B-local: one B-frame between references, local"
 echo "transforms and blend (global where the local side information alone exceeds a frame's bits). auto: the predictor"
 echo "chosen per frame with one B-frame between references, on the grid gv prepare --size auto chooses: gv encode's"
-echo "defaults; auto-257: the same on 257x257; auto-noB: auto-257 without B-frames."
+echo "defaults; auto-norep: auto with every frame coded in the GOP pattern (--repeats off: no frame coded as a copy of"
+echo "an earlier one it equals); auto-257: the same as auto on 257x257; auto-noB: auto-257 without B-frames. The P-global,"
+echo "P-local and B-local rows code every frame in the pattern too (--repeats off)."
 echo
 } > "$OUT"
 
@@ -67,15 +69,16 @@ for seq in cowheavy horse-gallop; do
   } >> "$OUT"
   CSV=$W/$seq-rd.csv  # the plot's data: bpvf,L2 per coder, one gnuplot data block each
   : > "$CSV"
-  plot=""; block=0
-  for mode in I-only P-global P-local B-local auto auto-257 auto-noB; do
+  plot=""; block=0; copies=0
+  for mode in I-only P-global P-local B-local auto auto-norep auto-257 auto-noB; do
     src=$P
     case $mode in
       I-only)   args="--gop 1 --bframes 0 --predict identity --pbits 0.3" ;;
-      P-global) args="--predict global --bframes 0 --pbits 0.3" ;;
-      P-local)  args="--predict local --bframes 0 --pbits 0.3" ;;
-      B-local)  args="--predict local --bframes 1 --blend local --pbits 0.3 --bbits 0.1" ;;  # local blends' side information is about 0.06 alone
+      P-global) args="--predict global --bframes 0 --pbits 0.3 --repeats off" ;;
+      P-local)  args="--predict local --bframes 0 --pbits 0.3 --repeats off" ;;
+      B-local)  args="--predict local --bframes 1 --blend local --pbits 0.3 --bbits 0.1 --repeats off" ;;  # local blends' side information is about 0.06 alone
       auto)     args="--predict auto"; src=$PA ;;  # gv encode's defaults: one B-frame at --bbits 0.06, --pbits auto
+      auto-norep) args="--predict auto --repeats off"; src=$PA ;;  # every frame coded in the GOP pattern
       auto-257) args="--predict auto" ;;
       auto-noB) args="--predict auto --bframes 0" ;;
     esac
@@ -85,6 +88,7 @@ for seq in cowheavy horse-gallop; do
       echo "results: $seq $mode $bpv bpv" >&2
       f=$W/$seq-$mode-$bpv.gv
       enc=$($GV encode "$src" -o "$f" --bpv $bpv $args -y)
+      if [ "$mode" = auto ]; then copies=$(echo "$enc" | sed -n 's/.*; \([0-9]*\) copies of earlier frames.*/\1/p'); fi
       e=$(echo "$enc" | sed -n 's/.*(\([0-9.]*\) frames\/s).*/\1/p')
       ev=$($GV eval "$DATA/$seq" "$f" --samples $SAMPLES --json)
       l2=$(printf '%.4f' "$(echo "$ev" | sed -n 's/.*"mean_l2_e4":\([0-9.e+-]*\).*/\1/p')")
@@ -105,7 +109,10 @@ for seq in cowheavy horse-gallop; do
   done
   {
     echo
-    echo "Cells: L2 (actual bpvf). Draco per frame (Debian's draco, default compression level), decoded and"
+    echo "Cells: L2 (actual bpvf). gv auto coded ${copies:-0} of the $(ls "$P/frames" | wc -l) frames as copies of earlier frames that they"
+    echo "equal to within half a quantization step (gv encode --repeats on, the default)."
+    echo
+    echo "Draco per frame (Debian's draco, default compression level), decoded and"
     echo "measured by \`gv compare\`:"
     echo
     echo "| Draco | L2 | bpvf |"

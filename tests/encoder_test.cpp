@@ -86,6 +86,7 @@ TEST(Encoder, AutoChoosesIdentityForAStillAndIntraAtASceneChange) {
   c.patches = 2;
   c.bpv = 2.0;
   c.choose = true;
+  c.repeats = false;  // the stills would be copies of frame 0 (RepeatsOfAFrameAreCopiesOfIt)
   const EncodeResult r = encode_video(v, c);
   int intra_after_change = 0;
   for (const EncodedFrameInfo& i : r.info) {
@@ -308,6 +309,58 @@ TEST(Encoder, AnEvenBlendIsNineBitsAndTheMeanOfTheReferences) {
   for (int c = 0; c < 3; ++c)
     for (size_t i = 0; i < r0.c[c].size(); ++i)
       ASSERT_EQ(t.recon.c[c][i], (r0.c[c][i] + r1.c[c][i] + 1) >> 1) << "channel " << c << " sample " << i;
+}
+
+// find_repeats: a frame within half a quantization step (RMS) of an earlier one of its GOP.
+TEST(Encoder, ARepeatIsAnEarlierFrameOfItsGopToWithinHalfAStep) {
+  GeometryVideo v = synth::torus(33, 4);
+  const Quantizer q = Quantizer::fit(v, 16);
+  auto shifted = [&](int from, double steps) {  // frame `from`, every sample moved by `steps`
+    GeometryImage f = v.frames[static_cast<size_t>(from)];
+    for (int c = 0; c < 3; ++c)
+      for (float& x : f.c[c]) x += static_cast<float>(steps * std::ldexp(q.step[c], -q.exponent));
+    return f;
+  };
+  v.frames.push_back(shifted(1, 0.0));  // 4: frame 1
+  v.frames.push_back(shifted(2, 0.4));  // 5: frame 2, 0.4 steps off
+  v.frames.push_back(shifted(3, 0.6));  // 6: 0.6 steps off frame 3, no repeat
+  v.frames.push_back(shifted(4, 0.0));  // 7: frame 4, a repeat; repeats name the first, frame 1
+  v.frames.push_back(shifted(0, 0.0));  // 8: frame 0, in the next GOP (8 frames a GOP)
+  const std::vector<int> r = find_repeats(v, q, 8);
+  EXPECT_EQ(r, (std::vector<int>{-1, -1, -1, -1, 1, 2, -1, 1, -1}));
+  EXPECT_EQ(find_repeats(v, q, 9)[8], 0);
+}
+
+// A looped animation: the second loop's frames are copies of the first's, which are references,
+// each copy right after its original in decode order, no bigger than a repeat's packet, and
+// decoding to it bit for bit; the bits the copies leave go to the first loop.
+TEST(Encoder, RepeatsOfAFrameAreCopiesOfIt) {
+  GeometryVideo v = synth::torus(33, 5);
+  for (int t = 0; t < 5; ++t) v.frames.push_back(v.frames[static_cast<size_t>(t)]);
+  EncodeConfig c = chosen(10, 1, 2, 2.0);
+  const EncodeResult r = encode_video(v, c);
+  EXPECT_EQ(r.repeats, 5);
+  const double actual = 8.0 * static_cast<double>(r.stream.size()) / (33.0 * 33.0 * 10);
+  EXPECT_NEAR(actual / 2.0, 1.0, 0.03);
+  const auto d = decode(r.stream);
+  ASSERT_EQ(d.size(), 10u);
+  ASSERT_EQ(r.info.size(), 10u);
+  for (size_t k = 0; k < r.info.size(); ++k) {
+    const EncodedFrameInfo& i = r.info[k];
+    if (i.display < 5) {
+      EXPECT_NE(i.type, FrameType::kB) << "frame " << i.display << " is repeated: a reference";
+      continue;
+    }
+    ASSERT_GT(k, 0u);
+    EXPECT_EQ(r.info[k - 1].display, i.display - 5) << "the copy follows its original";
+    EXPECT_EQ(i.type, FrameType::kB);
+    EXPECT_EQ(i.bytes, StreamEncoder::repeat_bytes()) << "frame " << i.display;
+    EXPECT_EQ(d.at(i.display).c, d.at(i.display - 5).c) << "frame " << i.display;
+  }
+  c.repeats = false;
+  const EncodeResult off = encode_video(v, c);
+  EXPECT_EQ(off.repeats, 0);
+  EXPECT_LT(r.sse, 0.75 * off.sse) << "the first loop has about twice the bits";
 }
 
 TEST(Export, ObjPlyAndGltfReadBack) {

@@ -144,6 +144,7 @@ struct EncodeOptions {
   double pbits = 0;        // a P-frame's share of the bits (an I-frame's being 1); 0: the one of 0.2, 0.25 and 0.3
                            // that leaves the least sample error, as gv encode --pbits auto
   double bbits = 0.06;     // a B-frame's share
+  bool repeats = true;     // a frame equal to an earlier one of its GOP up to rounding coded as a copy of it
   int patches = 4;         // patch grid of the affine prediction
   std::string predict = "auto";  // auto (chosen per frame), identity, global, local
   std::string filter = "dd137";  // legall53, dd97, dd137
