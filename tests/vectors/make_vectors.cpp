@@ -28,6 +28,7 @@ struct Vector {
   BlendMode bmode;
   double bpv;  // 0: lossless
   int lods;    // also write <name>.lodK.md5 for K = 1..lods
+  int loop = 0;  // > 0: frame t is frame t % loop, a looped animation whose later loops are copies
 };
 
 constexpr Vector kVectors[] = {
@@ -36,6 +37,7 @@ constexpr Vector kVectors[] = {
     {"b_tube33_localblend_dd97", "tube", 33, 9, 9, 2, 2, Filter::kDD97, TransformMode::kLocal, BlendMode::kLocal, 2.0, 0},
     {"gop_ball65_global_dd137", "ball", 65, 12, 6, 1, 4, Filter::kDD137, TransformMode::kGlobal, BlendMode::kGlobal, 1.0, 2},
     {"lowrate_torus17_identity_legall53", "torus", 17, 6, 3, 1, 1, Filter::kLeGall53, TransformMode::kIdentity, BlendMode::kGlobal, 0.3, 0},
+    {"repeat_torus33_loop_dd137", "torus", 33, 10, 10, 1, 2, Filter::kDD137, TransformMode::kGlobal, BlendMode::kGlobal, 2.0, 0, 6},
 };
 
 std::string md5_lines(const std::vector<uint8_t>& s, int lod, std::map<uint32_t, Frame>* frames) {
@@ -109,7 +111,8 @@ int main(int argc, char** argv) {
   const std::string dir = argv[1];
   try {
     for (const Vector& v : kVectors) {
-      const GeometryVideo video = synth::by_name(v.sequence, v.n, v.frames);
+      GeometryVideo video = synth::by_name(v.sequence, v.n, v.loop > 0 ? v.loop : v.frames);
+      for (int t = v.loop; v.loop > 0 && t < v.frames; ++t) video.frames.push_back(video.frames[static_cast<size_t>(t % v.loop)]);
       EncodeConfig c;
       c.n = v.n;
       c.frames = v.frames;
@@ -125,7 +128,10 @@ int main(int argc, char** argv) {
       std::map<uint32_t, Frame> frames;
       const std::string md5 = md5_lines(r.stream, 0, &frames);
       if (frames.size() != static_cast<size_t>(v.frames)) throw std::runtime_error(std::string(v.name) + ": frames lost");
+      if (v.loop > 0 && r.repeats != v.frames - v.loop) throw std::runtime_error(std::string(v.name) + ": the later loop is not coded as copies");
       for (auto& [t, f] : frames) {
+        if (v.loop > 0 && f.c != frames.at(t % static_cast<uint32_t>(v.loop)).c)
+          throw std::runtime_error(std::string(v.name) + ": frame " + std::to_string(t) + " differs from the frame it copies");
         if (f.c != r.recon.at(t).c) throw std::runtime_error(std::string(v.name) + ": decoder differs from encoder at frame " + std::to_string(t));
         if (v.bpv == 0) {
           const Frame src = quantize(video.frames[t], r.q);
