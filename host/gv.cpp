@@ -921,7 +921,12 @@ int encode_original_cmd(const Args& a, EncodeConfig c, double share) {
 
 int cmd_encode(const Args& a) {
   EncodeConfig c;
-  c.gop = static_cast<int>(a.num("gop", 60, 1, 100000));
+  // At most 250 frames from one I-frame to the next (x264's and x265's default keyint, 8.3 s at
+  // 30 frames/s): the content places the others (--predict auto's scene changes). Longer GOPs
+  // spend fewer bits on I-frames and let a loop's repeats copy frames further back: cowheavy at
+  // 513x513, 2 bpvf, L2 13.51 against 13.87 with 60 frames. A seek decodes from the I-frame at or
+  // before the frame: at most 250 frames, about 0.6 s at gv decode's 420 frames/s on cowheavy.
+  c.gop = static_cast<int>(a.num("gop", 250, 1, 100000));
   c.bframes = static_cast<int>(a.num("bframes", 1, 0, 16));
   c.patches = static_cast<int>(a.num("patches", 4, 1, kMaxPatchGrid));
   c.bpv = a.real("bpv", 4.0, 0, 1e6, true);
@@ -1622,7 +1627,7 @@ const std::vector<Verb>& verbs() {
        "thesis' 0.3 or no B-frames); bytes a frame leaves unspent go to the frames after it.\n"
        "--predict auto (default) tries every predictor per frame and codes a P-frame as an\n"
        "I-frame when that is better (a scene change), so the content places the I-frames and\n"
-       "--gop (default 60, 2 s at 30 frames/s) bounds how far apart they may be. --quality Q: constant quality, each frame cut to the fewest\n"
+       "--gop (default 250, 8.3 s at 30 frames/s) bounds how far apart they may be. --quality Q: constant quality, each frame cut to the fewest\n"
        "bytes with an RMS sample error of Q quantization steps. FILE.gv may not be an input.\n"
        "--connectivity original: the stream also carries the original faces and, per frame, each\n"
        "original vertex's residual against the decoded geometry image; gv decode then writes the\n"
@@ -1637,7 +1642,7 @@ const std::vector<Verb>& verbs() {
          o.choice("--stretch", {"auto", "first", "all"},
                   "mesh input: the parametrization's stretch over the first frame, every frame, or both and the "
                   "nearer kept (default auto, as gv prepare)");
-         encoding_options(o, 1, 4.0, 60);
+         encoding_options(o, 1, 4.0, 250);
          o.value("--quality", "Q", "constant quality: RMS sample error in quantization steps");
          o.exclusive("quality", "bpv");
          o.exclusive("quality", "lossless");

@@ -23,8 +23,8 @@ echo "Regenerate with \`scripts/results.sh\` ($(date -u +%Y-%m-%d), $(nproc) cor
 echo "distance (section 7.1), symmetric RMS point-to-surface distance over $SAMPLES area-uniform samples per"
 echo "direction, x 1e-4 of the first frame's bounding-box diagonal, averaged over frames (\`gv eval\`,"
 echo "\`gv compare\`). Rate: bits per original vertex per frame, every byte of the file counted."
-echo "Geometry images at 257x257 unless said, 4x4 patches, DD 13/7, I-frames where auto finds them cheaper and at least every 60 frames"
-echo "(gv encode's default --gop); B-frames get 0.06 of an I-frame's bits (gv encode's default --bbits; 0.1 in B-local). P-frames: 0.3"
+echo "Geometry images at 257x257 unless said, 4x4 patches, DD 13/7, I-frames where auto finds them cheaper and at least every 250 frames"
+echo "(gv encode's default --gop; 60 in the P-global, P-local and B-local rows, as before that default); B-frames get 0.06 of an I-frame's bits (gv encode's default --bbits; 0.1 in B-local). P-frames: 0.3"
 echo "(thesis Table 6.2) in the P-global, P-local and B-local rows; in the auto rows gv encode's default --pbits auto, the"
 echo "share of 0.2, 0.25 and 0.3 that leaves the least sample error. B-local: one B-frame between references, local"
 echo "transforms and blend (global where the local side information alone exceeds a frame's bits). auto: the predictor"
@@ -74,9 +74,9 @@ for seq in cowheavy horse-gallop; do
     src=$P
     case $mode in
       I-only)   args="--gop 1 --bframes 0 --predict identity --pbits 0.3" ;;
-      P-global) args="--predict global --bframes 0 --pbits 0.3 --repeats off" ;;
-      P-local)  args="--predict local --bframes 0 --pbits 0.3 --repeats off" ;;
-      B-local)  args="--predict local --bframes 1 --blend local --pbits 0.3 --bbits 0.1 --repeats off" ;;  # local blends' side information is about 0.06 alone
+      P-global) args="--predict global --bframes 0 --pbits 0.3 --repeats off --gop 60" ;;
+      P-local)  args="--predict local --bframes 0 --pbits 0.3 --repeats off --gop 60" ;;
+      B-local)  args="--predict local --bframes 1 --blend local --pbits 0.3 --bbits 0.1 --repeats off --gop 60" ;;  # local blends' side information is about 0.06 alone
       auto)     args="--predict auto"; src=$PA ;;  # gv encode's defaults: one B-frame at --bbits 0.06, --pbits auto
       auto-norep) args="--predict auto --repeats off"; src=$PA ;;  # every frame coded in the GOP pattern
       auto-257) args="--predict auto" ;;

@@ -139,7 +139,7 @@ struct EncodeOptions {
   double bpv = 4;          // bits per original vertex per frame, averaged over a GOP
   double quality = 0;      // > 0: constant quality instead, an RMS sample error in quantization steps
   bool lossless = false;   // every coefficient bit plane
-  int gop = 60;            // most frames from one I-frame to the next
+  int gop = 250;           // most frames from one I-frame to the next
   int bframes = 1;         // B-frames between reference frames, 0..16
   double pbits = 0;        // a P-frame's share of the bits (an I-frame's being 1); 0: the one of 0.2, 0.25 and 0.3
                            // that leaves the least sample error, as gv encode --pbits auto
