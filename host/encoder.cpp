@@ -310,6 +310,7 @@ EncodeResult encode_video(const GeometryVideo& v, const EncodeConfig& c) {
   const double per_share = std::max(0.0, bytes_left) / shares_left;
   const double area = static_cast<double>(v.n) * v.n;
   const double cut_sse = c.quality > 0 ? c.quality * c.quality * 3 * area : 0;
+  uint32_t copies_to = 0;  // the greatest display index of a repeat coded so far
   Progress bar("encode " + v.name, plan.size());
   size_t done = 0;
   for (FramePlan p : plan) {
@@ -331,6 +332,7 @@ EncodeResult encode_video(const GeometryVideo& v, const EncodeConfig& c) {
     std::vector<FramePlan> cands{p};
     if (p.repeat) {
       ++r.repeats;
+      copies_to = std::max(copies_to, p.display);
     } else if (c.choose && p.type == FrameType::kP) {
       cands.clear();
       for (TransformMode m : {TransformMode::kIdentity, TransformMode::kGlobal, TransformMode::kLocal}) {
@@ -366,7 +368,9 @@ EncodeResult encode_video(const GeometryVideo& v, const EncodeConfig& c) {
     // intra trial of a P-frame (a scene change: prediction that does worse than intra coding at
     // the same budget), are tried at once; the choice is made in their order, as one by one.
     auto score = [&](const Trial& t) { return cut_sse > 0 ? static_cast<double>(t.payload.size()) : t.sse; };
-    const bool intra_check = c.choose && p.type == FrameType::kP;
+    // Not past a copy already coded: a seek to the copy starts at the last I-frame at or before
+    // it in display order (web/decoder.cpp gvw_seek), which must come before it in the stream.
+    const bool intra_check = c.choose && p.type == FrameType::kP && !(copies_to > p.display);
     FramePlan i = p;
     i.type = FrameType::kI;
     i.tmode[0] = TransformMode::kIdentity;

@@ -363,6 +363,39 @@ TEST(Encoder, RepeatsOfAFrameAreCopiesOfIt) {
   EXPECT_LT(r.sse, 0.75 * off.sse) << "the first loop has about twice the bits";
 }
 
+// Every frame can be reached by a seek as the web player's (web/decoder.cpp gvw_seek): decoding
+// from the I-frame with the greatest display index at or before it passes its packet. A scene
+// change between a frame and its copy would break that: it is coded as a P-frame then.
+TEST(Encoder, EveryFrameFollowsTheIFrameASeekStartsAt) {
+  const GeometryVideo torus = synth::torus(33, 3), ball = synth::ball(33, 3);
+  GeometryVideo v = torus;
+  for (int t = 0; t < 3; ++t) v.frames.push_back(ball.frames[static_cast<size_t>(t)]);   // 3-5: a scene change
+  for (int t = 0; t < 3; ++t) v.frames.push_back(torus.frames[static_cast<size_t>(t)]);  // 6-8: copies of 0-2
+  for (bool repeats : {false, true}) {
+    EncodeConfig c = chosen(9, 0, 2, 2.0);
+    c.repeats = repeats;
+    const EncodeResult r = encode_video(v, c);
+    EXPECT_EQ(r.repeats, repeats ? 3 : 0);
+    int intra = 0;
+    for (size_t j = 0; j < r.info.size(); ++j) {
+      intra += r.info[j].type == FrameType::kI;
+      size_t from = r.info.size();
+      for (size_t k = 0; k < r.info.size(); ++k)
+        if (r.info[k].type == FrameType::kI && r.info[k].display <= r.info[j].display &&
+            (from == r.info.size() || r.info[k].display > r.info[from].display))
+          from = k;
+      ASSERT_LT(from, r.info.size());
+      EXPECT_LE(from, j) << "frame " << r.info[j].display << " comes before the I-frame a seek to it starts at"
+                         << (repeats ? ", with repeats" : "");
+    }
+    if (repeats) {
+      EXPECT_EQ(intra, 1) << "a copy lies beyond the scene change";
+    } else {
+      EXPECT_GE(intra, 2) << "the scene change is an I-frame";
+    }
+  }
+}
+
 TEST(Export, ObjPlyAndGltfReadBack) {
   const GeometryVideo v = synth::torus(17, 3);
   EncodeConfig c;
