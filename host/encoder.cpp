@@ -16,6 +16,15 @@
 #include "model/idwt.hpp"
 
 namespace gv {
+namespace {
+
+// The blend weights' fraction bits Fb (bitstream.md §6.2, 6..16). Rounding a weight to Q(Fb) moves
+// a prediction by at most |sample| * 2^-(Fb+1) = 2^15 * 2^-13 = 4 steps at the 16-bit range's end,
+// far less than the residual at any rate; measured on cowheavy at 257x257, 2 bpvf, Fb 8 and 10
+// predict as well (L2 14.07 and 14.09 against 14.10).
+constexpr int kBlendFrac = 12;
+
+}  // namespace
 
 std::vector<FramePlan> plan_gop(int frames, int gop, int bframes, TransformMode pmode,
                                 BlendMode bmode, const std::vector<int>& repeat_of) {
@@ -504,7 +513,7 @@ StreamEncoder::Setup StreamEncoder::setup_on(int lane, const FramePlan& plan, co
   const int P = header_.patch_grid;
   fp.affine_frac = plan.affine_frac;
   fp.translation_frac = plan.translation_frac;
-  fp.blend_frac = 12;
+  fp.blend_frac = kBlendFrac;
   fp.gamma_frac = 0;
 
   auto ref_frame = [&](uint32_t display) -> const Frame& {
@@ -628,7 +637,7 @@ StreamEncoder::Setup StreamEncoder::setup_on(int lane, const FramePlan& plan, co
 uint64_t StreamEncoder::repeat_bytes() {
   FrameParams fp;  // as setup_on sets a repeat up, with empty channels
   fp.type = FrameType::kB;
-  fp.blend_frac = 12;
+  fp.blend_frac = kBlendFrac;
   fp.gamma_frac = 0;
   fp.blend.assign(kBlendCoefs, 0);
   for (int c = 0; c < kChannels; ++c) {
