@@ -34,20 +34,21 @@ std::vector<FramePlan> plan_gop(int frames, int gop, int bframes, TransformMode 
   std::vector<FramePlan> out;
   if (gop < 1) gop = 1;
   if (bframes < 0) bframes = 0;
-  const auto repeats = [&](int d) { return !repeat_of.empty() && repeat_of[static_cast<size_t>(d)] >= 0; };
+  std::vector<std::vector<uint32_t>> copies(static_cast<size_t>(std::max(frames, 0)));  // by the frame repeated
+  for (size_t d = 0; d < repeat_of.size() && d < copies.size(); ++d)
+    if (repeat_of[d] >= 0) copies[static_cast<size_t>(repeat_of[d])].push_back(static_cast<uint32_t>(d));
   for (int g = 0; g < frames; g += gop) {
     const int end = std::min(frames, g + gop);
     std::vector<uint32_t> at;
     for (int d = g; d < end; ++d)
-      if (!repeats(d)) at.push_back(static_cast<uint32_t>(d));
+      if (repeat_of.empty() || repeat_of[static_cast<size_t>(d)] < 0) at.push_back(static_cast<uint32_t>(d));
     const int m = static_cast<int>(at.size());
     auto push = [&](const FramePlan& f) {  // a reference, then the copies of it
       out.push_back(f);
-      for (int d = static_cast<int>(f.display) + 1; d < end; ++d) {
-        if (!repeats(d) || repeat_of[static_cast<size_t>(d)] != static_cast<int>(f.display)) continue;
+      for (uint32_t d : copies[f.display]) {
         FramePlan r;
         r.type = FrameType::kB;
-        r.display = static_cast<uint32_t>(d);
+        r.display = d;
         r.ref[0] = r.ref[1] = f.display;
         r.repeat = true;
         out.push_back(r);
@@ -55,10 +56,7 @@ std::vector<FramePlan> plan_gop(int frames, int gop, int bframes, TransformMode 
     };
     // A frame that a later one repeats is made a reference, so that the repeat can copy it
     // (horse-gallop at 257x257, 1 bpvf: L2 5.93, against 6.22 with a B-frame coded twice).
-    std::vector<bool> repeated(static_cast<size_t>(m), false);
-    for (int q = 0; q < m; ++q)
-      for (int d = static_cast<int>(at[q]) + 1; d < end && !repeated[q]; ++d)
-        repeated[q] = repeats(d) && repeat_of[static_cast<size_t>(d)] == static_cast<int>(at[q]);
+    auto repeated = [&](int q) { return !copies[at[static_cast<size_t>(q)]].empty(); };
     int prev = -1;
     for (int a = 0;;) {
       FramePlan ref;
@@ -85,7 +83,7 @@ std::vector<FramePlan> plan_gop(int frames, int gop, int bframes, TransformMode 
       if (a == m - 1) break;
       int next = std::min(a + bframes + 1, m - 1);
       for (int q = a + 1; q < next; ++q)
-        if (repeated[q]) {
+        if (repeated(q)) {
           next = q;
           break;
         }
@@ -103,21 +101,20 @@ std::vector<int> find_repeats(const GeometryVideo& v, const Quantizer& q, int go
   double inv[kChannels];  // samples per coordinate unit: the step is step * 2^-exponent (§4.3)
   for (int c = 0; c < kChannels; ++c) inv[c] = std::ldexp(1.0 / q.step[c], q.exponent);
   const double limit = 0.25 * kChannels * static_cast<double>(n * n);  // RMS 1/2 step
-  for (int j = 1; j < frames; ++j) {
-    for (int k = j / gop * gop; k < j && out[static_cast<size_t>(j)] < 0; ++k) {
-      if (out[static_cast<size_t>(k)] >= 0) continue;
-      const GeometryImage& a = v.frames[static_cast<size_t>(j)];
-      const GeometryImage& b = v.frames[static_cast<size_t>(k)];
-      double sum = 0;
-      for (size_t r = 0; r < n && sum <= limit; ++r)  // row by row: most pairs differ in the first
-        for (int c = 0; c < kChannels; ++c)
-          for (size_t i = r * n; i < (r + 1) * n; ++i) {
-            const double e = (static_cast<double>(a.c[c][i]) - b.c[c][i]) * inv[c];
-            sum += e * e;
-          }
-      if (sum <= limit) out[static_cast<size_t>(j)] = k;
-    }
-  }
+  auto near = [&](const GeometryImage& a, const GeometryImage& b) {
+    double sum = 0;
+    for (size_t r = 0; r < n && sum <= limit; ++r)  // row by row: most pairs differ in the first
+      for (int c = 0; c < kChannels; ++c)
+        for (size_t i = r * n; i < (r + 1) * n; ++i) {
+          const double e = (static_cast<double>(a.c[c][i]) - b.c[c][i]) * inv[c];
+          sum += e * e;
+        }
+    return sum <= limit;
+  };
+  for (int j = 1; j < frames; ++j)
+    for (int k = j / gop * gop; k < j && out[static_cast<size_t>(j)] < 0; ++k)
+      if (out[static_cast<size_t>(k)] < 0 && near(v.frames[static_cast<size_t>(j)], v.frames[static_cast<size_t>(k)]))
+        out[static_cast<size_t>(j)] = k;
   return out;
 }
 
@@ -306,16 +303,18 @@ EncodeResult encode_video(const GeometryVideo& v, const EncodeConfig& c) {
   // where the side information alone exceeds the rate (local transforms and blends at 1 bpvf)
   // taking all of it back starves every later frame (measured on cowheavy, B-local at 1 bpvf:
   // L2 680 uncapped, 117 with the cap), and the file is over its rate instead.
-  auto share_of = [&](FrameType t) { return t == FrameType::kI ? 1.0 : (t == FrameType::kP ? c.p_share : c.b_share); };
-  auto plan_share = [&](const FramePlan& p) { return p.repeat ? 0.0 : share_of(p.type); };
-  double shares_left = 0;
-  for (const FramePlan& p : plan) shares_left += plan_share(p);
+  auto share_of = [&](const FramePlan& p) {
+    return p.repeat ? 0.0 : p.type == FrameType::kI ? 1.0 : (p.type == FrameType::kP ? c.p_share : c.b_share);
+  };
   const double target_bytes = c.bpv * verts * frames / 8.0;
   double bytes_left = target_bytes - static_cast<double>(enc.bytes() + StreamEncoder::index_bytes(plan.size()));
   // Repeats take no share: their packets (header and blend, no payload) come off the top.
   const double repeat_bytes = static_cast<double>(StreamEncoder::repeat_bytes());
-  for (const FramePlan& p : plan)
+  double shares_left = 0;
+  for (const FramePlan& p : plan) {
+    shares_left += share_of(p);
     if (p.repeat) bytes_left -= repeat_bytes;
+  }
   const double per_share = std::max(0.0, bytes_left) / shares_left;
   const double area = static_cast<double>(v.n) * v.n;
   const double cut_sse = c.quality > 0 ? c.quality * c.quality * 3 * area : 0;
@@ -324,11 +323,12 @@ EncodeResult encode_video(const GeometryVideo& v, const EncodeConfig& c) {
   size_t done = 0;
   for (FramePlan p : plan) {
     const Frame target = quantize(v.frames[p.display], r.q);
-    auto budget_of = [&](FrameType t) -> uint64_t {
+    auto budget_of = [&](const FramePlan& q) -> uint64_t {
       if (c.lossless || cut_sse > 0) return UINT64_MAX;
-      return static_cast<uint64_t>(std::clamp(bytes_left / shares_left, 0.95 * per_share, 1.1 * per_share) * share_of(t));
+      if (share_of(q) == 0) return 0;  // a repeat: after the last shared frame shares_left is 0
+      return static_cast<uint64_t>(std::clamp(bytes_left / shares_left, 0.95 * per_share, 1.1 * per_share) * share_of(q));
     };
-    p.budget_bytes = p.repeat && !c.lossless && cut_sse == 0 ? 0 : budget_of(p.type);
+    p.budget_bytes = budget_of(p);
     // Transform precision: the transforms act about each patch's centre, so local patches (short
     // lever arms) need fewer fraction bits than the global transform (measured on cowheavy: Q10
     // local and Q14 global predict as well as Q16 at a third of the side information).
@@ -392,7 +392,7 @@ EncodeResult encode_video(const GeometryVideo& v, const EncodeConfig& c) {
       if (better(tried[k], best)) best = std::move(tried[k]);
     if (intra_check && better(tried.back(), best)) {
       if (cut_sse == 0) {
-        i.budget_bytes = budget_of(FrameType::kI);
+        i.budget_bytes = budget_of(i);
         best = enc.trial(i, target, 0);
       } else {
         best = std::move(tried.back());
@@ -416,7 +416,7 @@ EncodeResult encode_video(const GeometryVideo& v, const EncodeConfig& c) {
     r.sse += best.sse;
     enc.commit(best);
     bytes_left -= static_cast<double>(enc.bytes() - before) - (p.repeat ? repeat_bytes : 0);
-    shares_left -= plan_share(p);  // the frames after this one (each budget divides by it first)
+    shares_left -= share_of(p);  // the frames after this one (each budget divides by it first)
     if (c.keep_recon) r.recon[p.display] = enc.last_reconstruction();
     bar.tick(++done);
   }
@@ -528,6 +528,7 @@ StreamEncoder::Setup StreamEncoder::setup_on(int lane, const FramePlan& plan, co
     const Frame& src = ref_frame(plan.ref[r]);
     const int count = transform_count(header_, plan.tmode[r]);
     fp.affine[r].assign(static_cast<size_t>(count) * kAffineCoefs, 0);
+    if (count == 0) continue;  // identity: nothing to fit
     double global[12];
     fit_affine(src, target, {}, global, nullptr, 1e-9);
     const double ridge = 10;  // measured on cowheavy at 4 bpv: 1e-3 -> 11.4, 10 -> 9.7, 100 -> 9.5 (x 1e-4 L2)

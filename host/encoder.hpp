@@ -161,9 +161,9 @@ struct EncodeConfig {
   // Keep the rate: a frame whose local transforms or blends alone overrun its budget is coded
   // with the global ones (EncodeResult::local_fallbacks). false: the predictor as asked, always.
   bool keep_rate = true;
-  // Code each frame that repeats an earlier one of its GOP (find_repeats) as a copy of it, or as
-  // that frame's B-frame again: a looped animation's later loops cost little more than their
-  // packet headers. false: every frame in the GOP pattern.
+  // Code each frame that repeats an earlier one of its GOP (find_repeats) as a copy of it (the
+  // frame repeated made a reference): a looped animation's later loops cost little more than
+  // their packet headers. false: every frame in the GOP pattern.
   bool repeats = true;
   // EncodeResult::recon (gv demo's check, the tests); false spares its 6 N^2 bytes a frame (320 MB
   // for cowheavy at 513x513, twice while the P-frame share is searched).
