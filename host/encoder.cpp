@@ -24,6 +24,17 @@ namespace {
 // predict as well (L2 14.07 and 14.09 against 14.10).
 constexpr int kBlendFrac = 12;
 
+// Constant slope (EncodeConfig::slope). A B-frame is cut at kBSlope times a P-frame's slope: no
+// frame predicts from it, while a P-frame's bytes also improve every frame predicted from it.
+// Measured on cowheavy at 257x257 (L2 at equal rate, interpolated between constant-share cells):
+// k = 0.5 +6.6%, 1 -1.6 to -2.2%, 2 -6.9%, 3 -6.7 to -8.5%, 4 -6.9%, 8 -6.7%.
+constexpr double kBSlope = 3;
+// The steering: a P- or B-frame's rate goes about as lambda^(-1/3) (cowheavy at 257x257: lambda
+// 1e5, 3e5, 1e6 gave 3.03, 2.14, 1.43 bpvf, ratios 0.71 and 0.67 for factors 3 and 3.3), so a
+// rate short by a factor r is made up by lambda * r^3: lambda = lambda0 * (planned / available)^3,
+// clamped to 1/16..16 of lambda0 (a rate factor of 2.5 either way).
+constexpr double kSlopeGain = 3, kSlopeClamp = 16;
+
 }  // namespace
 
 std::vector<FramePlan> plan_gop(int frames, int gop, int bframes, TransformMode pmode,
@@ -273,7 +284,7 @@ int default_levels(int n) {
   return l;
 }
 
-EncodeResult encode_video(const GeometryVideo& v, const EncodeConfig& c) {
+EncodeResult encode_video(const GeometryVideo& v, const EncodeConfig& c, const SlopePass* pass) {
   EncodeResult r;
   r.q = Quantizer::fit(v, c.bit_depth);
   SequenceParams sp;
@@ -319,6 +330,7 @@ EncodeResult encode_video(const GeometryVideo& v, const EncodeConfig& c) {
   const double area = static_cast<double>(v.n) * v.n;
   const double cut_sse = c.quality > 0 ? c.quality * c.quality * 3 * area : 0;
   uint32_t copies_to = 0;  // the greatest display index of a repeat coded so far
+  double planned_so_far = 0, spent_pb = 0;  // a slope pass: its P- and B-frames' payloads so far
   Progress bar("encode " + v.name, plan.size());
   size_t done = 0;
   for (FramePlan p : plan) {
@@ -412,18 +424,73 @@ EncodeResult encode_video(const GeometryVideo& v, const EncodeConfig& c) {
       best = enc.trial(g, target, 0);
       ++r.local_fallbacks;
     }
+    // Constant slope. The shares pass measures each P- and B-frame's slope at its cut. The slope
+    // pass cuts each frame its plan has (a P- or B-frame of the shares pass) again at lambda
+    // (kBSlope lambda for a B-frame), steered by how far its bytes so far are from the plan:
+    // lambda (planned left / left)^3, left being the plan less what was spent (kSlopeGain's rate
+    // model). At most 4 budgets, what is left of the file, and what is left of the plan less a
+    // quarter of each later frame's. Frames the plan lacks keep their share's cut; a planned
+    // frame coded as an I-frame (a scene change) counts as spent to plan.
+    double slope_of = 0;
+    const auto planned = pass ? pass->planned.find(p.display) : std::map<uint32_t, double>::const_iterator{};
+    const bool in_plan = pass && planned != pass->planned.end();
+    if (c.slope && best.plan.type != FrameType::kI && !p.repeat && !c.lossless && cut_sse == 0 && (!pass || in_plan)) {
+      FramePlan q = best.plan;
+      if (!pass) {
+        q.measure_slope = true;
+        best = enc.trial(q, target, 0);
+        slope_of = best.slope;
+      } else {
+        const double planned_left = pass->planned_pb - planned_so_far;
+        const double left = pass->planned_pb - spent_pb;
+        const double steer = planned_left > 0 && left > 0
+                                 ? std::clamp(std::pow(planned_left / left, kSlopeGain), 1 / kSlopeClamp, kSlopeClamp)
+                                 : kSlopeClamp;
+        q.lambda = pass->lambda * steer * (q.type == FrameType::kB ? kBSlope : 1);
+        q.budget_bytes = std::min<uint64_t>(4 * q.budget_bytes, static_cast<uint64_t>(std::max(bytes_left, 0.0)));
+        q.payload_cap = static_cast<uint64_t>(std::max(0.0, left - 0.25 * (planned_left - planned->second)));
+        best = enc.trial(q, target, 0);
+      }
+    }
+    if (in_plan) {
+      planned_so_far += planned->second;
+      spent_pb += best.plan.type == FrameType::kI ? planned->second : static_cast<double>(best.payload_bytes);
+    }
     const uint64_t before = enc.bytes();
     r.sse += best.sse;
     enc.commit(best);
     bytes_left -= static_cast<double>(enc.bytes() - before) - (p.repeat ? repeat_bytes : 0);
     shares_left -= share_of(p);  // the frames after this one (each budget divides by it first)
     if (c.keep_recon) r.recon[p.display] = enc.last_reconstruction();
+    if (slope_of > 0 && std::isfinite(slope_of)) r.slopes[p.display] = slope_of;
     bar.tick(++done);
   }
   bar.finish();
   r.stream = enc.finish();
   r.info = enc.frames();
   return r;
+}
+
+SlopePass slope_pass(const EncodeResult& r) {
+  SlopePass sp;
+  double bytes = 0, weighted = 0;
+  for (const EncodedFrameInfo& f : r.info) {
+    const auto it = r.slopes.find(f.display);
+    if (f.type == FrameType::kI || it == r.slopes.end() || f.payload_bytes == 0) continue;
+    const double s = it->second / (f.type == FrameType::kB ? kBSlope : 1);
+    bytes += static_cast<double>(f.payload_bytes);
+    weighted += static_cast<double>(f.payload_bytes) * std::pow(s, 1 / kSlopeGain);
+  }
+  if (bytes == 0) return sp;
+  sp.lambda = std::pow(weighted / bytes, kSlopeGain);
+  for (const EncodedFrameInfo& f : r.info) {
+    const auto it = r.slopes.find(f.display);
+    if (f.type == FrameType::kI || it == r.slopes.end() || f.payload_bytes == 0) continue;
+    const double s = it->second / (f.type == FrameType::kB ? kBSlope : 1);
+    sp.planned[f.display] = static_cast<double>(f.payload_bytes) * std::pow(sp.lambda / s, -1 / kSlopeGain);
+    sp.planned_pb += sp.planned[f.display];
+  }
+  return sp;
 }
 
 EncodeResult encode_video_best_share(const GeometryVideo& v, EncodeConfig c, const std::vector<double>& p_shares, double* chosen) {
@@ -448,8 +515,29 @@ EncodeResult encode_prepared(const GeometryVideo& v, EncodeConfig c, double vert
   c.vertices = vertices;
   c.patches = std::min(c.patches, v.n);
   if (p_chosen) *p_chosen = 0;
-  if (auto_p_share && !c.lossless && c.quality == 0) return encode_video_best_share(v, c, kAutoPShares, p_chosen);
-  return encode_video(v, c);
+  const bool at_rate = !c.lossless && c.quality == 0;
+  EncodeResult r = auto_p_share && at_rate ? encode_video_best_share(v, c, kAutoPShares, p_chosen) : encode_video(v, c);
+  if (!c.slope || !at_rate) return r;
+  // Constant slope: the shares pass's slopes place lambda and its plan; the slope pass is kept
+  // when it lands within 1% of the shares pass's bytes with less sample error.
+  const SlopePass sp = slope_pass(r);
+  if (sp.lambda <= 0) {
+    r.allocation = "shares (no slope measured)";
+    return r;
+  }
+  if (p_chosen && *p_chosen > 0) c.p_share = *p_chosen;
+  EncodeResult s = encode_video(v, c, &sp);
+  const double ratio = static_cast<double>(s.stream.size()) / static_cast<double>(r.stream.size());
+  char note[160];
+  if (std::abs(ratio - 1) > 0.01 || s.sse >= r.sse) {
+    std::snprintf(note, sizeof note, "shares (the slope pass came to %.4f of the bytes with %.4f of the sample error)", ratio, s.sse / r.sse);
+    r.allocation = note;
+    return r;
+  }
+  std::snprintf(note, sizeof note, "constant slope %.4g (%.4f of the shares pass's sample error)", sp.lambda, s.sse / r.sse);
+  s.allocation = note;
+  s.lambda = sp.lambda;
+  return s;
 }
 
 StreamEncoder::StreamEncoder(const SequenceParams& seq) : seq_(seq) {
@@ -718,6 +806,39 @@ Trial StreamEncoder::code(int lane, Setup& su, const Frame& target, double cut_f
       }
       set_cut(hi);
       run();
+    }
+  } else if (plan.lambda > 0 || plan.measure_slope) {
+    // The slope at a cut b: the error the last d bytes before it took off, a byte (d about 3% of
+    // b: the bit-plane passes step the curve, a single byte's difference is noise).
+    auto slope_at = [&](uint64_t b) {
+      const uint64_t d = std::max<uint64_t>(16, b / 32);
+      double before = HUGE_VAL;
+      if (b >= d) {
+        set_cut(b - d);
+        run();
+        before = t.sse;
+      }
+      set_cut(b);
+      run();  // t at the cut b
+      return b >= d ? (before - t.sse) / static_cast<double>(d) : HUGE_VAL;
+    };
+    const uint64_t cap = std::min({total, budget, plan.payload_cap});
+    if (plan.measure_slope) {
+      t.slope = slope_at(cap);
+    } else {
+      // Bisect for the cut where the slope falls to lambda (embedded coding: the slope falls
+      // as the cut grows, up to the passes' steps): every byte before it takes off more than
+      // lambda, the next ones less.
+      uint64_t lo = 0, hi = cap;
+      if (slope_at(hi) <= plan.lambda) {  // else every byte to the cap is worth it (t is there)
+        while (hi - lo > std::max<uint64_t>(8, hi / 128)) {
+          const uint64_t mid = (lo + hi) / 2;
+          if (slope_at(mid) > plan.lambda) lo = mid;
+          else hi = mid;
+        }
+        set_cut(lo);
+        run();
+      }
     }
   } else {
     set_cut(budget);

@@ -32,6 +32,11 @@ struct FramePlan {
   // B: a repeat of reference 0 (a looped animation plays a frame again), its prediction alone:
   // identity transforms, blend (1, 0, 0), no share of the budget (plan_gop's repeat_of).
   bool repeat = false;
+  // P, B with a budget: cut the payload where the sample error falls by less than `lambda`
+  // (squared steps) a byte, at most at budget_bytes (constant slope; 0: at budget_bytes).
+  double lambda = 0;
+  uint64_t payload_cap = UINT64_MAX;  // with lambda: at most this many coefficient bytes
+  bool measure_slope = false;  // cut at budget_bytes and report the slope there (Trial::slope)
 };
 
 // I P P ... with `bframes` B-frames between references, every `gop` frames an I-frame.
@@ -68,6 +73,9 @@ struct Trial {
   // magnitudes, as the bit-plane coder sees them), scaled up by the share of the budget the side
   // information takes. Less is better; it ranks plans without coding them.
   double estimate = 0;
+  // With FramePlan::measure_slope: the sample error the last bytes before the cut took off, a
+  // byte (the slope of the frame's rate-distortion curve there, squared steps a byte).
+  double slope = 0;
   bool coded = true;  // false: not coded (StreamEncoder::trials, not a close call)
 };
 
@@ -165,6 +173,11 @@ struct EncodeConfig {
   // frame repeated made a reference): a looped animation's later loops cost little more than
   // their packet headers. false: every frame in the GOP pattern.
   bool repeats = true;
+  // Constant slope (at a rate, with choose): each P- and B-frame's payload is cut where its
+  // sample error falls by less than lambda a byte (B-frames at kBSlope lambda), lambda steered
+  // so that the file keeps its rate, instead of at the frame's share. I-frames keep their share.
+  // false: every frame at its share (thesis Table 6.2).
+  bool slope = false;
   // EncodeResult::recon (gv demo's check, the tests); false spares its 6 N^2 bytes a frame (320 MB
   // for cowheavy at 513x513, twice while the P-frame share is searched).
   bool keep_recon = true;
@@ -181,6 +194,20 @@ struct EncodeResult {
   // with the global ones instead so that the file keeps its rate.
   int local_fallbacks = 0;
   double sse = 0;  // squared sample errors of every frame against its quantized target, in steps^2
+  // EncodeConfig::slope, the shares pass: each P- and B-frame's slope at its cut (Trial::slope), by
+  // display index. The slope pass: its lambda (0: not a slope pass).
+  std::map<uint32_t, double> slopes;
+  double lambda = 0;
+  std::string allocation;  // encode_prepared with slope: which pass was kept and why
+};
+
+// A constant-slope pass (EncodeConfig::slope): the P-frames' lambda (B-frames' kBSlope times it) and
+// the payload bytes the pass plans for each P- and B-frame at it, by display index, planned_pb
+// their sum (slope_pass).
+struct SlopePass {
+  double lambda = 0;
+  std::map<uint32_t, double> planned;
+  double planned_pb = 0;
 };
 
 // The names of the command line, the library and the JSON outputs: legall53, dd97, dd137; identity,
@@ -195,7 +222,12 @@ int default_levels(int n);
 
 // Encodes a geometry video: quantizes it, plans GOPs, gives I-frames 1 and P/B-frames 0.3 shares
 // of the bit budget (thesis Table 6.2), encodes closed loop.
-EncodeResult encode_video(const GeometryVideo& v, const EncodeConfig& c);
+EncodeResult encode_video(const GeometryVideo& v, const EncodeConfig& c, const SlopePass* pass = nullptr);
+
+// The slope pass that spends what a shares pass `r` spent on its P- and B-frames' payloads: by
+// the rate model (payload bytes b_f at slope s_f go as (lambda / s_f)^(-1/3)), the lambda at
+// which they sum to the same, and each frame's bytes there. lambda 0 when r measured no slopes.
+SlopePass slope_pass(const EncodeResult& r);
 
 // Rate allocation by measured distortion: encode_video with each P-frame share of `p_shares` in
 // turn (c.p_share is ignored), keeping the stream whose frames are nearest their targets

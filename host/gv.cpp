@@ -945,6 +945,7 @@ int cmd_encode(const Args& a) {
   // 0.12 14.62.
   c.b_share = a.real("bbits", 0.06, 0, 100, true);
   c.repeats = a.str("repeats", "on") == "on";
+  c.slope = a.str("allocate", "slope") == "slope";
   if (a.has("filter")) c.filter = filter_by_name(a.str("filter", ""));
   const std::string pred = a.str("predict", "auto");
   c.choose = pred == "auto";
@@ -1001,15 +1002,16 @@ int cmd_encode(const Args& a) {
   write_file_atomic(a.str("output", ""), r.stream);
   int ni = 0, np = 0, nb = 0;
   for (const auto& i : r.info) (i.type == FrameType::kI ? ni : i.type == FrameType::kP ? np : nb)++;
-  char b[512];
+  char b[768];
   std::snprintf(b, sizeof b,
                 "%s: %zu bytes, %d frames (%d I, %d P, %d B%s), %.3f bits per vertex per frame (%zu vertices)\n"
-                "  %s %.1f s, encode %.1f s (%.1f frames/s)%s",
+                "  %s %.1f s, encode %.1f s (%.1f frames/s)%s%s",
                 a.str("output", "").c_str(), r.stream.size(), frames, ni, np, nb,
                 r.repeats ? ("; " + std::to_string(r.repeats) + " copies of earlier frames").c_str() : "",
                 8.0 * r.stream.size() / (static_cast<double>(verts) * frames), verts,
                 prepared ? "read" : "prepare", t_prep, t_enc, frames / t_enc,
-                search ? (", P-frame share " + std::to_string(p_chosen).substr(0, 4) + " (of 0.2, 0.25, 0.3: the least sample error)").c_str() : "");
+                search ? (", P-frame share " + std::to_string(p_chosen).substr(0, 4) + " (of 0.2, 0.25, 0.3: the least sample error)").c_str() : "",
+                r.allocation.empty() ? "" : ("\n  allocation: " + r.allocation).c_str());
   summary(a.str("output", ""), b);
   return 0;
 }
@@ -1624,7 +1626,10 @@ const std::vector<Verb>& verbs() {
        "(default 4). I-frames get 1 share, P-frames --pbits (default auto: 0.2, 0.25 or 0.3, the\n"
        "one that leaves the least sample error; the thesis' Table 6.2 gives 0.3) and\n"
        "B-frames --bbits (default 0.06, one B-frame between references: measured lower L2 than the\n"
-       "thesis' 0.3 or no B-frames); bytes a frame leaves unspent go to the frames after it.\n"
+       "thesis' 0.3 or no B-frames); bytes a frame leaves unspent go to the frames after it. With\n"
+       "--allocate slope (default) the shares place the I-frames' bits; each P- and B-frame is cut\n"
+       "where its error falls by less than one slope a byte (B-frames at 3 times it), the slope\n"
+       "steered so that the file keeps its rate.\n"
        "--predict auto (default) tries every predictor per frame and codes a P-frame as an\n"
        "I-frame when that is better (a scene change), so the content places the I-frames and\n"
        "--gop (default 250, 8.3 s at 30 frames/s) bounds how far apart they may be. --quality Q: constant quality, each frame cut to the fewest\n"
@@ -1656,6 +1661,9 @@ const std::vector<Verb>& verbs() {
          o.choice("--repeats", {"on", "off"},
                   "on: a frame equal to an earlier one of its GOP up to rounding is coded as a copy of it "
                   "(default); off: every frame in the GOP pattern");
+         o.choice("--allocate", {"slope", "shares"},
+                  "slope: each P- and B-frame cut where its error falls by less than one slope a byte, the "
+                  "slope steered to keep the rate (default); shares: every frame cut at its share");
          o.choice("--connectivity", {"grid", "original"},
                   "grid: the geometry images' own mesh (default); original: add the layer that returns the "
                   "original vertices and faces (docs/bitstream.md §17; mesh INPUT only)");

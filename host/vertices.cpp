@@ -193,6 +193,7 @@ OriginalResult encode_original(const MeshAnimation& m, const OriginalConfig& c, 
     g.bpv = c.bpv * (1 - share);
     g.patches = std::min(g.patches, n);
     g.bframes = bf;
+    g.slope = false;  // encode_video alone: every frame at its share (the slope pass is encode_prepared's)
     const EncodeResult r = encode_video(p.video, g);
     VertexLayerConfig lc = c.layer;
     lc.budget = total > static_cast<double>(r.stream.size()) ? static_cast<uint64_t>(total) - r.stream.size() : 0;

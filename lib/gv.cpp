@@ -230,6 +230,8 @@ std::vector<uint8_t> encode(const Animation& a, const EncodeOptions& o) {
     c.p_share = o.pbits > 0 ? o.pbits : 0.3;
     c.b_share = o.bbits;
     c.repeats = o.repeats;
+    if (o.allocate != "slope" && o.allocate != "shares") throw Error("allocate '" + o.allocate + "': slope or shares");
+    c.slope = o.allocate == "slope";
     if (c.gop < 1 || c.bframes < 0 || c.bframes > 16 || c.patches < 1 || c.patches > kMaxPatchGrid || !(c.bpv > 0) ||
         !(c.quality >= 0) || !(o.pbits >= 0) || !(o.bbits > 0))
       throw Error("encode options out of range (gop >= 1, bframes 0..16, patches 1..16, bpv > 0, quality >= 0, pbits >= 0, bbits > 0)");

@@ -170,7 +170,8 @@ PYBIND11_MODULE(gv, m) {
       [](py::array_t<int64_t, py::array::c_style | py::array::forcecast> faces,
          py::array_t<double, py::array::c_style | py::array::forcecast> positions, int size, double bpv, double quality,
          bool lossless, int gop, int bframes, double pbits, double bbits, int patches, const std::string& predict,
-         const std::string& filter, const std::string& stretch, bool repeats) {
+         const std::string& filter, const std::string& stretch, bool repeats,
+         const std::string& allocate) {
         gv::EncodeOptions o;
         o.size = size;
         o.bpv = bpv;
@@ -185,6 +186,7 @@ PYBIND11_MODULE(gv, m) {
         o.filter = filter;
         o.stretch = stretch;
         o.repeats = repeats;
+        o.allocate = allocate;
         const gv::Animation a = animation(faces, positions);
         std::vector<uint8_t> s;
         {
@@ -199,6 +201,7 @@ PYBIND11_MODULE(gv, m) {
       py::arg("bframes") = kEncode.bframes, py::arg("pbits") = kEncode.pbits, py::arg("bbits") = kEncode.bbits,
       py::arg("patches") = kEncode.patches, py::arg("predict") = kEncode.predict, py::arg("filter") = kEncode.filter,
       py::arg("stretch") = kEncode.stretch, py::arg("repeats") = kEncode.repeats,
+      py::arg("allocate") = kEncode.allocate,
       "Prepares and encodes a mesh animation with gv encode's defaults: faces (T, 3), positions (F, V, 3). size 0: "
       "257 or 513 chosen as gv prepare --size auto; pbits 0: the P-frame share of 0.2, 0.25, 0.3 with the least "
       "sample error. Returns the .gv stream as bytes.");

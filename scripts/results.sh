@@ -31,7 +31,11 @@ echo "transforms and blend (global where the local side information alone exceed
 echo "chosen per frame with one B-frame between references, on the grid gv prepare --size auto chooses: gv encode's"
 echo "defaults; auto-norep: auto with every frame coded in the GOP pattern (--repeats off: no frame coded as a copy of"
 echo "an earlier one it equals); auto-257: the same as auto on 257x257; auto-noB: auto-257 without B-frames. The P-global,"
-echo "P-local and B-local rows code every frame in the pattern too (--repeats off)."
+echo "P-local and B-local rows code every frame in the pattern too (--repeats off). Allocation: in the auto rows gv encode's"
+echo "default --allocate slope (the shares place the I-frames' bits, then each P- and B-frame is cut where its error falls by"
+echo "less than one slope a byte, B-frames at 3 times it, the slope steered to keep the rate; kept where it lands within 1% of"
+echo "the rate with less sample error than every frame at its share); auto-shares: auto with every frame at its share"
+echo "(--allocate shares), as the I-only, P-global, P-local and B-local rows."
 echo
 } > "$OUT"
 
@@ -69,26 +73,38 @@ for seq in cowheavy horse-gallop; do
   } >> "$OUT"
   CSV=$W/$seq-rd.csv  # the plot's data: bpvf,L2 per coder, one gnuplot data block each
   : > "$CSV"
-  plot=""; block=0; copies=0
-  for mode in I-only P-global P-local B-local auto auto-norep auto-257 auto-noB; do
+  plot=""; block=0; copies=0; allocs=""; norep_note=""
+  for mode in I-only P-global P-local B-local auto auto-shares auto-norep auto-257 auto-noB; do
     src=$P
     case $mode in
       I-only)   args="--gop 1 --bframes 0 --predict identity --pbits 0.3" ;;
-      P-global) args="--predict global --bframes 0 --pbits 0.3 --repeats off --gop 60" ;;
-      P-local)  args="--predict local --bframes 0 --pbits 0.3 --repeats off --gop 60" ;;
-      B-local)  args="--predict local --bframes 1 --blend local --pbits 0.3 --bbits 0.1 --repeats off --gop 60" ;;  # local blends' side information is about 0.06 alone
-      auto)     args="--predict auto"; src=$PA ;;  # gv encode's defaults: one B-frame at --bbits 0.06, --pbits auto
+      P-global) args="--predict global --bframes 0 --pbits 0.3 --repeats off --gop 60 --allocate shares" ;;
+      P-local)  args="--predict local --bframes 0 --pbits 0.3 --repeats off --gop 60 --allocate shares" ;;
+      B-local)  args="--predict local --bframes 1 --blend local --pbits 0.3 --bbits 0.1 --repeats off --gop 60 --allocate shares" ;;  # local blends' side information is about 0.06 alone
+      auto)     args="--predict auto"; src=$PA ;;  # gv encode's defaults: one B-frame at --bbits 0.06, --pbits auto, --allocate slope
+      auto-shares) args="--predict auto --allocate shares"; src=$PA ;;
       auto-norep) args="--predict auto --repeats off"; src=$PA ;;  # every frame coded in the GOP pattern
       auto-257) args="--predict auto" ;;
       auto-noB) args="--predict auto --bframes 0" ;;
     esac
     row="| gv $mode |"
     efps=""; dfps=""
+    if [ "$mode" = auto-norep ] && [ "${copies:-0}" = 0 ]; then
+      # No frame repeats one of its GOP: --repeats off plans the same GOPs, the same streams.
+      echo "${autorow/gv auto |/gv auto-norep |} |" >> "$OUT"
+      norep_note=" It coded none, so the auto-norep row is auto's streams (--repeats off plans the same GOPs)."
+      printf '%s\n\n\n' "$autocsv" >> "$CSV"
+      block=$((block + 1))  # the data block kept, the plot's line not drawn twice
+      continue
+    fi
     for bpv in 1 2 4 8; do
       echo "results: $seq $mode $bpv bpv" >&2
       f=$W/$seq-$mode-$bpv.gv
       enc=$($GV encode "$src" -o "$f" --bpv $bpv $args -y)
-      if [ "$mode" = auto ]; then copies=$(echo "$enc" | sed -n 's/.*; \([0-9]*\) copies of earlier frames.*/\1/p'); fi
+      if [ "$mode" = auto ]; then
+        copies=$(echo "$enc" | sed -n 's/.*; \([0-9]*\) copies of earlier frames.*/\1/p')
+        allocs="$allocs${allocs:+; }$bpv bpvf $(echo "$enc" | sed -n 's/.*allocation: //p')"
+      fi
       e=$(echo "$enc" | sed -n 's/.*(\([0-9.]*\) frames\/s).*/\1/p')
       ev=$($GV eval "$DATA/$seq" "$f" --samples $SAMPLES --json)
       l2=$(printf '%.4f' "$(echo "$ev" | sed -n 's/.*"mean_l2_e4":\([0-9.e+-]*\).*/\1/p')")
@@ -103,6 +119,7 @@ for seq in cowheavy horse-gallop; do
     em=$(echo $efps | awk '{s=0; for(i=1;i<=NF;i++) s+=$i; printf "%.1f", s/NF}')
     dm=$(echo $dfps | awk '{s=0; for(i=1;i<=NF;i++) s+=$i; printf "%.1f", s/NF}')
     echo "$row $em | $dm |" >> "$OUT"
+    if [ "$mode" = auto ]; then autorow="$row $em | $dm"; autocsv=$(tail -n 4 "$CSV"); fi
     printf '\n\n' >> "$CSV"
     plot="$plot${plot:+, }'$CSV' index $block using 1:2 with linespoints title 'gv $mode'"
     block=$((block + 1))
@@ -110,7 +127,8 @@ for seq in cowheavy horse-gallop; do
   {
     echo
     echo "Cells: L2 (actual bpvf). gv auto coded ${copies:-0} of the $(ls "$P/frames" | wc -l) frames as copies of earlier frames that they"
-    echo "equal to within half a quantization step (gv encode --repeats on, the default)."
+    echo "equal to within half a quantization step (gv encode --repeats on, the default).$norep_note Allocation of gv auto, per rate:"
+    echo "$allocs."
     echo
     echo "Draco per frame (Debian's draco, default compression level), decoded and"
     echo "measured by \`gv compare\`:"

@@ -189,6 +189,68 @@ TEST(Encoder, TheShareSearchKeepsTheStreamNearestItsTargets) {
   EXPECT_EQ(best.stream, encode_video(v, c).stream);
 }
 
+// Constant slope (EncodeConfig::slope): slope_pass places lambda where the shares pass's P- and
+// B-frame payloads b, each moved along its rate model b (lambda / s)^(-1/3) from the slope s it had
+// at its cut (a B-frame's s over 3, kBSlope), sum to what they were. By hand: s 8, 3/3 and 1 at
+// 100 bytes each give lambda^(1/3) = (2 + 1 + 1) / 3, and 150, 75 and 75 bytes.
+TEST(Encoder, TheSlopePassSpendsWhatItsSharesPassSpent) {
+  EncodeResult r;
+  r.info = {{0, FrameType::kI, 0, 520, 0, 500},  {2, FrameType::kP, 0, 130, 0, 100}, {1, FrameType::kB, 0, 130, 0, 100},
+            {4, FrameType::kP, 0, 130, 0, 100}, {3, FrameType::kB, 0, 130, 0, 100}};
+  r.slopes = {{0, 5.0}, {2, 8.0}, {1, 3.0}, {4, 1.0}};  // frame 0 an I-frame, frame 3 not measured
+  const SlopePass sp = slope_pass(r);
+  EXPECT_NEAR(sp.lambda, std::pow(4.0 / 3, 3), 1e-12);
+  ASSERT_EQ(sp.planned.size(), 3u) << "only the P- and B-frames with a slope are planned";
+  EXPECT_NEAR(sp.planned.at(2), 150, 1e-9);
+  EXPECT_NEAR(sp.planned.at(1), 75, 1e-9);
+  EXPECT_NEAR(sp.planned.at(4), 75, 1e-9);
+  EXPECT_NEAR(sp.planned_pb, 300, 1e-9);
+  r.slopes.clear();
+  EXPECT_EQ(slope_pass(r).lambda, 0) << "no slope measured, no slope pass";
+}
+
+// gv encode's default: the slope pass is kept where it lands within 1% of the shares pass's bytes
+// with less sample error, and then decodes to what it measured; else the shares pass's stream is.
+// On these two it is kept (ball 65x65: sse 40% and 68% lower).
+TEST(Encoder, ConstantSlopeKeepsTheRateWithLessError) {
+  const GeometryVideo v = synth::ball(65, 24);
+  for (double bpv : {2.0, 4.0}) {
+    EncodeConfig c = chosen(24, 1, 2, bpv);
+    c.slope = false;
+    const EncodeResult shares = encode_prepared(v, c, 0, true);
+    EXPECT_EQ(shares.lambda, 0);
+    EXPECT_TRUE(shares.slopes.empty()) << "slopes measured without the slope pass";
+    c.slope = true;
+    const EncodeResult slope = encode_prepared(v, c, 0, true);
+    ASSERT_GT(slope.lambda, 0) << bpv << " bpv: the slope pass was not kept";
+    EXPECT_NEAR(static_cast<double>(slope.stream.size()) / static_cast<double>(shares.stream.size()), 1, 0.01) << bpv << " bpv";
+    EXPECT_LT(slope.sse, shares.sse) << bpv << " bpv";
+    const std::map<uint32_t, Frame> d = decode(slope.stream);
+    ASSERT_EQ(d.size(), slope.recon.size());
+    double se = 0;
+    for (const auto& [k, f] : d) {
+      EXPECT_EQ(f.c, slope.recon.at(k).c) << "frame " << k;
+      const Frame t = quantize(v.frames[k], slope.q);
+      for (int ch = 0; ch < 3; ++ch)
+        for (size_t i = 0; i < f.c[ch].size(); ++i) se += std::pow(static_cast<double>(f.c[ch][i]) - t.c[ch][i], 2);
+    }
+    EXPECT_NEAR(slope.sse, se, 1e-6 * se) << "EncodeResult::sse of the slope pass";
+  }
+}
+
+// Where the slope pass misses the rate (torus 33x33 at 4 bpv: 7% short, measured), the shares
+// pass's stream is the one written.
+TEST(Encoder, ASlopePassOffItsRateIsNotKept) {
+  const GeometryVideo v = synth::torus(33, 24);
+  EncodeConfig c = chosen(24, 1, 2, 4);
+  c.slope = false;
+  const EncodeResult shares = encode_prepared(v, c, 0, true);
+  c.slope = true;
+  const EncodeResult slope = encode_prepared(v, c, 0, true);
+  EXPECT_EQ(slope.lambda, 0);
+  EXPECT_EQ(slope.stream, shares.stream);
+}
+
 TEST(Encoder, ConstantQualityMeetsItsTarget) {
   const GeometryVideo v = synth::torus(33, 8);
   EncodeConfig c;

@@ -145,6 +145,7 @@ struct EncodeOptions {
                            // that leaves the least sample error, as gv encode --pbits auto
   double bbits = 0.06;     // a B-frame's share
   bool repeats = true;     // a frame equal to an earlier one of its GOP up to rounding coded as a copy of it
+  std::string allocate = "slope";  // slope: P/B-frames cut at one steered slope (gv encode --allocate); shares
   int patches = 4;         // patch grid of the affine prediction
   std::string predict = "auto";  // auto (chosen per frame), identity, global, local
   std::string filter = "dd137";  // legall53, dd97, dd137
