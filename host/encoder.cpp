@@ -29,10 +29,11 @@ constexpr int kBlendFrac = 12;
 // Measured on cowheavy at 257x257 (L2 at equal rate, interpolated between constant-share cells):
 // k = 0.5 +6.6%, 1 -1.6 to -2.2%, 2 -6.9%, 3 -6.7 to -8.5%, 4 -6.9%, 8 -6.7%.
 constexpr double kBSlope = 3;
-// The steering: a P- or B-frame's rate goes about as lambda^(-1/3) (cowheavy at 257x257: lambda
-// 1e5, 3e5, 1e6 gave 3.03, 2.14, 1.43 bpvf, ratios 0.71 and 0.67 for factors 3 and 3.3), so a
-// rate short by a factor r is made up by lambda * r^3: lambda = lambda0 * (planned / available)^3,
-// clamped to 1/16..16 of lambda0 (a rate factor of 2.5 either way).
+// The rate model: a P- or B-frame's payload goes about as lambda^(-1/kSlopeGain) (cowheavy at
+// 257x257, one lambda for every frame: 1e5, 3e5, 1e6 gave 3.03, 2.14, 1.43 bpvf, ratios 0.71 and
+// 0.67 for factors 3 and 3.3). slope_pass places lambda by it, and the slope pass steers by it: a
+// rate short by a factor r is made up by lambda r^3, the steering clamped to 1/16..16 (a rate
+// factor of 2.5 either way).
 constexpr double kSlopeGain = 3, kSlopeClamp = 16;
 
 }  // namespace

@@ -204,7 +204,8 @@ PYBIND11_MODULE(gv, m) {
       py::arg("allocate") = kEncode.allocate,
       "Prepares and encodes a mesh animation with gv encode's defaults: faces (T, 3), positions (F, V, 3). size 0: "
       "257 or 513 chosen as gv prepare --size auto; pbits 0: the P-frame share of 0.2, 0.25, 0.3 with the least "
-      "sample error. Returns the .gv stream as bytes.");
+      "sample error; allocate 'slope' (each P- and B-frame cut at one rate-distortion slope where that keeps the rate "
+      "with less error) or 'shares'. Returns the .gv stream as bytes.");
 
   m.def(
       "evaluate",

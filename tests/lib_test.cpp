@@ -161,6 +161,14 @@ TEST(Lib, BadAnimationsThrowNamingTheElement) {
   gv::EncodeOptions o;
   o.filter = "haar";
   EXPECT_THROW(gv::encode(torus(2), o), gv::Error);
+  o = gv::EncodeOptions{};
+  o.allocate = "even";
+  try {
+    gv::encode(torus(2), o);
+    ADD_FAILURE() << "encoded with an allocation that does not exist";
+  } catch (const gv::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("allocate 'even'"), std::string::npos) << e.what();
+  }
   EXPECT_THROW(gv::read_animation("/nonexistent/frames"), gv::Error);
 }
 

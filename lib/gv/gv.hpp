@@ -145,7 +145,9 @@ struct EncodeOptions {
                            // that leaves the least sample error, as gv encode --pbits auto
   double bbits = 0.06;     // a B-frame's share
   bool repeats = true;     // a frame equal to an earlier one of its GOP up to rounding coded as a copy of it
-  std::string allocate = "slope";  // slope: P/B-frames cut at one steered slope (gv encode --allocate); shares
+  // slope: each P- and B-frame cut at one steered rate-distortion slope where that lands within 1%
+  // of the rate with less sample error (gv encode --allocate slope); shares: every frame at its share
+  std::string allocate = "slope";
   int patches = 4;         // patch grid of the affine prediction
   std::string predict = "auto";  // auto (chosen per frame), identity, global, local
   std::string filter = "dd137";  // legall53, dd97, dd137
