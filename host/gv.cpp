@@ -1629,7 +1629,8 @@ const std::vector<Verb>& verbs() {
        "thesis' 0.3 or no B-frames); bytes a frame leaves unspent go to the frames after it. With\n"
        "--allocate slope (default) the shares place the I-frames' bits; each P- and B-frame is cut\n"
        "where its error falls by less than one slope a byte (B-frames at 3 times it), the slope\n"
-       "steered so that the file keeps its rate.\n"
+       "steered so that the file keeps its rate; that stream is written where it lands within 1% of\n"
+       "the rate with less sample error than the shares' (the summary says which).\n"
        "--predict auto (default) tries every predictor per frame and codes a P-frame as an\n"
        "I-frame when that is better (a scene change), so the content places the I-frames and\n"
        "--gop (default 250, 8.3 s at 30 frames/s) bounds how far apart they may be. --quality Q: constant quality, each frame cut to the fewest\n"
@@ -1663,7 +1664,8 @@ const std::vector<Verb>& verbs() {
                   "(default); off: every frame in the GOP pattern");
          o.choice("--allocate", {"slope", "shares"},
                   "slope: each P- and B-frame cut where its error falls by less than one slope a byte, the "
-                  "slope steered to keep the rate (default); shares: every frame cut at its share");
+                  "slope steered to keep the rate, kept where it lands within 1% of the rate with less sample error "
+                  "than the shares (default); shares: every frame cut at its share");
          o.choice("--connectivity", {"grid", "original"},
                   "grid: the geometry images' own mesh (default); original: add the layer that returns the "
                   "original vertices and faces (docs/bitstream.md §17; mesh INPUT only)");
