@@ -473,23 +473,26 @@ EncodeResult encode_video(const GeometryVideo& v, const EncodeConfig& c, const S
 }
 
 SlopePass slope_pass(const EncodeResult& r) {
-  SlopePass sp;
+  struct Measured {
+    uint32_t display;
+    double bytes, slope;  // the payload and its slope over k (kBSlope for a B-frame)
+  };
+  std::vector<Measured> m;
   double bytes = 0, weighted = 0;
   for (const EncodedFrameInfo& f : r.info) {
     const auto it = r.slopes.find(f.display);
     if (f.type == FrameType::kI || it == r.slopes.end() || f.payload_bytes == 0) continue;
-    const double s = it->second / (f.type == FrameType::kB ? kBSlope : 1);
-    bytes += static_cast<double>(f.payload_bytes);
-    weighted += static_cast<double>(f.payload_bytes) * std::pow(s, 1 / kSlopeGain);
+    m.push_back({f.display, static_cast<double>(f.payload_bytes), it->second / (f.type == FrameType::kB ? kBSlope : 1)});
+    bytes += m.back().bytes;
+    weighted += m.back().bytes * std::pow(m.back().slope, 1 / kSlopeGain);
   }
+  SlopePass sp;
   if (bytes == 0) return sp;
   sp.lambda = std::pow(weighted / bytes, kSlopeGain);
-  for (const EncodedFrameInfo& f : r.info) {
-    const auto it = r.slopes.find(f.display);
-    if (f.type == FrameType::kI || it == r.slopes.end() || f.payload_bytes == 0) continue;
-    const double s = it->second / (f.type == FrameType::kB ? kBSlope : 1);
-    sp.planned[f.display] = static_cast<double>(f.payload_bytes) * std::pow(sp.lambda / s, -1 / kSlopeGain);
-    sp.planned_pb += sp.planned[f.display];
+  for (const Measured& f : m) {
+    const double planned = f.bytes * std::pow(sp.lambda / f.slope, -1 / kSlopeGain);
+    sp.planned[f.display] = planned;
+    sp.planned_pb += planned;
   }
   return sp;
 }
