@@ -130,21 +130,100 @@ std::vector<int> find_repeats(const GeometryVideo& v, const Quantizer& q, int go
   return out;
 }
 
-void fit_affine(const Frame& src, const Frame& dst, const std::vector<double>& w, double out[12],
-                const double* prior, double ridge) {
-  Eigen::Matrix4d ata = Eigen::Matrix4d::Zero();
-  Eigen::Matrix<double, 4, 3> atb = Eigen::Matrix<double, 4, 3>::Zero();
-  const size_t area = static_cast<size_t>(src.n) * src.n;
-  double wsum = 0;
-  for (size_t i = 0; i < area; ++i) {
-    const double wi = w.empty() ? 1.0 : w[i];
-    if (wi <= 0) continue;
-    const Eigen::Vector4d x(src.c[0][i], src.c[1][i], src.c[2][i], 1.0);
-    const Eigen::Vector3d y(dst.c[0][i], dst.c[1][i], dst.c[2][i]);
-    ata += wi * x * x.transpose();
-    atb += wi * x * y.transpose();
-    wsum += wi;
+namespace {
+
+int64_t quantize_coef(double v, int frac, int limit_bits) {
+  const double lim = std::ldexp(1.0, limit_bits) - 1;
+  return static_cast<int64_t>(std::clamp(std::round(std::ldexp(v, frac)), -lim, lim));
+}
+
+// Samples in rows [r0, r1) and columns [c0, c1).
+struct SampleRect {
+  int r0, r1, c0, c1;
+};
+
+// Patch p's fitting rectangle: its block grown by `overlap` samples (thesis Tc_overlap).
+SampleRect patch_rect(int n, int P, int p, int overlap) {
+  const int pr = p / P, pc = p % P;
+  return {std::max(0, block_begin(n, P, pr) - overlap), std::min(n, block_begin(n, P, pr + 1) + overlap),
+          std::max(0, block_begin(n, P, pc) - overlap), std::min(n, block_begin(n, P, pc + 1) + overlap)};
+}
+
+// The sums of least-squares normal equations over rectangles, from one pass over the samples:
+// the grid is cut into cells at every rectangle's edges, each cell's K sums are taken once, and a
+// rectangle's sums are its cells'. The terms are products of two samples (|sample| <= 2^15, so
+// each at most 2^30) summed in 64-bit integers: exact whatever the order, for any grid (N <= 4097:
+// fewer than 2^25 terms, every sum below 2^55). Where the sums stay below 2^53 (N <= 2^11), as
+// sums of doubles they were exact too: the fits are those of a sample-by-sample double sum.
+template <int K>
+class CellSums {
+ public:
+  using Sums = std::array<int64_t, K>;
+  // products(i, out) writes sample i's K terms.
+  template <class F>
+  CellSums(int n, const std::vector<SampleRect>& rects, F&& products) : rows_{0, n}, cols_{0, n} {
+    for (const SampleRect& r : rects) {
+      rows_.insert(rows_.end(), {r.r0, r.r1});
+      cols_.insert(cols_.end(), {r.c0, r.c1});
+    }
+    for (std::vector<int>* e : {&rows_, &cols_}) {
+      std::sort(e->begin(), e->end());
+      e->erase(std::unique(e->begin(), e->end()), e->end());
+    }
+    const size_t nc = cols_.size() - 1;
+    cells_.assign((rows_.size() - 1) * nc, Sums{});
+    int64_t t[K];
+    for (size_t a = 0; a + 1 < rows_.size(); ++a)
+      for (int row = rows_[a]; row < rows_[a + 1]; ++row)
+        for (size_t b = 0; b < nc; ++b) {
+          Sums& cell = cells_[a * nc + b];
+          for (size_t i = static_cast<size_t>(row) * n + cols_[b]; i < static_cast<size_t>(row) * n + cols_[b + 1]; ++i) {
+            products(i, t);
+            for (int k = 0; k < K; ++k) cell[k] += t[k];
+          }
+        }
   }
+  Sums over(const SampleRect& r) const {
+    Sums s{};
+    const size_t nc = cols_.size() - 1;
+    for (size_t a = 0; a + 1 < rows_.size(); ++a)
+      for (size_t b = 0; b < nc; ++b)
+        if (rows_[a] >= r.r0 && rows_[a + 1] <= r.r1 && cols_[b] >= r.c0 && cols_[b + 1] <= r.c1)
+          for (int k = 0; k < K; ++k) s[k] += cells_[a * nc + b][k];
+    return s;
+  }
+
+ private:
+  std::vector<int> rows_, cols_;  // cell edges
+  std::vector<Sums> cells_;
+};
+
+// An affine fit's sums: x = (src, 1), y = dst; x_a x_b for a <= b (10, the last the sample count),
+// then x_a y_c (12).
+constexpr int kAffineSums = 22;  // StreamEncoder::Fits::affine holds them
+CellSums<kAffineSums> affine_sums(const Frame& src, const Frame& dst, const std::vector<SampleRect>& rects) {
+  return CellSums<kAffineSums>(src.n, rects, [&](size_t i, int64_t* t) {
+    const int64_t x[4] = {src.c[0][i], src.c[1][i], src.c[2][i], 1};
+    const int64_t y[3] = {dst.c[0][i], dst.c[1][i], dst.c[2][i]};
+    int k = 0;
+    for (int a = 0; a < 4; ++a)
+      for (int b = a; b < 4; ++b) t[k++] = x[a] * x[b];
+    for (int a = 0; a < 4; ++a)
+      for (int c = 0; c < 3; ++c) t[k++] = x[a] * y[c];
+  });
+}
+
+// Least-squares affine fit (3x4, sample units) from its sums. A ridge of relative strength
+// `ridge` pulls the solution towards `prior` (12 coefficients; nullptr: the identity).
+void fit_affine(const std::array<int64_t, kAffineSums>& s, double out[12], const double* prior, double ridge) {
+  Eigen::Matrix4d ata;
+  Eigen::Matrix<double, 4, 3> atb;
+  int k = 0;
+  for (int a = 0; a < 4; ++a)
+    for (int b = a; b < 4; ++b) ata(a, b) = ata(b, a) = static_cast<double>(s[k++]);
+  for (int a = 0; a < 4; ++a)
+    for (int c = 0; c < 3; ++c) atb(a, c) = static_cast<double>(s[k++]);
+  const double wsum = ata(3, 3);
   // Ridge towards the prior (the identity, or for a local patch the global transform): keeps
   // ill-posed fits (flat patches, where the normal direction is free) near it, which makes the
   // coefficients cheap to code and the patches agree. Scaled to the data so `ridge` is relative.
@@ -167,24 +246,6 @@ void fit_affine(const Frame& src, const Frame& dst, const std::vector<double>& w
   const Eigen::Matrix<double, 4, 3> sol = reg.ldlt().solve(rhs);
   for (int c = 0; c < 3; ++c)
     for (int j = 0; j < 4; ++j) out[4 * c + j] = sol(j, c);
-}
-
-namespace {
-
-int64_t quantize_coef(double v, int frac, int limit_bits) {
-  const double lim = std::ldexp(1.0, limit_bits) - 1;
-  return static_cast<int64_t>(std::clamp(std::round(std::ldexp(v, frac)), -lim, lim));
-}
-
-// Patch p's fitting mask: its block grown by `overlap` samples (thesis Tc_overlap).
-std::vector<double> patch_mask(int n, int P, int p, int overlap) {
-  std::vector<double> w(static_cast<size_t>(n) * n, 0.0);
-  const int pr = p / P, pc = p % P;
-  const int r0 = std::max(0, block_begin(n, P, pr) - overlap), r1 = std::min(n, block_begin(n, P, pr + 1) + overlap);
-  const int c0 = std::max(0, block_begin(n, P, pc) - overlap), c1 = std::min(n, block_begin(n, P, pc + 1) + overlap);
-  for (int r = r0; r < r1; ++r)
-    for (int c = c0; c < c1; ++c) w[static_cast<size_t>(r) * n + c] = 1.0;
-  return w;
 }
 
 Frame frame_of(const Sample* const* planes, int n) {
@@ -615,21 +676,56 @@ StreamEncoder::Setup StreamEncoder::setup_on(int lane, const FramePlan& plan, co
                              std::to_string(display) + ", which is not a decoded reference");
   };
 
+  // The fits this frame's trials made so far (Fits): a plan fitted before is only predicted.
+  const std::vector<int64_t> key{static_cast<int64_t>(plan.type), plan.display, plan.ref[0], plan.ref[1],
+                                 static_cast<int64_t>(plan.tmode[0]), static_cast<int64_t>(plan.tmode[1]),
+                                 static_cast<int64_t>(plan.bmode), plan.affine_frac, plan.translation_frac,
+                                 plan.even_blend, plan.repeat};
+  bool fitted = false;
+  {
+    const std::lock_guard<std::mutex> hold(fits_mu_);
+    if (fits_.target.n != target.n || fits_.target.c != target.c) {
+      fits_ = Fits{};
+      fits_.target = target;
+    }
+    const auto it = fits_.side.find(key);
+    if (it != fits_.side.end()) {
+      fp = it->second;
+      fitted = true;
+    }
+  }
+  const SampleRect all{0, n, 0, n};
+
   // Transforms: least-squares fits of each reference onto the target (thesis eq. 5.1).
-  for (int r = 0; r < nrefs; ++r) {
+  for (int r = 0; r < nrefs && !fitted; ++r) {
     const Frame& src = ref_frame(plan.ref[r]);
     const int count = transform_count(header_, plan.tmode[r]);
     fp.affine[r].assign(static_cast<size_t>(count) * kAffineCoefs, 0);
     if (count == 0) continue;  // identity: nothing to fit
+    std::vector<std::array<int64_t, kAffineSums>> sums;  // the whole grid, then each patch
+    {
+      const std::lock_guard<std::mutex> hold(fits_mu_);
+      const auto it = fits_.affine.find(plan.ref[r]);
+      if (it != fits_.affine.end()) sums = it->second;
+    }
+    if (sums.empty()) {
+      std::vector<SampleRect> rects;
+      for (int p = 0; p < P * P; ++p) rects.push_back(patch_rect(n, P, p, header_.overlap));
+      const CellSums<kAffineSums> cells = affine_sums(src, target, rects);
+      sums.push_back(cells.over(all));
+      for (const SampleRect& rect : rects) sums.push_back(cells.over(rect));
+      const std::lock_guard<std::mutex> hold(fits_mu_);
+      if (fits_.target.n == target.n && fits_.target.c == target.c) fits_.affine[plan.ref[r]] = sums;
+    }
     double global[12];
-    fit_affine(src, target, {}, global, nullptr, 1e-9);
+    fit_affine(sums[0], global, nullptr, 1e-9);
     const double ridge = 10;  // measured on cowheavy at 4 bpv: 1e-3 -> 11.4, 10 -> 9.7, 100 -> 9.5 (x 1e-4 L2)
     for (int p = 0; p < count; ++p) {
       double a[12];
       if (count == 1) {
         std::copy(global, global + 12, a);
       } else {
-        fit_affine(src, target, patch_mask(n, P, p, header_.overlap), a, global, ridge);
+        fit_affine(sums[static_cast<size_t>(p) + 1], a, global, ridge);
       }
       // The stream carries the transform about the patch's centre sample k (§10):
       // y = A (x - k) + k + d, so d = A k + t - k, the displacement of the centre.
@@ -659,7 +755,7 @@ StreamEncoder::Setup StreamEncoder::setup_on(int lane, const FramePlan& plan, co
     if (st != Status::kOk)
       throw std::runtime_error("frame " + std::to_string(plan.display) + ": " + status_text(st));
   };
-  if (plan.type == FrameType::kB) {
+  if (plan.type == FrameType::kB && !fitted) {
     const int count = blend_count(header_, plan.bmode);
     auto every_blend = [&](int32_t alpha, int32_t beta) {  // (alpha, beta, 0) on every patch and channel
       fp.blend.assign(static_cast<size_t>(count) * kBlendCoefs, 0);
@@ -681,18 +777,28 @@ StreamEncoder::Setup StreamEncoder::setup_on(int lane, const FramePlan& plan, co
       every_blend(0, 1 << fp.blend_frac);
       predict();
       const Frame p1 = frame_of(pred, n);
-      for (int p = 0; p < count; ++p) {
-        const std::vector<double> mask =
-            count == 1 ? std::vector<double>{} : patch_mask(n, P, p, header_.overlap);
+      // Sums per channel: x = (P0, P1, 1), y = the target; x_a x_b for a <= b (6, the last the
+      // sample count), then x_a y (3).
+      std::vector<SampleRect> rects;
+      for (int p = 0; p < count && count > 1; ++p) rects.push_back(patch_rect(n, P, p, header_.overlap));
+      const CellSums<9 * kChannels> sums(n, rects, [&](size_t i, int64_t* t) {
         for (int c = 0; c < kChannels; ++c) {
-          Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
-          Eigen::Vector3d atb = Eigen::Vector3d::Zero();
-          for (size_t i = 0; i < static_cast<size_t>(n) * n; ++i) {
-            if (!mask.empty() && mask[i] <= 0) continue;
-            const Eigen::Vector3d x(p0.c[c][i], p1.c[c][i], 1.0);
-            ata += x * x.transpose();
-            atb += x * static_cast<double>(target.c[c][i]);
-          }
+          const int64_t x[3] = {p0.c[c][i], p1.c[c][i], 1}, y = target.c[c][i];
+          int k = 9 * c;
+          for (int a = 0; a < 3; ++a)
+            for (int b = a; b < 3; ++b) t[k++] = x[a] * x[b];
+          for (int a = 0; a < 3; ++a) t[k++] = x[a] * y;
+        }
+      });
+      for (int p = 0; p < count; ++p) {
+        const std::array<int64_t, 9 * kChannels> s = sums.over(count == 1 ? all : rects[static_cast<size_t>(p)]);
+        for (int c = 0; c < kChannels; ++c) {
+          Eigen::Matrix3d ata;
+          Eigen::Vector3d atb;
+          int k = 9 * c;
+          for (int a = 0; a < 3; ++a)
+            for (int b = a; b < 3; ++b) ata(a, b) = ata(b, a) = static_cast<double>(s[static_cast<size_t>(k++)]);
+          for (int a = 0; a < 3; ++a) atb(a) = static_cast<double>(s[static_cast<size_t>(k++)]);
           const double ridge = 1e-6 * (ata.trace() + 1.0);
           Eigen::Matrix3d reg = ata;
           reg(0, 0) += ridge;
@@ -706,6 +812,10 @@ StreamEncoder::Setup StreamEncoder::setup_on(int lane, const FramePlan& plan, co
         }
       }
     }
+  }
+  if (!fitted) {
+    const std::lock_guard<std::mutex> hold(fits_mu_);
+    if (fits_.target.n == target.n && fits_.target.c == target.c) fits_.side[key] = fp;
   }
   predict();
 
@@ -855,6 +965,10 @@ Trial StreamEncoder::code(int lane, Setup& su, const Frame& target, double cut_f
 }
 
 void StreamEncoder::commit(const Trial& t) {
+  {
+    const std::lock_guard<std::mutex> hold(fits_mu_);  // the next frame's fits are its own
+    fits_ = Fits{};
+  }
   const uint64_t offset = stream_.size();
   append_packet(stream_, PacketType::kFrame, t.payload);
   for (Lane& l : lanes_) {

@@ -5,9 +5,11 @@
 // encoder's reconstruction is by construction the decoder's.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -133,6 +135,19 @@ class StreamEncoder {
     double estimate = 0;
   };
   Setup setup_on(int lane, const FramePlan& plan, const Frame& target);
+  // The fits of the frame being coded, for one target (compared sample for sample) until commit():
+  // each reference's affine sums, which the global and local candidates share, and each plan's
+  // side information, which its trials share (the candidates, then the chosen plan cut again by
+  // slope). Fits depend on the prediction fields of a plan alone, not on its budget.
+  struct Fits {
+    Frame target;
+    // By the reference's display index: the normal equations' 22 sums of an affine fit of it onto
+    // the target over the whole grid, then over each patch's rectangle (encoder.cpp, affine_sums).
+    std::map<uint32_t, std::vector<std::array<int64_t, 22>>> affine;
+    std::map<std::vector<int64_t>, FrameParams> side;
+  };
+  std::mutex fits_mu_;
+  Fits fits_;
   Trial code(int lane, Setup& s, const Frame& target, double cut_for_sse);
   Trial trial_on(int lane, const FramePlan& plan, const Frame& target, double cut_for_sse);
   std::vector<Lane> lanes_;
@@ -243,11 +258,5 @@ inline const std::vector<double> kAutoPShares = {0.2, 0.25, 0.3};
 // *p_chosen; else encode_video, and *p_chosen = 0.
 EncodeResult encode_prepared(const GeometryVideo& v, EncodeConfig c, double vertices, bool auto_p_share,
                              double* p_chosen = nullptr);
-
-// Least-squares affine fit (3x4, sample units) of `src` onto `dst` over samples with weight > 0;
-// `w` (n*n, may be empty for all ones) weights each sample. A ridge of relative strength `ridge`
-// pulls the solution towards `prior` (12 coefficients; nullptr: the identity).
-void fit_affine(const Frame& src, const Frame& dst, const std::vector<double>& w, double out[12],
-                const double* prior = nullptr, double ridge = 1e-6);
 
 }  // namespace gv

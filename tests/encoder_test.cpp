@@ -373,6 +373,56 @@ TEST(Encoder, AnEvenBlendIsNineBitsAndTheMeanOfTheReferences) {
       ASSERT_EQ(t.recon.c[c][i], (r0.c[c][i] + r1.c[c][i] + 1) >> 1) << "channel " << c << " sample " << i;
 }
 
+// The fits of each patch (encoder.cpp: one pass of exact sums over the cells that the patches'
+// rectangles cut the grid into): a frame whose two halves move apart is predicted far better by
+// local transforms than by the global one, and a frame whose halves are each one reference's by
+// a local blend than by the global one. Prediction only (budget 0): the reconstruction is it.
+TEST(Encoder, LocalFitsFollowEachPatch) {
+  const GeometryVideo v = synth::torus(65, 1);
+  const Quantizer q = Quantizer::fit(v, 16);
+  const Frame f0 = quantize(v.frames[0], q);
+  auto sse = [&](const Frame& a, const Frame& b) {
+    double e = 0;
+    for (int c = 0; c < 3; ++c)
+      for (size_t i = 0; i < a.c[c].size(); ++i) e += std::pow(double(a.c[c][i]) - b.c[c][i], 2);
+    return e;
+  };
+  // Frame 2: the left half (columns < 33) 600 steps up in x, the right half 600 down.
+  Frame f2 = f0;
+  for (size_t i = 0; i < f2.c[0].size(); ++i) f2.c[0][i] = static_cast<Sample>(f2.c[0][i] + (i % 65 < 33 ? 600 : -600));
+  StreamEncoder enc(sequence_of(v, 4, 8));
+  enc.add(FramePlan{}, f0);
+  FramePlan p;
+  p.type = FrameType::kP;
+  p.display = 2;
+  p.budget_bytes = 0;
+  p.affine_frac = 14;
+  p.translation_frac = 0;
+  p.tmode[0] = TransformMode::kGlobal;
+  const double global = sse(enc.trial(p, f2).recon, f2);
+  p.tmode[0] = TransformMode::kLocal;
+  const double local = sse(enc.trial(p, f2).recon, f2);
+  EXPECT_LT(local, global) << "local " << local << ", global " << global;
+  p.budget_bytes = UINT64_MAX;
+  enc.add(p, f2);
+  // Frame 1: the left half frame 0's, the right half frame 2's.
+  const Frame r0 = f0, r2 = f2;
+  Frame f1 = f0;
+  for (int c = 0; c < 3; ++c)
+    for (size_t i = 0; i < f1.c[c].size(); ++i) f1.c[c][i] = i % 65 < 33 ? r0.c[c][i] : r2.c[c][i];
+  FramePlan b;
+  b.type = FrameType::kB;
+  b.display = 1;
+  b.ref[0] = 0;
+  b.ref[1] = 2;
+  b.budget_bytes = 0;
+  b.bmode = BlendMode::kGlobal;
+  const double even = sse(enc.trial(b, f1).recon, f1);
+  b.bmode = BlendMode::kLocal;
+  const double blended = sse(enc.trial(b, f1).recon, f1);
+  EXPECT_LT(blended, 0.25 * even) << "local blend " << blended << ", global " << even;
+}
+
 // find_repeats: a frame within half a quantization step (RMS) of an earlier one of its GOP.
 TEST(Encoder, ARepeatIsAnEarlierFrameOfItsGopToWithinHalfAStep) {
   GeometryVideo v = synth::torus(33, 4);
