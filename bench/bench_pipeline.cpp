@@ -114,6 +114,33 @@ int bench_encode(const std::string& dir, double bpv, int frames, int repeat, con
       std::printf("%-17s %8d %10.1f %10zu %8.3f\n", mode.name, t, c.frames / best, bytes,
                   8.0 * bytes / (vertices * c.frames));
     }
+  // gv encode's defaults (host/gv.cpp cmd_encode): GOP 250, one B-frame at 0.06, the P-frame share
+  // searched (--pbits auto), repeats, auto predictors; the slope pass against every frame at its
+  // share (--allocate shares), its baseline.
+  std::printf("gv encode's defaults (GOP 250, 1 B-frame, --pbits auto), least of %d runs\n", repeat);
+  std::printf("%-17s %8s %10s %10s %8s\n", "allocate", "threads", "frames/s", "bytes", "bpvf");
+  for (const bool slope : {false, true})
+    for (int t : threads) {
+      gv::fast::set_threads(t);
+      gv::EncodeConfig c;
+      c.bpv = bpv;
+      c.gop = 250;
+      c.bframes = 1;
+      c.b_share = 0.06;
+      c.choose = true;
+      c.slope = slope;
+      c.keep_recon = false;
+      double best = std::numeric_limits<double>::infinity();
+      size_t bytes = 0;
+      for (int r = 0; r < repeat; ++r) {
+        const auto t0 = Clock::now();
+        const gv::EncodeResult e = gv::encode_prepared(video, c, vertices, true);
+        best = std::min(best, since(t0));
+        bytes = e.stream.size();
+      }
+      const double n = static_cast<double>(video.frames.size());
+      std::printf("%-17s %8d %10.1f %10zu %8.3f\n", slope ? "slope" : "shares", t, n / best, bytes, 8.0 * bytes / (vertices * n));
+    }
   return 0;
 }
 

@@ -60,7 +60,8 @@ for seq in cowheavy horse-gallop; do
     echo "($(sed -n 's/.*"grid_choice": "\([^"]*\)".*/\1/p' "$PA/prepare.json"))."
     echo
     echo "Speed: \`bench_pipeline prepare\` (seconds per stage, least of 3 runs) and \`bench_pipeline encode\`"
-    echo "(4 bpvf, no B-frames, one run), on 1 thread and on all:"
+    echo "(4 bpvf, one run: each predictor with no B-frames at GOP 20, then gv encode's defaults with the slope"
+    echo "pass and with every frame at its share), on 1 thread and on all:"
     echo
     echo '```'
     "$BENCH" prepare "$DATA/$seq"
