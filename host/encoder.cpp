@@ -457,6 +457,10 @@ EncodeResult encode_video(const GeometryVideo& v, const EncodeConfig& c, const S
     FramePlan i = p;
     i.type = FrameType::kI;
     i.tmode[0] = TransformMode::kIdentity;
+    // The shares pass of a constant-slope encode measures each P- and B-frame's slope at its cut
+    // as its candidates are coded (one more decode each), not in a trial of the chosen one again.
+    if (c.slope && !pass && !p.repeat && !c.lossless && cut_sse == 0)
+      for (FramePlan& q : cands) q.measure_slope = q.type != FrameType::kI;
     std::vector<FramePlan> batch = cands;
     if (intra_check) batch.push_back(i);
     std::vector<Trial> tried = enc.trials(batch, target, cut_sse, c.close_call);
@@ -499,9 +503,7 @@ EncodeResult encode_video(const GeometryVideo& v, const EncodeConfig& c, const S
     if (c.slope && best.plan.type != FrameType::kI && !p.repeat && !c.lossless && cut_sse == 0 && (!pass || in_plan)) {
       FramePlan q = best.plan;
       if (!pass) {
-        q.measure_slope = true;
-        best = enc.trial(q, target, 0);
-        slope_of = best.slope;
+        slope_of = best.slope;  // measured as it was coded (above)
       } else {
         const double planned_left = pass->planned_pb - planned_so_far;
         const double left = pass->planned_pb - spent_pb;
