@@ -142,11 +142,15 @@ struct SampleRect {
   int r0, r1, c0, c1;
 };
 
-// Patch p's fitting rectangle: its block grown by `overlap` samples (thesis Tc_overlap).
-SampleRect patch_rect(int n, int P, int p, int overlap) {
-  const int pr = p / P, pc = p % P;
-  return {std::max(0, block_begin(n, P, pr) - overlap), std::min(n, block_begin(n, P, pr + 1) + overlap),
-          std::max(0, block_begin(n, P, pc) - overlap), std::min(n, block_begin(n, P, pc + 1) + overlap)};
+// Each patch's fitting rectangle, in raster order: its block grown by `overlap` samples (thesis
+// Tc_overlap).
+std::vector<SampleRect> patch_rects(int n, int P, int overlap) {
+  std::vector<SampleRect> out;
+  for (int pr = 0; pr < P; ++pr)
+    for (int pc = 0; pc < P; ++pc)
+      out.push_back({std::max(0, block_begin(n, P, pr) - overlap), std::min(n, block_begin(n, P, pr + 1) + overlap),
+                     std::max(0, block_begin(n, P, pc) - overlap), std::min(n, block_begin(n, P, pc + 1) + overlap)});
+  return out;
 }
 
 // The sums of least-squares normal equations over rectangles, from one pass over the samples:
@@ -711,13 +715,12 @@ StreamEncoder::Setup StreamEncoder::setup_on(int lane, const FramePlan& plan, co
       if (it != fits_.affine.end()) sums = it->second;
     }
     if (sums.empty()) {
-      std::vector<SampleRect> rects;
-      for (int p = 0; p < P * P; ++p) rects.push_back(patch_rect(n, P, p, header_.overlap));
+      const std::vector<SampleRect> rects = patch_rects(n, P, header_.overlap);
       const CellSums<kAffineSums> cells = affine_sums(src, target, rects);
       sums.push_back(cells.over(all));
       for (const SampleRect& rect : rects) sums.push_back(cells.over(rect));
-      const std::lock_guard<std::mutex> hold(fits_mu_);
-      if (fits_.target.n == target.n && fits_.target.c == target.c) fits_.affine[plan.ref[r]] = sums;
+      const std::lock_guard<std::mutex> hold(fits_mu_);  // fits_ is this target's (above)
+      fits_.affine[plan.ref[r]] = sums;
     }
     double global[12];
     fit_affine(sums[0], global, nullptr, 1e-9);
@@ -781,8 +784,7 @@ StreamEncoder::Setup StreamEncoder::setup_on(int lane, const FramePlan& plan, co
       const Frame p1 = frame_of(pred, n);
       // Sums per channel: x = (P0, P1, 1), y = the target; x_a x_b for a <= b (6, the last the
       // sample count), then x_a y (3).
-      std::vector<SampleRect> rects;
-      for (int p = 0; p < count && count > 1; ++p) rects.push_back(patch_rect(n, P, p, header_.overlap));
+      const std::vector<SampleRect> rects = count > 1 ? patch_rects(n, P, header_.overlap) : std::vector<SampleRect>{};
       const CellSums<9 * kChannels> sums(n, rects, [&](size_t i, int64_t* t) {
         for (int c = 0; c < kChannels; ++c) {
           const int64_t x[3] = {p0.c[c][i], p1.c[c][i], 1}, y = target.c[c][i];
@@ -817,7 +819,7 @@ StreamEncoder::Setup StreamEncoder::setup_on(int lane, const FramePlan& plan, co
   }
   if (!fitted) {
     const std::lock_guard<std::mutex> hold(fits_mu_);
-    if (fits_.target.n == target.n && fits_.target.c == target.c) fits_.side[key] = fp;
+    fits_.side[key] = fp;
   }
   predict();
 

@@ -135,7 +135,8 @@ class StreamEncoder {
     double estimate = 0;
   };
   Setup setup_on(int lane, const FramePlan& plan, const Frame& target);
-  // The fits of the frame being coded, for one target (compared sample for sample) until commit():
+  // The fits of the frame being coded, for one target (compared sample for sample as each trial
+  // begins; the trials run at once share theirs) until commit():
   // each reference's affine sums, which the global and local candidates share, and each plan's
   // side information, which its trials share (the candidates, then the chosen plan cut again by
   // slope). Fits depend on the prediction fields of a plan alone, not on its budget.
