@@ -909,12 +909,13 @@ int encode_original_cmd(const Args& a, EncodeConfig c, double share) {
   char b[640];
   std::snprintf(b, sizeof b,
                 "%s: %zu bytes, %zu frames (%d I, %d P, %d B), %.3f bits per vertex per frame (%zu vertices), original connectivity\n"
-                "  grid %dx%d, %d B-frames, layer share %.2f (of %zu tried), stretch over %s, geometry images %llu bytes, mesh header %llu, vertex packets %llu (steps %u/%u in 1/16 sample)\n"
+                "  grid %dx%d, %d B-frames, layer share %.2f (of %zu tried; probe L2 %.4f x 1e-4), geometry images %s, stretch over %s, %llu bytes, mesh header %llu, vertex packets %llu (steps %u/%u in 1/16 sample, rounding %.2f)\n"
                 "  prepare and encode %.1f s (%.1f frames/s)",
                 a.str("output", "").c_str(), r.stream.size(), frames, ni, np, nb,
-                8.0 * r.stream.size() / (static_cast<double>(verts) * frames), verts, r.n, r.n, r.bframes, r.share, r.tried.size(), r.stretch_all_frames ? "every frame" : "the first frame",
+                8.0 * r.stream.size() / (static_cast<double>(verts) * frames), verts, r.n, r.n, r.bframes, r.share, r.tried.size(), r.probe_l2_e4, r.slope ? "at constant slope" : "at their shares",
+                r.stretch_all_frames ? "every frame" : "the first frame",
                 static_cast<unsigned long long>(r.gim_bytes), static_cast<unsigned long long>(r.layer.mesh_bytes),
-                static_cast<unsigned long long>(r.layer.vertex_bytes), r.layer.step_t, r.layer.step_n, secs, frames / secs);
+                static_cast<unsigned long long>(r.layer.vertex_bytes), r.layer.step_t, r.layer.step_n, r.layer.rounding, secs, frames / secs);
   summary(a.str("output", ""), b);
   return 0;
 }
@@ -1638,13 +1639,15 @@ const std::vector<Verb>& verbs() {
        "--connectivity original: the stream also carries the original faces and, per frame, each\n"
        "original vertex's residual against the decoded geometry image; gv decode then writes the\n"
        "original mesh and gv eval measures it. --layer-share of the --bpv budget goes to that layer\n"
-       "(default: the grid size, the B-frames and the share whose decoded vertices are nearest).",
+       "(default: the grid size, the B-frames and the share searched for the least L2 of the decoded\n"
+       "original meshes on 24 frames, the kept candidate coded again at constant slope with\n"
+       "--allocate slope; about 2 minutes for cowheavy's 204 frames).",
        [](Options& o) {
          o.pos("INPUT", "meshes (folder, file, list, glob, .gltf/.glb) or a prepared folder");
          o.value("-o,--output", "FILE.gv", "the stream to write (- for standard output)")->required();
          o.flag("-y,--overwrite", "replace FILE.gv if it exists");
          o.value("--size", "N|auto", "geometry-image size for mesh input, c*2^L+1 (default auto, as gv prepare; with "
-                 "--connectivity original, auto tries 33, 65, 129 and 257 at the rate)");
+                 "--connectivity original, auto tries 33, 65, 129, 257 and 513 at the rate)");
          o.choice("--stretch", {"auto", "first", "all"},
                   "mesh input: the parametrization's stretch over the first frame, every frame, or both and the "
                   "nearer kept (default auto, as gv prepare)");
@@ -1669,8 +1672,8 @@ const std::vector<Verb>& verbs() {
          o.choice("--connectivity", {"grid", "original"},
                   "grid: the geometry images' own mesh (default); original: add the layer that returns the "
                   "original vertices and faces (docs/bitstream.md §17; mesh INPUT only)");
-         o.value("--layer-share", "R", "original: the layer's share of the bits, 0..1 (default: 0.65, 0.5, 0.35 and 0.2 "
-                 "tried, the nearest vertices kept)");
+         o.value("--layer-share", "R", "original: the layer's share of the bits, 0..1 (default: searched from 0.3 + 0.04 "
+                 "bpv in steps of 0.15, the least L2 kept)");
        },
        cmd_encode},
       {"convert", "mesh animation -> one glTF 2.0 file of morph targets",

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <map>
 #include <stdexcept>
 
@@ -94,12 +95,22 @@ VertexLayerResult add_vertex_layer(const std::vector<uint8_t>& gim, const MeshAn
   }
 
   // The vertex packets at normal step sn: q = round(local / step), coded against the reference's.
-  // With `out`, also the packets and the decoded vertices' squared error (coordinates) into *sq.
-  auto code = [&](uint32_t st, uint32_t sn, std::vector<std::vector<uint8_t>>* out, double* sq) {
+  // With `out`, also the packets, the decoded vertices' squared error (coordinates) into *sq and
+  // the decoded vertices of the probe's frames into *probe.
+  std::vector<size_t> probe_at;  // frames' positions in decode order, the probe's
+  if (c.probe_frames > 0)
+    for (int k = 0; k < c.probe_frames; ++k) {
+      const size_t f = (frames.size() * (2 * static_cast<size_t>(k) + 1)) / (2 * static_cast<size_t>(c.probe_frames));
+      if (probe_at.empty() || probe_at.back() != f) probe_at.push_back(std::min(f, frames.size() - 1));
+    }
+  auto code = [&](uint32_t st, uint32_t sn, double rounding, std::vector<std::vector<uint8_t>>* out, double* sq,
+                  std::vector<std::vector<Vec3>>* probe) {
     std::map<uint32_t, std::vector<int32_t>> layers;  // reference frames' q, by display
     uint64_t bytes = 0;
     std::vector<int32_t> q(3 * size_t{nv}), d(q.size());
-    for (const CodedFrame& f : frames) {
+    size_t next_probe = 0;
+    for (size_t fi = 0; fi < frames.size(); ++fi) {
+      const CodedFrame& f = frames[fi];
       VertexPacket vp{};
       vp.display = f.fh.display;
       vp.step_t = st;
@@ -112,7 +123,7 @@ VertexLayerResult add_vertex_layer(const std::vector<uint8_t>& gim, const MeshAn
         const double step = (i % 3 == 2) ? sn : st;
         const int32_t p = vp.temporal ? ref->second[i] : 0;
         const double x = f.local[i] / step - p;
-        const double m = std::floor(std::fabs(x) + c.rounding);
+        const double m = std::floor(std::fabs(x) + rounding);
         q[i] = static_cast<int32_t>(std::clamp(p + (x < 0 ? -m : m), -double(kMaxResidual), double(kMaxResidual)));
         d[i] = q[i] - p;
       }
@@ -122,15 +133,19 @@ VertexLayerResult add_vertex_layer(const std::vector<uint8_t>& gim, const MeshAn
       if (out) {
         out->push_back(std::move(pk));
         const std::vector<Vec3>& pos = m.positions[f.fh.display];
+        const bool probed = next_probe < probe_at.size() && probe_at[next_probe] == fi;
+        if (probed) probe->emplace_back(nv);
         for (uint32_t i = 0; i < nv; ++i) {
           int64_t x[kChannels];
           vertex_apply(f.basis[i], &q[3 * i], st, sn, x);
           for (int ch = 0; ch < kChannels; ++ch) {
-            const double e = std::ldexp(static_cast<double>(sh.origin[ch]) * (1 << kVertexFrac) + static_cast<double>(x[ch]) * sh.step[ch],
-                                        -(sh.exponent + kVertexFrac)) - pos[i][ch];
-            *sq += e * e;
+            const double y = std::ldexp(static_cast<double>(sh.origin[ch]) * (1 << kVertexFrac) + static_cast<double>(x[ch]) * sh.step[ch],
+                                        -(sh.exponent + kVertexFrac));
+            *sq += (y - pos[i][ch]) * (y - pos[i][ch]);
+            if (probed) probe->back()[i][ch] = y;
           }
         }
+        next_probe += probed;
       }
       if (f.fh.type != FrameType::kB) {
         layers[f.fh.display] = q;
@@ -146,23 +161,41 @@ VertexLayerResult add_vertex_layer(const std::vector<uint8_t>& gim, const MeshAn
   };
   if (c.budget <= mesh_packet.size()) throw std::runtime_error("vertex layer: a budget of " + std::to_string(c.budget) + " bytes does not hold the mesh header (" + std::to_string(mesh_packet.size()) + " bytes)");
   const uint64_t want = c.budget - mesh_packet.size();
-  // Bisection on log(step): the bytes fall as the step grows.
-  double lo = 0, hi = std::log(double(kMaxVertexStep) / std::max(1.0, c.tangent_ratio));
-  if (note) note("vertex layer: choosing the steps for " + std::to_string(want) + " bytes");
-  for (int it = 0; it < 24; ++it) {
-    const double mid = 0.5 * (lo + hi);
-    const auto [t, n] = steps(std::exp(mid));
-    (code(t, n, nullptr, nullptr) > want ? lo : hi) = mid;
-  }
-  const auto [st, sn] = steps(std::exp(hi));
+  if (c.roundings.empty()) throw std::invalid_argument("vertex layer: no rounding to try");
+  const double diag = bbox_diagonal(m.positions[0]);
   std::vector<std::vector<uint8_t>> packets;
   VertexLayerResult r;
-  double sq = 0;
-  r.vertex_bytes = code(st, sn, &packets, &sq);
-  r.vertex_rms = std::sqrt(sq / (static_cast<double>(nv) * static_cast<double>(frames.size())));
+  for (const double rounding : c.roundings) {
+    // Bisection on log(step): the bytes fall as the step grows.
+    double lo = 0, hi = std::log(double(kMaxVertexStep) / std::max(1.0, c.tangent_ratio));
+    if (note) note("vertex layer: choosing the steps for " + std::to_string(want) + " bytes, rounding " + std::to_string(rounding).substr(0, 4));
+    for (int it = 0; it < 24; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      const auto [t, n] = steps(std::exp(mid));
+      (code(t, n, rounding, nullptr, nullptr, nullptr) > want ? lo : hi) = mid;
+    }
+    const auto [st, sn] = steps(std::exp(hi));
+    std::vector<std::vector<uint8_t>> pk;
+    std::vector<std::vector<Vec3>> probe;
+    double sq = 0;
+    const uint64_t bytes = code(st, sn, rounding, &pk, &sq, &probe);
+    double l2 = 0;
+    for (size_t k = 0; k < probe.size(); ++k) {
+      const uint32_t d = frames[probe_at[k]].fh.display;
+      l2 += surface_distance(TriMesh{m.positions[d], m.faces}, TriMesh{std::move(probe[k]), m.faces}, c.probe_samples).rms();
+    }
+    l2 = probe.empty() ? 0 : l2 / static_cast<double>(probe.size()) / diag * 1e4;
+    if (!packets.empty() && l2 >= r.probe_l2_e4) continue;
+    packets = std::move(pk);
+    r.vertex_bytes = bytes;
+    r.vertex_rms = std::sqrt(sq / (static_cast<double>(nv) * static_cast<double>(frames.size())));
+    r.probe_l2_e4 = l2;
+    r.rounding = rounding;
+    r.step_t = st;
+    r.step_n = sn;
+    if (c.probe_frames <= 0) break;
+  }
   r.mesh_bytes = mesh_packet.size();
-  r.step_t = st;
-  r.step_n = sn;
   // The stream: the sequence header, the mesh header, each frame followed by its vertex packet.
   std::vector<IndexEntry> index;
   r.stream = seq_packet;
@@ -178,52 +211,63 @@ VertexLayerResult add_vertex_layer(const std::vector<uint8_t>& gim, const MeshAn
   return r;
 }
 
+double first_share(double bpv) { return std::clamp(0.3 + 0.04 * bpv, 0.3, 0.65); }
+
 OriginalResult encode_original(const MeshAnimation& m, const OriginalConfig& c, const std::function<void(const std::string&)>& note) {
   const double total = c.bpv * static_cast<double>(m.vertex_count()) * static_cast<double>(m.frame_count()) / 8;
-  if (c.shares.empty() || c.bframes.empty()) throw std::invalid_argument("encode_original: no layer share or B-frame count to try");
+  if (c.bframes.empty()) throw std::invalid_argument("encode_original: no B-frame count to try");
+  const double diag = bbox_diagonal(m.positions[0]);
   OriginalResult best;
   // One candidate: the geometry images at (1 - share) of the rate, the layer filling the rest;
-  // kept if its vertices are the nearest yet.
-  auto attempt = [&](const Prepared& p, int bf, double share) {
+  // kept if its probe L2 is the least yet. Returns the probe L2 (infinite: the layer does not fit).
+  auto attempt = [&](const Prepared& p, int bf, double share, bool slope) {
     const int n = p.param.n;
     EncodeConfig g = c.gim;
-    g.n = n;
-    g.frames = static_cast<int>(m.frame_count());
-    g.vertices = static_cast<double>(m.vertex_count());
     g.bpv = c.bpv * (1 - share);
-    g.patches = std::min(g.patches, n);
     g.bframes = bf;
-    g.slope = false;  // encode_video alone: every frame at its share (the slope pass is encode_prepared's)
-    const EncodeResult r = encode_video(p.video, g);
+    g.slope = slope;
+    const EncodeResult r = encode_prepared(p.video, g, static_cast<double>(m.vertex_count()), false);
     VertexLayerConfig lc = c.layer;
     lc.budget = total > static_cast<double>(r.stream.size()) ? static_cast<uint64_t>(total) - r.stream.size() : 0;
-    VertexLayerResult vl = add_vertex_layer(r.stream, m, original_uv(p.param), lc, note);
-    const double rms = vl.vertex_rms / bbox_diagonal(m.positions[0]) * 1e4;
+    VertexLayerResult vl;
+    try {
+      vl = add_vertex_layer(r.stream, m, original_uv(p.param), lc, note);
+    } catch (const std::runtime_error& e) {  // a share too small for the layer (its mesh header alone)
+      if (note) note(std::to_string(n) + "x" + std::to_string(n) + ", layer share " + std::to_string(share).substr(0, 4) + ": skipped (" + e.what() + ")");
+      return std::numeric_limits<double>::infinity();
+    }
+    const double rms = vl.vertex_rms / diag * 1e4, l2 = vl.probe_l2_e4;
     if (note) {
-      char b[224];
-      std::snprintf(b, sizeof b, "%dx%d, %d B-frames, layer share %.2f: geometry images %zu bytes, layer %llu bytes, vertex RMS %.4f x 1e-4",
-                    n, n, bf, share, r.stream.size(), static_cast<unsigned long long>(vl.mesh_bytes + vl.vertex_bytes), rms);
+      char b[256];
+      std::snprintf(b, sizeof b, "%dx%d, %d B-frames, layer share %.2f%s: geometry images %zu bytes, layer %llu bytes, probe L2 %.4f, vertex RMS %.4f x 1e-4",
+                    n, n, bf, share, slope ? ", constant slope" : "", r.stream.size(), static_cast<unsigned long long>(vl.mesh_bytes + vl.vertex_bytes), l2, rms);
       note(b);
     }
-    best.tried.push_back({n, rms});
-    if (best.stream.empty() || rms < best.vertex_rms_e4) {
+    best.tried.push_back({n, bf, share, slope, l2});
+    if (best.stream.empty() || l2 < best.probe_l2_e4) {
       best.vertex_rms_e4 = rms;
+      best.probe_l2_e4 = l2;
       best.n = n;
       best.bframes = bf;
       best.share = share;
+      best.slope = slope;
       best.stretch_all_frames = p.stretch_all_frames;
       best.gim_bytes = r.stream.size();
       best.frames = r.info;
       best.stream = std::move(vl.stream);
       vl.stream.clear();
       best.layer = std::move(vl);
-      return true;
     }
-    return false;
+    return l2;
   };
-  // The grid and the B-frames at the first share, then the other shares on the grid kept.
+  // Every size the cut fits at the first share and B-frame count.
+  const double s0 = c.shares.empty() ? first_share(c.bpv) : c.shares[0];
   bool choose = c.choose_stretch, all_frames = c.stretch_all_frames;
-  Prepared kept;
+  struct Size {
+    Prepared p;
+    double l2;
+  };
+  std::vector<Size> fit;
   for (const int n : c.sizes) {
     PrepareOptions opt;
     opt.gim.n = n;
@@ -239,19 +283,45 @@ OriginalResult encode_original(const MeshAnimation& m, const OriginalConfig& c, 
       if (note) note(std::to_string(n) + "x" + std::to_string(n) + ": skipped (" + e.what() + ")");
       continue;
     }
-    bool better = false;
-    for (const int bf : c.bframes) better |= attempt(p, bf, c.shares[0]);
-    if (better) kept = std::move(p);
+    const double l2 = attempt(p, c.bframes[0], s0, false);
+    fit.push_back({std::move(p), l2});
+    // Only the two nearest sizes are searched further: let the others go.
+    std::sort(fit.begin(), fit.end(), [](const Size& a, const Size& b) { return a.l2 < b.l2; });
+    if (fit.size() > 2) fit.pop_back();
   }
-  if (best.stream.empty()) throw std::runtime_error(m.name + ": no grid size fits the cut");
-  const int bf = best.bframes;
-  for (size_t k = 1; k < c.shares.size(); ++k) {
-    try {
-      attempt(kept, bf, c.shares[k]);
-    } catch (const std::runtime_error& e) {  // a share too small for the layer (its mesh header alone)
-      if (note) note("layer share " + std::to_string(c.shares[k]).substr(0, 4) + ": skipped (" + e.what() + ")");
+  if (best.stream.empty()) throw std::runtime_error(m.name + ": no grid size fits the cut, or no share holds the layer");
+  // The other shares on the two nearest sizes.
+  std::vector<std::pair<double, double>> share_kept(fit.size(), {s0, 0});  // share, L2
+  for (size_t k = 0; k < fit.size(); ++k) {
+    double at = s0, l2 = fit[k].l2;
+    if (!c.shares.empty()) {
+      for (size_t j = 1; j < c.shares.size(); ++j) {
+        const double e = attempt(fit[k].p, c.bframes[0], c.shares[j], false);
+        if (e < l2) l2 = e, at = c.shares[j];
+      }
+    } else {
+      for (const double dir : {+1.0, -1.0}) {
+        bool moved = false;
+        for (double s = s0 + 0.15 * dir; s >= 0.15 - 1e-9 && s <= 0.8 + 1e-9; s += 0.15 * dir) {
+          const double e = attempt(fit[k].p, c.bframes[0], s, false);
+          if (!(e < l2)) break;
+          l2 = e, at = s, moved = true;
+        }
+        if (moved) break;  // the other direction starts from a worse share
+      }
     }
+    share_kept[k] = {at, l2};
   }
+  // The other B-frame counts on the same two, at their shares.
+  for (size_t k = 0; k < fit.size(); ++k)
+    for (size_t j = 1; j < c.bframes.size(); ++j) attempt(fit[k].p, c.bframes[j], share_kept[k].first, false);
+  // The nearest candidate again with the geometry images at constant slope.
+  if (c.gim.slope)
+    for (const Size& f : fit)
+      if (f.p.param.n == best.n) {
+        attempt(f.p, best.bframes, best.share, true);
+        break;
+      }
   return best;
 }
 

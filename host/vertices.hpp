@@ -19,14 +19,24 @@ struct VertexLayerConfig {
   uint64_t budget = 0;          // bytes for the mesh header and every vertex packet
   int uv_frac = 4;              // places in 1/16 sample
   double tangent_ratio = 3.3;   // tangential step / normal step (the L2 distance weighs the normal)
-  double rounding = 0.4;        // q = floor(|x| + rounding) towards the prediction (0.5: nearest)
+  // q = floor(|x| + rounding) towards the prediction (0.5: nearest), each tried at the budget and
+  // the one with the least probe L2 kept. Measured on cowheavy (gv eval's L2): at 4 bpvf on
+  // 257x257, 0.25 gives 5.41 against 0.4's 5.62 (0.2 and 0.3 as 0.25); at 8 bpvf on 33x33, 1.63
+  // against 1.55. A wider dead zone pays where the layer is sparse.
+  std::vector<double> roundings = {0.25, 0.4};
+  // The probe (0 frames: none; the rounding kept is then the first): the L2 distance of the
+  // decoded original meshes on this many frames spread over the sequence, at probe_samples per
+  // direction (gv eval's measure, at fewer samples).
+  int probe_frames = 24, probe_samples = 4000;
 };
 
 struct VertexLayerResult {
   std::vector<uint8_t> stream;  // the input stream with the layer's packets, a new index and footer
   uint32_t step_t = 0, step_n = 0;
+  double rounding = 0;
   uint64_t mesh_bytes = 0, vertex_bytes = 0;  // packets included
   double vertex_rms = 0;  // of the decoded vertices against the originals, in coordinates
+  double probe_l2_e4 = 0;  // the probe's mean L2, x 1e-4 of the first frame's bounding-box diagonal
 };
 
 // `gim` is a one-sequence stream of `m`'s geometry images; `uv` each original vertex's (column,
@@ -35,21 +45,24 @@ struct VertexLayerResult {
 VertexLayerResult add_vertex_layer(const std::vector<uint8_t>& gim, const MeshAnimation& m, const std::vector<Vec2>& uv,
                                    const VertexLayerConfig& c, const std::function<void(const std::string&)>& note = {});
 
-// The original-connectivity mode end to end: for each candidate grid size (those the cut fits),
-// prepare, code the geometry images with (1 - share) of the bits and the layer with the rest, and
-// keep the stream whose decoded vertices are nearest the originals (vertex RMS, which follows the
-// L2 distance when the layer's steps set the error).
+// The original-connectivity mode end to end: candidates of grid size, B-frames and layer share,
+// each prepared, its geometry images coded with (1 - share) of the bits at every frame's share
+// and the layer with the rest; the one with the least probe L2 is coded again with the geometry
+// images at constant slope (gim.slope) and kept if that is nearer still.
 struct OriginalConfig {
   EncodeConfig gim;               // n, frames, vertices and bpv are set per candidate
   double bpv = 10;                // the whole file
-  // The layer's shares of the bits: the first with every grid size and B-frame count, the others
-  // on the grid and B-frames kept (measured at 2 bpvf on cowheavy: 0.35 gave L2 18.2, 0.65 26.4;
-  // at 10 bpvf 0.65 is best).
-  std::vector<double> shares = {0.65, 0.5, 0.35, 0.2};
-  std::vector<int> sizes = {33, 65, 129, 257};
-  // B-frames between references, each tried with each size (one B-frame measured better at 4
-  // bpvf on cowheavy, none at 10: L2 7.38 / 8.12 and 0.915 / 0.797).
-  std::vector<int> bframes = {0, 1};
+  // The search (empty shares: the first layer share is first_share(bpv), and the others step
+  // from it by 0.15 while the probe L2 falls, within 0.15..0.8): every size the cut fits, with
+  // the first B-frame count, at the first share; then on the two best sizes the other shares;
+  // then the other B-frame counts on the best. Measured on cowheavy (L2, constant slope): at 2
+  // bpvf 513x513 and 0.3 is best (15.18; 0.45 15.99), at 4 bpvf 513x513 and 0.45 (5.34; 257x257
+  // 5.62, 65x65 6.08), at 8 bpvf 33x33 and 0.65 (1.56; 129x129 and 0.6 1.70).
+  std::vector<double> shares;
+  std::vector<int> sizes = {33, 65, 129, 257, 513};
+  // B-frames between references (one B-frame measured better at 4 bpvf on cowheavy, none at 8 on
+  // 33x33: L2 1.71 against 1.82).
+  std::vector<int> bframes = {1, 0};
   // The parametrization's stretch: chosen by measurement on the first size (PrepareOptions::
   // choose_stretch) and kept for the others, or over every frame / the first as set.
   bool choose_stretch = true, stretch_all_frames = false;
@@ -62,11 +75,22 @@ struct OriginalResult {
   VertexLayerResult layer;        // stream moved out
   std::vector<EncodedFrameInfo> frames;
   double vertex_rms_e4 = 0;       // x 1e-4 of the first frame's bounding-box diagonal
+  double probe_l2_e4 = 0;         // the kept candidate's probe L2 (VertexLayerResult)
   int bframes = 0;
   double share = 0;               // the layer share kept
+  bool slope = false;             // the geometry images at constant slope
   bool stretch_all_frames = false;
-  std::vector<std::pair<int, double>> tried;  // grid size, vertex RMS x 1e-4, per candidate
+  struct Tried {
+    int n, bframes;
+    double share;
+    bool slope;
+    double probe_l2_e4;
+  };
+  std::vector<Tried> tried;       // every candidate, in the order coded
 };
+// The search's first layer share at a rate: 0.3 + 0.04 bpv within 0.3..0.65 (the best of 0.3,
+// 0.45 and 0.6 on cowheavy: 0.3 at 2 bpvf, 0.45 at 4, 0.6 and 0.65 at 8).
+double first_share(double bpv);
 OriginalResult encode_original(const MeshAnimation& m, const OriginalConfig& c, const std::function<void(const std::string&)>& note = {});
 
 }  // namespace gv

@@ -312,8 +312,9 @@ TEST_F(OriginalMode, DamagedLayerPacketsAreReportedAndTheRestDecodes) {
   EXPECT_EQ(got.verts.size(), 3u);
 }
 
-// The encoder's choice: every B-frame count at the first share, then the other shares on the grid
-// kept; the stream kept is the candidate with the nearest vertices, at the rate.
+// The encoder's choice: the first B-frame count at the first share, then the other shares, then
+// the other B-frame counts at the better share; the stream kept is the candidate with the least
+// probe L2, at the rate.
 TEST(OriginalChoice, KeepsTheCandidateWithTheNearestVertices) {
   const MeshAnimation m = synth::torus_mesh(24, 12, 6);
   OriginalConfig c;
@@ -324,11 +325,13 @@ TEST(OriginalChoice, KeepsTheCandidateWithTheNearestVertices) {
   c.bframes = {0, 1};
   c.shares = {0.65, 0.35};
   const OriginalResult r = encode_original(m, c);
-  ASSERT_EQ(r.tried.size(), 3u);
-  double least = r.tried[0].second;
-  for (const auto& t : r.tried) least = std::min(least, t.second);
-  EXPECT_EQ(r.vertex_rms_e4, least);
-  EXPECT_NE(r.tried[0].second, r.tried[2].second) << "the shares make no difference: the choice is not tested";
+  ASSERT_EQ(r.tried.size(), 3u);  // 0.65 with no B-frames, 0.35, then one B-frame at the better share
+  double least = r.tried[0].probe_l2_e4;
+  for (const auto& t : r.tried) least = std::min(least, t.probe_l2_e4);
+  EXPECT_EQ(r.probe_l2_e4, least);
+  EXPECT_NE(r.tried[0].probe_l2_e4, r.tried[1].probe_l2_e4) << "the shares make no difference: the choice is not tested";
+  EXPECT_EQ(r.tried[1].share, 0.35);
+  EXPECT_EQ(r.tried[2].bframes, 1);
   EXPECT_TRUE(r.share == 0.65 || r.share == 0.35);
   const double bpvf = 8.0 * r.stream.size() / (double(m.vertex_count()) * m.frame_count());
   EXPECT_NEAR(bpvf, 12, 12 * 0.03);
