@@ -60,9 +60,16 @@ VertexLayerResult add_vertex_layer(const std::vector<uint8_t>& gim, const MeshAn
 
   // Each vertex's place, and the mesh header.
   MeshHeader mh;
-  mh.uv_frac = static_cast<uint8_t>(c.uv_frac);
+  int uv_frac = c.uv_frac;
+  if (uv_frac < 0) {  // about 1/1024 of the image's side: (n - 1) 2^U near 1024, U within 2..4
+    uv_frac = 0;
+    while ((static_cast<int64_t>(sh.n - 1) << (uv_frac + 1)) <= 1024) ++uv_frac;
+    uv_frac = std::clamp(uv_frac, 2, 4);
+  }
+  if (uv_frac > kMaxUvFrac) throw std::invalid_argument("vertex layer: places in 2^-" + std::to_string(uv_frac) + " sample, finer than the format's 2^-8");
+  mh.uv_frac = static_cast<uint8_t>(uv_frac);
   mh.vertices = nv;
-  const double scale = std::ldexp(1.0, c.uv_frac), top = static_cast<double>(sh.n - 1) * scale;
+  const double scale = std::ldexp(1.0, uv_frac), top = static_cast<double>(sh.n - 1) * scale;
   for (const Vec2& p : uv) {
     mh.u.push_back(static_cast<uint32_t>(std::clamp(std::round(p[0] * scale), 0.0, top)));
     mh.v.push_back(static_cast<uint32_t>(std::clamp(std::round(p[1] * scale), 0.0, top)));

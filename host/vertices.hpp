@@ -17,7 +17,11 @@ namespace gv {
 
 struct VertexLayerConfig {
   uint64_t budget = 0;          // bytes for the mesh header and every vertex packet
-  int uv_frac = 4;              // places in 1/16 sample
+  // Places in 2^-uv_frac sample; -1: by the grid, (n - 1) 2^U near 1024 within U = 2..4 (33 and
+  // 65: 4, 129: 3, 257 and 513: 2). Measured with gv eval, one B-frame and the share fixed:
+  // horse-gallop at 2 bpvf on 257x257, L2 3.13 at U = 4, 2.91 at 2, 2.93 at 1 (the mesh header
+  // shrinks by two bits a coordinate); cowheavy at 4 bpvf on 513x513, 5.209 at 4, 5.177 at 2.
+  int uv_frac = -1;
   double tangent_ratio = 3.3;   // tangential step / normal step (the L2 distance weighs the normal)
   // q = floor(|x| + rounding) towards the prediction (0.5: nearest), each tried at the budget and
   // the one with the least probe L2 kept. Measured on cowheavy (gv eval's L2): at 4 bpvf on
