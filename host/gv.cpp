@@ -909,13 +909,13 @@ int encode_original_cmd(const Args& a, EncodeConfig c, double share) {
   char b[640];
   std::snprintf(b, sizeof b,
                 "%s: %zu bytes, %zu frames (%d I, %d P, %d B), %.3f bits per vertex per frame (%zu vertices), original connectivity\n"
-                "  grid %dx%d, %d B-frames, layer share %.2f (of %zu tried; probe L2 %.4f x 1e-4), geometry images %s, stretch over %s, %llu bytes, mesh header %llu, vertex packets %llu (steps %u/%u in 1/16 sample, rounding %.2f)\n"
+                "  grid %dx%d, %d B-frames, layer share %.2f (of %zu tried; probe L2 %.4f x 1e-4), geometry images %s, stretch over %s, %llu bytes, mesh header %llu, vertex packets %llu (steps %u/%u in 1/16 sample, tangent ratio %.1f, rounding %.2f)\n"
                 "  prepare and encode %.1f s (%.1f frames/s)",
                 a.str("output", "").c_str(), r.stream.size(), frames, ni, np, nb,
                 8.0 * r.stream.size() / (static_cast<double>(verts) * frames), verts, r.n, r.n, r.bframes, r.share, r.tried.size(), r.probe_l2_e4, r.slope ? "at constant slope" : "at their shares",
                 r.stretch_all_frames ? "every frame" : "the first frame",
                 static_cast<unsigned long long>(r.gim_bytes), static_cast<unsigned long long>(r.layer.mesh_bytes),
-                static_cast<unsigned long long>(r.layer.vertex_bytes), r.layer.step_t, r.layer.step_n, r.layer.rounding, secs, frames / secs);
+                static_cast<unsigned long long>(r.layer.vertex_bytes), r.layer.step_t, r.layer.step_n, r.layer.tangent_ratio, r.layer.rounding, secs, frames / secs);
   summary(a.str("output", ""), b);
   return 0;
 }

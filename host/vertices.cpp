@@ -161,27 +161,30 @@ VertexLayerResult add_vertex_layer(const std::vector<uint8_t>& gim, const MeshAn
     }
     return bytes;
   };
-  auto steps = [&](double sn) {
+  auto steps = [&](double sn, double ratio) {
     const uint32_t n = static_cast<uint32_t>(std::clamp(std::round(sn), 1.0, double(kMaxVertexStep)));
-    const uint32_t t = static_cast<uint32_t>(std::clamp(std::round(sn * c.tangent_ratio), 1.0, double(kMaxVertexStep)));
+    const uint32_t t = static_cast<uint32_t>(std::clamp(std::round(sn * ratio), 1.0, double(kMaxVertexStep)));
     return std::pair<uint32_t, uint32_t>{t, n};
   };
   if (c.budget <= mesh_packet.size()) throw std::runtime_error("vertex layer: a budget of " + std::to_string(c.budget) + " bytes does not hold the mesh header (" + std::to_string(mesh_packet.size()) + " bytes)");
   const uint64_t want = c.budget - mesh_packet.size();
-  if (c.roundings.empty()) throw std::invalid_argument("vertex layer: no rounding to try");
+  if (c.roundings.empty() || c.tangent_ratios.empty()) throw std::invalid_argument("vertex layer: no rounding or tangent ratio to try");
   const double diag = bbox_diagonal(m.positions[0]);
   std::vector<std::vector<uint8_t>> packets;
   VertexLayerResult r;
-  for (const double rounding : c.roundings) {
+  std::vector<std::pair<double, double>> trials;  // tangent ratio, rounding
+  for (const double ratio : c.tangent_ratios)
+    for (const double rounding : c.roundings) trials.push_back({ratio, rounding});
+  for (const auto& [ratio, rounding] : trials) {
     // Bisection on log(step): the bytes fall as the step grows.
-    double lo = 0, hi = std::log(double(kMaxVertexStep) / std::max(1.0, c.tangent_ratio));
-    if (note) note("vertex layer: choosing the steps for " + std::to_string(want) + " bytes, rounding " + std::to_string(rounding).substr(0, 4));
+    double lo = 0, hi = std::log(double(kMaxVertexStep) / std::max(1.0, ratio));
+    if (note) note("vertex layer: choosing the steps for " + std::to_string(want) + " bytes, tangent ratio " + std::to_string(ratio).substr(0, 3) + ", rounding " + std::to_string(rounding).substr(0, 4));
     for (int it = 0; it < 24; ++it) {
       const double mid = 0.5 * (lo + hi);
-      const auto [t, n] = steps(std::exp(mid));
+      const auto [t, n] = steps(std::exp(mid), ratio);
       (code(t, n, rounding, nullptr, nullptr, nullptr) > want ? lo : hi) = mid;
     }
-    const auto [st, sn] = steps(std::exp(hi));
+    const auto [st, sn] = steps(std::exp(hi), ratio);
     std::vector<std::vector<uint8_t>> pk;
     std::vector<std::vector<Vec3>> probe;
     double sq = 0;
@@ -198,6 +201,7 @@ VertexLayerResult add_vertex_layer(const std::vector<uint8_t>& gim, const MeshAn
     r.vertex_rms = std::sqrt(sq / (static_cast<double>(nv) * static_cast<double>(frames.size())));
     r.probe_l2_e4 = l2;
     r.rounding = rounding;
+    r.tangent_ratio = ratio;
     r.step_t = st;
     r.step_n = sn;
     if (c.probe_frames <= 0) break;

@@ -22,13 +22,15 @@ struct VertexLayerConfig {
   // horse-gallop at 2 bpvf on 257x257, L2 3.13 at U = 4, 2.91 at 2, 2.93 at 1 (the mesh header
   // shrinks by two bits a coordinate); cowheavy at 4 bpvf on 513x513, 5.209 at 4, 5.177 at 2.
   int uv_frac = -1;
-  double tangent_ratio = 3.3;   // tangential step / normal step (the L2 distance weighs the normal)
-  // q = floor(|x| + rounding) towards the prediction (0.5: nearest), each tried at the budget and
-  // the one with the least probe L2 kept. Measured on cowheavy (gv eval's L2): at 4 bpvf on
-  // 257x257, 0.25 gives 5.41 against 0.4's 5.62 (0.2 and 0.3 as 0.25); at 8 bpvf on 33x33, 1.63
-  // against 1.55. A wider dead zone pays where the layer is sparse.
+  // Tried in pairs at the budget, the pair with the least probe L2 kept. The tangential step over
+  // the normal step (the L2 distance weighs the normal): on cowheavy (gv eval's L2) at 4 bpvf on
+  // 257x257 4.5 gives 5.33 against 3.3's 5.41 (2.5: 5.60, 6: 5.42); at 8 bpvf on 33x33, 1.68
+  // against 1.55. The rounding, q = floor(|x| + rounding) towards the prediction (0.5: nearest):
+  // at 4 bpvf on 257x257, 0.25 gives 5.41 against 0.4's 5.62 (0.2 and 0.3 as 0.25); at 8 bpvf on
+  // 33x33, 1.63 against 1.55. A wider dead zone pays where the layer is sparse.
+  std::vector<double> tangent_ratios = {3.3, 4.5};
   std::vector<double> roundings = {0.25, 0.4};
-  // The probe (0 frames: none; the rounding kept is then the first): the L2 distance of the
+  // The probe (0 frames: none; the first pair is kept): the L2 distance of the
   // decoded original meshes on this many frames spread over the sequence, at probe_samples per
   // direction (gv eval's measure, at fewer samples).
   int probe_frames = 24, probe_samples = 4000;
@@ -37,7 +39,7 @@ struct VertexLayerConfig {
 struct VertexLayerResult {
   std::vector<uint8_t> stream;  // the input stream with the layer's packets, a new index and footer
   uint32_t step_t = 0, step_n = 0;
-  double rounding = 0;
+  double rounding = 0, tangent_ratio = 0;  // the pair kept
   uint64_t mesh_bytes = 0, vertex_bytes = 0;  // packets included
   double vertex_rms = 0;  // of the decoded vertices against the originals, in coordinates
   double probe_l2_e4 = 0;  // the probe's mean L2, x 1e-4 of the first frame's bounding-box diagonal

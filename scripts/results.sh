@@ -185,9 +185,9 @@ for seq in cowheavy horse-gallop; do
     echo
     echo "Original connectivity (\`gv encode --connectivity original\`, docs/bitstream.md §17): the original"
     echo "vertices and faces decoded and measured, the grid, B-frames and layer share chosen by gv encode (the least L2 of the decoded original meshes on 24 frames; the geometry images at constant slope where that was nearer), one I-frame. $half bpvf is half"
-    echo "of Draco -qp 11's rate. KG error and vertex RMS by \`gv compare\` of the decoded OBJ frames. images: the geometry images at constant slope or at their shares; rounding: the layer's dead zone (q = floor(|x| + rounding) towards the prediction)."
+    echo "of Draco -qp 11's rate. KG error and vertex RMS by \`gv compare\` of the decoded OBJ frames. images: the geometry images at constant slope or at their shares; ratio, rounding: the layer's tangential step over its normal step, and its dead zone (q = floor(|x| + rounding) towards the prediction)."
     echo
-    echo "| target bpvf | L2 | bpvf | Hausdorff | vertex RMS | KG % | grid | B-frames | layer share | images | rounding | faces, vertices |"
+    echo "| target bpvf | L2 | bpvf | Hausdorff | vertex RMS | KG % | grid | B-frames | layer share | images | ratio, rounding | faces, vertices |"
     echo "|---|---|---|---|---|---|---|---|---|---|---|---|"
   } >> "$OUT"
   for bpv in 2 4 8 $half 16; do
@@ -198,7 +198,7 @@ for seq in cowheavy horse-gallop; do
     nb=$(echo "$enc" | sed -n 's/.*, \([0-9]*\) B-frames,.*/\1/p')
     share=$(echo "$enc" | sed -n 's/.*layer share \([0-9.]*\).*/\1/p')
     alloc=$(echo "$enc" | grep -q 'geometry images at constant slope' && echo slope || echo shares)
-    rnd=$(echo "$enc" | sed -n 's/.*rounding \([0-9.]*\)).*/\1/p')
+    rnd=$(echo "$enc" | sed -n 's/.*tangent ratio \([0-9.]*\), rounding \([0-9.]*\)).*/\1, \2/p')
     ev=$($GV eval "$DATA/$seq" "$f" --samples $SAMPLES --json)
     l2=$(printf '%.4f' "$(echo "$ev" | sed -n 's/.*"mean_l2_e4":\([0-9.e+-]*\).*/\1/p')")
     hd=$(printf '%.2f' "$(echo "$ev" | sed -n 's/.*"mean_hausdorff_e4":\([0-9.e+-]*\).*/\1/p')")
