@@ -190,7 +190,7 @@ for seq in cowheavy horse-gallop; do
     echo "| target bpvf | L2 | bpvf | Hausdorff | vertex RMS | KG % | grid | B-frames | layer share | images | ratio, rounding | faces, vertices |"
     echo "|---|---|---|---|---|---|---|---|---|---|---|---|"
   } >> "$OUT"
-  for bpv in 2 4 8 $half 16; do
+  for bpv in 2 3 4 8 $half 16; do
     echo "results: $seq original connectivity $bpv bpv" >&2
     f=$W/$seq-original-$bpv.gv
     enc=$($GV encode "$DATA/$seq" -o "$f" --bpv $bpv --connectivity original -y)
