@@ -302,7 +302,7 @@ OriginalResult encode_original(const MeshAnimation& m, const OriginalConfig& c, 
   }
   if (best.stream.empty()) throw std::runtime_error(m.name + ": no grid size fits the cut, or no share holds the layer");
   // The other shares on the two nearest sizes.
-  std::vector<std::pair<double, double>> share_kept(fit.size(), {s0, 0});  // share, L2
+  std::vector<double> share_kept(fit.size(), s0);
   for (size_t k = 0; k < fit.size(); ++k) {
     double at = s0, l2 = fit[k].l2;
     if (!c.shares.empty()) {
@@ -321,11 +321,11 @@ OriginalResult encode_original(const MeshAnimation& m, const OriginalConfig& c, 
         if (moved) break;  // the other direction starts from a worse share
       }
     }
-    share_kept[k] = {at, l2};
+    share_kept[k] = at;
   }
   // The other B-frame counts on the same two, at their shares.
   for (size_t k = 0; k < fit.size(); ++k)
-    for (size_t j = 1; j < c.bframes.size(); ++j) attempt(fit[k].p, c.bframes[j], share_kept[k].first, false);
+    for (size_t j = 1; j < c.bframes.size(); ++j) attempt(fit[k].p, c.bframes[j], share_kept[k], false);
   // The nearest candidate again with the geometry images at constant slope.
   if (c.gim.slope)
     for (const Size& f : fit)
