@@ -104,12 +104,11 @@ VertexLayerResult add_vertex_layer(const std::vector<uint8_t>& gim, const MeshAn
   // The vertex packets at normal step sn: q = round(local / step), coded against the reference's.
   // With `out`, also the packets, the decoded vertices' squared error (coordinates) into *sq and
   // the decoded vertices of the probe's frames into *probe.
-  std::vector<size_t> probe_at;  // frames' positions in decode order, the probe's
-  if (c.probe_frames > 0)
-    for (int k = 0; k < c.probe_frames; ++k) {
-      const size_t f = (frames.size() * (2 * static_cast<size_t>(k) + 1)) / (2 * static_cast<size_t>(c.probe_frames));
-      if (probe_at.empty() || probe_at.back() != f) probe_at.push_back(std::min(f, frames.size() - 1));
-    }
+  std::vector<size_t> probe_at;  // the probe's frames: the middles of probe_frames equal spans of the decode order
+  for (int k = 0; k < c.probe_frames; ++k) {
+    const size_t f = (frames.size() * (2 * static_cast<size_t>(k) + 1)) / (2 * static_cast<size_t>(c.probe_frames));
+    if (probe_at.empty() || probe_at.back() != f) probe_at.push_back(f);
+  }
   auto code = [&](uint32_t st, uint32_t sn, double rounding, std::vector<std::vector<uint8_t>>* out, double* sq,
                   std::vector<std::vector<Vec3>>* probe) {
     std::map<uint32_t, std::vector<int32_t>> layers;  // reference frames' q, by display
