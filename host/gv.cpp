@@ -1641,7 +1641,7 @@ const std::vector<Verb>& verbs() {
        "original mesh and gv eval measures it. --layer-share of the --bpv budget goes to that layer\n"
        "(default: the grid size, the B-frames and the share searched for the least L2 of the decoded\n"
        "original meshes on 24 frames, the kept candidate coded again at constant slope with\n"
-       "--allocate slope; about 2 minutes for cowheavy's 204 frames).",
+       "--allocate slope; about 3 to 4 minutes for cowheavy's 204 frames).",
        [](Options& o) {
          o.pos("INPUT", "meshes (folder, file, list, glob, .gltf/.glb) or a prepared folder");
          o.value("-o,--output", "FILE.gv", "the stream to write (- for standard output)")->required();

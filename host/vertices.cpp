@@ -228,6 +228,12 @@ OriginalResult encode_original(const MeshAnimation& m, const OriginalConfig& c, 
   if (c.bframes.empty()) throw std::invalid_argument("encode_original: no B-frame count to try");
   const double diag = bbox_diagonal(m.positions[0]);
   OriginalResult best;
+  struct Coded {
+    int n, bf;
+    double share, l2;
+    std::vector<uint8_t> stream;  // the geometry images
+  };
+  std::vector<Coded> coded;  // this size's candidates
   // One candidate: the geometry images at (1 - share) of the rate, the layer filling the rest;
   // kept if its probe L2 is the least yet. Returns the probe L2 (infinite: the layer does not fit).
   auto attempt = [&](const Prepared& p, int bf, double share, bool slope) {
@@ -237,6 +243,13 @@ OriginalResult encode_original(const MeshAnimation& m, const OriginalConfig& c, 
     g.bframes = bf;
     g.slope = slope;
     const EncodeResult r = encode_prepared(p.video, g, static_cast<double>(m.vertex_count()), false);
+    // The same geometry images (another B-frame count that codes no B-frame, as where every
+    // other frame repeats): the same layer and L2, not coded again.
+    for (const Coded& k : coded)
+      if (k.n == n && k.share == share && k.stream == r.stream) {
+        if (note) note(std::to_string(n) + "x" + std::to_string(n) + ", " + std::to_string(bf) + " B-frames: the same geometry images as with " + std::to_string(k.bf));
+        return k.l2;
+      }
     VertexLayerConfig lc = c.layer;
     lc.budget = total > static_cast<double>(r.stream.size()) ? static_cast<uint64_t>(total) - r.stream.size() : 0;
     VertexLayerResult vl;
@@ -254,6 +267,7 @@ OriginalResult encode_original(const MeshAnimation& m, const OriginalConfig& c, 
       note(b);
     }
     best.tried.push_back({n, bf, share, slope, l2});
+    coded.push_back({n, bf, share, l2, r.stream});
     if (best.stream.empty() || l2 < best.probe_l2_e4) {
       best.vertex_rms_e4 = rms;
       best.probe_l2_e4 = l2;
@@ -270,14 +284,12 @@ OriginalResult encode_original(const MeshAnimation& m, const OriginalConfig& c, 
     }
     return l2;
   };
-  // Every size the cut fits at the first share and B-frame count.
+  // Every size the cut fits: at the first share with each B-frame count, then the other shares
+  // at its better count. The small grids want more of the bits in the layer than the large, so
+  // each size is ranked at its own share. The size holding the nearest candidate is kept.
   const double s0 = c.shares.empty() ? first_share(c.bpv) : c.shares[0];
   bool choose = c.choose_stretch, all_frames = c.stretch_all_frames;
-  struct Size {
-    Prepared p;
-    double l2;
-  };
-  std::vector<Size> fit;
+  Prepared kept;
   for (const int n : c.sizes) {
     PrepareOptions opt;
     opt.gim.n = n;
@@ -293,45 +305,44 @@ OriginalResult encode_original(const MeshAnimation& m, const OriginalConfig& c, 
       if (note) note(std::to_string(n) + "x" + std::to_string(n) + ": skipped (" + e.what() + ")");
       continue;
     }
-    const double l2 = attempt(p, c.bframes[0], s0, false);
-    fit.push_back({std::move(p), l2});
-    // Only the two nearest sizes are searched further: let the others go.
-    std::sort(fit.begin(), fit.end(), [](const Size& a, const Size& b) { return a.l2 < b.l2; });
-    if (fit.size() > 2) fit.pop_back();
-  }
-  if (best.stream.empty()) throw std::runtime_error(m.name + ": no grid size fits the cut, or no share holds the layer");
-  // The other shares on the two nearest sizes.
-  std::vector<double> share_kept(fit.size(), s0);
-  for (size_t k = 0; k < fit.size(); ++k) {
-    double at = s0, l2 = fit[k].l2;
+    coded.clear();
+    int bf = c.bframes[0];
+    double l2 = attempt(p, bf, s0, false);
+    for (size_t j = 1; j < c.bframes.size(); ++j) {
+      const double e = attempt(p, c.bframes[j], s0, false);
+      if (e < l2) l2 = e, bf = c.bframes[j];
+    }
     if (!c.shares.empty()) {
-      for (size_t j = 1; j < c.shares.size(); ++j) {
-        const double e = attempt(fit[k].p, c.bframes[0], c.shares[j], false);
-        if (e < l2) l2 = e, at = c.shares[j];
-      }
+      for (size_t j = 1; j < c.shares.size(); ++j) attempt(p, bf, c.shares[j], false);
     } else {
       for (const double dir : {+1.0, -1.0}) {
         bool moved = false;
         for (double s = s0 + 0.15 * dir; s >= 0.15 - 1e-9 && s <= 0.8 + 1e-9; s += 0.15 * dir) {
-          const double e = attempt(fit[k].p, c.bframes[0], s, false);
+          const double e = attempt(p, bf, s, false);
           if (!(e < l2)) break;
-          l2 = e, at = s, moved = true;
+          l2 = e, moved = true;
         }
         if (moved) break;  // the other direction starts from a worse share
       }
     }
-    share_kept[k] = at;
+    if (best.n == n) kept = std::move(p);
   }
-  // The other B-frame counts on the same two, at their shares.
-  for (size_t k = 0; k < fit.size(); ++k)
-    for (size_t j = 1; j < c.bframes.size(); ++j) attempt(fit[k].p, c.bframes[j], share_kept[k], false);
-  // The nearest candidate again with the geometry images at constant slope.
-  if (c.gim.slope)
-    for (const Size& f : fit)
-      if (f.p.param.n == best.n) {
-        attempt(f.p, best.bframes, best.share, true);
-        break;
-      }
+  if (best.stream.empty()) throw std::runtime_error(m.name + ": no grid size fits the cut, or no share holds the layer");
+  // The nearest candidate again with the geometry images at constant slope (gim.slope), then
+  // half steps of the share on either side of it, the same way (the first that is nearer ends
+  // it). Measured by gv eval: horse-gallop at 4 bpvf 0.61 -> 0.68, L2 0.671 -> 0.647; cowheavy
+  // at 3 bpvf 0.42 -> 0.34, 7.92 -> 7.99 (the probe's 24 frames misjudge it by 1%).
+  coded.clear();
+  const bool slope = c.gim.slope;
+  if (slope) attempt(kept, best.bframes, best.share, true);
+  if (c.shares.empty()) {
+    const double at = best.share;
+    for (const double s : {at + 0.075, at - 0.075}) {
+      if (s < 0.15 - 1e-9 || s > 0.8 + 1e-9) continue;
+      attempt(kept, best.bframes, s, slope);
+      if (best.share != at) break;  // nearer: the other side is not tried
+    }
+  }
   return best;
 }
 

@@ -59,11 +59,14 @@ struct OriginalConfig {
   EncodeConfig gim;               // n, frames, vertices and bpv are set per candidate
   double bpv = 10;                // the whole file
   // The search (empty shares: the first layer share is first_share(bpv), and the others step
-  // from it by 0.15 while the probe L2 falls, within 0.15..0.8): every size the cut fits, with
-  // the first B-frame count, at the first share; then on the two best sizes the other shares;
-  // then the other B-frame counts on the best. Measured on cowheavy (L2, constant slope): at 2
-  // bpvf 513x513 and 0.3 is best (15.18; 0.45 15.99), at 4 bpvf 513x513 and 0.45 (5.34; 257x257
-  // 5.62, 65x65 6.08), at 8 bpvf 33x33 and 0.65 (1.56; 129x129 and 0.6 1.70).
+  // from it by 0.15 while the probe L2 falls, within 0.15..0.8): every size the cut fits, at the
+  // first share with each B-frame count, then at its better count the other shares; a B-frame
+  // count that gives the same geometry images is not coded again. Measured on cowheavy (L2,
+  // constant slope): at 2 bpvf 513x513 and 0.3 is best (15.18; 0.45 15.99), at 4 bpvf 513x513
+  // and 0.45 (5.34; 257x257 5.62, 65x65 6.08), at 8 bpvf 33x33 and 0.65 (1.56; 129x129 and 0.6
+  // 1.70). On horse-gallop at 4 bpvf 65x65 wants 0.61 and more (gv eval L2 0.671, 0.645 at
+  // 0.68), ranked at 0.46 below 513x513: the shares are searched on every size. Then half steps
+  // of 0.075 around the nearest candidate.
   std::vector<double> shares;
   std::vector<int> sizes = {33, 65, 129, 257, 513};
   // B-frames between references (one B-frame measured better at 4 bpvf on cowheavy, none at 8 on

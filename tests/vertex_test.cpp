@@ -111,7 +111,9 @@ TEST(VertexCoder, ResidualsRoundTripAndAShortPayloadIsRefused) {
     for (size_t i = 0; i < d.size(); ++i) ASSERT_EQ(q[i], pred[i] + d[i]) << "trial " << trial << " value " << i;
     // A payload cut short: the last values cannot be decoded, and the packet is refused whole.
     back.payload_len = back.payload_len > 6 ? back.payload_len - 6 : 0;
-    if (back.payload_len > 0 && d.size() > 40) EXPECT_EQ(decode_vertex_residuals(back, nv, pred.data(), q.data()), Status::kBadVertices);
+    if (back.payload_len > 0 && d.size() > 40) {
+      EXPECT_EQ(decode_vertex_residuals(back, nv, pred.data(), q.data()), Status::kBadVertices);
+    }
     // The packet's own length must match.
     EXPECT_EQ(parse_vertex_packet(pay.data(), pay.size() - 1, &back), Status::kTruncated);
   }
@@ -325,13 +327,15 @@ TEST(OriginalChoice, KeepsTheCandidateWithTheNearestVertices) {
   c.bframes = {0, 1};
   c.shares = {0.65, 0.35};
   const OriginalResult r = encode_original(m, c);
-  ASSERT_EQ(r.tried.size(), 3u);  // 0.65 with no B-frames, 0.35, then one B-frame at the better share
+  ASSERT_EQ(r.tried.size(), 3u);  // 0.65 with no B-frames, with one, then 0.35 at the better count
   double least = r.tried[0].probe_l2_e4;
   for (const auto& t : r.tried) least = std::min(least, t.probe_l2_e4);
   EXPECT_EQ(r.probe_l2_e4, least);
-  EXPECT_NE(r.tried[0].probe_l2_e4, r.tried[1].probe_l2_e4) << "the shares make no difference: the choice is not tested";
-  EXPECT_EQ(r.tried[1].share, 0.35);
-  EXPECT_EQ(r.tried[2].bframes, 1);
+  EXPECT_EQ(r.tried[1].bframes, 1);
+  EXPECT_NE(r.tried[0].probe_l2_e4, r.tried[1].probe_l2_e4) << "the B-frames make no difference: the choice is not tested";
+  EXPECT_EQ(r.tried[2].share, 0.35);
+  EXPECT_EQ(r.tried[2].bframes, r.tried[1].probe_l2_e4 < r.tried[0].probe_l2_e4 ? 1 : 0);
+  EXPECT_NE(r.tried[2].probe_l2_e4, r.tried[r.tried[2].bframes].probe_l2_e4) << "the shares make no difference: the choice is not tested";
   EXPECT_TRUE(r.share == 0.65 || r.share == 0.35);
   const double bpvf = 8.0 * r.stream.size() / (double(m.vertex_count()) * m.frame_count());
   EXPECT_NEAR(bpvf, 12, 12 * 0.03);
