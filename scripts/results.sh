@@ -2,7 +2,7 @@
 # Regenerates docs/results.md: gv against Draco on the shared sequences, all measured by the same
 # `gv eval` / `gv compare` (the thesis' L2 shape distance, x 1e-4 of the bounding-box diagonal).
 #   scripts/results.sh [DATA_DIR]      (default ../shared/data; needs a build and Debian's draco)
-# Takes about 55 minutes on 2 cores. Work files go to build/results/ (replaced on each run).
+# Takes about 75 minutes on 2 cores. Work files go to build/results/ (replaced on each run).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 DATA=${1:-../shared/data}
