@@ -229,11 +229,12 @@ OriginalResult encode_original(const MeshAnimation& m, const OriginalConfig& c, 
   const double diag = bbox_diagonal(m.positions[0]);
   OriginalResult best;
   struct Coded {
-    int n, bf;
+    int bf;
     double share, l2;
     std::vector<uint8_t> stream;  // the geometry images
   };
-  std::vector<Coded> coded;  // this size's candidates
+  std::vector<Coded> coded;  // the candidates of one size
+  auto in_range = [](double share) { return share >= 0.15 - 1e-9 && share <= 0.8 + 1e-9; };
   // One candidate: the geometry images at (1 - share) of the rate, the layer filling the rest;
   // kept if its probe L2 is the least yet. Returns the probe L2 (infinite: the layer does not fit).
   auto attempt = [&](const Prepared& p, int bf, double share, bool slope) {
@@ -246,7 +247,7 @@ OriginalResult encode_original(const MeshAnimation& m, const OriginalConfig& c, 
     // The same geometry images (another B-frame count that codes no B-frame, as where every
     // other frame repeats): the same layer and L2, not coded again.
     for (const Coded& k : coded)
-      if (k.n == n && k.share == share && k.stream == r.stream) {
+      if (k.share == share && k.stream == r.stream) {
         if (note) note(std::to_string(n) + "x" + std::to_string(n) + ", " + std::to_string(bf) + " B-frames: the same geometry images as with " + std::to_string(k.bf));
         return k.l2;
       }
@@ -267,7 +268,7 @@ OriginalResult encode_original(const MeshAnimation& m, const OriginalConfig& c, 
       note(b);
     }
     best.tried.push_back({n, bf, share, slope, l2});
-    coded.push_back({n, bf, share, l2, r.stream});
+    coded.push_back({bf, share, l2, r.stream});
     if (best.stream.empty() || l2 < best.probe_l2_e4) {
       best.vertex_rms_e4 = rms;
       best.probe_l2_e4 = l2;
@@ -317,7 +318,7 @@ OriginalResult encode_original(const MeshAnimation& m, const OriginalConfig& c, 
     } else {
       for (const double dir : {+1.0, -1.0}) {
         bool moved = false;
-        for (double s = s0 + 0.15 * dir; s >= 0.15 - 1e-9 && s <= 0.8 + 1e-9; s += 0.15 * dir) {
+        for (double s = s0 + 0.15 * dir; in_range(s); s += 0.15 * dir) {
           const double e = attempt(p, bf, s, false);
           if (!(e < l2)) break;
           l2 = e, moved = true;
@@ -338,7 +339,7 @@ OriginalResult encode_original(const MeshAnimation& m, const OriginalConfig& c, 
   if (c.shares.empty()) {
     const double at = best.share;
     for (const double s : {at + 0.075, at - 0.075}) {
-      if (s < 0.15 - 1e-9 || s > 0.8 + 1e-9) continue;
+      if (!in_range(s)) continue;
       attempt(kept, best.bframes, s, slope);
       if (best.share != at) break;  // nearer: the other side is not tried
     }
