@@ -113,7 +113,7 @@ VertexLayerResult add_vertex_layer(const std::vector<uint8_t>& gim, const MeshAn
                   std::vector<std::vector<Vec3>>* probe) {
     std::map<uint32_t, std::vector<int32_t>> layers;  // reference frames' q, by display
     uint64_t bytes = 0;
-    std::vector<int32_t> q(3 * size_t{nv}), d(q.size());
+    std::vector<int32_t> q(3 * size_t{nv}), tq(q.size()), d(q.size());
     size_t next_probe = 0;
     for (size_t fi = 0; fi < frames.size(); ++fi) {
       const CodedFrame& f = frames[fi];
@@ -121,20 +121,32 @@ VertexLayerResult add_vertex_layer(const std::vector<uint8_t>& gim, const MeshAn
       vp.display = f.fh.display;
       vp.step_t = st;
       vp.step_n = sn;
-      const auto ref = f.fh.type == FrameType::kI ? layers.end() : layers.find(f.fh.ref[0]);
-      vp.temporal = ref != layers.end();
-      vp.ref = vp.temporal ? f.fh.ref[0] : 0;
-      for (size_t i = 0; i < q.size(); ++i) {
-        // Rounded towards the prediction (a dead zone): fewer bits for a little more error.
-        const double step = (i % 3 == 2) ? sn : st;
-        const int32_t p = vp.temporal ? ref->second[i] : 0;
-        const double x = f.local[i] / step - p;
-        const double m = std::floor(std::fabs(x) + rounding);
-        q[i] = static_cast<int32_t>(std::clamp(p + (x < 0 ? -m : m), -double(kMaxResidual), double(kMaxResidual)));
-        d[i] = q[i] - p;
-      }
+      // The packet predicted from each reference layer held (none for an I-frame), the one of
+      // fewest bytes kept: a B-frame's images are often nearer its second reference's, and a
+      // P-frame's now and then nearer the older layer's. Measured by gv eval on cowheavy at 3 bpvf
+      // (513x513, share 0.34): L2 8.03 -> 7.65 at the same rate.
       std::vector<uint8_t> pk;
-      append_packet(pk, PacketType::kVertices, write_vertex_payload(vp, d));
+      std::vector<std::pair<uint32_t, const std::vector<int32_t>*>> refs;
+      if (f.fh.type != FrameType::kI)
+        for (const auto& [disp, lq] : layers) refs.push_back({disp, &lq});
+      if (refs.empty()) refs.push_back({0, nullptr});
+      for (size_t k = 0; k < refs.size(); ++k) {
+        VertexPacket tv = vp;
+        tv.temporal = refs[k].second != nullptr;
+        tv.ref = refs[k].first;
+        for (size_t i = 0; i < q.size(); ++i) {
+          // Rounded towards the prediction (a dead zone): fewer bits for a little more error.
+          const double step = (i % 3 == 2) ? sn : st;
+          const int32_t p = tv.temporal ? (*refs[k].second)[i] : 0;
+          const double x = f.local[i] / step - p;
+          const double m = std::floor(std::fabs(x) + rounding);
+          tq[i] = static_cast<int32_t>(std::clamp(p + (x < 0 ? -m : m), -double(kMaxResidual), double(kMaxResidual)));
+          d[i] = tq[i] - p;
+        }
+        std::vector<uint8_t> tp;
+        append_packet(tp, PacketType::kVertices, write_vertex_payload(tv, d));
+        if (k == 0 || tp.size() < pk.size()) pk = std::move(tp), q.swap(tq);
+      }
       bytes += pk.size();
       if (out) {
         out->push_back(std::move(pk));

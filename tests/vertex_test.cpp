@@ -314,6 +314,43 @@ TEST_F(OriginalMode, DamagedLayerPacketsAreReportedAndTheRestDecodes) {
   EXPECT_EQ(got.verts.size(), 3u);
 }
 
+// A vertex packet predicts from whichever reference layer codes it in fewer bytes: in a sequence
+// that alternates between two shapes, a P-frame's layer predicts from the frame two back (the
+// same shape), not from its frame's own reference, and the stream decodes.
+TEST(OriginalLayer, APacketPredictsFromTheReferenceNearerIt) {
+  MeshAnimation m = synth::torus_mesh(24, 12, 6);
+  for (size_t k = 2; k < m.frame_count(); ++k) m.positions[k] = m.positions[k % 2];
+  OriginalConfig c;
+  c.gim.gop = 6;
+  c.gim.bframes = 0;
+  c.gim.repeats = false;  // else frames 2 to 5 are copies of 0 and 1, and 0 and 1 stay the references
+  c.bpv = 16;
+  c.sizes = {33};
+  c.bframes = {0};
+  c.shares = {0.5};
+  const OriginalResult r = encode_original(m, c);
+  PacketReader rd;
+  FrameHeader fh{};
+  int from_own = 0, from_other = 0;
+  for (;;) {
+    const PacketEvent e = rd.next(r.stream.data() + rd.offset(), r.stream.size() - rd.offset(), true);
+    if (e.kind == PacketEvent::kEnd) break;
+    ASSERT_EQ(e.kind, PacketEvent::kPacket);
+    if (e.packet.type == PacketType::kFrame) ASSERT_EQ(parse_frame_header(e.packet.payload, e.packet.payload_len, &fh), Status::kOk);
+    if (e.packet.type != PacketType::kVertices || fh.type == FrameType::kI) continue;
+    VertexPacket vp{};
+    ASSERT_EQ(parse_vertex_packet(e.packet.payload, e.packet.payload_len, &vp), Status::kOk);
+    ASSERT_TRUE(vp.temporal) << "frame " << fh.display;
+    if (fh.display >= 2) EXPECT_EQ(vp.ref, fh.display - 2) << "frame " << fh.display;
+    (vp.ref == fh.ref[0] ? from_own : from_other)++;
+  }
+  EXPECT_EQ(from_own, 1);  // frame 1, whose only layer is frame 0's
+  EXPECT_EQ(from_other, 4);
+  Collected got;
+  ASSERT_TRUE(decode_bytes("alternating.gv", r.stream.data(), r.stream.size(), 0, {}, got).clean());
+  EXPECT_EQ(got.verts.size(), m.frame_count());
+}
+
 // The encoder's choice: the first B-frame count at the first share, then the other shares, then
 // the other B-frame counts at the better share; the stream kept is the candidate with the least
 // probe L2, at the rate.
