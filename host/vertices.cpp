@@ -135,11 +135,12 @@ VertexLayerResult add_vertex_layer(const std::vector<uint8_t>& gim, const MeshAn
         tv.temporal = refs[k].second != nullptr;
         tv.ref = refs[k].first;
         for (size_t i = 0; i < q.size(); ++i) {
-          // Rounded towards the prediction (a dead zone): fewer bits for a little more error.
+          // Rounded towards the prediction (a dead zone, wider for a B-frame): fewer bits for a
+          // little more error.
           const double step = (i % 3 == 2) ? sn : st;
           const int32_t p = tv.temporal ? (*refs[k].second)[i] : 0;
           const double x = f.local[i] / step - p;
-          const double m = std::floor(std::fabs(x) + rounding);
+          const double m = std::max(0.0, std::floor(std::fabs(x) + (f.fh.type == FrameType::kB ? rounding - c.b_widen : rounding)));
           tq[i] = static_cast<int32_t>(std::clamp(p + (x < 0 ? -m : m), -double(kMaxResidual), double(kMaxResidual)));
           d[i] = tq[i] - p;
         }

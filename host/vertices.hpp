@@ -30,6 +30,13 @@ struct VertexLayerConfig {
   // 33x33, 1.63 against 1.55. A wider dead zone pays where the layer is sparse.
   std::vector<double> tangent_ratios = {3.3, 4.5};
   std::vector<double> roundings = {0.25, 0.4};
+  // A B-frame's dead zone is wider by this (its rounding is rounding - b_widen, q = the prediction
+  // while |x| < 1 - rounding + b_widen): no layer predicts from a B-frame's, so its bytes do more
+  // in the references'. gv eval on cowheavy at 3 bpvf (513x513, share 0.34, the same rate): L2
+  // 7.65 at 0, 7.47 at 0.15, 7.39 at 0.25, 7.30 at 0.5, 7.29 at 0.75, 7.33 at 1.25, 7.44 at 5.25
+  // (a B-frame's layer its reference's), 8.10 at -0.15; horse-gallop at 4 bpvf (65x65, 0.68)
+  // 0.730 -> 0.726 at 0.75.
+  double b_widen = 0.75;
   // The probe (0 frames: none; the first pair is kept): the L2 distance of the
   // decoded original meshes on this many frames spread over the sequence, at probe_samples per
   // direction (gv eval's measure, at fewer samples).

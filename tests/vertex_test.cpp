@@ -336,12 +336,16 @@ TEST(OriginalLayer, APacketPredictsFromTheReferenceNearerIt) {
     const PacketEvent e = rd.next(r.stream.data() + rd.offset(), r.stream.size() - rd.offset(), true);
     if (e.kind == PacketEvent::kEnd) break;
     ASSERT_EQ(e.kind, PacketEvent::kPacket);
-    if (e.packet.type == PacketType::kFrame) ASSERT_EQ(parse_frame_header(e.packet.payload, e.packet.payload_len, &fh), Status::kOk);
+    if (e.packet.type == PacketType::kFrame) {
+      ASSERT_EQ(parse_frame_header(e.packet.payload, e.packet.payload_len, &fh), Status::kOk);
+    }
     if (e.packet.type != PacketType::kVertices || fh.type == FrameType::kI) continue;
     VertexPacket vp{};
     ASSERT_EQ(parse_vertex_packet(e.packet.payload, e.packet.payload_len, &vp), Status::kOk);
     ASSERT_TRUE(vp.temporal) << "frame " << fh.display;
-    if (fh.display >= 2) EXPECT_EQ(vp.ref, fh.display - 2) << "frame " << fh.display;
+    if (fh.display >= 2) {
+      EXPECT_EQ(vp.ref, fh.display - 2) << "frame " << fh.display;
+    }
     (vp.ref == fh.ref[0] ? from_own : from_other)++;
   }
   EXPECT_EQ(from_own, 1);  // frame 1, whose only layer is frame 0's
@@ -349,6 +353,39 @@ TEST(OriginalLayer, APacketPredictsFromTheReferenceNearerIt) {
   Collected got;
   ASSERT_TRUE(decode_bytes("alternating.gv", r.stream.data(), r.stream.size(), 0, {}, got).clean());
   EXPECT_EQ(got.verts.size(), m.frame_count());
+}
+
+// A B-frame's layer has the wider dead zone: with b_widen its packets take a smaller part of the
+// layer's bytes, the references a larger, the file at the same rate.
+TEST(OriginalLayer, BFramesHaveTheWiderDeadZone) {
+  const MeshAnimation m = synth::torus_mesh(24, 12, 9);
+  auto b_part = [&](double widen) {
+    OriginalConfig c;
+    c.gim.gop = 9;
+    c.bpv = 16;
+    c.sizes = {33};
+    c.bframes = {1};
+    c.shares = {0.6};
+    c.layer.b_widen = widen;
+    const OriginalResult r = encode_original(m, c);
+    EXPECT_NEAR(8.0 * r.stream.size() / (double(m.vertex_count()) * m.frame_count()), 16, 16 * 0.03) << widen;
+    PacketReader rd;
+    FrameHeader fh{};
+    double b = 0, all = 0;
+    for (;;) {
+      const PacketEvent e = rd.next(r.stream.data() + rd.offset(), r.stream.size() - rd.offset(), true);
+      if (e.kind == PacketEvent::kEnd) break;
+      if (e.packet.type == PacketType::kFrame) {
+        EXPECT_EQ(parse_frame_header(e.packet.payload, e.packet.payload_len, &fh), Status::kOk);
+      } else if (e.packet.type == PacketType::kVertices) {
+        all += e.packet.total_len;
+        if (fh.type == FrameType::kB) b += e.packet.total_len;
+      }
+    }
+    EXPECT_GT(b, 0) << "no B-frame: the dead zone is not tested";
+    return b / all;
+  };
+  EXPECT_LT(b_part(0.75), 0.8 * b_part(0));
 }
 
 // The encoder's choice: the first B-frame count at the first share, then the other shares, then
