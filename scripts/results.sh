@@ -2,7 +2,7 @@
 # Regenerates docs/results.md: gv against Draco on the shared sequences, all measured by the same
 # `gv eval` / `gv compare` (the thesis' L2 shape distance, x 1e-4 of the bounding-box diagonal).
 #   scripts/results.sh [DATA_DIR]      (default ../shared/data; needs a build and Debian's draco)
-# Takes about 75 minutes on 2 cores. Work files go to build/results/ (replaced on each run).
+# Takes about 90 minutes on 2 cores. Work files go to build/results/ (replaced on each run).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 DATA=${1:-../shared/data}
@@ -185,7 +185,7 @@ for seq in cowheavy horse-gallop; do
     echo
     echo "Original connectivity (\`gv encode --connectivity original\`, docs/bitstream.md §17): the original"
     echo "vertices and faces decoded and measured, the grid, B-frames and layer share chosen by gv encode (the least L2 of the decoded original meshes on 24 frames; the geometry images at constant slope where that was nearer), one I-frame. $half bpvf is half"
-    echo "of Draco -qp 11's rate. KG error and vertex RMS by \`gv compare\` of the decoded OBJ frames. images: the geometry images at constant slope or at their shares; ratio, rounding: the layer's tangential step over its normal step, and its dead zone (q = floor(|x| + rounding) towards the prediction)."
+    echo "of Draco -qp 11's rate. KG error and vertex RMS by \`gv compare\` of the decoded OBJ frames. images: the geometry images at constant slope or at their shares; ratio, rounding: the layer's tangential step over its normal step, and its dead zone (q = floor(|x| + rounding) towards the prediction; a B-frame's rounding 0.75 less)."
     echo
     echo "| target bpvf | L2 | bpvf | Hausdorff | vertex RMS | KG % | grid | B-frames | layer share | images | ratio, rounding | faces, vertices |"
     echo "|---|---|---|---|---|---|---|---|---|---|---|---|"
