@@ -314,6 +314,24 @@ TEST_F(OriginalMode, DamagedLayerPacketsAreReportedAndTheRestDecodes) {
   EXPECT_EQ(got.verts.size(), 3u);
 }
 
+// Each vertex packet of a stream with the header of the frame it follows, and its packet size.
+void for_each_layer_packet(const std::vector<uint8_t>& s, const std::function<void(const FrameHeader&, const VertexPacket&, size_t)>& fn) {
+  PacketReader rd;
+  FrameHeader fh{};
+  for (;;) {
+    const PacketEvent e = rd.next(s.data() + rd.offset(), s.size() - rd.offset(), true);
+    if (e.kind == PacketEvent::kEnd) break;
+    ASSERT_EQ(e.kind, PacketEvent::kPacket);
+    if (e.packet.type == PacketType::kFrame) {
+      ASSERT_EQ(parse_frame_header(e.packet.payload, e.packet.payload_len, &fh), Status::kOk);
+    } else if (e.packet.type == PacketType::kVertices) {
+      VertexPacket vp{};
+      ASSERT_EQ(parse_vertex_packet(e.packet.payload, e.packet.payload_len, &vp), Status::kOk);
+      fn(fh, vp, e.packet.total_len);
+    }
+  }
+}
+
 // A vertex packet predicts from whichever reference layer codes it in fewer bytes: in a sequence
 // that alternates between two shapes, a P-frame's layer predicts from the frame two back (the
 // same shape), not from its frame's own reference, and the stream decodes.
@@ -329,25 +347,15 @@ TEST(OriginalLayer, APacketPredictsFromTheReferenceNearerIt) {
   c.bframes = {0};
   c.shares = {0.5};
   const OriginalResult r = encode_original(m, c);
-  PacketReader rd;
-  FrameHeader fh{};
   int from_own = 0, from_other = 0;
-  for (;;) {
-    const PacketEvent e = rd.next(r.stream.data() + rd.offset(), r.stream.size() - rd.offset(), true);
-    if (e.kind == PacketEvent::kEnd) break;
-    ASSERT_EQ(e.kind, PacketEvent::kPacket);
-    if (e.packet.type == PacketType::kFrame) {
-      ASSERT_EQ(parse_frame_header(e.packet.payload, e.packet.payload_len, &fh), Status::kOk);
-    }
-    if (e.packet.type != PacketType::kVertices || fh.type == FrameType::kI) continue;
-    VertexPacket vp{};
-    ASSERT_EQ(parse_vertex_packet(e.packet.payload, e.packet.payload_len, &vp), Status::kOk);
+  for_each_layer_packet(r.stream, [&](const FrameHeader& fh, const VertexPacket& vp, size_t) {
+    if (fh.type == FrameType::kI) return;
     ASSERT_TRUE(vp.temporal) << "frame " << fh.display;
     if (fh.display >= 2) {
       EXPECT_EQ(vp.ref, fh.display - 2) << "frame " << fh.display;
     }
     (vp.ref == fh.ref[0] ? from_own : from_other)++;
-  }
+  });
   EXPECT_EQ(from_own, 1);  // frame 1, whose only layer is frame 0's
   EXPECT_EQ(from_other, 4);
   Collected got;
@@ -369,19 +377,11 @@ TEST(OriginalLayer, BFramesHaveTheWiderDeadZone) {
     c.layer.b_widen = widen;
     const OriginalResult r = encode_original(m, c);
     EXPECT_NEAR(8.0 * r.stream.size() / (double(m.vertex_count()) * m.frame_count()), 16, 16 * 0.03) << widen;
-    PacketReader rd;
-    FrameHeader fh{};
     double b = 0, all = 0;
-    for (;;) {
-      const PacketEvent e = rd.next(r.stream.data() + rd.offset(), r.stream.size() - rd.offset(), true);
-      if (e.kind == PacketEvent::kEnd) break;
-      if (e.packet.type == PacketType::kFrame) {
-        EXPECT_EQ(parse_frame_header(e.packet.payload, e.packet.payload_len, &fh), Status::kOk);
-      } else if (e.packet.type == PacketType::kVertices) {
-        all += e.packet.total_len;
-        if (fh.type == FrameType::kB) b += e.packet.total_len;
-      }
-    }
+    for_each_layer_packet(r.stream, [&](const FrameHeader& fh, const VertexPacket&, size_t bytes) {
+      all += bytes;
+      if (fh.type == FrameType::kB) b += bytes;
+    });
     EXPECT_GT(b, 0) << "no B-frame: the dead zone is not tested";
     return b / all;
   };
