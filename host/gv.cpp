@@ -906,13 +906,17 @@ int encode_original_cmd(const Args& a, EncodeConfig c, double share) {
   int ni = 0, np = 0, nb = 0;
   for (const auto& i : r.frames) (i.type == FrameType::kI ? ni : i.type == FrameType::kP ? np : nb)++;
   const size_t verts = m.vertex_count(), frames = m.frame_count();
-  char b[640];
+  char w[64] = "";
+  if (r.fit_weight > 0) std::snprintf(w, sizeof w, ", fitted to the vertices (weight %.3g)", r.fit_weight);
+  const std::string fit = w;
+  char b[704];
   std::snprintf(b, sizeof b,
                 "%s: %zu bytes, %zu frames (%d I, %d P, %d B), %.3f bits per vertex per frame (%zu vertices), original connectivity\n"
-                "  grid %dx%d, %d B-frames, layer share %.2f (of %zu tried; probe L2 %.4f x 1e-4), geometry images %s, stretch over %s, %llu bytes, mesh header %llu, vertex packets %llu (steps %u/%u in 1/16 sample, tangent ratio %.1f, rounding %.2f)\n"
+                "  grid %dx%d, %d B-frames, layer share %.2f (of %zu tried; probe L2 %.4f x 1e-4), geometry images %s%s, stretch over %s, %llu bytes, mesh header %llu, vertex packets %llu (steps %u/%u in 1/16 sample, tangent ratio %.1f, rounding %.2f)\n"
                 "  prepare and encode %.1f s (%.1f frames/s)",
                 a.str("output", "").c_str(), r.stream.size(), frames, ni, np, nb,
                 8.0 * r.stream.size() / (static_cast<double>(verts) * frames), verts, r.n, r.n, r.bframes, r.share, r.tried.size(), r.probe_l2_e4, r.slope ? "at constant slope" : "at their shares",
+                fit.c_str(),
                 r.stretch_all_frames ? "every frame" : "the first frame",
                 static_cast<unsigned long long>(r.gim_bytes), static_cast<unsigned long long>(r.layer.mesh_bytes),
                 static_cast<unsigned long long>(r.layer.vertex_bytes), r.layer.step_t, r.layer.step_n, r.layer.tangent_ratio, r.layer.rounding, secs, frames / secs);
@@ -1637,7 +1641,8 @@ const std::vector<Verb>& verbs() {
        "--gop (default 250, 8.3 s at 30 frames/s) bounds how far apart they may be. --quality Q: constant quality, each frame cut to the fewest\n"
        "bytes with an RMS sample error of Q quantization steps. FILE.gv may not be an input.\n"
        "--connectivity original: the stream also carries the original faces and, per frame, each\n"
-       "original vertex's residual against the decoded geometry image; gv decode then writes the\n"
+       "original vertex's residual against the decoded geometry image, the images fitted to the\n"
+       "vertices (smooth between them, near them at their places); gv decode then writes the\n"
        "original mesh and gv eval measures it. --layer-share of the --bpv budget goes to that layer\n"
        "(default: the grid size, the B-frames and the share searched for the least L2 of the decoded\n"
        "original meshes on 24 frames, the kept candidate coded again at constant slope with\n"

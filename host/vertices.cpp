@@ -8,8 +8,11 @@
 #include <map>
 #include <stdexcept>
 
+#include <Eigen/Sparse>
+
 #include "host/export.hpp"
 #include "host/metric.hpp"
+#include "host/parallel.hpp"
 #include "host/prepare.hpp"
 #include "model/vertex_enc.hpp"
 #include "model/syntax_enc.hpp"
@@ -27,6 +30,113 @@ struct CodedFrame {
 };
 
 }  // namespace
+
+Places layer_places(const std::vector<Vec2>& uv, int n, int uv_frac) {
+  if (uv_frac < 0) {  // about 1/1024 of the image's side: (n - 1) 2^U near 1024, U within 2..4
+    uv_frac = 0;
+    while ((static_cast<int64_t>(n - 1) << (uv_frac + 1)) <= 1024) ++uv_frac;
+    uv_frac = std::clamp(uv_frac, 2, 4);
+  }
+  if (uv_frac > kMaxUvFrac) throw std::invalid_argument("vertex layer: places in 2^-" + std::to_string(uv_frac) + " sample, finer than the format's 2^-8");
+  Places p;
+  p.uv_frac = uv_frac;
+  const double scale = std::ldexp(1.0, uv_frac), top = static_cast<double>(n - 1) * scale;
+  for (const Vec2& q : uv) {
+    p.u.push_back(static_cast<uint32_t>(std::clamp(std::round(q[0] * scale), 0.0, top)));
+    p.v.push_back(static_cast<uint32_t>(std::clamp(std::round(q[1] * scale), 0.0, top)));
+  }
+  return p;
+}
+
+// Measured by gv eval, a fixed configuration per line (the size, one B-frame, the share), the
+// weight, then L2 x 1e-4 (resampled: the images not fitted):
+//   cowheavy 3 bpvf 513x513 (0.011 vertices a sample), share 0.35: resampled 7.35; 0.03 7.53,
+//     0.1 6.87, 0.3 6.82, 1 6.95, 3 7.08, 30 7.16, 1000 7.22
+//   cowheavy 3 bpvf 257x257 (0.044), 0.35: resampled 7.54; 1 6.82, 20 7.24
+//   cowheavy 3 bpvf 129x129 (0.17), 0.35: resampled 7.79; 20 7.24, 1000 7.85
+//   cowheavy 8 bpvf 33x33 (2.7), no B-frames, 0.62 at the shares: resampled 1.56; 1 1.89, 3 1.53,
+//     10 1.39, 20 1.39, 40 1.42, 100 1.51, 1000 1.78
+//   horse-gallop 2 bpvf 257x257 (0.13), 0.53 at the shares: resampled 2.84; 1 2.78, 5 2.61, 20 2.65
+//   horse-gallop 4 bpvf 65x65 (2.0), 0.68: resampled 0.726; 3 0.709, 10 0.658, 30 0.649,
+//     100 0.687, 1000 0.806
+// 20 min(1, vertices a sample)^0.8 gives, at the same configurations: cowheavy 513x513 (0.54)
+// 6.86, 257x257 (1.64) 6.92, 129x129 (4.95) 6.83, 33x33 (20) 1.39; horse-gallop 257x257 (3.86)
+// 2.60, 65x65 (20) 0.652.
+double fit_weight(int n, size_t vertices) {
+  return 20 * std::pow(std::min(1.0, static_cast<double>(vertices) / (static_cast<double>(n) * n)), 0.8);
+}
+
+void fit_images(GeometryVideo& video, const MeshAnimation& m, const Places& places, double weight) {
+  const int n = video.n;
+  if (n < 3 || weight <= 0) return;
+  if (places.u.size() != m.vertex_count() || video.frames.size() != m.frame_count())
+    throw std::invalid_argument("fit_images: the places or frames do not match the animation");
+  // Each sample: its unknown (interior, >= 0) or -1 - its index among the perimeter's (held).
+  const int ni = n - 2, unknowns = ni * ni;
+  std::vector<int> index(static_cast<size_t>(n) * n);
+  std::vector<int> perimeter;
+  for (int r = 0; r < n; ++r)
+    for (int col = 0; col < n; ++col) {
+      const size_t s = static_cast<size_t>(r) * n + col;
+      if (r == 0 || col == 0 || r == n - 1 || col == n - 1) {
+        index[s] = -1 - static_cast<int>(perimeter.size());
+        perimeter.push_back(static_cast<int>(s));
+      } else {
+        index[s] = (r - 1) * ni + (col - 1);
+      }
+    }
+  // Rows of the Laplacian (one per interior sample) and of the bilinear samples (one per vertex),
+  // split into the unknowns' columns and the perimeter's.
+  using Sparse = Eigen::SparseMatrix<double>;
+  using Triplet = Eigen::Triplet<double>;
+  std::vector<Triplet> li, lp, bi, bp;
+  auto put = [&](std::vector<Triplet>& in, std::vector<Triplet>& held, int row, size_t s, double w) {
+    if (index[s] >= 0) in.emplace_back(row, index[s], w);
+    else held.emplace_back(row, -1 - index[s], w);
+  };
+  for (int r = 1; r < n - 1; ++r)
+    for (int col = 1; col < n - 1; ++col) {
+      const size_t s = static_cast<size_t>(r) * n + col;
+      const int row = index[s];
+      put(li, lp, row, s, 4);
+      for (const size_t t : {s - 1, s + 1, s - n, s + n}) put(li, lp, row, t, -1);
+    }
+  const size_t nv = places.u.size();
+  const double unit = std::ldexp(1.0, -places.uv_frac);
+  for (size_t i = 0; i < nv; ++i) {
+    const double u = places.u[i] * unit, v = places.v[i] * unit;  // (column, row)
+    const int c0 = std::min(static_cast<int>(u), n - 2), r0 = std::min(static_cast<int>(v), n - 2);
+    const double fc = u - c0, fr = v - r0;
+    const size_t s = static_cast<size_t>(r0) * n + c0;
+    const int row = static_cast<int>(i);
+    const std::pair<size_t, double> corner[4] = {{s, (1 - fc) * (1 - fr)}, {s + 1, fc * (1 - fr)}, {s + n, (1 - fc) * fr}, {s + n + 1, fc * fr}};
+    for (const auto& [t, w] : corner)
+      if (w != 0) put(bi, bp, row, t, w);
+  }
+  const int held = static_cast<int>(perimeter.size()), rows = static_cast<int>(nv);
+  Sparse Li(unknowns, unknowns), Lp(unknowns, held), Bi(rows, unknowns), Bp(rows, held);
+  Li.setFromTriplets(li.begin(), li.end());
+  Lp.setFromTriplets(lp.begin(), lp.end());
+  Bi.setFromTriplets(bi.begin(), bi.end());
+  Bp.setFromTriplets(bp.begin(), bp.end());
+  const Sparse normal = Sparse(Li.transpose() * Li) + weight * Sparse(Bi.transpose() * Bi);
+  Eigen::SimplicialLDLT<Sparse> ldlt(normal);
+  if (ldlt.info() != Eigen::Success) throw std::runtime_error("fit_images: the " + std::to_string(n) + "x" + std::to_string(n) + " system did not factor");
+  const Sparse lt = Li.transpose(), bt = weight * Sparse(Bi.transpose());
+  for_chunks(video.frames.size(), 1, [&](size_t f, size_t, size_t) {
+    GeometryImage& img = video.frames[f];
+    Eigen::MatrixXd ip(held, kChannels), x(rows, kChannels);
+    for (int k = 0; k < held; ++k)
+      for (int ch = 0; ch < kChannels; ++ch) ip(k, ch) = img.c[ch][static_cast<size_t>(perimeter[k])];
+    for (int i = 0; i < rows; ++i)
+      for (int ch = 0; ch < kChannels; ++ch) x(i, ch) = m.positions[f][static_cast<size_t>(i)][ch];
+    const Eigen::MatrixXd rhs = bt * (x - Bp * ip) - lt * (Lp * ip);
+    const Eigen::MatrixXd sol = ldlt.solve(rhs);
+    for (size_t s = 0; s < index.size(); ++s)
+      if (index[s] >= 0)
+        for (int ch = 0; ch < kChannels; ++ch) img.c[ch][s] = static_cast<float>(sol(index[s], ch));
+  });
+}
 
 VertexLayerResult add_vertex_layer(const std::vector<uint8_t>& gim, const MeshAnimation& m, const std::vector<Vec2>& uv,
                                    const VertexLayerConfig& c, const std::function<void(const std::string&)>& note) {
@@ -60,20 +170,11 @@ VertexLayerResult add_vertex_layer(const std::vector<uint8_t>& gim, const MeshAn
 
   // Each vertex's place, and the mesh header.
   MeshHeader mh;
-  int uv_frac = c.uv_frac;
-  if (uv_frac < 0) {  // about 1/1024 of the image's side: (n - 1) 2^U near 1024, U within 2..4
-    uv_frac = 0;
-    while ((static_cast<int64_t>(sh.n - 1) << (uv_frac + 1)) <= 1024) ++uv_frac;
-    uv_frac = std::clamp(uv_frac, 2, 4);
-  }
-  if (uv_frac > kMaxUvFrac) throw std::invalid_argument("vertex layer: places in 2^-" + std::to_string(uv_frac) + " sample, finer than the format's 2^-8");
-  mh.uv_frac = static_cast<uint8_t>(uv_frac);
+  Places places = layer_places(uv, sh.n, c.uv_frac);
+  mh.uv_frac = static_cast<uint8_t>(places.uv_frac);
   mh.vertices = nv;
-  const double scale = std::ldexp(1.0, uv_frac), top = static_cast<double>(sh.n - 1) * scale;
-  for (const Vec2& p : uv) {
-    mh.u.push_back(static_cast<uint32_t>(std::clamp(std::round(p[0] * scale), 0.0, top)));
-    mh.v.push_back(static_cast<uint32_t>(std::clamp(std::round(p[1] * scale), 0.0, top)));
-  }
+  mh.u = std::move(places.u);
+  mh.v = std::move(places.v);
   for (const Tri& t : m.faces) mh.faces.push_back({static_cast<uint32_t>(t[0]), static_cast<uint32_t>(t[1]), static_cast<uint32_t>(t[2])});
   std::vector<uint8_t> mesh_packet;
   append_packet(mesh_packet, PacketType::kMesh, write_mesh_payload(mh));
@@ -201,6 +302,10 @@ VertexLayerResult add_vertex_layer(const std::vector<uint8_t>& gim, const MeshAn
     std::vector<std::vector<Vec3>> probe;
     double sq = 0;
     const uint64_t bytes = code(st, sn, rounding, &pk, &sq, &probe);
+    if (bytes > want) {  // the coarsest steps overrun the budget
+      if (note) note("vertex layer: " + std::to_string(bytes) + " bytes at the coarsest steps, over the " + std::to_string(want) + " left");
+      continue;
+    }
     double l2 = 0;
     for (size_t k = 0; k < probe.size(); ++k) {
       const uint32_t d = frames[probe_at[k]].fh.display;
@@ -218,6 +323,8 @@ VertexLayerResult add_vertex_layer(const std::vector<uint8_t>& gim, const MeshAn
     r.step_n = sn;
     if (c.probe_frames <= 0) break;
   }
+  if (packets.empty())
+    throw std::runtime_error("vertex layer: a budget of " + std::to_string(c.budget) + " bytes does not hold the mesh header (" + std::to_string(mesh_packet.size()) + " bytes) and the packets at the coarsest steps");
   r.mesh_bytes = mesh_packet.size();
   // The stream: the sequence header, the mesh header, each frame followed by its vertex packet.
   std::vector<IndexEntry> index;
@@ -289,6 +396,7 @@ OriginalResult encode_original(const MeshAnimation& m, const OriginalConfig& c, 
       best.bframes = bf;
       best.share = share;
       best.slope = slope;
+      best.fit_weight = c.fit ? fit_weight(n, m.vertex_count()) : 0;
       best.stretch_all_frames = p.stretch_all_frames;
       best.gim_bytes = r.stream.size();
       best.frames = r.info;
@@ -312,6 +420,10 @@ OriginalResult encode_original(const MeshAnimation& m, const OriginalConfig& c, 
     Prepared p;
     try {
       p = prepare(m, opt, [&](const std::string& st) { if (note) note("prepare " + std::to_string(n) + ": " + st); });
+      if (c.fit) {
+        if (note) note(std::to_string(n) + "x" + std::to_string(n) + ": fitting the geometry images to the vertices");
+        fit_images(p.video, m, layer_places(original_uv(p.param), n, c.layer.uv_frac), fit_weight(n, m.vertex_count()));
+      }
       choose = false;  // the first size's choice holds for the others
       all_frames = p.stretch_all_frames;
     } catch (const std::runtime_error& e) {

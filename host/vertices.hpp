@@ -52,6 +52,29 @@ struct VertexLayerResult {
   double probe_l2_e4 = 0;  // the probe's mean L2, x 1e-4 of the first frame's bounding-box diagonal
 };
 
+// Each vertex's place as the mesh header codes it (docs/bitstream.md §17.1): `uv` (column, row)
+// in 2^-uv_frac sample, rounded and held within the n x n grid; uv_frac -1: by the grid
+// (VertexLayerConfig::uv_frac). Throws std::invalid_argument above the format's 2^-8.
+struct Places {
+  int uv_frac = 0;
+  std::vector<uint32_t> u, v;
+};
+Places layer_places(const std::vector<Vec2>& uv, int n, int uv_frac);
+
+// The geometry images fitted to the original vertices, for the original-connectivity mode, whose
+// output is the vertices alone: each frame's interior samples, per channel, minimize
+//   sum over interior samples (4 x - its four neighbours)^2
+//     + weight * sum over vertices (the bilinear sample at its place - the vertex)^2,
+// the perimeter held at its resampled values (the cut's twins stay equal; the system is positive
+// definite). The piecewise-linear resampling's creases cost the wavelets bits that buy nothing at
+// the vertices, and its bilinear samples miss the vertices where a cell holds several; the fit is
+// smooth where no vertex is and nearer the vertices where several share a cell. One
+// factorization per grid, one solve per frame.
+void fit_images(GeometryVideo& video, const MeshAnimation& m, const Places& places, double weight);
+// The fit's weight on an n x n grid for a mesh of `vertices`: 20 min(1, vertices / n^2)^0.8, the
+// sparser the vertices on the grid the smoother (measured by gv eval, see vertices.cpp).
+double fit_weight(int n, size_t vertices);
+
 // `gim` is a one-sequence stream of `m`'s geometry images; `uv` each original vertex's (column,
 // row) on its grid (original_uv). Throws std::runtime_error, naming the element, on a stream it
 // did not expect or a budget too small for the mesh header and the coarsest steps.
@@ -82,6 +105,11 @@ struct OriginalConfig {
   // The parametrization's stretch: chosen by measurement on the first size (PrepareOptions::
   // choose_stretch) and kept for the others, or over every frame / the first as set.
   bool choose_stretch = true, stretch_all_frames = false;
+  // Each size's geometry images fitted to the vertices (fit_images at fit_weight), or as
+  // resampled. Measured by gv eval at fixed configurations (vertices.cpp): cowheavy at 3 bpvf
+  // 513x513 L2 7.35 -> 6.86, 257x257 7.54 -> 6.92, 129x129 7.79 -> 6.83, at 8 bpvf 33x33 1.56 ->
+  // 1.39; horse-gallop at 2 bpvf 257x257 2.84 -> 2.60, at 4 bpvf 65x65 0.726 -> 0.652.
+  bool fit = true;
   VertexLayerConfig layer;        // budget is set per candidate
 };
 struct OriginalResult {
@@ -95,6 +123,7 @@ struct OriginalResult {
   int bframes = 0;
   double share = 0;               // the layer share kept
   bool slope = false;             // the geometry images at constant slope
+  double fit_weight = 0;          // the geometry images fitted to the vertices at this weight; 0: as resampled
   bool stretch_all_frames = false;
   struct Tried {
     int n, bframes;

@@ -12,6 +12,7 @@
 #include "host/decode.hpp"
 #include "host/export.hpp"
 #include "host/metric.hpp"
+#include "host/prepare.hpp"
 #include "host/synth.hpp"
 #include "host/vertices.hpp"
 #include "model/vertex.hpp"
@@ -399,20 +400,94 @@ TEST(OriginalChoice, KeepsTheCandidateWithTheNearestVertices) {
   c.bpv = 12;
   c.sizes = {33};
   c.bframes = {0, 1};
-  c.shares = {0.65, 0.35};
+  c.shares = {0.65, 0.5};
   const OriginalResult r = encode_original(m, c);
-  ASSERT_EQ(r.tried.size(), 3u);  // 0.65 with no B-frames, with one, then 0.35 at the better count
+  ASSERT_EQ(r.tried.size(), 3u);  // 0.65 with no B-frames, with one, then 0.5 at the better count
   double least = r.tried[0].probe_l2_e4;
   for (const auto& t : r.tried) least = std::min(least, t.probe_l2_e4);
   EXPECT_EQ(r.probe_l2_e4, least);
   EXPECT_EQ(r.tried[1].bframes, 1);
   EXPECT_NE(r.tried[0].probe_l2_e4, r.tried[1].probe_l2_e4) << "the B-frames make no difference: the choice is not tested";
-  EXPECT_EQ(r.tried[2].share, 0.35);
+  EXPECT_EQ(r.tried[2].share, 0.5);
   EXPECT_EQ(r.tried[2].bframes, r.tried[1].probe_l2_e4 < r.tried[0].probe_l2_e4 ? 1 : 0);
   EXPECT_NE(r.tried[2].probe_l2_e4, r.tried[r.tried[2].bframes].probe_l2_e4) << "the shares make no difference: the choice is not tested";
-  EXPECT_TRUE(r.share == 0.65 || r.share == 0.35);
+  EXPECT_TRUE(r.share == 0.65 || r.share == 0.5);
   const double bpvf = 8.0 * r.stream.size() / (double(m.vertex_count()) * m.frame_count());
   EXPECT_NEAR(bpvf, 12, 12 * 0.03);
+}
+
+// A layer share whose bytes hold the mesh header but not the packets at the coarsest steps is
+// no candidate (it would overrun the rate): with only that share there is none.
+TEST(OriginalChoice, AShareTooSmallForTheCoarsestPacketsIsRefused) {
+  const MeshAnimation m = synth::torus_mesh(24, 12, 6);
+  OriginalConfig c;
+  c.gim.gop = 6;
+  c.bpv = 12;
+  c.sizes = {33};
+  c.bframes = {0};
+  c.shares = {0.35};  // 907 bytes: the mesh header's 856 and 51 for six packets
+  EXPECT_THROW(encode_original(m, c), std::runtime_error);
+}
+
+// fit_images minimizes its objective, computed here directly: the squared Laplacian over the
+// interior plus the weighted squared misses of the bilinear samples at the vertices' places.
+// The fitted frames score below the resampled ones and below the fit moved at any interior
+// sample, and the perimeter is the resampled one; at a large weight the samples at the places
+// off the perimeter (those on it are the perimeter's) are nearer the vertices than the resampled
+// frames'.
+TEST(OriginalFit, TheImagesMinimizeSmoothnessPlusMissAtTheVertices) {
+  const MeshAnimation m = synth::torus_mesh(24, 12, 3);
+  PrepareOptions opt;
+  opt.gim.n = 33;
+  const Prepared p = prepare(m, opt);
+  const int n = p.video.n;
+  const Places pl = layer_places(original_uv(p.param), n, -1);
+  const double weight = 30;
+  GeometryVideo fit = p.video, close = p.video;
+  fit_images(fit, m, pl, weight);
+  fit_images(close, m, pl, 1e4);
+  const double unit = std::ldexp(1.0, -pl.uv_frac);
+  auto sample = [&](const std::vector<float>& x, size_t i) {
+    const double u = pl.u[i] * unit, v = pl.v[i] * unit;
+    const int c0 = std::min(int(u), n - 2), r0 = std::min(int(v), n - 2);
+    const double fc = u - c0, fr = v - r0;
+    auto at = [&](int r, int c) { return double(x[size_t(r) * n + c]); };
+    return at(r0, c0) * (1 - fc) * (1 - fr) + at(r0, c0 + 1) * fc * (1 - fr) + at(r0 + 1, c0) * (1 - fc) * fr + at(r0 + 1, c0 + 1) * fc * fr;
+  };
+  auto inside = [&](size_t i) { return pl.u[i] > 0 && pl.v[i] > 0 && pl.u[i] * unit < n - 1 && pl.v[i] * unit < n - 1; };
+  auto miss = [&](const std::vector<float>& x, size_t f, int ch, bool interior_only = false) {
+    double e = 0;
+    for (size_t i = 0; i < m.vertex_count(); ++i)
+      if (!interior_only || inside(i)) e += std::pow(sample(x, i) - m.positions[f][i][ch], 2);
+    return e;
+  };
+  auto objective = [&](const std::vector<float>& x, size_t f, int ch) {
+    double e = 0;
+    for (int r = 1; r < n - 1; ++r)
+      for (int c = 1; c < n - 1; ++c) {
+        const size_t s = size_t(r) * n + c;
+        e += std::pow(4.0 * x[s] - x[s - 1] - x[s + 1] - x[s - n] - x[s + n], 2);
+      }
+    return e + weight * miss(x, f, ch);
+  };
+  std::mt19937 rng(seed());
+  for (size_t f = 0; f < m.frame_count(); ++f)
+    for (int ch = 0; ch < kChannels; ++ch) {
+      const std::vector<float>& got = fit.frames[f].c[ch];
+      const std::vector<float>& was = p.video.frames[f].c[ch];
+      for (int k = 0; k < n; ++k)
+        for (const size_t s : {size_t(k), size_t(n - 1) * n + k, size_t(k) * n, size_t(k) * n + n - 1})
+          ASSERT_EQ(got[s], was[s]) << "frame " << f << " channel " << ch << ": the perimeter moved at " << s;
+      const double j = objective(got, f, ch);
+      EXPECT_LT(j, objective(was, f, ch)) << "frame " << f << " channel " << ch;
+      EXPECT_LT(miss(close.frames[f].c[ch], f, ch, true), 0.5 * miss(was, f, ch, true)) << "frame " << f << " channel " << ch;
+      for (int t = 0; t < 20; ++t) {
+        std::vector<float> moved = got;
+        const size_t s = size_t(1 + rng() % (n - 2)) * n + 1 + rng() % (n - 2);
+        moved[s] += (t % 2 ? 1e-3f : -1e-3f);
+        EXPECT_GT(objective(moved, f, ch), j) << "frame " << f << " channel " << ch << ": moving sample " << s << " lowers it";
+      }
+    }
 }
 
 }  // namespace
