@@ -1645,8 +1645,8 @@ const std::vector<Verb>& verbs() {
        "vertices (smooth between them, near them at their places); gv decode then writes the\n"
        "original mesh and gv eval measures it. --layer-share of the --bpv budget goes to that layer\n"
        "(default: the grid size, the B-frames and the share searched for the least L2 of the decoded\n"
-       "original meshes on 24 frames, the kept candidate coded again at constant slope with\n"
-       "--allocate slope; about 3 to 4 minutes for cowheavy's 204 frames).",
+       "original meshes on 24 frames, the two sizes' nearest coded again at constant slope with\n"
+       "--allocate slope; about 10 minutes for cowheavy's 204 frames).",
        [](Options& o) {
          o.pos("INPUT", "meshes (folder, file, list, glob, .gltf/.glb) or a prepared folder");
          o.value("-o,--output", "FILE.gv", "the stream to write (- for standard output)")->required();

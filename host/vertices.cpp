@@ -411,7 +411,17 @@ OriginalResult encode_original(const MeshAnimation& m, const OriginalConfig& c, 
   // each size is ranked at its own share. The size holding the nearest candidate is kept.
   const double s0 = c.shares.empty() ? first_share(c.bpv) : c.shares[0];
   bool choose = c.choose_stretch, all_frames = c.stretch_all_frames;
-  Prepared kept;
+  // The two sizes with the nearest candidates at the shares, nearest first: each is coded again
+  // at constant slope, which can rank them the other way (cowheavy at 3 bpvf: 65x65 at 0.42
+  // probe L2 8.07 and 513x513 at 0.27 8.08 at the shares; at constant slope and a half step,
+  // 7.51 and 6.9).
+  struct SizeBest {
+    double l2;
+    int bf;
+    double share;
+    Prepared p;
+  };
+  std::vector<SizeBest> top;
   for (const int n : c.sizes) {
     PrepareOptions opt;
     opt.gim.n = n;
@@ -451,16 +461,28 @@ OriginalResult encode_original(const MeshAnimation& m, const OriginalConfig& c, 
         if (moved) break;  // the other direction starts from a worse share
       }
     }
-    if (best.n == n) kept = std::move(p);
+    SizeBest here{std::numeric_limits<double>::infinity(), 0, 0, {}};
+    for (const auto& t : best.tried)
+      if (t.n == n && t.probe_l2_e4 < here.l2) here.l2 = t.probe_l2_e4, here.bf = t.bframes, here.share = t.share;
+    if (here.l2 < std::numeric_limits<double>::infinity() && (top.size() < 2 || here.l2 < top.back().l2)) {
+      here.p = std::move(p);
+      if (top.size() == 2) top.pop_back();
+      top.insert(top.begin() + (top.empty() || here.l2 >= top[0].l2 ? static_cast<std::ptrdiff_t>(top.size()) : 0), std::move(here));
+    }
   }
   if (best.stream.empty()) throw std::runtime_error(m.name + ": no grid size fits the cut, or no share holds the layer");
-  // The nearest candidate again with the geometry images at constant slope (gim.slope), then
-  // half steps of the share on either side of it, the same way (the first that is nearer ends
-  // it). Measured by gv eval: horse-gallop at 4 bpvf 0.61 -> 0.68, L2 0.671 -> 0.647; cowheavy
+  // The two sizes' nearest candidates again with the geometry images at constant slope
+  // (gim.slope), then half steps of the share on either side of the nearest, the same way (the
+  // first that is nearer ends it). Measured by gv eval: horse-gallop at 4 bpvf 0.61 -> 0.68, L2 0.671 -> 0.647; cowheavy
   // at 3 bpvf 0.42 -> 0.34, 7.92 -> 7.99 (the probe's 24 frames misjudge it by 1%).
-  coded.clear();
   const bool slope = c.gim.slope;
-  if (slope) attempt(kept, best.bframes, best.share, true);
+  if (slope)
+    for (SizeBest& t : top) {
+      coded.clear();
+      attempt(t.p, t.bf, t.share, true);
+    }
+  coded.clear();
+  const Prepared& kept = top[0].p.param.n == best.n || top.size() == 1 ? top[0].p : top[1].p;
   if (c.shares.empty()) {
     const double at = best.share;
     for (const double s : {at + 0.075, at - 0.075}) {

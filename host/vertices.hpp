@@ -83,8 +83,9 @@ VertexLayerResult add_vertex_layer(const std::vector<uint8_t>& gim, const MeshAn
 
 // The original-connectivity mode end to end: candidates of grid size, B-frames and layer share,
 // each prepared, its geometry images coded with (1 - share) of the bits at every frame's share
-// and the layer with the rest; the one with the least probe L2 is coded again with the geometry
-// images at constant slope (gim.slope) and kept if that is nearer still.
+// and the layer with the rest; the nearest candidates of the two sizes with the least probe L2
+// are coded again with the geometry images at constant slope (gim.slope), each kept if that is
+// nearer still.
 struct OriginalConfig {
   EncodeConfig gim;               // n, frames, vertices and bpv are set per candidate
   double bpv = 10;                // the whole file
