@@ -466,15 +466,17 @@ OriginalResult encode_original(const MeshAnimation& m, const OriginalConfig& c, 
       if (t.n == n && t.probe_l2_e4 < here.l2) here.l2 = t.probe_l2_e4, here.bf = t.bframes, here.share = t.share;
     if (here.l2 < std::numeric_limits<double>::infinity() && (top.size() < 2 || here.l2 < top.back().l2)) {
       here.p = std::move(p);
-      if (top.size() == 2) top.pop_back();
-      top.insert(top.begin() + (top.empty() || here.l2 >= top[0].l2 ? static_cast<std::ptrdiff_t>(top.size()) : 0), std::move(here));
+      top.push_back(std::move(here));
+      std::stable_sort(top.begin(), top.end(), [](const SizeBest& a, const SizeBest& b) { return a.l2 < b.l2; });
+      if (top.size() > 2) top.pop_back();
     }
   }
   if (best.stream.empty()) throw std::runtime_error(m.name + ": no grid size fits the cut, or no share holds the layer");
   // The two sizes' nearest candidates again with the geometry images at constant slope
   // (gim.slope), then half steps of the share on either side of the nearest, the same way (the
-  // first that is nearer ends it). Measured by gv eval: horse-gallop at 4 bpvf 0.61 -> 0.68, L2 0.671 -> 0.647; cowheavy
-  // at 3 bpvf 0.42 -> 0.34, 7.92 -> 7.99 (the probe's 24 frames misjudge it by 1%).
+  // first that is nearer ends it). Measured by gv eval: horse-gallop at 4 bpvf 0.61 -> 0.68,
+  // L2 0.671 -> 0.647; cowheavy at 3 bpvf 0.42 -> 0.34, 7.92 -> 7.99 (the probe's 24 frames
+  // misjudge it by 1%).
   const bool slope = c.gim.slope;
   if (slope)
     for (SizeBest& t : top) {
