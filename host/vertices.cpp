@@ -66,6 +66,15 @@ double fit_weight(int n, size_t vertices) {
   return 20 * std::pow(std::min(1.0, static_cast<double>(vertices) / (static_cast<double>(n) * n)), 0.8);
 }
 
+// Each frame is fitted once, before coding. Three ways of moving a P- or B-frame's target
+// towards its prediction once the predictor is chosen, then coding it again, each measured
+// further (gv eval, the same configurations: cowheavy 3 bpvf 513x513 share 0.35, 6.86;
+// horse-gallop 4 bpvf 65x65 0.68, 0.652): the prediction plus the correction this fit makes of
+// its misses at the vertices (d in x's place: away from the vertices the target follows the
+// prediction), 6.97 and 0.762; the target within two samples of a vertex's cell, the prediction
+// beyond and a ramp between, 0.673 on horse-gallop; 0.3 of the residual's part along the surface
+// kept, 13.5 on horse-gallop (none: 30.0; the samples drift along the surface frame by frame). What
+// the references left wrong near the vertices is then the layer's to mend, at its coarser steps.
 void fit_images(GeometryVideo& video, const MeshAnimation& m, const Places& places, double weight) {
   const int n = video.n;
   if (n < 3 || weight <= 0) return;

@@ -35,7 +35,10 @@ struct VertexLayerConfig {
   // in the references'. gv eval on cowheavy at 3 bpvf (513x513, share 0.34, the same rate): L2
   // 7.65 at 0, 7.47 at 0.15, 7.39 at 0.25, 7.30 at 0.5, 7.29 at 0.75, 7.33 at 1.25, 7.44 at 5.25
   // (a B-frame's layer its reference's), 8.10 at -0.15; horse-gallop at 4 bpvf (65x65, 0.68)
-  // 0.730 -> 0.726 at 0.75.
+  // 0.730 -> 0.726 at 0.75. A B-frame's packet keeps its references' steps: with the images
+  // fitted, steps of 0.8, 1.3 and 1.6 times them measured further (cowheavy at 3 bpvf on 513x513,
+  // share 0.35: 6.96, 7.40, 7.98 against 6.86; horse-gallop at 4 bpvf on 65x65, 0.68: 0.715,
+  // 0.780, 0.838 against 0.652).
   double b_widen = 0.75;
   // The probe (0 frames: none; the first pair is kept): the L2 distance of the
   // decoded original meshes on this many frames spread over the sequence, at probe_samples per
@@ -101,7 +104,8 @@ struct OriginalConfig {
   std::vector<double> shares;
   std::vector<int> sizes = {33, 65, 129, 257, 513};
   // B-frames between references (one B-frame measured better at 4 bpvf on cowheavy, none at 8 on
-  // 33x33: L2 1.71 against 1.82).
+  // 33x33: L2 1.71 against 1.82; with the images fitted, at 3 bpvf on 513x513 and share 0.35,
+  // one 6.86, two 7.04, three 7.52).
   std::vector<int> bframes = {1, 0};
   // The parametrization's stretch: chosen by measurement on the first size (PrepareOptions::
   // choose_stretch) and kept for the others, or over every frame / the first as set.
