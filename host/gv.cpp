@@ -891,6 +891,7 @@ int encode_original_cmd(const Args& a, EncodeConfig c, double share) {
   if (!a.has("gop")) c.gop = static_cast<int>(std::min<size_t>(m.frame_count(), 100000));
   oc.gim = c;
   if (a.has("bframes")) oc.bframes = {c.bframes};
+  if (a.str("pbits", "auto") != "auto") oc.p_shares.clear();  // the share given
   PrepareOptions popt;
   stretch_option(a, popt);
   oc.choose_stretch = popt.choose_stretch;
@@ -912,10 +913,10 @@ int encode_original_cmd(const Args& a, EncodeConfig c, double share) {
   char b[704];
   std::snprintf(b, sizeof b,
                 "%s: %zu bytes, %zu frames (%d I, %d P, %d B), %.3f bits per vertex per frame (%zu vertices), original connectivity\n"
-                "  grid %dx%d, %d B-frames, layer share %.2f (of %zu tried; probe L2 %.4f x 1e-4), geometry images %s%s, stretch over %s, %llu bytes, mesh header %llu, vertex packets %llu (steps %u/%u in 1/16 sample, tangent ratio %.1f, rounding %.2f)\n"
+                "  grid %dx%d, %d B-frames, layer share %.2f (of %zu tried; probe L2 %.4f x 1e-4), P-frame share %.2f, geometry images %s%s, stretch over %s, %llu bytes, mesh header %llu, vertex packets %llu (steps %u/%u in 1/16 sample, tangent ratio %.1f, rounding %.2f)\n"
                 "  prepare and encode %.1f s (%.1f frames/s)",
                 a.str("output", "").c_str(), r.stream.size(), frames, ni, np, nb,
-                8.0 * r.stream.size() / (static_cast<double>(verts) * frames), verts, r.n, r.n, r.bframes, r.share, r.tried.size(), r.probe_l2_e4, r.slope ? "at constant slope" : "at their shares",
+                8.0 * r.stream.size() / (static_cast<double>(verts) * frames), verts, r.n, r.n, r.bframes, r.share, r.tried.size(), r.probe_l2_e4, r.p_share, r.slope ? "at constant slope" : "at their shares",
                 fit.c_str(),
                 r.stretch_all_frames ? "every frame" : "the first frame",
                 static_cast<unsigned long long>(r.gim_bytes), static_cast<unsigned long long>(r.layer.mesh_bytes),
@@ -1646,7 +1647,8 @@ const std::vector<Verb>& verbs() {
        "original mesh and gv eval measures it. --layer-share of the --bpv budget goes to that layer\n"
        "(default: the grid size, the B-frames and the share searched for the least L2 of the decoded\n"
        "original meshes on 24 frames, the two sizes' nearest coded again at constant slope with\n"
-       "--allocate slope; about 10 minutes for cowheavy's 204 frames).",
+       "--allocate slope, the nearest then at P-frame shares 0.45 and 0.6 unless --pbits is given;\n"
+       "about 10 minutes for cowheavy's 204 frames).",
        [](Options& o) {
          o.pos("INPUT", "meshes (folder, file, list, glob, .gltf/.glb) or a prepared folder");
          o.value("-o,--output", "FILE.gv", "the stream to write (- for standard output)")->required();

@@ -366,9 +366,10 @@ OriginalResult encode_original(const MeshAnimation& m, const OriginalConfig& c, 
   auto in_range = [](double share) { return share >= 0.15 - 1e-9 && share <= 0.8 + 1e-9; };
   // One candidate: the geometry images at (1 - share) of the rate, the layer filling the rest;
   // kept if its probe L2 is the least yet. Returns the probe L2 (infinite: the layer does not fit).
-  auto attempt = [&](const Prepared& p, int bf, double share, bool slope) {
+  auto attempt = [&](const Prepared& p, int bf, double share, bool slope, double p_share) {
     const int n = p.param.n;
     EncodeConfig g = c.gim;
+    g.p_share = p_share;
     g.bpv = c.bpv * (1 - share);
     g.bframes = bf;
     g.slope = slope;
@@ -392,11 +393,11 @@ OriginalResult encode_original(const MeshAnimation& m, const OriginalConfig& c, 
     const double rms = vl.vertex_rms / diag * 1e4, l2 = vl.probe_l2_e4;
     if (note) {
       char b[256];
-      std::snprintf(b, sizeof b, "%dx%d, %d B-frames, layer share %.2f%s: geometry images %zu bytes, layer %llu bytes, probe L2 %.4f, vertex RMS %.4f x 1e-4",
-                    n, n, bf, share, slope ? ", constant slope" : "", r.stream.size(), static_cast<unsigned long long>(vl.mesh_bytes + vl.vertex_bytes), l2, rms);
+      std::snprintf(b, sizeof b, "%dx%d, %d B-frames, layer share %.2f%s, P-frame share %.2f: geometry images %zu bytes, layer %llu bytes, probe L2 %.4f, vertex RMS %.4f x 1e-4",
+                    n, n, bf, share, slope ? ", constant slope" : "", p_share, r.stream.size(), static_cast<unsigned long long>(vl.mesh_bytes + vl.vertex_bytes), l2, rms);
       note(b);
     }
-    best.tried.push_back({n, bf, share, slope, l2});
+    best.tried.push_back({n, bf, share, slope, l2, p_share});
     coded.push_back({bf, share, l2, r.stream});
     if (best.stream.empty() || l2 < best.probe_l2_e4) {
       best.vertex_rms_e4 = rms;
@@ -405,6 +406,7 @@ OriginalResult encode_original(const MeshAnimation& m, const OriginalConfig& c, 
       best.bframes = bf;
       best.share = share;
       best.slope = slope;
+      best.p_share = p_share;
       best.fit_weight = c.fit ? fit_weight(n, m.vertex_count()) : 0;
       best.stretch_all_frames = p.stretch_all_frames;
       best.gim_bytes = r.stream.size();
@@ -452,18 +454,18 @@ OriginalResult encode_original(const MeshAnimation& m, const OriginalConfig& c, 
     }
     coded.clear();
     int bf = c.bframes[0];
-    double l2 = attempt(p, bf, s0, false);
+    double l2 = attempt(p, bf, s0, false, c.gim.p_share);
     for (size_t j = 1; j < c.bframes.size(); ++j) {
-      const double e = attempt(p, c.bframes[j], s0, false);
+      const double e = attempt(p, c.bframes[j], s0, false, c.gim.p_share);
       if (e < l2) l2 = e, bf = c.bframes[j];
     }
     if (!c.shares.empty()) {
-      for (size_t j = 1; j < c.shares.size(); ++j) attempt(p, bf, c.shares[j], false);
+      for (size_t j = 1; j < c.shares.size(); ++j) attempt(p, bf, c.shares[j], false, c.gim.p_share);
     } else {
       for (const double dir : {+1.0, -1.0}) {
         bool moved = false;
         for (double s = s0 + 0.15 * dir; in_range(s); s += 0.15 * dir) {
-          const double e = attempt(p, bf, s, false);
+          const double e = attempt(p, bf, s, false, c.gim.p_share);
           if (!(e < l2)) break;
           l2 = e, moved = true;
         }
@@ -490,7 +492,7 @@ OriginalResult encode_original(const MeshAnimation& m, const OriginalConfig& c, 
   if (slope)
     for (SizeBest& t : top) {
       coded.clear();
-      attempt(t.p, t.bf, t.share, true);
+      attempt(t.p, t.bf, t.share, true, c.gim.p_share);
     }
   coded.clear();
   const Prepared& kept = top[0].p.param.n == best.n || top.size() == 1 ? top[0].p : top[1].p;
@@ -498,10 +500,17 @@ OriginalResult encode_original(const MeshAnimation& m, const OriginalConfig& c, 
     const double at = best.share;
     for (const double s : {at + 0.075, at - 0.075}) {
       if (!in_range(s)) continue;
-      attempt(kept, best.bframes, s, slope);
+      attempt(kept, best.bframes, s, slope, c.gim.p_share);
       if (best.share != at) break;  // nearer: the other side is not tried
     }
   }
+  // The candidate kept, at each other P-frame share (the I-frame's bits against the P- and
+  // B-frames' at the shares, which the slope pass then spends by).
+  const int at_bf = best.bframes;
+  const double at_share = best.share;
+  const bool at_slope = best.slope;
+  for (const double ps : c.p_shares)
+    if (ps != c.gim.p_share) attempt(kept, at_bf, at_share, at_slope, ps);
   return best;
 }
 

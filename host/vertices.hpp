@@ -115,6 +115,13 @@ struct OriginalConfig {
   // 513x513 L2 7.35 -> 6.86, 257x257 7.54 -> 6.92, 129x129 7.79 -> 6.83, at 8 bpvf 33x33 1.56 ->
   // 1.39; horse-gallop at 2 bpvf 257x257 2.84 -> 2.60, at 4 bpvf 65x65 0.726 -> 0.652.
   bool fit = true;
+  // The candidate kept, coded again at each of these P-frame shares (gim.p_share's place; the
+  // I-frame's share is 1), kept where nearer. Measured by gv eval at fixed configurations (the
+  // size, one B-frame and the layer share given), L2 at P-frame shares 0.3 / 0.45 / 0.6:
+  // cowheavy at 3 bpvf 513x513 0.35 6.860 / 6.828 / 6.761 (0.15 6.99, 0.75 6.84, 1 8.40); at
+  // 2 bpvf 0.30 12.42 / 12.37; horse-gallop at 4 bpvf 65x65 0.68 0.6525 / 0.6389 / 0.6476 (1
+  // 0.671), at 2 bpvf 0.60 2.897 / 2.883.
+  std::vector<double> p_shares = {0.45, 0.6};
   VertexLayerConfig layer;        // budget is set per candidate
 };
 struct OriginalResult {
@@ -128,6 +135,7 @@ struct OriginalResult {
   int bframes = 0;
   double share = 0;               // the layer share kept
   bool slope = false;             // the geometry images at constant slope
+  double p_share = 0;             // the P-frame share kept (OriginalConfig::p_shares)
   double fit_weight = 0;          // the geometry images fitted to the vertices at this weight; 0: as resampled
   bool stretch_all_frames = false;
   struct Tried {
@@ -135,6 +143,7 @@ struct OriginalResult {
     double share;
     bool slope;
     double probe_l2_e4;
+    double p_share;
   };
   std::vector<Tried> tried;       // every candidate, in the order coded
 };

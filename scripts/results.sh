@@ -184,11 +184,11 @@ for seq in cowheavy horse-gallop; do
   {
     echo
     echo "Original connectivity (\`gv encode --connectivity original\`, docs/bitstream.md §17): the original"
-    echo "vertices and faces decoded and measured, the grid, B-frames and layer share chosen by gv encode (the least L2 of the decoded original meshes on 24 frames; the geometry images at constant slope where that was nearer), one I-frame. $half bpvf is half"
+    echo "vertices and faces decoded and measured, the grid, B-frames, layer share and P-frame share chosen by gv encode (the least L2 of the decoded original meshes on 24 frames; the geometry images at constant slope where that was nearer), one I-frame. $half bpvf is half"
     echo "of Draco -qp 11's rate. KG error and vertex RMS by \`gv compare\` of the decoded OBJ frames. images: the geometry images at constant slope or at their shares; fit: the weight of their fit to the vertices (smooth between them, near them at their places; host/vertices.hpp fit_images); ratio, rounding: the layer's tangential step over its normal step, and its dead zone (q = floor(|x| + rounding) towards the prediction; a B-frame's rounding 0.75 less)."
     echo
-    echo "| target bpvf | L2 | bpvf | Hausdorff | vertex RMS | KG % | grid | B-frames | layer share | images | fit | ratio, rounding | faces, vertices |"
-    echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+    echo "| target bpvf | L2 | bpvf | Hausdorff | vertex RMS | KG % | grid | B-frames | layer share | P-frame share | images | fit | ratio, rounding | faces, vertices |"
+    echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
   } >> "$OUT"
   for bpv in 2 3 4 8 $half 16; do
     echo "results: $seq original connectivity $bpv bpv" >&2
@@ -197,6 +197,7 @@ for seq in cowheavy horse-gallop; do
     grid=$(echo "$enc" | sed -n 's/.*grid \([0-9]*x[0-9]*\).*/\1/p')
     nb=$(echo "$enc" | sed -n 's/.*, \([0-9]*\) B-frames,.*/\1/p')
     share=$(echo "$enc" | sed -n 's/.*layer share \([0-9.]*\).*/\1/p')
+    pshare=$(echo "$enc" | sed -n 's/.*P-frame share \([0-9.]*\).*/\1/p')
     alloc=$(echo "$enc" | grep -q 'geometry images at constant slope' && echo slope || echo shares)
     fit=$(echo "$enc" | sed -n 's/.*fitted to the vertices (weight \([0-9.e+-]*\)).*/\1/p'); fit=${fit:--}
     rnd=$(echo "$enc" | sed -n 's/.*tangent ratio \([0-9.]*\), rounding \([0-9.]*\)).*/\1, \2/p')
@@ -208,7 +209,7 @@ for seq in cowheavy horse-gallop; do
     $GV decode "$f" -o "$W/orig-frames/f_%04d.obj" -q
     cmp=$($GV compare "$DATA/$seq" "$W/orig-frames" --samples $SAMPLES --csv | awk -F, '$1=="mean"{printf "%.4f | %.4f", $4, $5}')
     nf=$(grep -c '^f ' "$W/orig-frames/f_0001.obj"); nv=$(grep -c '^v ' "$W/orig-frames/f_0001.obj")
-    echo "| $bpv | $l2 | $rate | $hd | $cmp | $grid | $nb | $share | $alloc | $fit | $rnd | $nf, $nv |" >> "$OUT"
+    echo "| $bpv | $l2 | $rate | $hd | $cmp | $grid | $nb | $share | $pshare | $alloc | $fit | $rnd | $nf, $nv |" >> "$OUT"
     echo "$rate,$l2" >> "$CSV"
   done
   rm -rf "$W/orig-frames"

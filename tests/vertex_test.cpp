@@ -390,8 +390,8 @@ TEST(OriginalLayer, BFramesHaveTheWiderDeadZone) {
 }
 
 // The encoder's choice: the first B-frame count at the first share, then the other shares, then
-// the other B-frame counts at the better share; the stream kept is the candidate with the least
-// probe L2, at the rate.
+// the other B-frame counts at the better share, then the best of those at the other P-frame
+// shares; the stream kept is the candidate with the least probe L2, at the rate.
 TEST(OriginalChoice, KeepsTheCandidateWithTheNearestVertices) {
   const MeshAnimation m = synth::torus_mesh(24, 12, 6);
   OriginalConfig c;
@@ -402,7 +402,7 @@ TEST(OriginalChoice, KeepsTheCandidateWithTheNearestVertices) {
   c.bframes = {0, 1};
   c.shares = {0.65, 0.5};
   const OriginalResult r = encode_original(m, c);
-  ASSERT_EQ(r.tried.size(), 3u);  // 0.65 with no B-frames, with one, then 0.5 at the better count
+  ASSERT_EQ(r.tried.size(), 5u);  // 0.65 with no B-frames, with one, 0.5 at the better count, 2 P-frame shares
   double least = r.tried[0].probe_l2_e4;
   for (const auto& t : r.tried) least = std::min(least, t.probe_l2_e4);
   EXPECT_EQ(r.probe_l2_e4, least);
@@ -412,6 +412,17 @@ TEST(OriginalChoice, KeepsTheCandidateWithTheNearestVertices) {
   EXPECT_EQ(r.tried[2].bframes, r.tried[1].probe_l2_e4 < r.tried[0].probe_l2_e4 ? 1 : 0);
   EXPECT_NE(r.tried[2].probe_l2_e4, r.tried[r.tried[2].bframes].probe_l2_e4) << "the shares make no difference: the choice is not tested";
   EXPECT_TRUE(r.share == 0.65 || r.share == 0.5);
+  // The P-frame shares at the nearest of the first three.
+  size_t first = 0;
+  for (size_t k = 1; k < 3; ++k)
+    if (r.tried[k].probe_l2_e4 < r.tried[first].probe_l2_e4) first = k;
+  for (size_t k = 3; k < 5; ++k) {
+    EXPECT_EQ(r.tried[k].bframes, r.tried[first].bframes);
+    EXPECT_EQ(r.tried[k].share, r.tried[first].share);
+    EXPECT_EQ(r.tried[k].p_share, c.p_shares[k - 3]);
+    EXPECT_NE(r.tried[k].probe_l2_e4, r.tried[first].probe_l2_e4) << "the P-frame share makes no difference: the choice is not tested";
+  }
+  EXPECT_EQ(r.p_share, r.tried[std::min_element(r.tried.begin(), r.tried.end(), [](const auto& a, const auto& b) { return a.probe_l2_e4 < b.probe_l2_e4; }) - r.tried.begin()].p_share);
   const double bpvf = 8.0 * r.stream.size() / (double(m.vertex_count()) * m.frame_count());
   EXPECT_NEAR(bpvf, 12, 12 * 0.03);
 }
