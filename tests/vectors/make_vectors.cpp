@@ -95,9 +95,12 @@ VertexVector mesh_vector() {
     throw std::runtime_error("orig_torus33_mesh_dd137: the stream does not decode cleanly");
   const double unit = std::ldexp(double(h.step[0]), -(h.exponent + kVertexFrac));
   const double st = r.layer.step_t * unit, sn = r.layer.step_n * unit;
-  const double bound = std::sqrt(2 * (0.6 * st) * (0.6 * st) + (0.6 * sn) * (0.6 * sn)) * 1.01 + 4 * unit;
+  // Each coordinate within (1 - rounding) steps of its place, a B-frame's dead zone b_widen wider
+  // (0.6 steps, as first written, held before the dead zones: 0.0010 against 0.00047 since).
+  const double e = 1 - r.layer.rounding + c.layer.b_widen;
+  const double bound = std::sqrt(2 * (e * st) * (e * st) + (e * sn) * (e * sn)) * 1.01 + 4 * unit;
   if (chk.frames != m.frame_count() || chk.faces != m.faces.size() || chk.worst > bound)
-    throw std::runtime_error("orig_torus33_mesh_dd137: the original vertices do not come back within their steps");
+    throw std::runtime_error("orig_torus33_mesh_dd137: the original vertices do not come back within their steps (" + std::to_string(chk.worst) + " > " + std::to_string(bound) + ", " + std::to_string(chk.frames) + " frames)");
   return {r.stream, md5_lines(r.stream, 0, nullptr), chk.vmd5};
 }
 
