@@ -425,9 +425,10 @@ EncodeResult encode_video(const GeometryVideo& v, const EncodeConfig& c, const S
       // two before it, their least-squares blend (identity transforms, a frame type of its own).
       // On cowheavy at 3 bpvf (original connectivity, 513x513, share 0.35, --pbits 0.6) the
       // residual's energy was 0.05-0.4 of the identity prediction's, yet 6 of 102 P-frames chose
-      // it and the L2 went 6.76 -> 6.79; on horse-gallop's probe (65x65) its estimates and errors
-      // were within 5% of the identity's: the blend extrapolates the references' coding noise,
-      // which the bit planes pay for, and removes smooth motion, which the wavelet codes cheaply.
+      // it and the L2 went 6.76 -> 6.79; on horse-gallop's probe (65x65) its estimates were 10%
+      // below to 35% above the identity's, its errors within 7% where both were coded: the blend
+      // extrapolates the references' coding noise, which the bit planes pay for, and removes
+      // smooth motion, which the wavelet codes cheaply.
       cands.clear();
       for (TransformMode m : {TransformMode::kIdentity, TransformMode::kGlobal, TransformMode::kLocal}) {
         FramePlan q = p;
